@@ -1,0 +1,36 @@
+# demcal: set-up, checks and benchmarks. `make setup` then `make test`.
+VENV   := .venv
+PY     := $(VENV)/bin/python
+SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+PYTHON ?= python3
+
+.PHONY: setup liggghts venv test lint bench clean
+
+setup: liggghts venv
+
+# LIGGGHTS 3.8.0 from Debian (the `liggghts` binary; it pulls in Open MPI's mpirun).
+liggghts:
+	@if command -v liggghts >/dev/null 2>&1; then \
+		echo "liggghts found at $$(command -v liggghts)"; \
+	else \
+		$(SUDO) apt-get update && \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends liggghts; \
+	fi
+
+venv:
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+
+test: lint
+	$(PY) -m pytest -q
+
+lint:
+	$(VENV)/bin/ruff check demcal tests benchmarks
+	$(VENV)/bin/ruff format --check demcal tests benchmarks
+
+bench:
+	$(PY) benchmarks/bench_run.py
+
+clean:
+	rm -rf runs .pytest_cache .ruff_cache

@@ -1,0 +1,484 @@
+"""Load and validate a flow-box case file.
+
+A case is YAML; every key is checked (type, unit, physical range, unknown keys) and
+every default is the reference scene of Santos (2013) / Zhou et al. (2002): glass
+spheres of 10 mm in a 40 d × 4 d × 40 d box. Keys name their unit: ``_m`` metres,
+``_s`` seconds, ``_pa`` pascal, ``_kg_m3`` kg/m³; ``_d`` is a length in particle
+diameters (the box is described in diameters so that it scales with the grain).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from demcal.errors import CaseError
+from demcal.physics import ROLLING_FRICTION_CONVENTIONS, youngs_modulus_from_shear
+
+# LIGGGHTS 3.8 refuses a Young's modulus below 5e6 Pa in SI units (it would make
+# the soft-sphere overlap too large for its neighbour lists).
+LIGGGHTS_MIN_YOUNGS_MODULUS_PA = 5.0e6
+MAX_CASE_BYTES = 1_000_000
+
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class PairValues(_Strict):
+    """A property of particle–particle (pp) and particle–wall (pw) contacts."""
+
+    pp: NonNegative
+    pw: NonNegative
+
+
+class Restitution(_Strict):
+    """Coefficient of restitution; LIGGGHTS needs 0 < e ≤ 1 (it takes ln e)."""
+
+    pp: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.5
+    pw: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.25
+
+
+class StaticFriction(_Strict):
+    """Coulomb friction coefficients μs (dimensionless)."""
+
+    pp: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] = 0.4
+    pw: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] = 0.6
+
+
+class RollingFriction(_Strict):
+    """Rolling friction μr, in the stated convention (see physics.liggghts_rolling_friction).
+
+    ``length_m``: a length in metres (Zhou 2002, the thesis tables); ``liggghts``:
+    LIGGGHTS' dimensionless coefficient; ``edem``: EDEM's dimensionless coefficient.
+    """
+
+    convention: Literal["length_m", "liggghts", "edem"]
+    pp: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+    pw: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+
+
+assert set(ROLLING_FRICTION_CONVENTIONS) == {"length_m", "liggghts", "edem"}
+
+
+class Elastic(_Strict):
+    """Elastic constants of a solid: ν and exactly one of G or E (Pa)."""
+
+    poisson_ratio: Annotated[float, Field(gt=0, lt=0.5, allow_inf_nan=False)] = 0.3
+    shear_modulus_pa: Positive | None = 8.31e7
+    youngs_modulus_pa: Positive | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _youngs_replaces_default_shear(cls, data: Any) -> Any:
+        if (
+            isinstance(data, dict)
+            and "youngs_modulus_pa" in data
+            and "shear_modulus_pa" not in data
+        ):
+            return {**data, "shear_modulus_pa": None}
+        return data
+
+    @model_validator(mode="after")
+    def _one_modulus(self) -> Elastic:
+        if self.shear_modulus_pa is not None and self.youngs_modulus_pa is not None:
+            raise ValueError("give shear_modulus_pa or youngs_modulus_pa, not both")
+        if self.youngs_pa < LIGGGHTS_MIN_YOUNGS_MODULUS_PA:
+            raise ValueError(
+                f"Young's modulus {self.youngs_pa:.3g} Pa is below the "
+                f"{LIGGGHTS_MIN_YOUNGS_MODULUS_PA:g}"
+                " Pa that LIGGGHTS 3.8 accepts in SI units"
+            )
+        return self
+
+    @property
+    def youngs_pa(self) -> float:
+        """Young's modulus in Pa (from G and ν when G was given; G = 8.31e7 Pa by default)."""
+        if self.youngs_modulus_pa is not None:
+            return self.youngs_modulus_pa
+        assert self.shear_modulus_pa is not None  # one of the two is always set
+        return youngs_modulus_from_shear(self.shear_modulus_pa, self.poisson_ratio)
+
+    @property
+    def shear_pa(self) -> float:
+        """Shear modulus in Pa."""
+        return self.youngs_pa / (2.0 * (1.0 + self.poisson_ratio))
+
+
+class Particles(_Strict):
+    """The grains: monodisperse spheres (thesis Table 4.13: 2000 glass spheres of 10 mm)."""
+
+    diameter_m: Annotated[float, Field(gt=0, le=1.0, allow_inf_nan=False)] = 0.010
+    count: Annotated[int, Field(ge=1, le=200_000)] = 2000
+    density_kg_m3: Annotated[float, Field(gt=0, le=25_000, allow_inf_nan=False)] = 2500.0
+
+
+class Material(_Strict):
+    """Particle material and contact coefficients (thesis Table 4.13)."""
+
+    elastic: Elastic = Elastic()
+    restitution: Restitution = Restitution()
+    static_friction: StaticFriction = StaticFriction()
+    rolling_friction: RollingFriction = RollingFriction(
+        convention="length_m", pp=0.05e-3, pw=0.1e-3
+    )
+
+
+class Geometry(_Strict):
+    """The flow box in particle diameters d (flowbox.md).
+
+    The two gates are the outlets left beside the plate, each
+    (box_length_d − plate_width_d) / 2 wide.
+    """
+
+    box_length_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 40.0
+    box_height_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 40.0
+    box_thickness_d: Annotated[float, Field(ge=1.5, le=1000, allow_inf_nan=False)] = 4.0
+    plate_width_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 30.0
+    bed_height_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 12.0
+    fill_height_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 36.0
+    catch_depth_d: Annotated[float, Field(ge=3, le=1000, allow_inf_nan=False)] = 10.0
+
+    @model_validator(mode="after")
+    def _fits(self) -> Geometry:
+        if self.plate_width_d >= self.box_length_d:
+            raise ValueError(
+                f"plate_width_d ({self.plate_width_d:g}) must be smaller than box_length_d "
+                f"({self.box_length_d:g}): the gates are the gaps beside the plate"
+            )
+        if (self.box_length_d - self.plate_width_d) / 2.0 < 1.5:
+            raise ValueError(
+                "the gates (box_length_d − plate_width_d)/2 must be at least 1.5 d wide"
+            )
+        if self.bed_height_d > self.box_height_d:
+            raise ValueError(
+                f"bed_height_d ({self.bed_height_d:g}) exceeds box_height_d ({self.box_height_d:g})"
+            )
+        if not (2.0 <= self.fill_height_d <= self.box_height_d):
+            raise ValueError(
+                f"fill_height_d ({self.fill_height_d:g}) must lie between 2 and box_height_d "
+                f"({self.box_height_d:g})"
+            )
+        return self
+
+
+class Rest(_Strict):
+    """When the heap counts as at rest.
+
+    The mean translational kinetic energy per grain, divided by m g d (the work to
+    lift a grain by one diameter), must stay below ``ke_ratio`` and the count of grains
+    on the plate must stay unchanged for ``hold_time_s``, checked every
+    ``check_interval_s``. Rotation is left out on purpose: epsd2 resists no torsion, so
+    a lone spinning grain could hold the total energy up forever (flowbox.md).
+    """
+
+    ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-4
+    hold_time_s: Positive = 0.5
+    check_interval_s: Positive = 0.05
+
+
+class Run(_Strict):
+    """Run control: time step (a fraction of the Rayleigh time), stages, rest rule, seed.
+
+    ``unsafe_time_step`` lets a stability check ask for a time step of one Rayleigh
+    time or more; such a run is expected to end ``unstable``.
+    """
+
+    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.2
+    unsafe_time_step: bool = False
+    fill_time_s: Positive = 1.0
+    settle_time_s: NonNegative = 1.0
+    gate_open_time_s: Positive = 0.01
+    max_time_s: Positive = 20.0
+    rest: Rest = Rest()
+    seed: Annotated[int, Field(ge=0, le=999_999)] = 1
+    wall_clock_limit_s: Annotated[float, Field(gt=0, le=7 * 86400, allow_inf_nan=False)] = 3600.0
+
+    @model_validator(mode="after")
+    def _stages_fit(self) -> Run:
+        if self.time_step_fraction >= 1.0 and not self.unsafe_time_step:
+            raise ValueError(
+                f"time_step_fraction {self.time_step_fraction:g} is not below 1 Rayleigh time; "
+                "DEM needs 0.1–0.4 (set run.unsafe_time_step: true only to study instability)"
+            )
+        gates_open_at = self.fill_time_s + self.settle_time_s + self.gate_open_time_s
+        if self.max_time_s <= gates_open_at + self.rest.hold_time_s:
+            raise ValueError(
+                f"max_time_s ({self.max_time_s:g}) must exceed fill + settle + gate opening + "
+                f"rest hold ({gates_open_at + self.rest.hold_time_s:g} s)"
+            )
+        if self.rest.check_interval_s > self.rest.hold_time_s:
+            raise ValueError("rest.check_interval_s must not exceed rest.hold_time_s")
+        return self
+
+
+class Measure(_Strict):
+    """How a flank angle is read (flowbox.md, 'The reading changes the number').
+
+    ``fit``: least squares over the free-surface points whose height above the plate
+    lies in ``band`` (fractions of the heap height), which leaves out the toe shoulder
+    and the flat top. ``chord``: the thesis reading, tan β = crest height / distance
+    from crest to plate edge.
+    """
+
+    method: Literal["fit", "chord"] = "fit"
+    band: Annotated[
+        tuple[
+            Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False, strict=True)],
+            Annotated[float, Field(gt=0, le=1, allow_inf_nan=False, strict=True)],
+        ],
+        Field(strict=False),  # YAML gives a list
+    ] = (0.15, 0.85)
+    slab_width_d: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 1.0
+    bin_width_d: Annotated[float, Field(gt=0, le=5, allow_inf_nan=False)] = 0.5
+
+    @model_validator(mode="after")
+    def _band_order(self) -> Measure:
+        if self.band[0] >= self.band[1]:
+            raise ValueError(f"band must be [low, high] with low < high, got {list(self.band)}")
+        return self
+
+
+class Calibration(_Strict):
+    """Settings of the friction ladder (`demcal calibrate`).
+
+    Rolling-friction bounds and first step are in the case's own convention; left
+    out, they come from LIGGGHTS coefficients 0.4 (max) and 0.01 (first step from
+    zero), i.e. 1 mm and 0.025 mm as lengths for 10 mm spheres. Particle–wall values
+    follow particle–particle by the start case's ratios (``ratios``: Zhou's 1.5 and 2
+    for the reference) or stay as the case gives them (``fixed``).
+    """
+
+    first: Literal["static", "rolling"] = "static"
+    wall_rule: Literal["ratios", "fixed"] = "ratios"
+    mu_s_min: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] = 0.05
+    mu_s_max: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 1.35
+    mu_s_factor: Annotated[float, Field(gt=1, le=10, allow_inf_nan=False)] = 1.5
+    mu_r_min: NonNegative = 0.0
+    mu_r_max: Positive | None = None
+    mu_r_factor: Annotated[float, Field(gt=1, le=10, allow_inf_nan=False)] = 2.0
+    mu_r_first_step: Positive | None = None
+    replicates: Annotated[int, Field(ge=1, le=50)] = 3
+    confirm_seeds: Annotated[int, Field(ge=1, le=100)] = 5
+    tolerance_deg: Annotated[float, Field(gt=0, le=45, allow_inf_nan=False)] = 0.5
+    max_runs: Annotated[int, Field(ge=1, le=10_000)] = 30
+    max_refinements: Annotated[int, Field(ge=1, le=100)] = 6
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Calibration:
+        if self.mu_s_min >= self.mu_s_max:
+            raise ValueError("mu_s_min must be below mu_s_max")
+        if self.mu_r_max is not None and self.mu_r_min >= self.mu_r_max:
+            raise ValueError("mu_r_min must be below mu_r_max")
+        return self
+
+
+class Case(_Strict):
+    """One flow-box experiment. Immutable; ``model_dump()`` gives the resolved case."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")] = "case"
+    description: Annotated[str, Field(max_length=2000)] = ""
+    particles: Particles = Particles()
+    material: Material = Material()
+    wall: Elastic = Elastic()
+    geometry: Geometry = Geometry()
+    run: Run = Run()
+    measure: Measure = Measure()
+    calibration: Calibration = Calibration()
+    mpi_ranks: Annotated[int, Field(ge=1, le=256)] = 1
+
+    @model_validator(mode="after")
+    def _bed_fits(self) -> Case:
+        # Random close packing of monodisperse spheres is ≈ 0.64: more grains than that
+        # cannot lie in the bed, whatever the insertion does.
+        g = self.geometry
+        d = self.particles.diameter_m
+        grain_volume = math.pi / 6.0 * d**3 * self.particles.count
+        bed_volume = g.box_length_d * g.box_thickness_d * g.bed_height_d * d**3
+        fraction = grain_volume / bed_volume
+        if fraction > 0.64:
+            raise ValueError(
+                f"particles.count: {self.particles.count} grains need a solid fraction of "
+                f"{fraction:.2f} in the "
+                f"{g.box_length_d:g} d × {g.box_thickness_d:g} d × {g.bed_height_d:g} d bed; "
+                "random close packing is 0.64: raise geometry.bed_height_d or lower "
+                "particles.count"
+            )
+        return self
+
+
+# --- YAML loading ------------------------------------------------------------------
+
+
+class _CaseLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys and reads 1e-4 as a float (YAML 1.1 does not)."""
+
+
+_FLOAT = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+_CaseLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
+
+
+def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    mapping: dict[Any, Any] = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node)
+        if key in mapping:
+            raise CaseError(f"duplicate key {key!r} (line {key_node.start_mark.line + 1})")
+        mapping[key] = loader.construct_object(value_node)
+    return mapping
+
+
+_CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """Parse YAML text safely (no object tags, no duplicate keys)."""
+    try:
+        return yaml.load(text, Loader=_CaseLoader)  # a SafeLoader subclass
+    except CaseError as err:
+        raise CaseError(f"{source}: {err}") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise CaseError(f"{source}:{where}: not valid YAML: {problem}") from None
+    except RecursionError:
+        raise CaseError(f"{source}: YAML nested too deeply") from None
+
+
+# --- overrides ---------------------------------------------------------------------
+
+_KEY_PATH = re.compile(r"^[a-z_][a-z0-9_]*(\.[a-z_][a-z0-9_]*)*$")
+
+
+def apply_override(data: dict[str, Any], assignment: str) -> dict[str, Any]:
+    """Return a copy of ``data`` with one ``key.path=value`` override applied.
+
+    The value is read as a YAML scalar or flow list (``0.6``, ``1e-4``, ``[0.1, 0.9]``).
+    """
+    if "=" not in assignment:
+        raise CaseError(f"--set {assignment!r}: expected key.path=value")
+    path, _, raw = assignment.partition("=")
+    path = path.strip()
+    if not _KEY_PATH.match(path):
+        raise CaseError(
+            f"--set {assignment!r}: key path must be dot-separated lower-case names, "
+            "e.g. material.static_friction.pp"
+        )
+    value = parse_yaml(raw, f"--set {path}")
+    if isinstance(value, dict):
+        raise CaseError(f"--set {path}: give one value, not a mapping")
+    result = _deep_copy(data)
+    node = result
+    keys = path.split(".")
+    for depth, key in enumerate(keys[:-1]):
+        child = node.setdefault(key, {})
+        if not isinstance(child, dict):
+            raise CaseError(f"--set {path}: {'.'.join(keys[: depth + 1])} is not a section")
+        node = child
+    node[keys[-1]] = value
+    return result
+
+
+def _deep_copy(data: Any) -> Any:
+    if isinstance(data, dict):
+        return {k: _deep_copy(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_deep_copy(v) for v in data]
+    return data
+
+
+# --- validation --------------------------------------------------------------------
+
+
+def _describe_error(error: dict[str, Any]) -> str:
+    loc = ".".join(str(part) for part in error["loc"])
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        valid = _valid_keys(error["loc"][:-1])
+        return f"{loc}: unknown key; valid keys here: {', '.join(valid)}"
+    if kind in ("model_type", "dict_type"):
+        valid = _valid_keys(error["loc"])
+        return f"{loc}: must be a section (a mapping) with keys: {', '.join(valid)}"
+    message = error["msg"]
+    if message.startswith("Value error, "):
+        message = message[len("Value error, ") :]
+    prefix = f"{loc}: " if loc else ""
+    if "input" in error and kind != "missing" and not isinstance(error["input"], dict):
+        return f"{prefix}{message} (got {error['input']!r})"
+    return f"{prefix}{message}"
+
+
+def _valid_keys(loc: tuple[Any, ...]) -> list[str]:
+    model: Any = Case
+    for part in loc:
+        field = getattr(model, "model_fields", {}).get(part)
+        if field is None:
+            return []
+        annotation = field.annotation
+        candidates = [annotation, *getattr(annotation, "__args__", ())]
+        model = next(
+            (c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)), None
+        )
+        if model is None:
+            return []
+    return sorted(model.model_fields)
+
+
+def case_from_dict(data: Any, source: str = "case") -> Case:
+    """Validate a parsed case mapping; raise CaseError naming the first bad key path."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise CaseError(f"{source}: a case must be a mapping of keys, got {type(data).__name__}")
+    try:
+        return Case.model_validate(data)
+    except ValidationError as err:
+        errors = err.errors()
+        first = _describe_error(errors[0])
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise CaseError(f"{source}: {first}{more}") from None
+
+
+def read_case_data(path: str | Path) -> dict[str, Any]:
+    """Read a case file into a plain mapping (not yet validated)."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except OSError as err:
+        raise CaseError(f"{path}: cannot read case file ({err.strerror})") from None
+    if size > MAX_CASE_BYTES:
+        raise CaseError(f"{path}: case file is {size} bytes; a case is at most {MAX_CASE_BYTES}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise CaseError(f"{path}: cannot read case file ({err})") from None
+    data = parse_yaml(text, str(path))
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise CaseError(f"{path}: a case must be a mapping of keys, got {type(data).__name__}")
+    return data
+
+
+def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """Load, override (``key.path=value`` strings) and validate a case file."""
+    data = read_case_data(path)
+    for assignment in overrides:
+        data = apply_override(data, assignment)
+    return case_from_dict(data, str(path))

@@ -1,0 +1,128 @@
+"""Contact-mechanics formulas used to plan a run. SI units throughout."""
+
+from __future__ import annotations
+
+import math
+
+STANDARD_GRAVITY_M_S2 = 9.81
+
+
+def youngs_modulus_from_shear(shear_modulus_pa: float, poisson_ratio: float) -> float:
+    """Young's modulus E = 2 G (1 + ν) of an isotropic solid, in Pa."""
+    return 2.0 * shear_modulus_pa * (1.0 + poisson_ratio)
+
+
+def shear_modulus_from_youngs(youngs_modulus_pa: float, poisson_ratio: float) -> float:
+    """Shear modulus G = E / (2 (1 + ν)), in Pa."""
+    return youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio))
+
+
+def rayleigh_time_step(
+    radius_m: float, density_kg_m3: float, shear_modulus_pa: float, poisson_ratio: float
+) -> float:
+    """Rayleigh time T_R = π R √(ρ/G) / (0.1631 ν + 0.8766), in s.
+
+    The time a Rayleigh surface wave needs to cross a sphere (Li, Xu & Thornton 2005;
+    the same expression as LIGGGHTS' ``fix check/timestep/gran``). DEM practice takes
+    10–40 % of it as the time step; the reference thesis (Santos 2013) used 20 %.
+    """
+    return (
+        math.pi
+        * radius_m
+        * math.sqrt(density_kg_m3 / shear_modulus_pa)
+        / (0.1631 * poisson_ratio + 0.8766)
+    )
+
+
+def effective_radius(radius_a_m: float, radius_b_m: float) -> float:
+    """R* = Ra Rb / (Ra + Rb); a wall is the limit Rb → ∞, so pass ``math.inf`` for it."""
+    if math.isinf(radius_b_m):
+        return radius_a_m
+    return radius_a_m * radius_b_m / (radius_a_m + radius_b_m)
+
+
+def effective_youngs_modulus(
+    youngs_a_pa: float, poisson_a: float, youngs_b_pa: float, poisson_b: float
+) -> float:
+    """E* with 1/E* = (1 − νa²)/Ea + (1 − νb²)/Eb (Hertz contact)."""
+    return 1.0 / ((1.0 - poisson_a**2) / youngs_a_pa + (1.0 - poisson_b**2) / youngs_b_pa)
+
+
+def hertz_contact_time(
+    radius_m: float,
+    density_kg_m3: float,
+    youngs_modulus_pa: float,
+    poisson_ratio: float,
+    impact_velocity_m_s: float,
+) -> float:
+    """Duration of an elastic Hertz collision of two equal spheres, in s.
+
+    t_H = 2.87 (m*² / (R* E*² v))^(1/5) (Johnson 1985, eq. 11.24; the form LIGGGHTS'
+    ``fix check/timestep/gran`` uses), with m* = m/2, R* = R/2 and E* of two equal
+    bodies.
+    """
+    mass = density_kg_m3 * 4.0 / 3.0 * math.pi * radius_m**3
+    m_eff = mass / 2.0
+    r_eff = radius_m / 2.0
+    e_eff = effective_youngs_modulus(
+        youngs_modulus_pa, poisson_ratio, youngs_modulus_pa, poisson_ratio
+    )
+    return 2.87 * (m_eff**2 / (r_eff * e_eff**2 * impact_velocity_m_s)) ** 0.2
+
+
+def free_fall_speed(height_m: float) -> float:
+    """Speed after falling ``height_m`` from rest, v = √(2 g h), in m/s."""
+    return math.sqrt(2.0 * STANDARD_GRAVITY_M_S2 * max(height_m, 0.0))
+
+
+def sphere_volume(radius_m: float) -> float:
+    """Volume of a sphere, 4/3 π R³, in m³."""
+    return 4.0 / 3.0 * math.pi * radius_m**3
+
+
+def sphere_mass(radius_m: float, density_kg_m3: float) -> float:
+    """Mass of a sphere, in kg."""
+    return density_kg_m3 * sphere_volume(radius_m)
+
+
+# --- rolling friction --------------------------------------------------------------
+#
+# LIGGGHTS' epsd2 model caps the rolling torque at μr · R* · F_n with a dimensionless
+# coefficient μr (``coefficientRollingFriction``) and the effective radius R* of the
+# pair (R* = R for a sphere on a wall). Zhou et al. (2002) and the thesis tables
+# write rolling friction as a length λ (torque = λ · F_n); EDEM takes a dimensionless
+# coefficient with the particle's own radius (torque = μ_EDEM · R_i · F_n).
+
+ROLLING_FRICTION_CONVENTIONS = ("length_m", "liggghts", "edem")
+
+
+def liggghts_rolling_friction(
+    value: float, convention: str, particle_radius_m: float, partner_radius_m: float
+) -> float:
+    """Convert a rolling-friction value to LIGGGHTS' ``coefficientRollingFriction``.
+
+    ``convention``:
+      - ``length_m``: a rolling-resistance length λ in metres (Zhou 2002): μr = λ / R*.
+      - ``liggghts``: already LIGGGHTS' dimensionless coefficient: returned as is.
+      - ``edem``: EDEM's coefficient, torque μ R_i F_n: μr = μ R_i / R*.
+
+    ``partner_radius_m`` is the other sphere's radius, or ``math.inf`` for a wall, so
+    the reference 0.05 mm (pp, R = 5 mm) gives 0.02 and 0.1 mm (pw) gives 0.02.
+    """
+    r_eff = effective_radius(particle_radius_m, partner_radius_m)
+    if convention == "length_m":
+        return value / r_eff
+    if convention == "liggghts":
+        return value
+    if convention == "edem":
+        return value * particle_radius_m / r_eff
+    raise ValueError(f"unknown rolling-friction convention {convention!r}")
+
+
+def rolling_friction_in_convention(
+    liggghts_value: float, convention: str, particle_radius_m: float, partner_radius_m: float
+) -> float:
+    """The inverse of `liggghts_rolling_friction`: a LIGGGHTS coefficient in ``convention``."""
+    return liggghts_value / liggghts_rolling_friction(
+        1.0, convention, particle_radius_m, partner_radius_m
+    )

@@ -1,0 +1,156 @@
+from pathlib import Path
+
+import pytest
+
+from demcal.case import Case, apply_override, case_from_dict, load_case, parse_yaml
+from demcal.errors import CaseError
+
+from .conftest import CASES, write
+
+
+def error_of(data: dict) -> str:
+    with pytest.raises(CaseError) as info:
+        case_from_dict(data, "c.yaml")
+    message = str(info.value)
+    assert "\n" not in message
+    return message
+
+
+def test_defaults_are_the_reference_scene():
+    case = Case()
+    assert case.particles.count == 2000
+    assert case.particles.diameter_m == 0.010
+    assert case.material.elastic.youngs_pa == pytest.approx(2.16e8, rel=1e-3)
+    assert case.material.static_friction.pp == 0.4
+    assert case.material.static_friction.pw == 0.6
+    assert case.material.rolling_friction.convention == "length_m"
+    assert case.geometry.box_length_d == 40
+    assert case.geometry.plate_width_d == 30
+    assert case.run.time_step_fraction == 0.2
+    assert case.run.settle_time_s == 1.0
+
+
+def test_reference_case_file_is_the_reference_scene():
+    case = load_case(CASES / "glass_spheres.yaml")
+    assert case.model_dump(exclude={"name", "description"}) == Case().model_dump(
+        exclude={"name", "description"}
+    )
+
+
+def test_shipped_cases_load():
+    for path in CASES.glob("*.yaml"):
+        assert load_case(path).name
+
+
+@pytest.mark.parametrize(
+    ("data", "key", "hint"),
+    [
+        (
+            {"material": {"elastic": {"poisson_ratio": 0.5}}},
+            "material.elastic.poisson_ratio",
+            "0.5",
+        ),
+        ({"material": {"elastic": {"poisson_ratio": 0.0}}}, "material.elastic.poisson_ratio", "0"),
+        ({"material": {"static_friction": {"pp": -0.1}}}, "material.static_friction.pp", "0"),
+        ({"particles": {"count": 0}}, "particles.count", "1"),
+        ({"particles": {"count": 2.5}}, "particles.count", "integer"),
+        ({"particles": {"diameter_m": "10 mm"}}, "particles.diameter_m", "number"),
+        ({"particles": {"diameter_m": float("nan")}}, "particles.diameter_m", "finite"),
+        ({"run": {"time_step_fraction": 1.0}}, "run", "Rayleigh"),
+        ({"run": {"time_step_fraction": 0}}, "run.time_step_fraction", "0"),
+        ({"material": {"restitution": {"pp": 0}}}, "material.restitution.pp", "0"),
+        ({"material": {"restitution": {"pw": 1.2}}}, "material.restitution.pw", "1"),
+        ({"particles": {"colour": "red"}}, "particles.colour", "count, density_kg_m3, diameter_m"),
+        ({"partciles": {}}, "partciles", "particles"),
+        ({"material": {"rolling_friction": {"pp": 0.1, "pw": 0.1}}}, "convention", "required"),
+        (
+            {"material": {"rolling_friction": {"convention": "mm", "pp": 0.1, "pw": 0.1}}},
+            "material.rolling_friction.convention",
+            "length_m",
+        ),
+        ({"geometry": {"plate_width_d": 40}}, "geometry", "box_length_d"),
+        ({"particles": {"count": 5000}}, "particles.count", "bed_height_d"),
+        ({"material": {"elastic": {"youngs_modulus_pa": 1e6}}}, "material.elastic", "5e+06"),
+        (
+            {"material": {"elastic": {"youngs_modulus_pa": 1e8, "shear_modulus_pa": 4e7}}},
+            "material.elastic",
+            "not both",
+        ),
+        ({"run": {"max_time_s": 2.0}}, "run", "max_time_s"),
+        ({"measure": {"band": [0.8, 0.2]}}, "measure", "low < high"),
+        ({"name": "../etc"}, "name", "pattern"),
+        ({"mpi_ranks": 0}, "mpi_ranks", "1"),
+    ],
+)
+def test_invalid_values_name_the_key(data, key, hint):
+    message = error_of(data)
+    assert message.startswith("c.yaml: ")
+    assert key in message
+    assert hint in message
+
+
+def test_unsafe_time_step_is_opt_in():
+    case = case_from_dict({"run": {"time_step_fraction": 5.0, "unsafe_time_step": True}})
+    assert case.run.time_step_fraction == 5.0
+
+
+def test_case_is_immutable():
+    case = Case()
+    with pytest.raises(Exception):  # noqa: B017 - pydantic's frozen-instance error
+        case.particles.count = 3  # type: ignore[misc]
+
+
+def test_yaml_reads_exponents_as_floats():
+    assert parse_yaml("a: 1e-4\nb: 5.0e-5\nc: -2E3", "t") == {"a": 1e-4, "b": 5e-5, "c": -2000.0}
+
+
+@pytest.mark.parametrize(
+    ("text", "hint"),
+    [
+        ("a: 1\na: 2\n", "duplicate key 'a'"),
+        ("a: [1, 2\n", "not valid YAML"),
+        ("a: !!python/object/apply:os.system ['echo hi']\n", "not valid YAML"),
+    ],
+)
+def test_bad_yaml(text, hint):
+    with pytest.raises(CaseError, match=hint):
+        parse_yaml(text, "t.yaml")
+
+
+def test_non_mapping_document(tmp_path: Path):
+    path = write(tmp_path / "list.yaml", "- 1\n- 2\n")
+    with pytest.raises(CaseError, match="must be a mapping"):
+        load_case(path)
+
+
+def test_missing_file(tmp_path: Path):
+    with pytest.raises(CaseError, match="cannot read case file"):
+        load_case(tmp_path / "nope.yaml")
+
+
+def test_overrides_apply_and_validate(tmp_path: Path):
+    path = write(tmp_path / "c.yaml", "particles: {count: 100}\n")
+    case = load_case(
+        path, ["material.static_friction.pp=0.9", "run.seed=7", "measure.band=[0.1, 0.9]"]
+    )
+    assert case.material.static_friction.pp == 0.9
+    assert case.run.seed == 7
+    assert case.measure.band == (0.1, 0.9)
+    assert case.particles.count == 100
+    with pytest.raises(CaseError, match=r"material\.static_friction\.pp"):
+        load_case(path, ["material.static_friction.pp=-1"])
+
+
+@pytest.mark.parametrize(
+    ("assignment", "hint"),
+    [
+        ("material.static_friction.pp", "key.path=value"),
+        ("Material..pp=1", "dot-separated"),
+        ("particles=3", "with keys: count"),
+        ("particles.count.x=3", "not a section"),
+        ("particles.count={a: 1}", "not a mapping"),
+    ],
+)
+def test_malformed_overrides(assignment, hint):
+    with pytest.raises(CaseError, match=hint):
+        case_from_dict(apply_override({"particles": {"count": 5}}, assignment), "c")
