@@ -1,0 +1,281 @@
+"""Plan one flow-box run: geometry in metres, time step, stages, deck features.
+
+Pure numbers derived from a validated `Case`; no templates, no files. The frame is
+flowbox.md's: x along the box (plate centred on x = 0), y across it (front wall
+y = 0, back wall y = thickness), z up (plate top at z = 0).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from demcal.case import Case
+from demcal.physics import (
+    STANDARD_GRAVITY_M_S2,
+    free_fall_speed,
+    hertz_contact_time,
+    liggghts_rolling_friction,
+    rayleigh_time_step,
+    sphere_mass,
+)
+
+# The neighbour skin as a fraction of the particle diameter (LIGGGHTS tutorials use
+# 0.2 d); insertion keeps r + skin from walls, as fix wall/gran requires for meshes.
+SKIN_FRACTION_OF_DIAMETER = 0.2
+# Grains this far below the plate have left the heap for good and are deleted at each
+# rest check, so that the catch below costs no computation.
+DELETE_BELOW_PLATE_D = 2.0
+# Insert a batch every this long while filling (s), and allow this many fill times at
+# most for the last grains to find room.
+FILL_BATCH_INTERVAL_S = 0.05
+FILL_TIME_ALLOWANCE = 3.0
+
+
+@dataclass(frozen=True)
+class Box:
+    """Walls, plate and gates in metres."""
+
+    x_min: float
+    x_max: float
+    y_front: float
+    y_back: float
+    z_top: float
+    plate_x_min: float
+    plate_x_max: float
+    plate_z: float
+    gate_width: float
+    catch_z: float
+
+
+@dataclass(frozen=True)
+class Region:
+    """An axis-aligned block in metres."""
+
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+    z_min: float
+    z_max: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Contact coefficients as LIGGGHTS takes them (atom type 1 grains, type 2 walls)."""
+
+    youngs_particle_pa: float
+    poisson_particle: float
+    youngs_wall_pa: float
+    poisson_wall: float
+    restitution_pp: float
+    restitution_pw: float
+    friction_pp: float
+    friction_pw: float
+    rolling_pp: float
+    rolling_pw: float
+
+    @property
+    def rolling_friction(self) -> bool:
+        """Whether the deck needs the epsd2 rolling-friction model at all."""
+        return self.rolling_pp > 0.0 or self.rolling_pw > 0.0
+
+
+@dataclass(frozen=True)
+class Stages:
+    """Step counts of each stage (LIGGGHTS counts steps, not seconds)."""
+
+    fill_batch_steps: int
+    fill_rate_per_s: float
+    fill_max_time_s: float
+    settle_steps: int
+    gate_steps: int
+    gate_speed_m_s: float
+    check_steps: int
+    hold_checks: int
+    max_time_s: float
+    thermo_steps: int
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a deck needs, in SI units."""
+
+    radius_m: float
+    diameter_m: float
+    count: int
+    density_kg_m3: float
+    grain_mass_kg: float
+    contact: Contact
+    box: Box
+    domain: Region
+    fill_region: Region
+    on_plate: Region
+    in_box: Region
+    delete_below_z: float
+    skin_m: float
+    rayleigh_time_s: float
+    hertz_time_s: float
+    time_step_s: float
+    stages: Stages
+    ke_threshold_j: float
+    seeds: tuple[int, int, int]
+    mpi_ranks: int
+
+
+def is_prime(n: int) -> bool:
+    """Primality by trial division (n is at most a few million here)."""
+    if n < 2:
+        return False
+    if n % 2 == 0:
+        return n == 2
+    return all(n % k for k in range(3, math.isqrt(n) + 1, 2))
+
+
+def next_prime(n: int) -> int:
+    """The smallest prime ≥ n."""
+    while not is_prime(n):
+        n += 1
+    return n
+
+
+def liggghts_seeds(seed: int) -> tuple[int, int, int]:
+    """Three distinct primes > 10000 for LIGGGHTS' random generators, from one user seed.
+
+    LIGGGHTS wants prime seeds above 10000 for particletemplate, particledistribution
+    and insertion; spacing by 1000 keeps the three streams of one seed distinct and
+    every seed's triple different.
+    """
+    base = 10_007 + 3_000 * seed
+    first = next_prime(base)
+    second = next_prime(base + 1_000)
+    third = next_prime(base + 2_000)
+    return first, second, third
+
+
+def plan_scene(case: Case) -> Scene:
+    """Derive the run plan from a case."""
+    d = case.particles.diameter_m
+    r = d / 2.0
+    g = case.geometry
+    m = case.material
+    run = case.run
+
+    length = g.box_length_d * d
+    thickness = g.box_thickness_d * d
+    height = g.box_height_d * d
+    plate = g.plate_width_d * d
+    gate = (length - plate) / 2.0
+    catch_z = -g.catch_depth_d * d
+    box = Box(
+        x_min=-length / 2.0,
+        x_max=length / 2.0,
+        y_front=0.0,
+        y_back=thickness,
+        z_top=height,
+        plate_x_min=-plate / 2.0,
+        plate_x_max=plate / 2.0,
+        plate_z=0.0,
+        gate_width=gate,
+        catch_z=catch_z,
+    )
+    skin = SKIN_FRACTION_OF_DIAMETER * d
+    margin = 2.0 * d
+    # The gates slide outward by their own width (plus the rounding of their last
+    # step), so the domain reaches past the side walls to hold them.
+    domain = Region(
+        x_min=box.x_min - 1.1 * gate - margin,
+        x_max=box.x_max + 1.1 * gate + margin,
+        y_min=-margin,
+        y_max=thickness + margin,
+        z_min=catch_z - margin,
+        z_max=height + margin,
+    )
+    clearance = r + skin
+    fill_region = Region(
+        x_min=box.x_min + clearance,
+        x_max=box.x_max - clearance,
+        y_min=clearance,
+        y_max=thickness - clearance,
+        z_min=box.plate_z + clearance,
+        z_max=g.fill_height_d * d,
+    )
+    on_plate = Region(
+        x_min=box.plate_x_min,
+        x_max=box.plate_x_max,
+        y_min=box.y_front,
+        y_max=box.y_back,
+        z_min=box.plate_z,
+        z_max=domain.z_max,
+    )
+    in_box = Region(
+        x_min=box.x_min,
+        x_max=box.x_max,
+        y_min=box.y_front,
+        y_max=box.y_back,
+        z_min=catch_z,
+        z_max=domain.z_max,
+    )
+
+    e = m.elastic
+    rayleigh = rayleigh_time_step(r, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio)
+    dt = run.time_step_fraction * rayleigh
+    impact = free_fall_speed(fill_region.z_max - box.plate_z)
+    hertz = hertz_contact_time(
+        r, case.particles.density_kg_m3, e.youngs_pa, e.poisson_ratio, max(impact, 0.1)
+    )
+
+    rf = m.rolling_friction
+    contact = Contact(
+        youngs_particle_pa=e.youngs_pa,
+        poisson_particle=e.poisson_ratio,
+        youngs_wall_pa=case.wall.youngs_pa,
+        poisson_wall=case.wall.poisson_ratio,
+        restitution_pp=m.restitution.pp,
+        restitution_pw=m.restitution.pw,
+        friction_pp=m.static_friction.pp,
+        friction_pw=m.static_friction.pw,
+        rolling_pp=liggghts_rolling_friction(rf.pp, rf.convention, r, r),
+        rolling_pw=liggghts_rolling_friction(rf.pw, rf.convention, r, math.inf),
+    )
+
+    def steps(seconds: float) -> int:
+        return max(1, math.ceil(seconds / dt - 1e-9))
+
+    gate_steps = steps(run.gate_open_time_s)
+    check_steps = steps(run.rest.check_interval_s)
+    stages = Stages(
+        fill_batch_steps=steps(min(FILL_BATCH_INTERVAL_S, run.fill_time_s)),
+        fill_rate_per_s=case.particles.count / run.fill_time_s,
+        fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
+        settle_steps=steps(run.settle_time_s) if run.settle_time_s > 0 else 0,
+        gate_steps=gate_steps,
+        gate_speed_m_s=gate / (gate_steps * dt),
+        check_steps=check_steps,
+        hold_checks=max(1, math.ceil(run.rest.hold_time_s / (check_steps * dt) - 1e-9)),
+        max_time_s=run.max_time_s,
+        thermo_steps=check_steps,
+    )
+    mass = sphere_mass(r, case.particles.density_kg_m3)
+    return Scene(
+        radius_m=r,
+        diameter_m=d,
+        count=case.particles.count,
+        density_kg_m3=case.particles.density_kg_m3,
+        grain_mass_kg=mass,
+        contact=contact,
+        box=box,
+        domain=domain,
+        fill_region=fill_region,
+        on_plate=on_plate,
+        in_box=in_box,
+        delete_below_z=box.plate_z - DELETE_BELOW_PLATE_D * d,
+        skin_m=skin,
+        rayleigh_time_s=rayleigh,
+        hertz_time_s=hertz,
+        time_step_s=dt,
+        stages=stages,
+        ke_threshold_j=run.rest.ke_ratio * mass * STANDARD_GRAVITY_M_S2 * d,
+        seeds=liggghts_seeds(run.seed),
+        mpi_ranks=case.mpi_ranks,
+    )

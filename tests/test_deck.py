@@ -1,0 +1,107 @@
+import os
+import re
+from dataclasses import fields, is_dataclass
+
+import pytest
+
+from demcal.case import case_from_dict, load_case
+from demcal.deck import format_number, render_deck, render_run
+from demcal.scene import Scene, liggghts_seeds, plan_scene
+
+from .conftest import CASES
+
+GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres.in.flowbox"
+
+
+def deck_of(data: dict) -> str:
+    return render_deck(plan_scene(case_from_dict(data)))
+
+
+def test_reference_deck_matches_golden_file():
+    deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
+    if os.environ.get("DEMCAL_UPDATE_GOLDEN"):
+        GOLDEN.write_text(deck)
+    assert deck == GOLDEN.read_text(), "set DEMCAL_UPDATE_GOLDEN=1 to accept a deliberate change"
+
+
+def test_reference_deck_has_the_reference_numbers():
+    deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
+    assert re.search(r"^timestep\s+1\.86\d*e-05$", deck, re.M)
+    assert "youngsModulus peratomtype 216060000 216060000" in deck
+    assert "coefficientFriction peratomtypepair 2 0.4 0.6 0.6 0.6" in deck
+    assert "coefficientRollingFriction peratomtypepair 2 0.02 0.02 0.02 0.02" in deck
+    assert "xplane -0.2" in deck and "xplane 0.2" in deck
+    assert "yplane 0.04" in deck
+    assert "nparticles 2000" in deck
+    assert "processors" not in deck
+
+
+def test_no_rolling_friction_model_when_mu_r_is_zero():
+    deck = deck_of({"material": {"rolling_friction": {"convention": "length_m", "pp": 0, "pw": 0}}})
+    assert "rolling_friction" not in deck
+    assert "coefficientRollingFriction" not in deck
+    assert "model hertz tangential history primitive" in deck
+
+
+def test_mpi_ranks_split_the_long_axis():
+    assert re.search(r"^processors\s+2 1 1$", deck_of({"mpi_ranks": 2}), re.M)
+
+
+def test_meshes_cover_plate_and_gates():
+    run = render_run(plan_scene(case_from_dict({})))
+    assert set(run.files) == {
+        "in.flowbox",
+        "meshes/plate.stl",
+        "meshes/gate_left.stl",
+        "meshes/gate_right.stl",
+    }
+    plate = run.files["meshes/plate.stl"]
+    assert plate.count("facet normal 0 0 1") == 2
+    assert "vertex -0.15 0.0 0.0" in plate and "vertex 0.15 0.04 0.0" in plate
+    assert "vertex -0.2 0.0 0.0" in run.files["meshes/gate_left.stl"]
+
+
+def test_seeds_are_distinct_primes_above_10000():
+    for seed in (0, 1, 2, 999_999):
+        triple = liggghts_seeds(seed)
+        assert len(set(triple)) == 3
+        assert all(p > 10000 and all(p % k for k in range(2, int(p**0.5) + 1)) for p in triple)
+    assert liggghts_seeds(1) != liggghts_seeds(2)
+    assert f"seed {liggghts_seeds(4)[2]}" in deck_of({"run": {"seed": 4}})
+
+
+def _strings_in(value, path="scene"):
+    if isinstance(value, str):
+        yield path
+    elif is_dataclass(value):
+        for f in fields(value):
+            yield from _strings_in(getattr(value, f.name), f"{path}.{f.name}")
+    elif isinstance(value, (tuple, list)):
+        for i, item in enumerate(value):
+            yield from _strings_in(item, f"{path}[{i}]")
+
+
+def test_scene_holds_numbers_only():
+    # The deck context is the scene: with no string in it, no case text can reach a deck.
+    scene = plan_scene(case_from_dict({"name": "x", "description": "shell rm -rf /"}))
+    assert isinstance(scene, Scene)
+    assert list(_strings_in(scene)) == []
+
+
+def test_case_strings_never_reach_the_deck():
+    deck = deck_of({"name": "evil_name", "description": "shell touch /tmp/pwned\ninclude x"})
+    assert "evil_name" not in deck and "pwned" not in deck
+    assert not re.search(r"^\s*(shell|include)\b", deck, re.M)
+
+
+@pytest.mark.parametrize("bad", ["1; shell ls", None, True, float("nan"), float("inf")])
+def test_number_filter_refuses_non_numbers(bad):
+    with pytest.raises((TypeError, ValueError)):
+        format_number(bad)
+
+
+def test_number_filter_formats():
+    assert format_number(2000) == "2000"
+    assert format_number(0.0) == "0.0"
+    assert format_number(-0.0) == "0.0"
+    assert format_number(1.8617821607565516e-05) == "1.86178216076e-05"
