@@ -1,0 +1,273 @@
+"""The ``demcal`` command line: argument parsing, progress and one-line errors.
+
+Every `DemcalError` becomes one line on stderr and exit code 2; a run that ends but
+not ``ok`` exits 1. The work itself lives in the library modules.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn
+from rich.table import Table
+
+from demcal import __version__
+from demcal.calibration import CalibrationRequest, calibrate
+from demcal.case import Case, load_case
+from demcal.deck import render_deck
+from demcal.dump import read_final_snapshot
+from demcal.errors import DemcalError
+from demcal.repose import Frame, ReposeResult, measure_heap
+from demcal.runner import frame_of, reading_of, run_case
+from demcal.scene import plan_scene
+
+app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    help="Calibrate DEM material parameters against the flow-box angle of repose (LIGGGHTS).",
+)
+out = Console()
+err = Console(stderr=True)
+
+CasePath = Annotated[Path, typer.Argument(help="Case file (YAML).", show_default=False)]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override a case value: key.path=value (repeatable)."),
+]
+JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout, nothing else.")]
+
+
+@contextlib.contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn a DemcalError into one line on stderr and exit code 2."""
+    try:
+        yield
+    except DemcalError as error:
+        err.print(f"demcal: error: {error}", markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(2) from None
+
+
+def _version(value: bool) -> None:
+    if value:
+        out.print(f"demcal {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Show the version.")
+    ] = False,
+) -> None:
+    """demcal: the flow-box angle of repose from real LIGGGHTS runs."""
+
+
+def _load(case_path: Path, sets: list[str] | None, extra: list[str]) -> Case:
+    return load_case(case_path, [*(sets or []), *extra])
+
+
+def _fmt(value: Any) -> str:
+    return "—" if value is None else f"{value:.1f}"
+
+
+@app.command()
+def run(
+    case_path: CasePath,
+    seed: Annotated[int | None, typer.Option(help="Random seed (run.seed).")] = None,
+    sets: SetOption = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    np: Annotated[int | None, typer.Option("--np", help="MPI ranks (mpi_ranks).")] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Run one flow-box simulation and measure the four-sided angle of repose."""
+    with user_errors():
+        extra = []
+        if seed is not None:
+            extra.append(f"run.seed={seed}")
+        if np is not None:
+            extra.append(f"mpi_ranks={np}")
+        case = _load(case_path, sets, extra)
+        result = _run_with_progress(case, out_dir, show=not as_json and err.is_terminal)
+    if as_json:
+        sys.stdout.write(json.dumps(result, indent=2) + "\n")
+    else:
+        _print_run(case, result)
+    if result["status"] != "ok":
+        raise typer.Exit(1)
+
+
+def _run_with_progress(case: Case, out_dir: Path, show: bool) -> dict[str, Any]:
+    if not show:
+        return run_case(case, out_dir)
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:.2f} / {task.total:.0f} s simulated · {task.fields[stage]}"),
+    )
+    with Progress(*columns, console=err, transient=True) as progress:
+        task = progress.add_task(case.name, total=case.run.max_time_s, stage="start")
+
+        def update(sim_time: float, stage: str) -> None:
+            progress.update(task, completed=sim_time, stage=stage)
+
+        return run_case(case, out_dir, on_progress=update)
+
+
+def _print_run(case: Case, result: dict[str, Any]) -> None:
+    cached = " (cached)" if result.get("cached") else ""
+    out.print(f"{case.name}  seed {result['seed']}  status [bold]{result['status']}[/]{cached}")
+    out.print(f"  {result['message']}", markup=False)
+    if result["status"] == "ok":
+        _print_angles(result)
+        out.print(
+            f"  grains on plate {result['n_on_plate']} of {result['n_particles']}"
+            f" · simulated {result['simulated_time_s']:.2f} s · Δt {result['time_step_s']:.3g} s"
+            f" ({case.run.time_step_fraction:g} T_R)"
+        )
+    out.print(
+        f"  wall time {result['wall_time_s']:.1f} s (LIGGGHTS {result['liggghts_wall_s']:.1f} s)"
+    )
+    out.print(f"  run directory {result['run_dir']}", markup=False, soft_wrap=True)
+
+
+def _print_angles(result: dict[str, Any]) -> None:
+    reading = result.get("reading") or {}
+    out.print(f"  angle of repose (°), reading: {reading.get('method', '?')}")
+    table = Table(box=None, padding=(0, 2))
+    table.add_column("flank")
+    table.add_column("front", justify="right")
+    table.add_column("back", justify="right")
+    table.add_column("mean", justify="right")
+    for side in ("left", "right"):
+        table.add_row(
+            side,
+            _fmt(result[f"beta_{side}_front"]),
+            _fmt(result[f"beta_{side}_back"]),
+            _fmt(result[f"beta_{side}"]),
+        )
+    out.print(table)
+    out.print(f"  [bold]β = {_fmt(result['beta'])}°[/]")
+
+
+@app.command()
+def measure(
+    dump: Annotated[Path, typer.Argument(help="A LIGGGHTS dump custom file.", show_default=False)],
+    case_path: Annotated[
+        Path | None,
+        typer.Option("--case", help="Case whose frame and reading to use (default: flowbox.md)."),
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Measure the four-sided angle of repose of a dumped heap."""
+    with user_errors():
+        if case_path is not None:
+            case = load_case(case_path)
+            frame, reading = frame_of(plan_scene(case)), reading_of(case)
+        else:
+            frame, reading = Frame.reference(), None
+        snapshot = read_final_snapshot(dump)
+        heap = measure_heap(
+            snapshot.column("x"),
+            snapshot.column("y"),
+            snapshot.column("z"),
+            snapshot.column("radius"),
+            frame,
+            reading,
+        )
+    summary = heap.summary()
+    if as_json:
+        sys.stdout.write(json.dumps(summary, indent=2) + "\n")
+        return
+    _print_measure(heap)
+
+
+def _print_measure(heap: ReposeResult) -> None:
+    result = heap.summary()
+    _print_angles(result)
+    out.print(f"  grains on plate {heap.n_on_plate}")
+
+
+@app.command()
+def deck(case_path: CasePath, sets: SetOption = None) -> None:
+    """Print the rendered LIGGGHTS deck of a case (nothing is run)."""
+    with user_errors():
+        text = render_deck(plan_scene(_load(case_path, sets, [])))
+    sys.stdout.write(text)
+
+
+@app.command("calibrate")
+def calibrate_command(
+    case_path: CasePath,
+    target: Annotated[float, typer.Option(help="Measured angle of repose to match (°).")],
+    tolerance: Annotated[
+        float | None,
+        typer.Option(help="Tolerance floor (°); the tolerance is max(this, 2 standard errors)."),
+    ] = None,
+    replicates: Annotated[int | None, typer.Option(help="Seeds per rung (default 3).")] = None,
+    max_runs: Annotated[int | None, typer.Option(help="Budget of LIGGGHTS runs (30).")] = None,
+    jobs: Annotated[int, typer.Option(help="Runs at once.")] = 1,
+    out_dir: Annotated[
+        Path | None,
+        typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
+    ] = None,
+    runs_dir: Annotated[Path, typer.Option("--runs", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    sets: SetOption = None,
+    fresh: Annotated[bool, typer.Option(help="Start over instead of resuming.")] = False,
+    oversubscribe: Annotated[
+        bool, typer.Option(help="Allow jobs × MPI ranks above the core count.")
+    ] = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
+    extra = [*(sets or [])]
+    for key, value in (
+        ("tolerance_deg", tolerance),
+        ("replicates", replicates),
+        ("max_runs", max_runs),
+    ):
+        if value is not None:
+            extra.append(f"calibration.{key}={value}")
+    request = CalibrationRequest(
+        case_path=case_path,
+        target=target,
+        out_dir=out_dir,
+        runs_dir=runs_dir,
+        overrides=tuple(extra),
+        jobs=jobs,
+        fresh=fresh,
+        oversubscribe=oversubscribe,
+    )
+
+    def progress(line: str) -> None:
+        err.print(line, markup=False, highlight=False)
+
+    with user_errors():
+        summary = calibrate(request, on_progress=progress)
+    if as_json:
+        sys.stdout.write(json.dumps(summary, indent=2) + "\n")
+    else:
+        out.print(f"[bold]{summary['status']}[/]: {summary['message']}")
+        out.print(
+            f"  μs_pp {summary['mu_s_pp']:g}  μr_pp {summary['mu_r_pp']:g}  "
+            f"μs_pw {summary['mu_s_pw']:g}  μr_pw {summary['mu_r_pw']:g}"
+            f"  ({summary['rolling_friction_convention']})"
+        )
+        out.print(
+            f"  runs {summary['runs']} · wall time {summary['wall_time_s']:.0f} s · "
+            f"case {summary['calibrated_case']}",
+            markup=False,
+        )
+    if summary["status"] != "converged":
+        raise typer.Exit(1)

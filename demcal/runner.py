@@ -1,0 +1,403 @@
+"""Run one flow-box case with LIGGGHTS in its own run directory.
+
+Three verbs over one directory (after ASE's calculators): write the rendered files,
+execute LIGGGHTS under the launch profile, read the results. The directory is named
+by a hash of every rendered file (the deck holds the seeds and the MPI grid), so an
+edited template or case can never reuse a stale result, and a finished ``ok`` run is
+reused instead of rerun.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from demcal import __version__
+from demcal.atomic import write_json_atomic, write_text_atomic
+from demcal.case import Case
+from demcal.deck import DECK_NAME, RenderedRun, render_run
+from demcal.dump import read_final_snapshot
+from demcal.errors import DemcalError, MeasureError, SetupError
+from demcal.logscan import LogScan, scan_line
+from demcal.physics import STANDARD_GRAVITY_M_S2
+from demcal.profile import Profile, load_profile
+from demcal.repose import Frame, Reading, measure_heap
+from demcal.scene import Scene, plan_scene
+
+RESULT_NAME = "result.json"
+LOG_NAME = "log.liggghts"
+SCREEN_NAME = "screen.txt"
+FINAL_DUMP = "dump/final.dump"
+HASH_LENGTH = 12
+# Kinetic energy per grain above this multiple of m g (box height + catch depth) —
+# more than the fall could ever give — means the integration is creating energy.
+ENERGY_BLOWUP_FACTOR = 2.0
+
+Progress = Callable[[float, str], None]
+
+
+@dataclass(frozen=True)
+class Execution:
+    """How the LIGGGHTS process ended."""
+
+    exit_code: int | None
+    wall_s: float
+    timed_out: bool
+    scan: LogScan
+
+
+def run_key(rendered: RenderedRun) -> str:
+    """sha256 over every rendered file (path and text), in path order."""
+    digest = hashlib.sha256()
+    for path in sorted(rendered.files):
+        digest.update(path.encode())
+        digest.update(b"\0")
+        digest.update(rendered.files[path].encode())
+        digest.update(b"\0")
+    return digest.hexdigest()
+
+
+def files_key(run_dir: Path, names: list[str]) -> str | None:
+    """The same hash over files as they are on disk (None if one is missing)."""
+    try:
+        files = {name: (run_dir / name).read_text(encoding="utf-8") for name in names}
+    except (OSError, UnicodeDecodeError):
+        return None
+    return run_key(RenderedRun(files=files))
+
+
+@contextlib.contextmanager
+def run_lock(run_dir: Path) -> Iterator[None]:
+    """Hold an exclusive lock on a run directory; refuse if another demcal holds it."""
+    handle = open(run_dir / ".lock", "w")  # noqa: SIM115 - held for the block
+    try:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise DemcalError(
+                f"{run_dir}: another demcal process is running this case; wait for it"
+            ) from None
+        yield
+    finally:
+        handle.close()
+
+
+def cached_result(run_dir: Path, key: str) -> dict[str, Any] | None:
+    """A finished ``ok`` result of this exact run, re-checked against its files, or None."""
+    path = run_dir / RESULT_NAME
+    try:
+        result = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(result, dict) or result.get("status") != "ok":
+        return None
+    if result.get("run_key") != key or files_key(run_dir, result.get("files", [])) != key:
+        return None
+    if not (run_dir / FINAL_DUMP).is_file():
+        return None
+    return result
+
+
+def prepare_run_dir(run_dir: Path, rendered: RenderedRun) -> None:
+    """Clear what an earlier attempt left and write the rendered files."""
+    for name in (RESULT_NAME, LOG_NAME, SCREEN_NAME):
+        (run_dir / name).unlink(missing_ok=True)
+    shutil.rmtree(run_dir / "dump", ignore_errors=True)
+    (run_dir / "dump").mkdir()
+    for name, text in rendered.files.items():
+        target = run_dir / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(target, text)
+
+
+def _kill_group(process: subprocess.Popen[str]) -> None:
+    """End LIGGGHTS and everything it started (mpirun ranks): TERM, then KILL."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGTERM)
+    try:
+        process.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+
+
+def execute(
+    command: list[str],
+    run_dir: Path,
+    wall_clock_limit_s: float,
+    on_progress: Progress | None = None,
+) -> Execution:
+    """Run ``command`` in ``run_dir`` (stdin closed, own process group), stream its screen.
+
+    The screen is copied to ``screen.txt`` and scanned line by line; past the wall-clock
+    limit the whole process group is killed.
+    """
+    scan = LogScan()
+    start = time.monotonic()
+    try:
+        process = subprocess.Popen(
+            command,
+            cwd=run_dir,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            errors="replace",
+            start_new_session=True,
+        )
+    except OSError as err:
+        raise SetupError(f"cannot start {command[0]!r}: {err.strerror}") from None
+
+    def pump() -> None:
+        in_thermo = False
+        assert process.stdout is not None
+        with open(run_dir / SCREEN_NAME, "w", encoding="utf-8") as screen:
+            for line in process.stdout:
+                screen.write(line)
+                in_thermo = scan_line(scan, line, in_thermo)
+                if on_progress is not None and line.startswith("DEMCAL "):
+                    latest = scan.checks[-1].time_s if scan.checks else 0.0
+                    on_progress(latest, scan.stage or "")
+
+    reader = threading.Thread(target=pump, daemon=True)
+    reader.start()
+    timed_out = False
+    try:
+        process.wait(timeout=wall_clock_limit_s)
+    except subprocess.TimeoutExpired:
+        timed_out = True
+        _kill_group(process)
+    except BaseException:
+        # Ctrl-C or SIGTERM of demcal: leave no LIGGGHTS behind.
+        _kill_group(process)
+        raise
+    reader.join(timeout=10)
+    return Execution(
+        exit_code=process.returncode,
+        wall_s=time.monotonic() - start,
+        timed_out=timed_out,
+        scan=scan,
+    )
+
+
+def decide_status(execution: Execution, scene: Scene, wall_clock_limit_s: float) -> tuple[str, str]:
+    """(status, message) of a finished execution, from its exit code and its log."""
+    scan = execution.scan
+    blowup = (
+        ENERGY_BLOWUP_FACTOR
+        * scene.grain_mass_kg
+        * STANDARD_GRAVITY_M_S2
+        * (scene.box.z_top - scene.box.catch_z)
+    )
+    rayleigh = [p for kind, p in scan.timestep_warnings if kind == "rayleigh"]
+    hertz = [p for kind, p in scan.timestep_warnings if kind == "hertz"]
+    peak_ke = max(
+        scan.thermo_ke_per_atom_max_j,
+        max((c.ke_per_grain_j for c in scan.checks), default=0.0),
+    )
+    unstable_reasons = []
+    if rayleigh:
+        unstable_reasons.append(f"time step is {max(rayleigh):.0f} % of the Rayleigh time")
+    if hertz:
+        unstable_reasons.append(f"time step is {max(hertz):.0f} % of the Hertz contact time")
+    if scan.non_finite_thermo:
+        unstable_reasons.append("kinetic energy became NaN or infinite")
+    if peak_ke > blowup:
+        unstable_reasons.append(
+            f"kinetic energy per grain reached {peak_ke:.3g} J,"
+            f" more than the fall can give ({blowup / ENERGY_BLOWUP_FACTOR:.3g} J)"
+        )
+
+    if execution.timed_out:
+        return "failed", f"wall-clock limit of {wall_clock_limit_s:g} s reached; LIGGGHTS killed"
+    if unstable_reasons:
+        return "unstable", "; ".join(unstable_reasons)
+    if scan.errors:
+        return "failed", f"LIGGGHTS: {scan.errors[0]}"
+    if execution.exit_code != 0:
+        return "failed", f"LIGGGHTS exited with code {execution.exit_code} in stage {scan.stage}"
+    if scan.inserted is None:
+        return "failed", "LIGGGHTS ended before the fill finished (no insertion count in its log)"
+    if scan.inserted < scene.count:
+        return (
+            "failed",
+            f"inserted {scan.inserted} of {scene.count} grains: the fill region is too full",
+        )
+    if not scan.done:
+        return "failed", "LIGGGHTS ended before writing the final state"
+    if scan.escaped:
+        return "failed", f"{scan.escaped} grains escaped the box"
+    if scan.end == "not_settled":
+        return "not_settled", (
+            f"the heap was not at rest after {scan.end_time_s:.2f} s (run.max_time_s); "
+            "no angle is reported"
+        )
+    return "ok", f"at rest after {scan.end_time_s:.2f} s simulated"
+
+
+def frame_of(scene: Scene) -> Frame:
+    """The measurement frame of a planned scene."""
+    b = scene.box
+    return Frame(
+        plate_x_min=b.plate_x_min,
+        plate_x_max=b.plate_x_max,
+        plate_z=b.plate_z,
+        y_front=b.y_front,
+        y_back=b.y_back,
+    )
+
+
+def reading_of(case: Case) -> Reading:
+    """The flank reading a case asks for, in metres."""
+    d = case.particles.diameter_m
+    return Reading(
+        method=case.measure.method,
+        band=case.measure.band,
+        slab_width_m=case.measure.slab_width_d * d,
+        bin_width_m=case.measure.bin_width_d * d,
+    )
+
+
+ANGLE_KEYS = (
+    "beta",
+    "beta_left",
+    "beta_right",
+    "beta_left_front",
+    "beta_left_back",
+    "beta_right_front",
+    "beta_right_back",
+)
+
+
+def run_case(
+    case: Case,
+    out_dir: str | Path = "runs",
+    profile: Profile | None = None,
+    on_progress: Progress | None = None,
+) -> dict[str, Any]:
+    """Run (or reuse) one case; return the ``result.json`` mapping.
+
+    Raises DemcalError only when nothing could be run (bad setup, unwritable output);
+    a run that fails has status ``failed``, ``unstable`` or ``not_settled`` and no angle.
+    """
+    started = time.monotonic()
+    scene = plan_scene(case)
+    rendered = render_run(scene)
+    key = run_key(rendered)
+    run_dir = Path(out_dir).resolve() / key[:HASH_LENGTH]
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SetupError(f"{out_dir}: cannot create the run directory ({err.strerror})") from None
+    if not os.access(run_dir, os.W_OK):
+        raise SetupError(f"{run_dir}: run directory is not writable")
+    with run_lock(run_dir):
+        cached = cached_result(run_dir, key)
+        if cached is not None:
+            return {**cached, "cached": True}
+        command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
+        prepare_run_dir(run_dir, rendered)
+        execution = execute(command, run_dir, case.run.wall_clock_limit_s, on_progress)
+        status, message = decide_status(execution, scene, case.run.wall_clock_limit_s)
+        angles: dict[str, Any] = dict.fromkeys(ANGLE_KEYS)
+        measurement: dict[str, Any] = {}
+        n_on_plate = execution.scan.checks[-1].on_plate if execution.scan.checks else None
+        if status == "ok":
+            try:
+                snapshot = read_final_snapshot(run_dir / FINAL_DUMP)
+                heap = measure_heap(
+                    snapshot.column("x"),
+                    snapshot.column("y"),
+                    snapshot.column("z"),
+                    snapshot.column("radius"),
+                    frame_of(scene),
+                    reading_of(case),
+                )
+            except (MeasureError, DemcalError) as err:
+                status, message = "failed", f"measurement: {err}"
+            else:
+                measurement = heap.summary()
+                angles = {k: measurement.pop(k) for k in ANGLE_KEYS}
+                n_on_plate = measurement.pop("n_on_plate")
+        result = _result(
+            case,
+            scene,
+            run_dir,
+            key,
+            rendered,
+            execution,
+            status,
+            message,
+            angles,
+            measurement,
+            n_on_plate,
+            time.monotonic() - started,
+        )
+        write_json_atomic(run_dir / RESULT_NAME, result)
+        return {**result, "cached": False}
+
+
+def _result(
+    case: Case,
+    scene: Scene,
+    run_dir: Path,
+    key: str,
+    rendered: RenderedRun,
+    execution: Execution,
+    status: str,
+    message: str,
+    angles: dict[str, Any],
+    measurement: dict[str, Any],
+    n_on_plate: int | None,
+    wall_s: float,
+) -> dict[str, Any]:
+    b = scene.box
+    rf = case.material.rolling_friction
+    return {
+        "status": status,
+        "message": message,
+        **angles,
+        "reading": measurement.get("reading"),
+        "fit_quality": measurement.get("fit_quality"),
+        "n_particles": execution.scan.inserted,
+        "n_requested": scene.count,
+        "n_on_plate": n_on_plate,
+        "simulated_time_s": execution.scan.end_time_s,
+        "wall_time_s": wall_s,
+        "liggghts_wall_s": execution.wall_s,
+        "time_step_s": scene.time_step_s,
+        "rayleigh_time_s": scene.rayleigh_time_s,
+        "hertz_time_s": scene.hertz_time_s,
+        "seed": case.run.seed,
+        "mpi_ranks": scene.mpi_ranks,
+        "rolling_friction": {
+            "convention": rf.convention,
+            "pp": rf.pp,
+            "pw": rf.pw,
+            "liggghts_pp": scene.contact.rolling_pp,
+            "liggghts_pw": scene.contact.rolling_pw,
+        },
+        "run_dir": str(run_dir),
+        "final_dump": str(run_dir / FINAL_DUMP) if status == "ok" else None,
+        "plate": {"x_min": b.plate_x_min, "x_max": b.plate_x_max, "z": b.plate_z},
+        "walls": {"y_front": b.y_front, "y_back": b.y_back},
+        "exit_code": execution.exit_code,
+        "warnings": execution.scan.warnings[:20],
+        "case": case.model_dump(mode="json"),
+        "versions": {"demcal": __version__, "liggghts": execution.scan.liggghts_version},
+        "run_key": key,
+        "files": sorted(rendered.files),
+    }

@@ -1,0 +1,101 @@
+import json
+from pathlib import Path
+
+import numpy as np
+from typer.testing import CliRunner
+
+from demcal import __version__
+from demcal.cli import app
+
+from .conftest import CASES, write
+from .heaps import heap_surface, two_wall_heap
+
+runner = CliRunner()
+
+
+def test_version():
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0
+    assert __version__ in result.stdout
+
+
+def test_deck_prints_the_deck_with_overrides():
+    result = runner.invoke(
+        app, ["deck", str(CASES / "glass_spheres.yaml"), "--set", "material.static_friction.pp=0.9"]
+    )
+    assert result.exit_code == 0
+    assert "coefficientFriction peratomtypepair 2 0.9 0.6 0.6 0.6" in result.stdout
+    assert result.stdout.startswith("# demcal flow-box deck")
+
+
+def test_bad_case_is_one_line_and_exit_2(tmp_path: Path):
+    case = write(tmp_path / "bad.yaml", "material:\n  elastic: {poisson_ratio: 0.7}\n")
+    result = runner.invoke(app, ["run", str(case), "--out", str(tmp_path / "runs")])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "material.elastic.poisson_ratio" in lines[0]
+    assert "Traceback" not in result.output
+    assert not (tmp_path / "runs").exists()  # nothing written
+
+
+def test_bad_set_is_exit_2(tmp_path: Path):
+    result = runner.invoke(app, ["deck", str(CASES / "smoke.yaml"), "--set", "nonsense"])
+    assert result.exit_code == 2
+    assert "key.path=value" in result.stderr
+
+
+def _dump_text(grains: np.ndarray) -> str:
+    head = (
+        "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n"
+        f"{len(grains)}\nITEM: BOX BOUNDS ff ff ff\n-0.3 0.3\n-0.02 0.06\n-0.2 0.4\n"
+        "ITEM: ATOMS id type x y z radius \n"
+    )
+    rows = "".join(
+        f"{i + 1} 1 {x:.6g} {y:.6g} {z:.6g} {r:.6g} \n" for i, (x, y, z, r) in enumerate(grains)
+    )
+    return head + rows
+
+
+def test_measure_a_dump_in_the_default_frame(tmp_path: Path):
+    surface = heap_surface(0.0, 0.08, 30.0, 30.0)
+    dump = tmp_path / "heap.dump"
+    dump.write_text(_dump_text(two_wall_heap(surface, surface)))
+    result = runner.invoke(app, ["measure", str(dump), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert abs(data["beta"] - 30.0) < 0.5
+    assert data["reading"]["method"] == "fit"
+
+
+def test_measure_garbage_dump_is_exit_2(tmp_path: Path):
+    dump = write(tmp_path / "bad.dump", "not a dump\n")
+    result = runner.invoke(app, ["measure", str(dump)])
+    assert result.exit_code == 2
+    assert "expected 'ITEM: TIMESTEP'" in result.stderr
+
+
+def test_run_json_prints_the_result_only(smoke_run):
+    out = Path(smoke_run["run_dir"]).parent
+    result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["status"] == "ok"
+    assert data["beta"] == smoke_run["beta"]
+
+
+def test_run_prints_angles(smoke_run):
+    out = Path(smoke_run["run_dir"]).parent
+    result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out)])
+    assert result.exit_code == 0
+    assert "β =" in result.stdout
+    assert "status ok" in result.stdout
+    assert smoke_run["run_dir"] in result.stdout.replace("\n", "")
+
+
+def test_failed_run_exits_1(tmp_path: Path, fake_liggghts):
+    fake_liggghts("import sys\nprint('ERROR: fake crash')\nsys.exit(3)\n")
+    result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(tmp_path)])
+    assert result.exit_code == 1
+    assert "status failed" in result.stdout
+    assert "β =" not in result.stdout
