@@ -145,7 +145,7 @@ class Geometry(_Strict):
     plate_width_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 30.0
     bed_height_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 12.0
     fill_height_d: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 36.0
-    catch_depth_d: Annotated[float, Field(ge=3, le=1000, allow_inf_nan=False)] = 10.0
+    catch_depth_d: Annotated[float, Field(ge=5, le=1000, allow_inf_nan=False)] = 10.0
 
     @model_validator(mode="after")
     def _fits(self) -> Geometry:

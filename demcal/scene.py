@@ -26,6 +26,11 @@ SKIN_FRACTION_OF_DIAMETER = 0.2
 # Grains this far below the plate have left the heap for good and are deleted at each
 # rest check, so that the catch below costs no computation.
 DELETE_BELOW_PLATE_D = 2.0
+# The gates open as trapdoors: they drop this far (in d) within the gate opening time,
+# past the deletion level, so grains that land on them are removed with the rest.
+# (Gates sliding sideways drag the bed's bottom layer into the side walls at the
+# gate's speed, which blows the run up when the wall friction is high.)
+GATE_DROP_D = DELETE_BELOW_PLATE_D + 1.5
 # Insert a batch every this long while filling (s), and allow this many fill times at
 # most for the last grains to find room.
 FILL_BATCH_INTERVAL_S = 0.05
@@ -90,7 +95,7 @@ class Stages:
     fill_max_time_s: float
     settle_steps: int
     gate_steps: int
-    gate_speed_m_s: float
+    gate_drop_speed_m_s: float
     check_steps: int
     hold_checks: int
     max_time_s: float
@@ -181,11 +186,9 @@ def plan_scene(case: Case) -> Scene:
     )
     skin = SKIN_FRACTION_OF_DIAMETER * d
     margin = 2.0 * d
-    # The gates slide outward by their own width (plus the rounding of their last
-    # step), so the domain reaches past the side walls to hold them.
     domain = Region(
-        x_min=box.x_min - 1.1 * gate - margin,
-        x_max=box.x_max + 1.1 * gate + margin,
+        x_min=box.x_min - margin,
+        x_max=box.x_max + margin,
         y_min=-margin,
         y_max=thickness + margin,
         z_min=catch_z - margin,
@@ -250,7 +253,7 @@ def plan_scene(case: Case) -> Scene:
         fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
         settle_steps=steps(run.settle_time_s) if run.settle_time_s > 0 else 0,
         gate_steps=gate_steps,
-        gate_speed_m_s=gate / (gate_steps * dt),
+        gate_drop_speed_m_s=GATE_DROP_D * d / (gate_steps * dt),
         check_steps=check_steps,
         hold_checks=max(1, math.ceil(run.rest.hold_time_s / (check_steps * dt) - 1e-9)),
         max_time_s=run.max_time_s,
