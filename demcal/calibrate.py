@@ -1,0 +1,348 @@
+"""The friction ladder: find μs and μr whose measured β matches a target angle.
+
+The method of the reference thesis (Santos 2013, ch. 4), made noise-aware. Rungs of
+rising static friction μs at the current rolling friction; where β falls by more
+than the noise, μs has saturated there, so μr is raised at that rung (×2, as the
+thesis did) until the ladder climbs again; when μs reaches its bound, μr carries the
+ladder on. Once the target lies between two rungs, the friction pair is interpolated
+between them (regula falsi, Illinois variant) until a measurement lies within the
+tolerance, which is then confirmed with more seeds. ``first: rolling`` swaps the
+roles. A target below the start case descends the same way, lowering instead.
+
+Each rung's β is a mean over R seeds with its standard error; the tolerance is
+max(tolerance_deg, 2 standard errors). The logic here is pure: it calls an
+``evaluate(point, n_seeds)`` function and knows nothing of how a run is executed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from demcal.case import Calibration
+
+Variable = Literal["static", "rolling"]
+
+
+def _round(value: float) -> float:
+    """Six significant digits, so that a replayed point is the same deck to the letter."""
+    return float(f"{value:.6g}")
+
+
+@dataclass(frozen=True)
+class Point:
+    """A particle–particle friction pair (μr in the case's own convention)."""
+
+    mu_s: float
+    mu_r: float
+
+    @classmethod
+    def of(cls, mu_s: float, mu_r: float) -> Point:
+        return cls(_round(mu_s), _round(mu_r))
+
+    def key(self) -> str:
+        return f"{self.mu_s:.6g}/{self.mu_r:.6g}"
+
+
+@dataclass(frozen=True)
+class Stats:
+    """β of a point over its successful seeds (degrees)."""
+
+    point: Point
+    betas: tuple[float, ...]
+    seeds: tuple[int, ...]
+    failed: int = 0
+    wall_s: float = 0.0
+
+    @property
+    def n(self) -> int:
+        return len(self.betas)
+
+    @property
+    def beta(self) -> float:
+        return float(np.mean(self.betas)) if self.betas else math.nan
+
+    @property
+    def sd(self) -> float:
+        return float(np.std(self.betas, ddof=1)) if self.n > 1 else math.nan
+
+    @property
+    def stderr(self) -> float:
+        return self.sd / math.sqrt(self.n) if self.n > 1 else math.nan
+
+
+Evaluate = Callable[[Point, int], Stats]
+
+
+class BudgetExhausted(Exception):
+    """Raised by an evaluator when the run budget is spent."""
+
+
+@dataclass
+class Rung:
+    """One measured point of the calibration, in the order it was measured."""
+
+    index: int
+    stats: Stats
+    role: Literal["start", "ladder", "raise", "refine", "confirm"]
+    accepted: bool = False
+
+
+@dataclass
+class Outcome:
+    """How a calibration ended."""
+
+    status: Literal["converged", "unreachable", "budget_exhausted", "failed"]
+    best: Rung | None
+    rungs: list[Rung]
+    message: str
+    tolerance_deg: float = math.nan
+
+
+@dataclass
+class Ladder:
+    """The friction ladder towards ``target`` from ``start``."""
+
+    target: float
+    start: Point
+    settings: Calibration
+    mu_r_bounds: tuple[float, float]
+    mu_r_first_step: float
+    evaluate: Evaluate
+    noise_z: float = 1.0
+    rungs: list[Rung] = field(default_factory=list)
+
+    # --- measuring -----------------------------------------------------------------
+
+    def _measure(self, point: Point, role: str, seeds: int | None = None) -> Rung:
+        # Points already measured cost no run, so the budget alone cannot end a loop
+        # over them: cap the number of rungs too.
+        if len(self.rungs) >= 3 * self.settings.max_runs + 10:
+            raise BudgetExhausted
+        stats = self.evaluate(point, seeds or self.settings.replicates)
+        rung = Rung(index=len(self.rungs) + 1, stats=stats, role=role)  # type: ignore[arg-type]
+        self.rungs.append(rung)
+        return rung
+
+    def tolerance(self, stats: Stats) -> float:
+        """max(tolerance_deg, 2 standard errors)."""
+        se = stats.stderr if math.isfinite(stats.stderr) else 0.0
+        return max(self.settings.tolerance_deg, 2.0 * se)
+
+    def _noise(self, a: Stats, b: Stats) -> float:
+        se = [s.stderr if math.isfinite(s.stderr) else 0.0 for s in (a, b)]
+        return self.noise_z * math.hypot(*se)
+
+    def _within(self, stats: Stats) -> bool:
+        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
+
+    # --- moves ---------------------------------------------------------------------
+
+    def step(self, point: Point, variable: Variable, direction: int) -> Point | None:
+        """The next value of one variable up (direction +1) or down (−1); None past a bound."""
+        s = self.settings
+        if variable == "static":
+            lo, hi, factor, value = s.mu_s_min, s.mu_s_max, s.mu_s_factor, point.mu_s
+            first_step = lo
+        else:
+            (lo, hi), factor, value = self.mu_r_bounds, s.mu_r_factor, point.mu_r
+            first_step = self.mu_r_first_step
+        if direction > 0:
+            new = value * factor if value > 0 else first_step
+            if value >= hi * (1 - 1e-9):
+                return None
+            new = min(new, hi)
+        else:
+            if value <= lo * (1 + 1e-9) or value == 0.0:
+                return None
+            new = value / factor
+            new = 0.0 if variable == "rolling" and new < self.mu_r_first_step / 2 else new
+            new = max(new, lo)
+        if variable == "static":
+            return Point.of(new, point.mu_r)
+        return Point.of(point.mu_s, new)
+
+    # --- the calibration -------------------------------------------------------------
+
+    def run(self) -> Outcome:
+        """Climb, bracket, refine, confirm; never more than the evaluator's budget."""
+        try:
+            return self._run()
+        except BudgetExhausted:
+            best = self.closest()
+            return Outcome(
+                "budget_exhausted",
+                best,
+                self.rungs,
+                f"run budget of {self.settings.max_runs} LIGGGHTS runs spent; closest: "
+                + (self._describe(best) if best else "nothing measured"),
+            )
+
+    def _run(self) -> Outcome:
+        good = self._measure(self.start, "start")
+        good.accepted = True
+        if good.stats.n == 0:
+            return Outcome("failed", None, self.rungs, "the start case gave no successful run")
+        return self._climb(good)
+
+    def _climb(self, good: Rung) -> Outcome:
+        """Rungs from an accepted one until two of them bracket the target."""
+        if self._within(good.stats):
+            return self._confirm(good)
+        direction = 1 if good.stats.beta < self.target else -1
+        primary: Variable = self.settings.first
+        secondary: Variable = "rolling" if primary == "static" else "static"
+        while True:
+            if direction * (good.stats.beta - self.target) >= 0:
+                break  # bracketed between the previous accepted rung and this one
+            candidate = self.step(good.stats.point, primary, direction)
+            if candidate is None:
+                # the primary variable is at its bound: the other one carries the ladder
+                primary, secondary = secondary, primary
+                candidate = self.step(good.stats.point, primary, direction)
+                if candidate is None:
+                    return self._unreachable(direction)
+            rung = self._measure(candidate, "ladder")
+            while not self._climbs(good, rung, direction):
+                # a fall larger than the noise: the primary has saturated here, so move
+                # the secondary at this rung (the thesis doubled μr) and measure again
+                raised = self.step(rung.stats.point, secondary, direction)
+                if raised is None:
+                    break
+                rung = self._measure(raised, "raise")
+            if not self._climbs(good, rung, direction):
+                # the secondary is at its bound too, here: carry on with it as the primary
+                primary, secondary = secondary, primary
+                candidate = self.step(good.stats.point, primary, direction)
+                if candidate is None:
+                    return self._unreachable(direction)
+                continue
+            rung.accepted = True
+            if self._within(rung.stats):
+                return self._confirm(rung)
+            previous, good = good, rung
+        return self._refine(previous, good, direction)
+
+    def _climb_on(self, confirmed: Rung) -> Outcome:
+        """Carry the ladder on from a rung whose confirmation fell short of the target."""
+        direction = 1 if confirmed.stats.beta < self.target else -1
+        primary: Variable = self.settings.first
+        for variable in (primary, "rolling" if primary == "static" else "static"):
+            candidate = self.step(confirmed.stats.point, variable, direction)
+            if candidate is not None:
+                rung = self._measure(candidate, "ladder")
+                rung.accepted = True
+                low, high = (confirmed, rung) if direction > 0 else (rung, confirmed)
+                if direction * (rung.stats.beta - self.target) >= 0:
+                    return self._refine(low, high, direction)
+                return self._climb(rung)
+        return self._unreachable(direction)
+
+    def _climbs(self, good: Rung, rung: Rung, direction: int) -> bool:
+        if rung.stats.n == 0:
+            return False
+        fall = direction * (good.stats.beta - rung.stats.beta)
+        return fall <= self._noise(good.stats, rung.stats)
+
+    def _refine(self, low: Rung, high: Rung, direction: int) -> Outcome:
+        """Regula falsi between two rungs that bracket the target (Illinois variant)."""
+        a, b = low, high
+        fa = a.stats.beta - self.target
+        fb = b.stats.beta - self.target
+        side = 0
+        for _ in range(self.settings.max_refinements):
+            if self._within(b.stats):
+                return self._confirm(b)
+            if self._within(a.stats):
+                return self._confirm(a)
+            t = fa / (fa - fb) if fa != fb else 0.5
+            t = min(max(t, 0.1), 0.9)
+            pa, pb = a.stats.point, b.stats.point
+            point = Point.of(pa.mu_s + t * (pb.mu_s - pa.mu_s), pa.mu_r + t * (pb.mu_r - pa.mu_r))
+            if point in (pa, pb):
+                break
+            rung = self._measure(point, "refine")
+            if rung.stats.n == 0:
+                break
+            f = rung.stats.beta - self.target
+            if self._within(rung.stats):
+                return self._confirm(rung)
+            if (f < 0) == (fa < 0):
+                a, fa = rung, f
+                if side == -1:
+                    fb /= 2.0
+                side = -1
+            else:
+                b, fb = rung, f
+                if side == 1:
+                    fa /= 2.0
+                side = 1
+        best = self.closest()
+        return Outcome(
+            "budget_exhausted",
+            best,
+            self.rungs,
+            f"no point within tolerance after {self.settings.max_refinements} refinements; "
+            f"closest: {self._describe(best) if best else 'none'}",
+        )
+
+    def _confirm(self, rung: Rung) -> Outcome:
+        seeds = max(self.settings.confirm_seeds, rung.stats.n)
+        confirmed = self._measure(rung.stats.point, "confirm", seeds)
+        confirmed.accepted = True
+        tolerance = self.tolerance(confirmed.stats)
+        if self._within(confirmed.stats):
+            return Outcome(
+                "converged",
+                confirmed,
+                self.rungs,
+                f"β = {confirmed.stats.beta:.2f} ± {confirmed.stats.stderr:.2f}° over "
+                f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}°",
+                tolerance,
+            )
+        # The extra seeds moved the mean out: go on refining around this point.
+        direction = 1 if confirmed.stats.beta < self.target else -1
+        others = [
+            r
+            for r in self.rungs
+            if r.stats.n
+            and r.stats.point != confirmed.stats.point
+            and direction * (r.stats.beta - self.target) > 0
+        ]
+        if not others:
+            return self._climb_on(confirmed)
+        partner = min(others, key=lambda r: abs(r.stats.beta - self.target))
+        low, high = (confirmed, partner) if direction > 0 else (partner, confirmed)
+        return self._refine(low, high, direction)
+
+    def _unreachable(self, direction: int) -> Outcome:
+        best = self.closest()
+        which = "upper" if direction > 0 else "lower"
+        s = self.settings
+        bounds = (
+            f"μs {s.mu_s_max:g}, μr {self.mu_r_bounds[1]:g}"
+            if direction > 0
+            else f"μs {s.mu_s_min:g}, μr {self.mu_r_bounds[0]:g}"
+        )
+        return Outcome(
+            "unreachable",
+            best,
+            self.rungs,
+            f"the {which} bounds ({bounds}) stop the ladder "
+            f"{'below' if direction > 0 else 'above'} {self.target:g}°; closest: "
+            + (self._describe(best) if best else "none"),
+        )
+
+    def closest(self) -> Rung | None:
+        """The measured rung nearest the target."""
+        measured = [r for r in self.rungs if r.stats.n]
+        return min(measured, key=lambda r: abs(r.stats.beta - self.target), default=None)
+
+    @staticmethod
+    def _describe(rung: Rung) -> str:
+        p = rung.stats.point
+        return f"rung {rung.index} (μs {p.mu_s:g}, μr {p.mu_r:g}) β = {rung.stats.beta:.2f}°"

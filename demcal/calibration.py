@@ -1,0 +1,217 @@
+"""`demcal calibrate`: a calibration directory around the friction ladder.
+
+The directory holds ``journal.jsonl`` (one line per finished run), ``ladder.csv``,
+``calibrated.yaml`` (a case with the result, ready for ``demcal run``), ``report.md``
+with ``ladder.png``, and ``result.json``. Re-running the same command resumes from
+the journal: finished runs are replayed, not repeated, so the ladder takes the same
+path; ``fresh`` starts over.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import hashlib
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from demcal.atomic import write_json_atomic, write_text_atomic
+from demcal.calibrate import Ladder, Outcome, Point
+from demcal.case import apply_override, read_case_data
+from demcal.errors import DemcalError, SetupError
+from demcal.evaluate import Evaluator, FrictionCase, RunPoint
+from demcal.journal import Journal
+from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
+from demcal.runner import run_case
+
+JOURNAL = "journal.jsonl"
+OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.json")
+
+
+@dataclass(frozen=True)
+class CalibrationRequest:
+    """What the user asked for (CLI options override the case's ``calibration`` section)."""
+
+    case_path: Path
+    target: float
+    out_dir: Path | None = None
+    runs_dir: Path = Path("runs")
+    overrides: tuple[str, ...] = ()
+    jobs: int = 1
+    fresh: bool = False
+    oversubscribe: bool = False
+
+
+Progress = Callable[[str], None]
+
+
+@contextlib.contextmanager
+def _lock(directory: Path) -> Iterator[None]:
+    handle = open(directory / ".lock", "w")  # noqa: SIM115 - held for the block
+    try:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise DemcalError(
+                f"{directory}: another demcal is running this calibration; wait for it"
+            ) from None
+        yield
+    finally:
+        handle.close()
+
+
+def default_out_dir(name: str, target: float) -> Path:
+    return Path("calibrations") / f"{name}_{target:g}deg"
+
+
+def calibrate(
+    request: CalibrationRequest,
+    on_progress: Progress | None = None,
+    run_point: RunPoint | None = None,
+) -> dict[str, Any]:
+    """Run (or resume) a calibration; return the summary written to result.json."""
+    started = time.monotonic()
+    data = read_case_data(request.case_path)
+    for assignment in request.overrides:
+        data = apply_override(data, assignment)
+    friction = FrictionCase.of(data, str(request.case_path))
+    settings = friction.base.calibration
+    if not 0.0 < request.target < 90.0:
+        raise DemcalError(
+            f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees"
+        )
+    cores = os.cpu_count() or 1
+    if request.jobs * friction.base.mpi_ranks > cores and not request.oversubscribe:
+        raise DemcalError(
+            f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks} exceeds the {cores} "
+            "cores of this machine (add --oversubscribe to insist)"
+        )
+    out = request.out_dir or default_out_dir(friction.base.name, request.target)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SetupError(
+            f"{out}: cannot create the calibration directory ({err.strerror})"
+        ) from None
+    with _lock(out):
+        journal = Journal(out / JOURNAL)
+        header = _header(data, request.target)
+        if request.fresh:
+            (out / JOURNAL).unlink(missing_ok=True)
+            for name in OUTPUTS:
+                (out / name).unlink(missing_ok=True)
+        old, _ = journal.read()
+        if old is None:
+            journal.append(header)
+        elif old.get("case_sha256") != header["case_sha256"] or old.get("target") != request.target:
+            raise DemcalError(
+                f"{out / JOURNAL} belongs to another calibration (target {old.get('target')}°, "
+                "or another case); pass --fresh to start over or choose another --out"
+            )
+        ladder_ref: list[Ladder] = []
+
+        def report_run(point: Point, record: dict[str, Any], executed: int) -> None:
+            if on_progress is None:
+                return
+            rung = len(ladder_ref[0].rungs) + 1 if ladder_ref else 1
+            beta = record["beta"]
+            shown = f"{beta:.2f}°" if beta is not None else record["status"]
+            on_progress(
+                f"rung {rung}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed {record['seed']}: "
+                f"{shown}{' (cached)' if record['cached'] else ''}"
+                f" · runs {executed}/{settings.max_runs}"
+            )
+
+        evaluator = Evaluator(
+            friction,
+            run_point or (lambda case: run_case(case, request.runs_dir)),
+            journal,
+            max_runs=settings.max_runs,
+            jobs=request.jobs,
+            on_run=report_run,
+        )
+        ladder = Ladder(
+            target=request.target,
+            start=friction.start,
+            settings=settings,
+            mu_r_bounds=friction.mu_r_bounds(),
+            mu_r_first_step=friction.mu_r_first_step(),
+            evaluate=evaluator,
+        )
+        ladder_ref.append(ladder)
+        outcome = ladder.run()
+        return _write_outputs(out, friction, outcome, request, evaluator, started)
+
+
+def _header(data: dict[str, Any], target: float) -> dict[str, Any]:
+    text = json.dumps(data, sort_keys=True, default=str)
+    return {
+        "kind": "header",
+        "case_sha256": hashlib.sha256(text.encode()).hexdigest(),
+        "target": target,
+    }
+
+
+def _write_outputs(
+    out: Path,
+    friction: FrictionCase,
+    outcome: Outcome,
+    request: CalibrationRequest,
+    evaluator: Evaluator,
+    started: float,
+) -> dict[str, Any]:
+    table = ladder_table(outcome.rungs, friction.wall_values)
+    write_ladder_csv(out / "ladder.csv", table)
+    best = outcome.best
+    point = best.stats.point if best else friction.start
+    mu_s_pw, mu_r_pw = friction.wall_values(point)
+    calibrated = out / "calibrated.yaml"
+    data = friction.data_at(point)
+    comment = (
+        f"# demcal calibrate {request.case_path} --target {request.target:g}: {outcome.status}\n"
+        f"# {outcome.message}\n"
+    )
+    write_text_atomic(
+        calibrated, comment + yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+    )
+    beta = best.stats.beta if best else math.nan
+    stderr = best.stats.stderr if best else math.nan
+    summary = {
+        "status": outcome.status,
+        "message": outcome.message,
+        "case": friction.base.name,
+        "target": request.target,
+        "tolerance_deg": outcome.tolerance_deg if math.isfinite(outcome.tolerance_deg) else None,
+        "beta": beta if math.isfinite(beta) else None,
+        "beta_stderr": stderr if math.isfinite(stderr) else None,
+        "n_seeds": best.stats.n if best else 0,
+        "mu_s_pp": point.mu_s,
+        "mu_r_pp": point.mu_r,
+        "mu_s_pw": mu_s_pw,
+        "mu_r_pw": mu_r_pw,
+        "rolling_friction_convention": friction.base.material.rolling_friction.convention,
+        "runs": evaluator.executed,
+        "runs_this_session": evaluator.executed_now,
+        "rungs": len(outcome.rungs),
+        "wall_time_s": time.monotonic() - started,
+        "calibrated_case": str(calibrated),
+        "directory": str(out),
+    }
+    tolerance = outcome.tolerance_deg
+    if not math.isfinite(tolerance):
+        tolerance = friction.base.calibration.tolerance_deg
+    if len(table):
+        plot_ladder(out / "ladder.png", table, request.target, tolerance)
+    write_text_atomic(
+        out / "report.md", calibration_markdown(summary, table, outcome, "ladder.png")
+    )
+    write_json_atomic(out / "result.json", summary)
+    return summary

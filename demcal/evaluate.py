@@ -1,0 +1,222 @@
+"""Measure a friction point over several seeds: journal, retries, budget, parallel jobs.
+
+`FrictionCase` turns a ladder `Point` into a case (particle–wall values by the
+case's wall rule); `Evaluator` runs that case for each seed through a ``run_point``
+function (normally `demcal.runner.run_case`, which reuses finished runs), records
+every finished run in the journal, retries a failed or unstable run once with a new
+seed, and never uses one as a measurement.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass
+from typing import Any
+
+from demcal.calibrate import BudgetExhausted, Point, Stats
+from demcal.case import Case, apply_override, case_from_dict
+from demcal.journal import Journal
+from demcal.physics import rolling_friction_in_convention
+
+# A retry of seed s uses s + RETRY_SEED_OFFSET, far from the replicate seeds.
+RETRY_SEED_OFFSET = 1000
+# Zhou et al. (2002): μr_pw = 2 μr_pp, used when the start case has no μr_pp to take
+# the ratio from.
+ZHOU_ROLLING_WALL_RATIO = 2.0
+
+RunPoint = Callable[[Case], dict[str, Any]]
+OnRun = Callable[[Point, dict[str, Any], int], None]
+
+
+@dataclass(frozen=True)
+class FrictionCase:
+    """A case whose friction pair the ladder varies."""
+
+    data: dict[str, Any]
+    source: str
+    base: Case
+
+    @classmethod
+    def of(cls, data: dict[str, Any], source: str) -> FrictionCase:
+        return cls(data=data, source=source, base=case_from_dict(data, source))
+
+    @property
+    def start(self) -> Point:
+        m = self.base.material
+        return Point.of(m.static_friction.pp, m.rolling_friction.pp)
+
+    def wall_values(self, point: Point) -> tuple[float, float]:
+        """(μs_pw, μr_pw) at a point, by the calibration's wall rule."""
+        m = self.base.material
+        if self.base.calibration.wall_rule == "fixed":
+            return m.static_friction.pw, m.rolling_friction.pw
+        s_ratio = m.static_friction.pw / m.static_friction.pp if m.static_friction.pp else 1.5
+        r_ratio = (
+            m.rolling_friction.pw / m.rolling_friction.pp
+            if m.rolling_friction.pp
+            else ZHOU_ROLLING_WALL_RATIO
+        )
+        return float(f"{point.mu_s * s_ratio:.6g}"), float(f"{point.mu_r * r_ratio:.6g}")
+
+    def overrides(self, point: Point, seed: int) -> list[str]:
+        mu_s_pw, mu_r_pw = self.wall_values(point)
+        return [
+            f"material.static_friction.pp={point.mu_s!r}",
+            f"material.static_friction.pw={mu_s_pw!r}",
+            f"material.rolling_friction.pp={point.mu_r!r}",
+            f"material.rolling_friction.pw={mu_r_pw!r}",
+            f"run.seed={seed}",
+        ]
+
+    def data_at(self, point: Point, seed: int | None = None) -> dict[str, Any]:
+        """The case mapping at a point (and seed)."""
+        data = self.data
+        for assignment in self.overrides(point, seed if seed is not None else self.base.run.seed):
+            data = apply_override(data, assignment)
+        return data
+
+    def case_at(self, point: Point, seed: int) -> Case:
+        return case_from_dict(self.data_at(point, seed), self.source)
+
+    def mu_r_bounds(self) -> tuple[float, float]:
+        """(min, max) of μr_pp in the case's convention (max default: LIGGGHTS 0.4)."""
+        c = self.base.calibration
+        if c.mu_r_max is not None:
+            return c.mu_r_min, c.mu_r_max
+        return c.mu_r_min, self._from_liggghts(0.4)
+
+    def mu_r_first_step(self) -> float:
+        """The first μr_pp when the ladder raises it from zero (default: LIGGGHTS 0.01)."""
+        c = self.base.calibration
+        return c.mu_r_first_step if c.mu_r_first_step is not None else self._from_liggghts(0.01)
+
+    def _from_liggghts(self, value: float) -> float:
+        r = self.base.particles.diameter_m / 2
+        convention = self.base.material.rolling_friction.convention
+        return float(f"{rolling_friction_in_convention(value, convention, r, r):.6g}")
+
+
+class Evaluator:
+    """``evaluate(point, n_seeds) -> Stats`` over the journal and a pool of ``jobs`` runs."""
+
+    def __init__(
+        self,
+        friction: FrictionCase,
+        run_point: RunPoint,
+        journal: Journal,
+        max_runs: int,
+        jobs: int = 1,
+        on_run: OnRun | None = None,
+    ) -> None:
+        self.friction = friction
+        self.run_point = run_point
+        self.journal = journal
+        self.max_runs = max_runs
+        self.jobs = max(1, jobs)
+        self.on_run = on_run
+        _, records = journal.read()
+        self.known: dict[tuple[str, int], dict[str, Any]] = {
+            (r["point"], int(r["seed"])): r for r in records if r.get("kind") == "run"
+        }
+        self.executed = sum(1 for r in self.known.values() if not r.get("cached", False))
+        self.executed_now = 0
+
+    @property
+    def first_seed(self) -> int:
+        return self.friction.base.run.seed
+
+    def __call__(self, point: Point, n_seeds: int) -> Stats:
+        seeds = [self.first_seed + i for i in range(n_seeds)]
+        outcomes: dict[int, dict[str, Any]] = {}
+        pending = list(seeds)
+        retried: set[int] = set()
+        with ThreadPoolExecutor(max_workers=self.jobs) as pool:
+            running: dict[Future[dict[str, Any]], int] = {}
+            while pending or running:
+                while pending and len(running) < self.jobs:
+                    seed = pending.pop(0)
+                    record = self.known.get((point.key(), seed))
+                    if record is not None:
+                        self._settle(point, seed, record, outcomes, pending, retried)
+                        continue
+                    if self.executed >= self.max_runs:
+                        pending.clear()
+                        if not running:
+                            raise BudgetExhausted
+                        break
+                    self.executed += 1
+                    self.executed_now += 1
+                    case = self.friction.case_at(point, seed)
+                    running[pool.submit(self.run_point, case)] = seed
+                if not running:
+                    continue
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in done:
+                    seed = running.pop(future)
+                    record = self._record(point, seed, future.result())
+                    self._settle(point, seed, record, outcomes, pending, retried)
+        betas, used, failed, wall = [], [], 0, 0.0
+        for seed in seeds:
+            record = outcomes.get(seed)
+            if record is None:
+                raise BudgetExhausted
+            wall += record.get("attempt_wall_s", 0.0)
+            if record["status"] == "ok" and record["beta"] is not None:
+                betas.append(float(record["beta"]))
+                used.append(int(record["seed"]))
+            else:
+                failed += 1
+        return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed, wall_s=wall)
+
+    def _record(self, point: Point, seed: int, result: dict[str, Any]) -> dict[str, Any]:
+        beta = result.get("beta")
+        record = {
+            "kind": "run",
+            "point": point.key(),
+            "mu_s": point.mu_s,
+            "mu_r": point.mu_r,
+            "seed": seed,
+            "status": result.get("status"),
+            "beta": beta if beta is not None and math.isfinite(beta) else None,
+            "message": result.get("message"),
+            "wall_time_s": result.get("wall_time_s"),
+            "run_dir": result.get("run_dir"),
+            "cached": bool(result.get("cached")),
+        }
+        self.journal.append(record)
+        self.known[(point.key(), seed)] = record
+        if record["cached"]:
+            self.executed -= 1
+            self.executed_now -= 1
+        if self.on_run is not None:
+            self.on_run(point, record, self.executed)
+        return record
+
+    def _settle(
+        self,
+        point: Point,
+        seed: int,
+        record: dict[str, Any],
+        outcomes: dict[int, dict[str, Any]],
+        pending: list[int],
+        retried: set[int],
+    ) -> None:
+        """File a finished run under its replicate; queue one retry for a failure."""
+        base = seed - RETRY_SEED_OFFSET if seed in retried else seed
+        first_attempt = outcomes.get(base)
+        if record["status"] == "ok" or seed in retried:
+            if first_attempt is None or first_attempt["status"] != "ok":
+                outcomes[base] = {**record, "attempt_wall_s": _wall(first_attempt) + _wall(record)}
+            return
+        outcomes[base] = {**record, "attempt_wall_s": _wall(record)}
+        retry = seed + RETRY_SEED_OFFSET
+        retried.add(retry)
+        pending.append(retry)
+
+
+def _wall(record: dict[str, Any] | None) -> float:
+    if record is None or record.get("cached"):
+        return 0.0
+    return float(record.get("wall_time_s") or 0.0)

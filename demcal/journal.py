@@ -1,0 +1,63 @@
+"""An append-only JSON-lines journal: one line per finished run, never rewritten.
+
+Each line is written with a single ``write`` on a file opened in append mode and
+flushed to disk, so a crash can leave at most one partial line, which `read`
+skips. The first line is a header naming what the journal belongs to.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from demcal.errors import DemcalError
+
+
+class Journal:
+    """The journal of one calibration (or study) directory."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.skipped = 0
+
+    def read(self) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
+        """(header, records); a torn last line is skipped."""
+        if not self.path.exists():
+            return None, []
+        header: dict[str, Any] | None = None
+        records: list[dict[str, Any]] = []
+        lines = self.path.read_text(encoding="utf-8").splitlines()
+        for number, line in enumerate(lines, start=1):
+            try:
+                entry = json.loads(line)
+            except ValueError:
+                # a line a crash was writing (sealed by the next append): that run is
+                # simply not in the journal and will be measured again
+                self.skipped += 1
+                continue
+            if not isinstance(entry, dict):
+                raise DemcalError(f"{self.path}: line {number} is not a JSON object")
+            if entry.get("kind") == "header":
+                header = entry
+            else:
+                records.append(entry)
+        return header, records
+
+    def append(self, entry: dict[str, Any]) -> None:
+        """Append one entry as one line, flushed to disk."""
+        line = json.dumps(entry, sort_keys=True, allow_nan=False) + "\n"
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            if os.fstat(fd).st_size and not self._ends_with_newline():
+                os.write(fd, b"\n")  # seal a line torn by an earlier crash
+            os.write(fd, line.encode("utf-8"))
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+    def _ends_with_newline(self) -> bool:
+        with open(self.path, "rb") as handle:
+            handle.seek(-1, os.SEEK_END)
+            return handle.read(1) == b"\n"

@@ -1,0 +1,139 @@
+"""Tables and plots of a calibration: ladder.csv, report.md and its PNG."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from demcal.atomic import write_text_atomic
+from demcal.calibrate import Outcome, Rung
+
+LADDER_COLUMNS = [
+    "rung",
+    "role",
+    "accepted",
+    "mu_s_pp",
+    "mu_r_pp",
+    "mu_s_pw",
+    "mu_r_pw",
+    "beta_mean",
+    "beta_stderr",
+    "beta_sd",
+    "n_seeds",
+    "failed_runs",
+    "wall_time_s",
+]
+
+
+def ladder_table(rungs: list[Rung], wall_values: Any) -> pd.DataFrame:
+    """One row per measured rung (the thesis tables 4.2–4.8, produced by the tool)."""
+    rows = []
+    for rung in rungs:
+        s = rung.stats
+        mu_s_pw, mu_r_pw = wall_values(s.point)
+        rows.append(
+            {
+                "rung": rung.index,
+                "role": rung.role,
+                "accepted": rung.accepted,
+                "mu_s_pp": s.point.mu_s,
+                "mu_r_pp": s.point.mu_r,
+                "mu_s_pw": mu_s_pw,
+                "mu_r_pw": mu_r_pw,
+                "beta_mean": s.beta,
+                "beta_stderr": s.stderr,
+                "beta_sd": s.sd,
+                "n_seeds": s.n,
+                "failed_runs": s.failed,
+                "wall_time_s": s.wall_s,
+            }
+        )
+    return pd.DataFrame(rows, columns=LADDER_COLUMNS)
+
+
+def write_ladder_csv(path: Path, table: pd.DataFrame) -> None:
+    write_text_atomic(path, table.to_csv(index=False, float_format="%.6g"))
+
+
+def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float) -> None:
+    """β per rung with standard-error bars and the target band (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    band = tolerance if math.isfinite(tolerance) else 0.5
+    ax.axhspan(
+        target - band, target + band, color="tab:green", alpha=0.15, label="target ± tolerance"
+    )
+    ax.axhline(target, color="tab:green", lw=1)
+    stderr = table["beta_stderr"].fillna(0.0)
+    for accepted, colour, label in (
+        (True, "tab:blue", "accepted rung"),
+        (False, "tab:grey", "other"),
+    ):
+        part = table[table["accepted"] == accepted]
+        ax.errorbar(
+            part["rung"], part["beta_mean"], yerr=stderr[part.index], fmt="o", color=colour,
+            capsize=3, label=label,
+        )  # fmt: skip
+    for _, row in table.iterrows():
+        ax.annotate(
+            f"{row['mu_s_pp']:.3g}/{row['mu_r_pp']:.3g}",
+            (row["rung"], row["beta_mean"]),
+            textcoords="offset points",
+            xytext=(4, -12),
+            fontsize=7,
+        )
+    ax.set_xlabel("rung (labels: μs_pp / μr_pp)")
+    ax.set_ylabel("β (°)")
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def calibration_markdown(
+    summary: dict[str, Any], table: pd.DataFrame, outcome: Outcome, plot_name: str
+) -> str:
+    """report.md of a calibration."""
+    lines = [
+        f"# Calibration of {summary['case']} to β = {summary['target']:g}°",
+        "",
+        f"**{summary['status']}**: {outcome.message}",
+        "",
+        f"- friction: μs_pp {summary['mu_s_pp']:g}, μr_pp {summary['mu_r_pp']:g}, "
+        f"μs_pw {summary['mu_s_pw']:g}, μr_pw {summary['mu_r_pw']:g} "
+        f"(rolling friction convention `{summary['rolling_friction_convention']}`)",
+        f"- β = {_num(summary['beta'])} ± {_num(summary['beta_stderr'])}° (standard error)",
+        f"- LIGGGHTS runs executed: {summary['runs']}; wall time {summary['wall_time_s']:.0f} s",
+        f"- calibrated case: `{summary['calibrated_case']}`",
+        "",
+        f"![ladder]({plot_name})",
+        "",
+        "| rung | role | accepted | μs_pp | μr_pp | μs_pw | μr_pw | β | ± | n | failed |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r['rung']} | {r['role']} | {'yes' if r['accepted'] else ''} | "
+            f"{r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | {r['mu_r_pw']:.4g} | "
+            f"{_num(r['beta_mean'])} | {_num(r['beta_stderr'])} | {r['n_seeds']} | "
+            f"{r['failed_runs']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _num(value: Any) -> str:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return "—"
+    return f"{number:.2f}" if math.isfinite(number) else "—"

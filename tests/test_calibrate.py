@@ -1,0 +1,148 @@
+"""The friction ladder against deterministic fake measurements (no LIGGGHTS)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from demcal.calibrate import BudgetExhausted, Ladder, Point, Stats
+from demcal.case import Calibration
+
+
+class FakeBench:
+    """β(μs, μr) plus seeded noise, counting 'runs' like the real evaluator."""
+
+    def __init__(self, beta, noise_sd=0.0, max_runs=30, seed=0):
+        self.beta = beta
+        self.noise_sd = noise_sd
+        self.max_runs = max_runs
+        self.seed = seed
+        self.runs: dict[tuple[str, int], float] = {}
+
+    def __call__(self, point: Point, n: int) -> Stats:
+        betas = []
+        for s in range(1, n + 1):
+            key = (point.key(), s)
+            if key not in self.runs:
+                if len(self.runs) >= self.max_runs:
+                    raise BudgetExhausted
+                rng = np.random.default_rng(abs(hash((point.key(), s, self.seed))) % 2**32)
+                self.runs[key] = self.beta(point) + rng.normal(0, self.noise_sd)
+            betas.append(self.runs[key])
+        return Stats(point=point, betas=tuple(betas), seeds=tuple(range(1, n + 1)))
+
+
+START = Point(0.4, 0.05e-3)
+
+
+def ladder(bench, target, start=START, **settings):
+    settings.setdefault("max_runs", bench.max_runs)
+    return Ladder(
+        target=target,
+        start=start,
+        settings=Calibration(**settings),
+        mu_r_bounds=(0.0, 1.0e-3),
+        mu_r_first_step=0.025e-3,
+        evaluate=bench,
+    )
+
+
+def monotone(p: Point) -> float:
+    return 20.0 + 12.0 * math.tanh(p.mu_s / 0.6) + 15000.0 * p.mu_r
+
+
+def thesis_like(p: Point) -> float:
+    # static friction saturates, and falls past 0.9, as in the thesis rungs 1–4;
+    # rolling friction keeps raising β
+    s = min(p.mu_s, 0.9) - 0.5 * max(p.mu_s - 0.9, 0.0)
+    return 22.0 + 12.0 * s + 12000.0 * p.mu_r
+
+
+def test_monotone_converges_on_the_static_ladder():
+    bench = FakeBench(monotone)
+    outcome = ladder(bench, 30.0).run()
+    assert outcome.status == "converged"
+    assert abs(outcome.best.stats.beta - 30.0) <= 0.5
+    assert outcome.best.stats.n == 5  # confirmed with 5 seeds
+    assert outcome.best.role == "confirm"
+    assert len(bench.runs) <= 30
+
+
+def test_a_fall_raises_rolling_friction_at_that_rung():
+    bench = FakeBench(thesis_like)
+    run = ladder(bench, 38.0)
+    outcome = run.run()
+    assert outcome.status == "converged", outcome.message
+    roles = [(r.role, r.stats.point) for r in run.rungs]
+    # μs climbs 0.4 → 0.6 → 0.9 → 1.35; at 1.35 β falls, so μr is doubled there
+    mu_s = [p.mu_s for role, p in roles if role == "ladder"]
+    assert mu_s[:3] == [0.6, 0.9, 1.35]
+    falls = [i for i, (role, _) in enumerate(roles) if role == "raise"]
+    assert falls, "the fall at μs 1.35 must raise μr at that rung"
+    raised = roles[falls[0]][1]
+    assert raised.mu_s == 1.35 and raised.mu_r == pytest.approx(0.1e-3)
+    accepted = [r.stats.beta for r in run.rungs if r.accepted and r.role != "confirm"]
+    assert accepted == sorted(accepted)  # the ladder climbs: β(n−1) < β(n)
+
+
+def test_rolling_first_mirror():
+    bench = FakeBench(monotone)
+    run = ladder(bench, 32.0, first="rolling")
+    outcome = run.run()
+    assert outcome.status == "converged"
+    first_move = next(r.stats.point for r in run.rungs if r.role == "ladder")
+    assert first_move.mu_s == 0.4 and first_move.mu_r == pytest.approx(0.1e-3)
+
+
+def test_noisy_measurements_converge_within_noise_aware_tolerance():
+    bench = FakeBench(monotone, noise_sd=1.2, seed=7)
+    run = ladder(bench, 29.0)
+    outcome = run.run()
+    assert outcome.status == "converged", outcome.message
+    best = outcome.best.stats
+    assert abs(best.beta - 29.0) <= max(0.5, 2 * best.stderr)
+    assert outcome.tolerance_deg == pytest.approx(max(0.5, 2 * best.stderr))
+
+
+def test_small_noisy_dip_is_not_a_fall():
+    # A dip smaller than the noise must not switch the variable.
+    def flat_then_rising(p: Point) -> float:
+        return 25.0 + (0.3 if p.mu_s == 0.6 else 0.0) + 20000.0 * p.mu_r + 3 * p.mu_s
+
+    bench = FakeBench(flat_then_rising, noise_sd=1.0, seed=3)
+    run = ladder(bench, 33.0)
+    run.run()
+    assert run.rungs[1].role == "ladder"
+    assert all(r.role != "raise" for r in run.rungs[:3])
+
+
+def test_unreachable_names_the_bound():
+    bench = FakeBench(lambda p: 20.0 + 5.0 * p.mu_s + 2000.0 * p.mu_r, max_runs=200)
+    outcome = ladder(bench, 60.0).run()
+    assert outcome.status == "unreachable"
+    assert "upper bounds" in outcome.message
+    assert outcome.best.stats.point == Point(1.35, 1.0e-3)
+
+
+def test_budget_ends_the_calibration():
+    bench = FakeBench(monotone, max_runs=7)
+    outcome = ladder(bench, 40.0, max_runs=7).run()
+    assert outcome.status == "budget_exhausted"
+    assert len(bench.runs) == 7
+    assert outcome.best is not None
+
+
+def test_target_below_the_start_descends():
+    bench = FakeBench(monotone)
+    outcome = ladder(bench, 24.0).run()
+    assert outcome.status == "converged", outcome.message
+    assert outcome.best.stats.point.mu_s < 0.4
+
+
+def test_start_already_on_target_is_confirmed():
+    bench = FakeBench(monotone)
+    start = Point(0.4, 0.05e-3)
+    outcome = ladder(bench, monotone(start)).run()
+    assert outcome.status == "converged"
+    assert outcome.best.stats.point == start
+    assert len(bench.runs) == 5

@@ -1,0 +1,140 @@
+"""The calibration directory: outputs, journal, resume after kill -9, refusals."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import yaml
+
+from demcal.calibration import CalibrationRequest, calibrate
+from demcal.case import load_case
+from demcal.errors import DemcalError
+from demcal.journal import Journal
+
+from .conftest import CASES, ROOT
+from .fake_calibration import fake_run
+
+CASE = CASES / "glass_spheres.yaml"
+
+
+def run_records(out: Path) -> list[dict]:
+    return Journal(out / "journal.jsonl").read()[1]
+
+
+def test_outputs_of_a_calibration(tmp_path: Path):
+    out = tmp_path / "cal"
+    summary = calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    assert summary["status"] == "converged"
+    for name in ("journal.jsonl", "ladder.csv", "calibrated.yaml", "report.md", "ladder.png"):
+        assert (out / name).stat().st_size > 0, name
+    stored = json.loads((out / "result.json").read_text())
+    assert stored == json.loads(json.dumps(summary))
+    rows = list(csv.DictReader((out / "ladder.csv").open()))
+    assert rows[0]["role"] == "start" and rows[-1]["role"] == "confirm"
+    assert {"rung", "mu_s_pp", "mu_r_pp", "mu_s_pw", "mu_r_pw", "beta_mean"} <= set(rows[0])
+    # the calibrated case is a case file with the result, ready for `demcal run`
+    calibrated = load_case(out / "calibrated.yaml")
+    assert calibrated.material.static_friction.pp == summary["mu_s_pp"]
+    assert calibrated.material.rolling_friction.pp == summary["mu_r_pp"]
+    assert calibrated.material.static_friction.pw == pytest.approx(1.5 * summary["mu_s_pp"])
+    assert "converged" in (out / "calibrated.yaml").read_text().splitlines()[0]
+    assert summary["runs"] == len(run_records(out))
+
+
+def test_rerun_repeats_no_run(tmp_path: Path):
+    out = tmp_path / "cal"
+    first = calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    calls = []
+
+    def counting(case):
+        calls.append(case)
+        return fake_run(case)
+
+    again = calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=counting)
+    assert calls == []
+    assert again["mu_s_pp"] == first["mu_s_pp"] and again["beta"] == first["beta"]
+
+
+def test_resume_after_kill_9(tmp_path: Path):
+    reference = calibrate(
+        CalibrationRequest(CASE, 33.0, out_dir=tmp_path / "whole"), run_point=fake_run
+    )
+    out = tmp_path / "killed"
+    command = [sys.executable, "-m", "tests.fake_calibration", str(CASE), str(out), "33", "0.15"]
+    process = subprocess.Popen(command, cwd=ROOT, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if (out / "journal.jsonl").exists() and len(run_records(out)) >= 5:
+            break
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    done_before = len(run_records(out))
+    assert 5 <= done_before < reference["runs"]
+    resumed = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, check=True)
+    status, mu_s, mu_r, runs = resumed.stdout.split()
+    assert status == reference["status"] == "converged"
+    assert float(mu_s) == reference["mu_s_pp"] and float(mu_r) == reference["mu_r_pp"]
+    assert int(runs) == reference["runs"]
+    counts = Counter((r["point"], r["seed"]) for r in run_records(out))
+    assert max(counts.values()) == 1  # no finished run was repeated
+
+
+def test_torn_journal_line_is_skipped_and_sealed(tmp_path: Path):
+    journal = Journal(tmp_path / "j.jsonl")
+    journal.append({"kind": "header", "target": 1})
+    journal.append({"kind": "run", "point": "a", "seed": 1})
+    with open(journal.path, "a") as handle:
+        handle.write('{"kind": "run", "poi')  # what kill -9 mid-write leaves
+    header, records = journal.read()
+    assert header["target"] == 1 and len(records) == 1
+    journal.append({"kind": "run", "point": "b", "seed": 1})
+    _, records = journal.read()
+    assert [r["point"] for r in records] == ["a", "b"]
+
+
+def test_journal_of_another_target_is_refused(tmp_path: Path):
+    out = tmp_path / "cal"
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    with pytest.raises(DemcalError, match="another calibration"):
+        calibrate(CalibrationRequest(CASE, 31.0, out_dir=out), run_point=fake_run)
+    fresh = calibrate(CalibrationRequest(CASE, 31.0, out_dir=out, fresh=True), run_point=fake_run)
+    assert fresh["target"] == 31.0
+
+
+def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
+    def flaky(case):
+        if case.run.seed == 2:
+            return {"status": "unstable", "beta": None, "message": "x", "wall_time_s": 1.0}
+        return fake_run(case)
+
+    out = tmp_path / "cal"
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=flaky)
+    records = run_records(out)
+    seeds = {r["seed"] for r in records}
+    assert 2 in seeds and 1002 in seeds  # the retry used a new seed
+    assert all(r["beta"] is None for r in records if r["status"] != "ok")
+    rows = list(csv.DictReader((out / "ladder.csv").open()))
+    assert int(rows[0]["n_seeds"]) == 3
+
+
+def test_jobs_beyond_cores_are_refused(tmp_path: Path):
+    with pytest.raises(DemcalError, match="cores"):
+        calibrate(
+            CalibrationRequest(CASE, 30.0, out_dir=tmp_path, jobs=(os.cpu_count() or 1) + 1),
+            run_point=fake_run,
+        )
+
+
+def test_calibrated_yaml_is_plain_yaml(tmp_path: Path):
+    out = tmp_path / "cal"
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    data = yaml.safe_load((out / "calibrated.yaml").read_text())
+    assert data["name"] == "glass_spheres"
