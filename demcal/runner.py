@@ -41,6 +41,7 @@ LOG_NAME = "log.liggghts"
 SCREEN_NAME = "screen.txt"
 FINAL_DUMP = "dump/final.dump"
 HASH_LENGTH = 12
+LOCK_POLL_S = 0.5
 # Kinetic energy per grain above this multiple of m g (box height + catch depth) —
 # more than the fall could ever give — means the integration is creating energy.
 ENERGY_BLOWUP_FACTOR = 2.0
@@ -79,16 +80,27 @@ def files_key(run_dir: Path, names: list[str]) -> str | None:
 
 
 @contextlib.contextmanager
-def run_lock(run_dir: Path) -> Iterator[None]:
-    """Hold an exclusive lock on a run directory; refuse if another demcal holds it."""
+def run_lock(run_dir: Path, wait_s: float) -> Iterator[None]:
+    """Hold an exclusive lock on a run directory.
+
+    Another demcal running the same case (two calibrations sharing the cache) is
+    waited for, up to ``wait_s``, so that its finished run is then reused; past that,
+    DemcalError.
+    """
     handle = open(run_dir / ".lock", "w")  # noqa: SIM115 - held for the block
+    deadline = time.monotonic() + wait_s
     try:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise DemcalError(
-                f"{run_dir}: another demcal process is running this case; wait for it"
-            ) from None
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() >= deadline:
+                    raise DemcalError(
+                        f"{run_dir}: another demcal process has been running this case for "
+                        f"over {wait_s:g} s; try again when it has finished"
+                    ) from None
+                time.sleep(LOCK_POLL_S)
         yield
     finally:
         handle.close()
@@ -304,7 +316,7 @@ def run_case(
         raise SetupError(f"{out_dir}: cannot create the run directory ({err.strerror})") from None
     if not os.access(run_dir, os.W_OK):
         raise SetupError(f"{run_dir}: run directory is not writable")
-    with run_lock(run_dir):
+    with run_lock(run_dir, wait_s=case.run.wall_clock_limit_s):
         cached = cached_result(run_dir, key)
         if cached is not None:
             return {**cached, "cached": True}

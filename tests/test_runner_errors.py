@@ -114,3 +114,33 @@ def test_mpirun_command_line_as_root():
     assert command[-5:] == ["-np", "2", "true", "-in", "in.flowbox"]
     if os.geteuid() == 0:
         assert "--allow-run-as-root" in command
+
+
+def test_a_second_demcal_waits_for_the_run_directory(tmp_path: Path):
+    import threading
+
+    from demcal.errors import DemcalError
+    from demcal.runner import run_lock
+
+    order = []
+
+    def holder():
+        with run_lock(tmp_path, wait_s=5):
+            order.append("first in")
+            time.sleep(0.8)
+            order.append("first out")
+
+    thread = threading.Thread(target=holder)
+    thread.start()
+    time.sleep(0.2)
+    with run_lock(tmp_path, wait_s=5):
+        order.append("second in")
+    thread.join()
+    assert order == ["first in", "first out", "second in"]
+    # and refuses once the wait is over
+    thread = threading.Thread(target=holder)
+    thread.start()
+    time.sleep(0.2)
+    with pytest.raises(DemcalError, match="try again"), run_lock(tmp_path, wait_s=0.1):
+        pass
+    thread.join()
