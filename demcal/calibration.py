@@ -152,7 +152,10 @@ def calibrate(
 
 
 def _header(data: dict[str, Any], target: float) -> dict[str, Any]:
-    text = json.dumps(data, sort_keys=True, default=str)
+    # The ladder settings (budget, replicates, tolerance) may change between calls:
+    # every journaled run stays a valid measurement of its point and seed.
+    scene = {k: v for k, v in data.items() if k != "calibration"}
+    text = json.dumps(scene, sort_keys=True, default=str)
     return {
         "kind": "header",
         "case_sha256": hashlib.sha256(text.encode()).hexdigest(),

@@ -18,7 +18,20 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from demcal.errors import CaseError
-from demcal.physics import ROLLING_FRICTION_CONVENTIONS, youngs_modulus_from_shear
+from demcal.physics import (
+    ROLLING_FRICTION_CONVENTIONS,
+    rayleigh_time_step,
+    youngs_modulus_from_shear,
+)
+
+# The largest bed demcal accepts, and what LIGGGHTS 3.8 costs per grain here: about
+# 7.5e-8 CPU-seconds per grain and time step (2000 spheres, 5.4e5 steps in 80 s on
+# one core of the development machine) and 250 bytes per grain above a 20 MB base
+# (its "Memory usage per processor" lines for 400 and 2000 grains).
+MAX_GRAINS = 200_000
+CPU_S_PER_GRAIN_STEP = 7.5e-8
+BYTES_PER_GRAIN = 250.0
+BASE_MEMORY_BYTES = 20e6
 
 # LIGGGHTS 3.8 refuses a Young's modulus below 5e6 Pa in SI units (it would make
 # the soft-sphere overlap too large for its neighbour lists).
@@ -117,7 +130,7 @@ class Particles(_Strict):
     """The grains: monodisperse spheres (thesis Table 4.13: 2000 glass spheres of 10 mm)."""
 
     diameter_m: Annotated[float, Field(gt=0, le=1.0, allow_inf_nan=False)] = 0.010
-    count: Annotated[int, Field(ge=1, le=200_000)] = 2000
+    count: Annotated[int, Field(ge=1)] = 2000
     density_kg_m3: Annotated[float, Field(gt=0, le=25_000, allow_inf_nan=False)] = 2500.0
 
 
@@ -284,8 +297,7 @@ class Calibration(_Strict):
 class Case(_Strict):
     """One flow-box experiment. Immutable; ``model_dump()`` gives the resolved case."""
 
-    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")] = "case"
-    description: Annotated[str, Field(max_length=2000)] = ""
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")] = "case"
     particles: Particles = Particles()
     material: Material = Material()
     wall: Elastic = Elastic()
@@ -294,6 +306,18 @@ class Case(_Strict):
     measure: Measure = Measure()
     calibration: Calibration = Calibration()
     mpi_ranks: Annotated[int, Field(ge=1, le=256)] = 1
+
+    @model_validator(mode="after")
+    def _affordable(self) -> Case:
+        count = self.particles.count
+        if count > MAX_GRAINS:
+            cpu_h, memory_gb = run_cost(self)
+            raise ValueError(
+                f"particles.count: {count} grains would need about {memory_gb:.3g} GB of memory "
+                f"and {cpu_h:.3g} CPU-hours per run (up to run.max_time_s); demcal takes at "
+                f"most {MAX_GRAINS}"
+            )
+        return self
 
     @model_validator(mode="after")
     def _bed_fits(self) -> Case:
@@ -313,6 +337,20 @@ class Case(_Strict):
                 "particles.count"
             )
         return self
+
+
+def run_cost(case: Case) -> tuple[float, float]:
+    """(CPU-hours, GB of memory) of one run up to ``run.max_time_s``, from the rates above."""
+    e = case.material.elastic
+    r = case.particles.diameter_m / 2.0
+    dt = case.run.time_step_fraction * rayleigh_time_step(
+        r, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
+    )
+    steps = case.run.max_time_s / dt
+    count = case.particles.count
+    cpu_hours = count * steps * CPU_S_PER_GRAIN_STEP / 3600.0
+    memory_gb = (BASE_MEMORY_BYTES + count * BYTES_PER_GRAIN) / 1e9
+    return cpu_hours, memory_gb
 
 
 # --- YAML loading ------------------------------------------------------------------
@@ -412,6 +450,11 @@ def _describe_error(error: dict[str, Any]) -> str:
     if kind == "extra_forbidden":
         valid = _valid_keys(error["loc"][:-1])
         return f"{loc}: unknown key; valid keys here: {', '.join(valid)}"
+    if kind == "string_pattern_mismatch" and error["loc"] == ("name",):
+        return (
+            f"name: use letters, digits, '_', '.' and '-' (at most 64, not starting with '.'), "
+            f"got {error['input']!r}"
+        )
     if kind in ("model_type", "dict_type"):
         valid = _valid_keys(error["loc"])
         return f"{loc}: must be a section (a mapping) with keys: {', '.join(valid)}"

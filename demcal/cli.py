@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import signal
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -25,7 +26,7 @@ from demcal.deck import render_deck
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError
 from demcal.repose import Frame, ReposeResult, measure_heap
-from demcal.runner import frame_of, reading_of, run_case
+from demcal.runner import RunInterrupted, frame_of, reading_of, run_case, stop_all_runs
 from demcal.scene import plan_scene
 
 app = typer.Typer(
@@ -45,14 +46,38 @@ SetOption = Annotated[
 JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout, nothing else.")]
 
 
+INTERRUPTED_EXIT = 130
+
+
+def _interrupt(signum: int, _frame: object) -> None:
+    # End every LIGGGHTS first: worker threads wait on them, not on this signal.
+    stop_all_runs()
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
 @contextlib.contextmanager
 def user_errors() -> Iterator[None]:
-    """Turn a DemcalError into one line on stderr and exit code 2."""
+    """Turn a DemcalError into one line on stderr and exit code 2; an interrupt
+    (Ctrl-C, SIGTERM) ends all LIGGGHTS runs and exits 130, keeping what finished."""
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
+    except (KeyboardInterrupt, RunInterrupted):
+        stop_all_runs()
+        err.print(
+            "demcal: interrupted: LIGGGHTS stopped; finished runs and the journal are kept, "
+            "run the same command to resume",
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(INTERRUPTED_EXIT) from None
     except DemcalError as error:
         err.print(f"demcal: error: {error}", markup=False, highlight=False, soft_wrap=True)
         raise typer.Exit(2) from None
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _version(value: bool) -> None:
@@ -127,6 +152,8 @@ def _print_run(case: Case, result: dict[str, Any]) -> None:
     cached = " (cached)" if result.get("cached") else ""
     out.print(f"{case.name}  seed {result['seed']}  status [bold]{result['status']}[/]{cached}")
     out.print(f"  {result['message']}", markup=False)
+    if result.get("rerun_because"):
+        out.print(f"  earlier result not reused: {result['rerun_because']}", markup=False)
     if result["status"] == "ok":
         _print_angles(result)
         out.print(

@@ -48,14 +48,20 @@ class Journal:
     def append(self, entry: dict[str, Any]) -> None:
         """Append one entry as one line, flushed to disk."""
         line = json.dumps(entry, sort_keys=True, allow_nan=False) + "\n"
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            if os.fstat(fd).st_size and not self._ends_with_newline():
-                os.write(fd, b"\n")  # seal a line torn by an earlier crash
-            os.write(fd, line.encode("utf-8"))
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+            try:
+                if os.fstat(fd).st_size and not self._ends_with_newline():
+                    os.write(fd, b"\n")  # seal a line torn by an earlier crash
+                os.write(fd, line.encode("utf-8"))
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        except OSError as err:
+            raise DemcalError(
+                f"{self.path}: cannot append to the journal ({err.strerror}); the lines "
+                "already written and the finished runs are kept"
+            ) from None
 
     def _ends_with_newline(self) -> bool:
         with open(self.path, "rb") as handle:

@@ -106,20 +106,50 @@ def run_lock(run_dir: Path, wait_s: float) -> Iterator[None]:
         handle.close()
 
 
-def cached_result(run_dir: Path, key: str) -> dict[str, Any] | None:
-    """A finished ``ok`` result of this exact run, re-checked against its files, or None."""
+def content_sha256(result: dict[str, Any]) -> str:
+    """sha256 of a result's canonical JSON, leaving out the checksum field itself."""
+    body = {k: v for k, v in result.items() if k != "content_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
+def file_sha256(path: Path) -> str | None:
+    """sha256 of a file's bytes (None if it cannot be read)."""
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def check_cached(run_dir: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:
+    """(result, None) for a finished ``ok`` run whose files all check out, else
+    (None, why it cannot be reused) — None as the reason when there is simply no result.
+
+    Re-checked on every load: result.json's own checksum, the rendered files against
+    the run key, and the final dump against the checksum the result recorded.
+    """
     path = run_dir / RESULT_NAME
+    if not path.exists():
+        return None, None
     try:
         result = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(result, dict) or result.get("status") != "ok":
-        return None
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None, f"{path} is unreadable or truncated"
+    if not isinstance(result, dict):
+        return None, f"{path} is not a result"
+    if result.get("status") != "ok":
+        return None, None  # a failure is never reused: it is simply run again
+    if result.get("content_sha256") != content_sha256(result):
+        return None, f"{path} was edited (its checksum does not match)"
     if result.get("run_key") != key or files_key(run_dir, result.get("files", [])) != key:
-        return None
-    if not (run_dir / FINAL_DUMP).is_file():
-        return None
-    return result
+        return None, f"the deck or meshes in {run_dir} were edited"
+    if file_sha256(run_dir / FINAL_DUMP) != result.get("final_dump_sha256"):
+        return None, f"{run_dir / FINAL_DUMP} is missing or was changed"
+    return result, None
+
+
+def cached_result(run_dir: Path, key: str) -> dict[str, Any] | None:
+    """A finished ``ok`` result of this exact run, re-checked against its files, or None."""
+    return check_cached(run_dir, key)[0]
 
 
 def prepare_run_dir(run_dir: Path, rendered: RenderedRun) -> None:
@@ -132,6 +162,29 @@ def prepare_run_dir(run_dir: Path, rendered: RenderedRun) -> None:
         target = run_dir / name
         target.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(target, text)
+
+
+class RunInterrupted(DemcalError):
+    """demcal was interrupted (Ctrl-C, SIGTERM) while LIGGGHTS ran; nothing was recorded."""
+
+
+_live: set[subprocess.Popen[str]] = set()
+_live_lock = threading.Lock()
+_stopping = threading.Event()
+
+
+def stop_all_runs() -> None:
+    """End every LIGGGHTS this process started (called on SIGINT/SIGTERM).
+
+    Runs ended this way raise RunInterrupted instead of recording a failure, so a
+    resumed calibration measures them again rather than counting them as failed.
+    """
+    _stopping.set()
+    with _live_lock:
+        processes = list(_live)
+    for process in processes:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
 
 
 def _kill_group(process: subprocess.Popen[str]) -> None:
@@ -172,6 +225,8 @@ def execute(
         )
     except OSError as err:
         raise SetupError(f"cannot start {command[0]!r}: {err.strerror}") from None
+    with _live_lock:
+        _live.add(process)
 
     def pump() -> None:
         in_thermo = False
@@ -196,7 +251,12 @@ def execute(
         # Ctrl-C or SIGTERM of demcal: leave no LIGGGHTS behind.
         _kill_group(process)
         raise
+    finally:
+        with _live_lock:
+            _live.discard(process)
     reader.join(timeout=10)
+    if _stopping.is_set():
+        raise RunInterrupted(f"{run_dir}: interrupted; this run was not recorded")
     return Execution(
         exit_code=process.returncode,
         wall_s=time.monotonic() - start,
@@ -239,6 +299,9 @@ def decide_status(execution: Execution, scene: Scene, wall_clock_limit_s: float)
         return "unstable", "; ".join(unstable_reasons)
     if scan.errors:
         return "failed", f"LIGGGHTS: {scan.errors[0]}"
+    if execution.exit_code is not None and execution.exit_code < 0:
+        name = signal.Signals(-execution.exit_code).name
+        return "failed", f"LIGGGHTS was killed by {name} in stage {scan.stage}"
     if execution.exit_code != 0:
         return "failed", f"LIGGGHTS exited with code {execution.exit_code} in stage {scan.stage}"
     if scan.inserted is None:
@@ -317,11 +380,14 @@ def run_case(
     if not os.access(run_dir, os.W_OK):
         raise SetupError(f"{run_dir}: run directory is not writable")
     with run_lock(run_dir, wait_s=case.run.wall_clock_limit_s):
-        cached = cached_result(run_dir, key)
+        cached, rejected = check_cached(run_dir, key)
         if cached is not None:
             return {**cached, "cached": True}
         command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
-        prepare_run_dir(run_dir, rendered)
+        try:
+            prepare_run_dir(run_dir, rendered)
+        except OSError as err:
+            raise SetupError(f"{run_dir}: cannot write the run files ({err.strerror})") from None
         execution = execute(command, run_dir, case.run.wall_clock_limit_s, on_progress)
         status, message = decide_status(execution, scene, case.run.wall_clock_limit_s)
         angles: dict[str, Any] = dict.fromkeys(ANGLE_KEYS)
@@ -358,7 +424,16 @@ def run_case(
             n_on_plate,
             time.monotonic() - started,
         )
-        write_json_atomic(run_dir / RESULT_NAME, result)
+        result["rerun_because"] = rejected
+        result["final_dump_sha256"] = file_sha256(run_dir / FINAL_DUMP) if status == "ok" else None
+        result["content_sha256"] = content_sha256(result)
+        try:
+            write_json_atomic(run_dir / RESULT_NAME, result)
+        except OSError as err:
+            raise SetupError(
+                f"{run_dir / RESULT_NAME}: cannot write the result ({err.strerror}); "
+                "earlier results are untouched"
+            ) from None
         return {**result, "cached": False}
 
 

@@ -32,9 +32,7 @@ def test_defaults_are_the_reference_scene():
 
 def test_reference_case_file_is_the_reference_scene():
     case = load_case(CASES / "glass_spheres.yaml")
-    assert case.model_dump(exclude={"name", "description"}) == Case().model_dump(
-        exclude={"name", "description"}
-    )
+    assert case.model_dump(exclude={"name"}) == Case().model_dump(exclude={"name"})
 
 
 def test_shipped_cases_load():
@@ -78,7 +76,7 @@ def test_shipped_cases_load():
         ),
         ({"run": {"max_time_s": 2.0}}, "run", "max_time_s"),
         ({"measure": {"band": [0.8, 0.2]}}, "measure", "low < high"),
-        ({"name": "../etc"}, "name", "pattern"),
+        ({"name": "../etc"}, "name", "letters, digits"),
         ({"mpi_ranks": 0}, "mpi_ranks", "1"),
     ],
 )

@@ -81,7 +81,7 @@ def test_a_complete_log_is_ok():
             "unstable",
             "more than the fall can give",
         ),
-        ("garbage \x00 output\nSegmentation fault\n", -11, "failed", "code -11"),
+        ("garbage \x00 output\nSegmentation fault\n", -11, "failed", "killed by SIGSEGV"),
     ],
 )
 def test_failures_from_logs(text, exit_code, status, hint):

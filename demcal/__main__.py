@@ -1,0 +1,5 @@
+"""`python -m demcal`: the command line."""
+
+from demcal.cli import app
+
+app(prog_name="demcal")
