@@ -23,6 +23,16 @@ from scipy import stats
 from demcal.errors import MeasureError
 
 MIN_FLANK_POINTS = 3
+# The angles a measurement reports, in degrees.
+ANGLE_KEYS = (
+    "beta",
+    "beta_left",
+    "beta_right",
+    "beta_left_front",
+    "beta_left_back",
+    "beta_right_front",
+    "beta_right_back",
+)
 # Below this height (in grain radii) a pile is a layer, not a heap with slopes.
 MIN_HEAP_HEIGHT_RADII = 3.0
 # For the chord, the crest is where the profile is within one grain radius of its top.
@@ -106,17 +116,9 @@ class ReposeResult:
 
     def summary(self) -> dict[str, object]:
         """The angles and the reading, without the profiles."""
-        names = (
-            "beta",
-            "beta_left",
-            "beta_right",
-            "beta_left_front",
-            "beta_left_back",
-            "beta_right_front",
-            "beta_right_back",
-            "n_on_plate",
-        )
-        data: dict[str, object] = {name: getattr(self, name) for name in names}
+        data: dict[str, object] = {
+            name: getattr(self, name) for name in (*ANGLE_KEYS, "n_on_plate")
+        }
         data["reading"] = asdict(self.reading)
         data["fit_quality"] = {
             f"{flank}_{wall}": {

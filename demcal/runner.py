@@ -33,7 +33,7 @@ from demcal.errors import DemcalError, MeasureError, SetupError
 from demcal.logscan import LogScan, scan_line
 from demcal.physics import STANDARD_GRAVITY_M_S2
 from demcal.profile import Profile, load_profile
-from demcal.repose import Frame, Reading, measure_heap
+from demcal.repose import ANGLE_KEYS, Frame, Reading, measure_heap
 from demcal.scene import Scene, plan_scene
 
 RESULT_NAME = "result.json"
@@ -344,17 +344,6 @@ def reading_of(case: Case) -> Reading:
         slab_width_m=case.measure.slab_width_d * d,
         bin_width_m=case.measure.bin_width_d * d,
     )
-
-
-ANGLE_KEYS = (
-    "beta",
-    "beta_left",
-    "beta_right",
-    "beta_left_front",
-    "beta_left_back",
-    "beta_right_front",
-    "beta_right_back",
-)
 
 
 def run_case(
