@@ -28,6 +28,7 @@ from demcal.errors import DemcalError
 from demcal.repose import Frame, ReposeResult, measure_heap
 from demcal.runner import RunInterrupted, frame_of, reading_of, run_case, stop_all_runs
 from demcal.scene import plan_scene
+from demcal.shapes import shape_table
 
 app = typer.Typer(
     no_args_is_help=True,
@@ -298,3 +299,31 @@ def calibrate_command(
         )
     if summary["status"] != "converged":
         raise typer.Exit(1)
+
+
+@app.command()
+def shapes(as_json: JsonOption = False) -> None:
+    """List the particle-shape library against the thesis's Tables 4.14–4.16."""
+    rows = shape_table()
+    if as_json:
+        sys.stdout.write(json.dumps(rows, indent=2) + "\n")
+        return
+    out.print(
+        "  volume V (mm³), surface S (mm²), sphericity ψ; thesis: Santos 2013 Tables 4.14–4.16"
+    )
+    table = Table(box=None, padding=(0, 1))
+    for column in ("shape", "n", "V", "S", "ψ", "thesis V", "thesis S", "thesis ψ", "how"):
+        table.add_column(column, justify="left" if column in ("shape", "how") else "right")
+    for row in rows:
+        table.add_row(
+            str(row["shape"]),
+            str(row["n_spheres"]),
+            f"{row['volume_mm3']:.2f}",
+            f"{row['surface_mm2']:.2f}",
+            f"{row['sphericity']:.3f}",
+            f"{row['thesis_volume_mm3']:.2f}",
+            f"{row['thesis_surface_mm2']:.2f}",
+            f"{row['thesis_sphericity']:.2f}",
+            "exact" if row["method"] == "exact" else "MC",
+        )
+    out.print(table)
