@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+from functools import cache
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -23,6 +24,7 @@ from demcal.physics import (
     rayleigh_time_step,
     youngs_modulus_from_shear,
 )
+from demcal.shapes import LIBRARY_ENVELOPE_M, SHAPES, GrainShape, Sphere, clump_geometry
 
 # The largest bed demcal accepts, and what LIGGGHTS 3.8 costs per grain here: about
 # 7.5e-8 CPU-seconds per grain and time step (2000 spheres, 5.4e5 steps in 80 s on
@@ -126,12 +128,84 @@ class Elastic(_Strict):
         return self.youngs_pa / (2.0 * (1.0 + self.poisson_ratio))
 
 
-class Particles(_Strict):
-    """The grains: monodisperse spheres (thesis Table 4.13: 2000 glass spheres of 10 mm)."""
+Coordinate = Annotated[float, Field(ge=-1, le=1, allow_inf_nan=False)]
+MAX_CLUMP_SPHERES = 50
 
+
+class ClumpSphere(_Strict):
+    """One sphere of a user clump: centre relative to the clump's origin, and radius (m)."""
+
+    x_m: Coordinate
+    y_m: Coordinate
+    z_m: Coordinate
+    radius_m: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
+
+
+class Particles(_Strict):
+    """The grains (thesis Table 4.13: 2000 glass spheres of 10 mm).
+
+    ``shape``: ``sphere``; a library clump ``forma1``–``forma4`` (Santos 2013, see
+    `demcal shapes`), scaled from its 10 mm envelope to ``diameter_m``; or ``custom``
+    with ``clump``, a list of spheres that must lie within ``diameter_m`` / 2 of the
+    clump's origin. ``size_sd_fraction`` is σ/R of a normal size distribution of
+    spheres (the thesis's cohesive runs: 0.05).
+    """
+
+    shape: Literal["sphere", "forma1", "forma2", "forma3", "forma4", "custom"] = "sphere"
     diameter_m: Annotated[float, Field(gt=0, le=1.0, allow_inf_nan=False)] = 0.010
     count: Annotated[int, Field(ge=1)] = 2000
     density_kg_m3: Annotated[float, Field(gt=0, le=25_000, allow_inf_nan=False)] = 2500.0
+    size_sd_fraction: Annotated[float, Field(ge=0, le=0.2, allow_inf_nan=False)] = 0.0
+    clump: (
+        Annotated[
+            tuple[ClumpSphere, ...],
+            Field(max_length=MAX_CLUMP_SPHERES, strict=False),  # YAML gives a list
+        ]
+        | None
+    ) = None
+
+    @model_validator(mode="after")
+    def _shape_fits(self) -> Particles:
+        if self.shape == "custom":
+            if not self.clump:
+                raise ValueError("shape custom needs clump: a list of {x_m, y_m, z_m, radius_m}")
+            envelope = self.diameter_m / 2.0
+            for i, s in enumerate(self.clump):
+                reach = math.sqrt(s.x_m**2 + s.y_m**2 + s.z_m**2) + s.radius_m
+                if reach > envelope * (1 + 1e-9):
+                    raise ValueError(
+                        f"clump sphere {i} reaches {reach:.4g} m from the origin, outside the "
+                        f"envelope diameter_m / 2 = {envelope:.4g} m"
+                    )
+        elif self.clump is not None:
+            raise ValueError(f"clump is only for shape custom (shape is {self.shape})")
+        if self.size_sd_fraction > 0 and self.shape != "sphere":
+            raise ValueError("size_sd_fraction applies to spheres only")
+        return self
+
+    @property
+    def is_clump(self) -> bool:
+        """Whether the grains are multisphere clumps (Forma 1 is one sphere: not a clump)."""
+        return self.shape not in ("sphere", "forma1")
+
+
+class Cohesion(_Strict):
+    """JKR-like cohesion, LIGGGHTS' ``cohesion sjkr`` (or ``sjkr2``).
+
+    Give the surface energy γ (J/m², as the thesis gives EDEM's JKR: γ_pp 0.15,
+    γ_pw 0.01), converted by `physics.cohesion_energy_density`, or LIGGGHTS'
+    cohesion energy density (J/m³) directly.
+    """
+
+    model: Literal["sjkr", "sjkr2"] = "sjkr"
+    surface_energy_j_m2: PairValues | None = None
+    energy_density_j_m3: PairValues | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self) -> Cohesion:
+        if (self.surface_energy_j_m2 is None) == (self.energy_density_j_m3 is None):
+            raise ValueError("give surface_energy_j_m2 or energy_density_j_m3 (one of them)")
+        return self
 
 
 class Material(_Strict):
@@ -143,6 +217,7 @@ class Material(_Strict):
     rolling_friction: RollingFriction = RollingFriction(
         convention="length_m", pp=0.05e-3, pw=0.1e-3
     )
+    cohesion: Cohesion | None = None
 
 
 class Geometry(_Strict):
@@ -320,12 +395,21 @@ class Case(_Strict):
         return self
 
     @model_validator(mode="after")
+    def _serial_clumps(self) -> Case:
+        if self.particles.is_clump and self.mpi_ranks > 1:
+            raise ValueError(
+                "mpi_ranks: this LIGGGHTS build runs multisphere clumps serially only; "
+                f"set mpi_ranks: 1 for shape {self.particles.shape}"
+            )
+        return self
+
+    @model_validator(mode="after")
     def _bed_fits(self) -> Case:
         # Random close packing of monodisperse spheres is ≈ 0.64: more grains than that
         # cannot lie in the bed, whatever the insertion does.
         g = self.geometry
         d = self.particles.diameter_m
-        grain_volume = math.pi / 6.0 * d**3 * self.particles.count
+        grain_volume = grain_shape(self.particles).volume_m3 * self.particles.count
         bed_volume = g.box_length_d * g.box_thickness_d * g.bed_height_d * d**3
         fraction = grain_volume / bed_volume
         if fraction > 0.64:
@@ -337,6 +421,27 @@ class Case(_Strict):
                 "particles.count"
             )
         return self
+
+
+def grain_shape(particles: Particles) -> GrainShape:
+    """The spheres of one grain, in metres, and its volume."""
+    if particles.shape == "sphere":
+        spheres = ((0.0, 0.0, 0.0, particles.diameter_m / 2.0),)
+    elif particles.shape == "custom":
+        assert particles.clump is not None
+        spheres = tuple((s.x_m, s.y_m, s.z_m, s.radius_m) for s in particles.clump)
+    else:
+        scale = particles.diameter_m / LIBRARY_ENVELOPE_M
+        spheres = tuple(
+            (s.x * scale, s.y * scale, s.z * scale, s.radius * scale)
+            for s in SHAPES[particles.shape].spheres
+        )
+    return GrainShape(spheres=spheres, volume_m3=_union_volume(spheres))
+
+
+@cache
+def _union_volume(spheres: tuple[tuple[float, float, float, float], ...]) -> float:
+    return clump_geometry([Sphere(*s) for s in spheres]).volume_m3
 
 
 def run_cost(case: Case) -> tuple[float, float]:

@@ -126,3 +126,33 @@ def rolling_friction_in_convention(
     return liggghts_value / liggghts_rolling_friction(
         1.0, convention, particle_radius_m, partner_radius_m
     )
+
+
+def jkr_pull_off_force(surface_energy_j_m2: float, effective_radius_m: float) -> float:
+    """JKR pull-off force F = 3/2 π γ R* (Johnson, Kendall & Roberts 1971), as EDEM's JKR
+    model takes its "surface energy" γ (so γ here is EDEM's, the thesis's γ)."""
+    return 1.5 * math.pi * surface_energy_j_m2 * effective_radius_m
+
+
+def cohesion_energy_density(
+    surface_energy_j_m2: float, effective_radius_m: float, effective_youngs_pa: float
+) -> float:
+    """LIGGGHTS' ``cohesionEnergyDensity`` k (J/m³) equivalent to a JKR surface energy γ.
+
+    SJKR adds F = k A with A ≈ π R* δ, the contact circle of the overlap δ. The
+    mapping chosen here makes SJKR's force equal the JKR pull-off force F_po = 3/2 π γ R*
+    at the overlap δ₀ where the Hertz repulsion 4/3 E* √R* δ^(3/2) equals F_po:
+
+        δ₀ = (9 π γ √R* / (8 E*))^(2/3),    k = F_po / (π R* δ₀) = 3 γ / (2 δ₀).
+
+    So k depends on the stiffness as well as on γ (a softer material overlaps more and
+    needs a lower k for the same pull-off). Reference glass (γ = 0.15 J/m², R* = 2.5 mm,
+    E* = 1.19e8 Pa) gives k ≈ 6e5 J/m³.
+    """
+    if surface_energy_j_m2 == 0.0:
+        return 0.0
+    root_r = math.sqrt(effective_radius_m)
+    overlap = (9.0 * math.pi * surface_energy_j_m2 * root_r / (8.0 * effective_youngs_pa)) ** (
+        2 / 3
+    )
+    return 1.5 * surface_energy_j_m2 / overlap

@@ -261,10 +261,13 @@ def measure_heap(
     radius: np.ndarray,
     frame: Frame,
     reading: Reading | None = None,
+    body: np.ndarray | None = None,
 ) -> ReposeResult:
-    """Four-sided angle of repose of the grains at (x, y, z) with radii ``radius`` (m).
+    """Four-sided angle of repose of the spheres at (x, y, z) with radii ``radius`` (m).
 
-    Grains below the plate (spilled through the gates) and beyond its ends are ignored.
+    Spheres below the plate (spilled through the gates) and beyond its ends are
+    ignored. For clumps, ``body`` holds each sphere's clump id: the free surface is the
+    outermost sphere surfaces all the same, and the count on the plate counts clumps.
     """
     reading = reading or Reading()
     x, y, z, radius = (np.asarray(a, dtype=float) for a in (x, y, z, radius))
@@ -294,7 +297,7 @@ def measure_heap(
         beta_left=left,
         beta_right=right,
         beta=beta,
-        n_on_plate=int(on_plate.sum()),
+        n_on_plate=int(on_plate.sum() if body is None else len(np.unique(body[on_plate]))),
         reading=reading,
         profiles=profiles,
     )

@@ -306,10 +306,11 @@ def decide_status(execution: Execution, scene: Scene, wall_clock_limit_s: float)
         return "failed", f"LIGGGHTS exited with code {execution.exit_code} in stage {scan.stage}"
     if scan.inserted is None:
         return "failed", "LIGGGHTS ended before the fill finished (no insertion count in its log)"
-    if scan.inserted < scene.count:
-        return (
-            "failed",
-            f"inserted {scan.inserted} of {scene.count} grains: the fill region is too full",
+    atoms = scene.count * scene.grain.n_spheres
+    if scan.inserted < atoms:
+        return "failed", (
+            f"inserted {scan.inserted // scene.grain.n_spheres} of {scene.count} grains: "
+            "the fill region is too full"
         )
     if not scan.done:
         return "failed", "LIGGGHTS ended before writing the final state"
@@ -381,7 +382,11 @@ def run_case(
         status, message = decide_status(execution, scene, case.run.wall_clock_limit_s)
         angles: dict[str, Any] = dict.fromkeys(ANGLE_KEYS)
         measurement: dict[str, Any] = {}
-        n_on_plate = execution.scan.checks[-1].on_plate if execution.scan.checks else None
+        n_on_plate = (
+            execution.scan.checks[-1].on_plate // scene.grain.n_spheres
+            if execution.scan.checks
+            else None
+        )
         if status == "ok":
             try:
                 snapshot = read_final_snapshot(run_dir / FINAL_DUMP)
@@ -392,6 +397,7 @@ def run_case(
                     snapshot.column("radius"),
                     frame_of(scene),
                     reading_of(case),
+                    body=snapshot.column("mol") if scene.grain.multisphere else None,
                 )
             except (MeasureError, DemcalError) as err:
                 status, message = "failed", f"measurement: {err}"
@@ -448,7 +454,13 @@ def _result(
         **angles,
         "reading": measurement.get("reading"),
         "fit_quality": measurement.get("fit_quality"),
-        "n_particles": execution.scan.inserted,
+        "n_particles": (
+            None
+            if execution.scan.inserted is None
+            else execution.scan.inserted // scene.grain.n_spheres
+        ),
+        "shape": case.particles.shape,
+        "spheres_per_grain": scene.grain.n_spheres,
         "n_requested": scene.count,
         "n_on_plate": n_on_plate,
         "simulated_time_s": execution.scan.end_time_s,

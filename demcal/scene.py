@@ -7,17 +7,21 @@ y = 0, back wall y = thickness), z up (plate top at z = 0).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
-from demcal.case import Case
+from demcal.case import Case, grain_shape
 from demcal.physics import (
     STANDARD_GRAVITY_M_S2,
+    cohesion_energy_density,
+    effective_radius,
+    effective_youngs_modulus,
     free_fall_speed,
     hertz_contact_time,
     liggghts_rolling_friction,
     rayleigh_time_step,
-    sphere_mass,
+    sphere_volume,
 )
 
 # The neighbour skin as a fraction of the particle diameter (LIGGGHTS tutorials use
@@ -103,6 +107,36 @@ class Stages:
 
 
 @dataclass(frozen=True)
+class Grain:
+    """One grain: its spheres (x, y, z, r in m; one for a sphere) and size classes.
+
+    ``size_classes`` are (radius m, number fraction) of a discretised normal size
+    distribution; a single class for monodisperse grains.
+    """
+
+    multisphere: bool
+    spheres: tuple[tuple[float, float, float, float], ...]
+    size_classes: tuple[tuple[float, float], ...]
+    volume_m3: float
+    mass_kg: float
+    smallest_radius_m: float
+    contact_radius_m: float
+
+    @property
+    def n_spheres(self) -> int:
+        return len(self.spheres)
+
+
+@dataclass(frozen=True)
+class CohesionPlan:
+    """SJKR cohesion energy densities (J/m³); ``sjkr2`` picks LIGGGHTS' second variant."""
+
+    sjkr2: bool
+    density_pp: float
+    density_pw: float
+
+
+@dataclass(frozen=True)
 class Scene:
     """Everything a deck needs, in SI units."""
 
@@ -111,6 +145,8 @@ class Scene:
     count: int
     density_kg_m3: float
     grain_mass_kg: float
+    grain: Grain
+    cohesion: CohesionPlan | None
     contact: Contact
     box: Box
     domain: Region
@@ -125,6 +161,7 @@ class Scene:
     stages: Stages
     ke_threshold_j: float
     seeds: tuple[int, int, int]
+    class_seeds: tuple[int, ...]
     mpi_ranks: int
 
 
@@ -156,6 +193,16 @@ def liggghts_seeds(seed: int) -> tuple[int, int, int]:
     second = next_prime(base + 1_000)
     third = next_prime(base + 2_000)
     return first, second, third
+
+
+def size_class_seeds(seed: int, classes: int) -> tuple[int, ...]:
+    """Distinct primes for the templates of a size distribution (none for one class)."""
+    if classes == 1:
+        return ()
+    primes = [next_prime(10_007 + 3_000 * seed + 2_500)]
+    while len(primes) < classes:
+        primes.append(next_prime(primes[-1] + 2))
+    return tuple(primes)
 
 
 def plan_scene(case: Case) -> Scene:
@@ -221,14 +268,23 @@ def plan_scene(case: Case) -> Scene:
     )
 
     e = m.elastic
-    rayleigh = rayleigh_time_step(r, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio)
+    grain = plan_grain(case)
+    # the time step is set by the smallest sphere (of a clump, or of the size classes)
+    rayleigh = rayleigh_time_step(
+        grain.smallest_radius_m, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
+    )
     dt = run.time_step_fraction * rayleigh
     impact = free_fall_speed(fill_region.z_max - box.plate_z)
     hertz = hertz_contact_time(
-        r, case.particles.density_kg_m3, e.youngs_pa, e.poisson_ratio, max(impact, 0.1)
+        grain.smallest_radius_m,
+        case.particles.density_kg_m3,
+        e.youngs_pa,
+        e.poisson_ratio,
+        max(impact, 0.1),
     )
 
     rf = m.rolling_friction
+    rc = grain.contact_radius_m
     contact = Contact(
         youngs_particle_pa=e.youngs_pa,
         poisson_particle=e.poisson_ratio,
@@ -238,8 +294,8 @@ def plan_scene(case: Case) -> Scene:
         restitution_pw=m.restitution.pw,
         friction_pp=m.static_friction.pp,
         friction_pw=m.static_friction.pw,
-        rolling_pp=liggghts_rolling_friction(rf.pp, rf.convention, r, r),
-        rolling_pw=liggghts_rolling_friction(rf.pw, rf.convention, r, math.inf),
+        rolling_pp=liggghts_rolling_friction(rf.pp, rf.convention, rc, rc),
+        rolling_pw=liggghts_rolling_friction(rf.pw, rf.convention, rc, math.inf),
     )
 
     def steps(seconds: float) -> int:
@@ -259,13 +315,15 @@ def plan_scene(case: Case) -> Scene:
         max_time_s=run.max_time_s,
         thermo_steps=check_steps,
     )
-    mass = sphere_mass(r, case.particles.density_kg_m3)
+    mass = grain.mass_kg
     return Scene(
         radius_m=r,
         diameter_m=d,
         count=case.particles.count,
         density_kg_m3=case.particles.density_kg_m3,
         grain_mass_kg=mass,
+        grain=grain,
+        cohesion=plan_cohesion(case, grain, contact),
         contact=contact,
         box=box,
         domain=domain,
@@ -278,7 +336,82 @@ def plan_scene(case: Case) -> Scene:
         hertz_time_s=hertz,
         time_step_s=dt,
         stages=stages,
-        ke_threshold_j=run.rest.ke_ratio * mass * STANDARD_GRAVITY_M_S2 * d,
+        # LIGGGHTS sums kinetic energy over spheres, so the threshold is per sphere
+        ke_threshold_j=run.rest.ke_ratio * mass / grain.n_spheres * STANDARD_GRAVITY_M_S2 * d,
         seeds=liggghts_seeds(run.seed),
+        class_seeds=size_class_seeds(run.seed, len(grain.size_classes)),
         mpi_ranks=case.mpi_ranks,
     )
+
+
+# A normal size distribution is discretised into this many classes over ±3 σ.
+SIZE_CLASSES = 7
+
+
+def normal_size_classes(
+    mean_radius_m: float, sd_fraction: float
+) -> tuple[tuple[float, float], ...]:
+    """(radius, number fraction) of equal-width classes over mean ± 3σ, each class at its
+    midpoint with the normal probability of its interval."""
+    if sd_fraction == 0.0:
+        return ((mean_radius_m, 1.0),)
+    sd = sd_fraction * mean_radius_m
+    edges = [-3.0 + 6.0 * k / SIZE_CLASSES for k in range(SIZE_CLASSES + 1)]
+
+    def cdf(z: float) -> float:
+        return 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
+
+    weights = [cdf(b) - cdf(a) for a, b in itertools.pairwise(edges)]
+    total = sum(weights)
+    return tuple(
+        (mean_radius_m + sd * (a + b) / 2.0, w / total)
+        for (a, b), w in zip(itertools.pairwise(edges), weights, strict=True)
+    )
+
+
+def plan_grain(case: Case) -> Grain:
+    """The grain of a case: spheres, size classes, volume and mass."""
+    p = case.particles
+    shape = grain_shape(p)
+    classes = normal_size_classes(p.diameter_m / 2.0, p.size_sd_fraction)
+    if p.is_clump:
+        smallest = shape.smallest_radius_m
+        contact_radius = shape.mean_radius_m
+        volume = shape.volume_m3
+    else:
+        smallest = min(radius for radius, _ in classes)
+        contact_radius = p.diameter_m / 2.0
+        volume = sum(w * sphere_volume(radius) for radius, w in classes)
+    return Grain(
+        multisphere=p.is_clump,
+        spheres=shape.spheres,
+        size_classes=classes,
+        volume_m3=volume,
+        mass_kg=volume * p.density_kg_m3,
+        smallest_radius_m=smallest,
+        contact_radius_m=contact_radius,
+    )
+
+
+def plan_cohesion(case: Case, grain: Grain, contact: Contact) -> CohesionPlan | None:
+    """SJKR energy densities from the case's cohesion block (None without one)."""
+    cohesion = case.material.cohesion
+    if cohesion is None:
+        return None
+    if cohesion.energy_density_j_m3 is not None:
+        pp, pw = cohesion.energy_density_j_m3.pp, cohesion.energy_density_j_m3.pw
+    else:
+        assert cohesion.surface_energy_j_m2 is not None
+        r = grain.contact_radius_m
+        e_pp = effective_youngs_modulus(
+            contact.youngs_particle_pa, contact.poisson_particle,
+            contact.youngs_particle_pa, contact.poisson_particle,
+        )  # fmt: skip
+        e_pw = effective_youngs_modulus(
+            contact.youngs_particle_pa, contact.poisson_particle,
+            contact.youngs_wall_pa, contact.poisson_wall,
+        )  # fmt: skip
+        gamma = cohesion.surface_energy_j_m2
+        pp = cohesion_energy_density(gamma.pp, effective_radius(r, r), e_pp)
+        pw = cohesion_energy_density(gamma.pw, effective_radius(r, math.inf), e_pw)
+    return CohesionPlan(sjkr2=cohesion.model == "sjkr2", density_pp=pp, density_pw=pw)

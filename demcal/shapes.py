@@ -187,6 +187,27 @@ def _tetrahedron(radius: float, edge: float) -> tuple[Sphere, ...]:
 
 
 MM = 1e-3
+# The library's shapes are all inscribed in a 10 mm diameter; a case scales them to
+# its particles.diameter_m.
+LIBRARY_ENVELOPE_M = 10.0 * MM
+
+
+@dataclass(frozen=True)
+class GrainShape:
+    """The spheres (x, y, z, r in metres) of one grain of a case, and its volume (m³)."""
+
+    spheres: tuple[tuple[float, float, float, float], ...]
+    volume_m3: float
+
+    @property
+    def smallest_radius_m(self) -> float:
+        return min(s[3] for s in self.spheres)
+
+    @property
+    def mean_radius_m(self) -> float:
+        return sum(s[3] for s in self.spheres) / len(self.spheres)
+
+
 SHAPES: dict[str, Shape] = {
     "forma1": Shape(
         "forma1", (Sphere(0.0, 0.0, 0.0, 5.0 * MM),), "one sphere, 10 mm", (523.60, 314.16, 1.00)
