@@ -23,6 +23,7 @@ from demcal import __version__
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import Case, load_case
 from demcal.deck import render_deck
+from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError
 from demcal.repose import Frame, ReposeResult, measure_heap
@@ -327,3 +328,46 @@ def shapes(as_json: JsonOption = False) -> None:
             "exact" if row["method"] == "exact" else "MC",
         )
     out.print(table)
+
+
+@app.command("check")
+def check_command(
+    case_path: CasePath,
+    sets: SetOption = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    as_json: JsonOption = False,
+) -> None:
+    """Numerical checks of a case, and of its finished run if it has one; exit 1 on a fail."""
+    with user_errors():
+        diagnosis = diagnose(_load(case_path, sets, []), out_dir)
+    groups = [("before the run", diagnosis.before)]
+    if diagnosis.after is not None:
+        groups.append((f"the run in {diagnosis.run_dir}", diagnosis.after))
+    if as_json:
+        data = {
+            "run_dir": str(diagnosis.run_dir),
+            "status": diagnosis.status,
+            "before": [c.as_dict() for c in diagnosis.before],
+            "after": None if diagnosis.after is None else [c.as_dict() for c in diagnosis.after],
+        }
+        sys.stdout.write(json.dumps(data, indent=2) + "\n")
+    else:
+        for title, checks in groups:
+            out.print(f"{title}:", markup=False)
+            table = Table(box=None, padding=(0, 2))
+            for column in ("check", "value", "warn >", "fail >", ""):
+                table.add_column(column, justify="left" if column in ("check", "") else "right")
+            for c in checks:
+                colour = {"pass": "green", "warn": "yellow", "fail": "red"}[c.verdict]
+                table.add_row(
+                    c.name, f"{c.value:.3g}", f"{c.warn_above:g}", f"{c.fail_above:g}",
+                    f"[{colour}]{c.verdict}[/]",
+                )  # fmt: skip
+            out.print(table)
+        if diagnosis.after is None:
+            out.print(f"no finished run of this case in {out_dir}", markup=False)
+    every = diagnosis.before + (diagnosis.after or [])
+    if any(c.verdict == "fail" for c in every):
+        raise typer.Exit(1)

@@ -27,11 +27,11 @@ from typing import Any
 from demcal import __version__
 from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.case import Case
+from demcal.checks import ENERGY_BLOWUP_FACTOR, post_run_checks
 from demcal.deck import DECK_NAME, RenderedRun, render_run
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError, MeasureError, SetupError
 from demcal.logscan import LogScan, scan_line
-from demcal.physics import STANDARD_GRAVITY_M_S2
 from demcal.profile import Profile, load_profile
 from demcal.repose import ANGLE_KEYS, Frame, Reading, measure_heap
 from demcal.scene import Scene, plan_scene
@@ -42,9 +42,6 @@ SCREEN_NAME = "screen.txt"
 FINAL_DUMP = "dump/final.dump"
 HASH_LENGTH = 12
 LOCK_POLL_S = 0.5
-# Kinetic energy per grain above this multiple of m g (box height + catch depth) —
-# more than the fall could ever give — means the integration is creating energy.
-ENERGY_BLOWUP_FACTOR = 2.0
 
 Progress = Callable[[float, str], None]
 
@@ -265,21 +262,21 @@ def execute(
     )
 
 
-def decide_status(execution: Execution, scene: Scene, wall_clock_limit_s: float) -> tuple[str, str]:
-    """(status, message) of a finished execution, from its exit code and its log."""
-    scan = execution.scan
-    blowup = (
-        ENERGY_BLOWUP_FACTOR
-        * scene.grain_mass_kg
-        * STANDARD_GRAVITY_M_S2
-        * (scene.box.z_top - scene.box.catch_z)
-    )
-    rayleigh = [p for kind, p in scan.timestep_warnings if kind == "rayleigh"]
-    hertz = [p for kind, p in scan.timestep_warnings if kind == "hertz"]
-    peak_ke = max(
+def peak_ke_per_atom(scan: LogScan) -> float:
+    """The largest kinetic energy per sphere in the thermo rows and rest checks (J)."""
+    return max(
         scan.thermo_ke_per_atom_max_j,
         max((c.ke_per_grain_j for c in scan.checks), default=0.0),
     )
+
+
+def decide_status(execution: Execution, scene: Scene, wall_clock_limit_s: float) -> tuple[str, str]:
+    """(status, message) of a finished execution, from its exit code and its log."""
+    scan = execution.scan
+    blowup = ENERGY_BLOWUP_FACTOR * scene.fall_energy_per_atom_j
+    rayleigh = [p for kind, p in scan.timestep_warnings if kind == "rayleigh"]
+    peak_ke = peak_ke_per_atom(scan)
+    hertz = [p for kind, p in scan.timestep_warnings if kind == "hertz"]
     unstable_reasons = []
     if rayleigh:
         unstable_reasons.append(f"time step is {max(rayleigh):.0f} % of the Rayleigh time")
@@ -347,6 +344,11 @@ def reading_of(case: Case) -> Reading:
     )
 
 
+def run_dir_of(case: Case, out_dir: str | Path = "runs") -> Path:
+    """The run directory a case runs in (it need not exist yet)."""
+    return Path(out_dir).resolve() / run_key(render_run(plan_scene(case)))[:HASH_LENGTH]
+
+
 def run_case(
     case: Case,
     out_dir: str | Path = "runs",
@@ -402,9 +404,28 @@ def run_case(
             except (MeasureError, DemcalError) as err:
                 status, message = "failed", f"measurement: {err}"
             else:
+                checks = post_run_checks(
+                    scene,
+                    snapshot.column("x"),
+                    snapshot.column("y"),
+                    snapshot.column("z"),
+                    snapshot.column("radius"),
+                    peak_ke_per_atom(execution.scan),
+                    execution.scan.escaped,
+                    body=snapshot.column("mol") if scene.grain.multisphere else None,
+                )
+                failing = [c for c in checks if c.verdict == "fail"]
                 measurement = heap.summary()
-                angles = {k: measurement.pop(k) for k in ANGLE_KEYS}
-                n_on_plate = measurement.pop("n_on_plate")
+                measurement["checks"] = [c.as_dict() for c in checks]
+                if failing:
+                    status = "unstable"
+                    message = "; ".join(
+                        f"check failed: {c.name} = {c.value:.3g} (limit {c.fail_above:g})"
+                        for c in failing
+                    )
+                else:
+                    angles = {k: measurement.pop(k) for k in ANGLE_KEYS}
+                    n_on_plate = measurement.pop("n_on_plate")
         result = _result(
             case,
             scene,
@@ -454,6 +475,7 @@ def _result(
         **angles,
         "reading": measurement.get("reading"),
         "fit_quality": measurement.get("fit_quality"),
+        "checks": measurement.get("checks"),
         "n_particles": (
             None
             if execution.scan.inserted is None

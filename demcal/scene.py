@@ -164,6 +164,13 @@ class Scene:
     class_seeds: tuple[int, ...]
     mpi_ranks: int
 
+    @property
+    def fall_energy_per_atom_j(self) -> float:
+        """m g (box height + catch depth) per sphere: more kinetic energy than this
+        cannot come from the fall (LIGGGHTS sums kinetic energy over spheres)."""
+        drop = self.box.z_top - self.box.catch_z
+        return self.grain_mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
+
 
 def is_prime(n: int) -> bool:
     """Primality by trial division (n is at most a few million here)."""

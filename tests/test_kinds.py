@@ -28,7 +28,7 @@ def test_sphere_deck_has_no_clump_or_cohesion_lines():
 def test_clump_deck(shape):
     deck = deck_of({"particles": {"shape": shape, "count": 1000}})
     n = int(shape[-1])
-    assert f"particletemplate/multisphere" in deck and f"nspheres {n} " in deck
+    assert "particletemplate/multisphere" in deck and f"nspheres {n} " in deck
     assert "particletemplate/sphere" not in deck
     assert "fix             integrate all multisphere allow_group_and_set yes" in deck
     assert "delete_atoms    region drained mol yes" in deck

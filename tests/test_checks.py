@@ -1,0 +1,98 @@
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from demcal.case import case_from_dict
+from demcal.checks import check, max_overlap, post_run_checks, pre_run_checks, worst
+from demcal.cli import app
+from demcal.scene import plan_scene
+
+from .conftest import CASES
+
+
+def pre(data: dict):
+    case = case_from_dict(data)
+    d = case.particles.diameter_m
+    return {c.name: c for c in pre_run_checks(plan_scene(case), 40 * 4 * 12 * d**3)}
+
+
+def test_grading():
+    assert check("x", 0.1, 0.2, 0.5, "").verdict == "pass"
+    assert check("x", 0.3, 0.2, 0.5, "").verdict == "warn"
+    assert check("x", 0.6, 0.2, 0.5, "").verdict == "fail"
+    assert worst([check("a", 0, 1, 2, ""), check("b", 1.5, 1, 2, "")]) == "warn"
+
+
+def test_reference_case_passes_before_running():
+    checks = pre({})
+    assert all(c.verdict == "pass" for c in checks.values())
+    assert checks["time step / Rayleigh time"].value == pytest.approx(0.2)
+
+
+def test_five_rayleigh_times_fail():
+    checks = pre({"run": {"time_step_fraction": 5.0, "unsafe_time_step": True}})
+    assert checks["time step / Rayleigh time"].verdict == "fail"
+
+
+def test_real_glass_stiffness_needs_its_own_time_step():
+    # E ≈ 63 GPa: the Rayleigh time is ~17x shorter than the soft reference's
+    stiff = pre({"material": {"elastic": {"youngs_modulus_pa": 6.3e10, "shear_modulus_pa": None}}})
+    assert stiff["time step / Rayleigh time"].verdict == "pass"  # Δt follows T_R
+    soft = plan_scene(case_from_dict({}))
+    hard = plan_scene(
+        case_from_dict(
+            {"material": {"elastic": {"youngs_modulus_pa": 6.3e10, "shear_modulus_pa": None}}}
+        )
+    )
+    assert soft.time_step_s / hard.time_step_s == pytest.approx((6.3e10 / 2.16e8) ** 0.5, rel=0.01)
+
+
+def test_max_overlap_ignores_spheres_of_one_clump():
+    x = np.array([0.0, 0.009, 0.030])
+    zeros = np.zeros(3)
+    r = np.full(3, 0.005)
+    assert max_overlap(x, zeros, zeros, r) == pytest.approx(0.001)
+    assert max_overlap(x, zeros, zeros, r, body=np.array([1, 1, 2])) == 0.0
+
+
+def test_post_run_checks_catch_overlap_penetration_and_energy():
+    scene = plan_scene(case_from_dict({}))
+    x = np.array([0.0, 0.006, 0.1])
+    y = np.array([0.02, 0.02, 0.001])  # the third sphere is 4 mm into the front wall
+    z = np.full(3, 0.05)
+    r = np.full(3, 0.005)
+    checks = {c.name: c for c in post_run_checks(scene, x, y, z, r, 1.0, 0)}
+    assert checks["largest overlap / radius"].verdict == "fail"  # 4 mm of a 5 mm radius
+    assert checks["deepest wall penetration / radius"].verdict == "fail"
+    assert checks["peak kinetic energy / fall energy"].verdict == "fail"
+    calm = {c.name: c for c in post_run_checks(scene, x[:1], y[:1], z[:1], r[:1], 0.0, 0)}
+    assert all(c.verdict == "pass" for c in calm.values())
+
+
+def test_check_command_on_a_finished_run(smoke_run):
+    out = Path(smoke_run["run_dir"]).parent
+    result = CliRunner().invoke(
+        app, ["check", str(CASES / "smoke.yaml"), "--out", str(out), "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["status"] == "ok"
+    assert data["after"] is not None
+    assert {c["verdict"] for c in data["after"]} == {"pass"}
+    assert smoke_run["checks"] == data["after"]
+
+
+def test_check_command_fails_on_a_bad_time_step(tmp_path: Path):
+    result = CliRunner().invoke(
+        app,
+        [
+            "check", str(CASES / "smoke.yaml"), "--out", str(tmp_path),
+            "--set", "run.time_step_fraction=5", "--set", "run.unsafe_time_step=true",
+        ],
+    )  # fmt: skip
+    assert result.exit_code == 1
+    assert "fail" in result.stdout
+    assert "no finished run" in result.stdout
