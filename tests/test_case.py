@@ -144,7 +144,7 @@ def test_overrides_apply_and_validate(tmp_path: Path):
     [
         ("material.static_friction.pp", "key.path=value"),
         ("Material..pp=1", "dot-separated"),
-        ("particles=3", "with keys: count"),
+        ("particles=3", "with keys: clump, count"),
         ("particles.count.x=3", "not a section"),
         ("particles.count={a: 1}", "not a mapping"),
     ],
