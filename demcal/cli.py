@@ -26,8 +26,16 @@ from demcal.deck import render_deck
 from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError
+from demcal.render import plot_profiles
 from demcal.repose import Frame, ReposeResult, measure_heap
-from demcal.runner import RunInterrupted, frame_of, reading_of, run_case, stop_all_runs
+from demcal.runner import (
+    RunInterrupted,
+    frame_of,
+    measure_final_state,
+    reading_of,
+    run_case,
+    stop_all_runs,
+)
 from demcal.scene import plan_scene
 from demcal.shapes import shape_table
 
@@ -114,6 +122,9 @@ def run(
         "runs"
     ),
     np: Annotated[int | None, typer.Option("--np", help="MPI ranks (mpi_ranks).")] = None,
+    plot: Annotated[
+        bool, typer.Option(help="Draw the profiles and flank fits to RUN_DIR/profile.png.")
+    ] = True,
     as_json: JsonOption = False,
 ) -> None:
     """Run one flow-box simulation and measure the four-sided angle of repose."""
@@ -125,6 +136,10 @@ def run(
             extra.append(f"mpi_ranks={np}")
         case = _load(case_path, sets, extra)
         result = _run_with_progress(case, out_dir, show=not as_json and err.is_terminal)
+        if plot and result["status"] == "ok":
+            run_dir = Path(result["run_dir"])
+            _, heap = measure_final_state(run_dir, case)
+            result["profile_png"] = str(plot_profiles(heap, run_dir / "profile.png", case.name))
     if as_json:
         sys.stdout.write(json.dumps(result, indent=2) + "\n")
     else:
@@ -167,6 +182,8 @@ def _print_run(case: Case, result: dict[str, Any]) -> None:
         f"  wall time {result['wall_time_s']:.1f} s (LIGGGHTS {result['liggghts_wall_s']:.1f} s)"
     )
     out.print(f"  run directory {result['run_dir']}", markup=False, soft_wrap=True)
+    if result.get("profile_png"):
+        out.print(f"  profiles and fits {result['profile_png']}", markup=False, soft_wrap=True)
 
 
 def _print_angles(result: dict[str, Any]) -> None:
@@ -195,6 +212,9 @@ def measure(
         Path | None,
         typer.Option("--case", help="Case whose frame and reading to use (default: flowbox.md)."),
     ] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Draw the profiles and flank fits to this PNG.")
+    ] = None,
     as_json: JsonOption = False,
 ) -> None:
     """Measure the four-sided angle of repose of a dumped heap."""
@@ -213,6 +233,12 @@ def measure(
             frame,
             reading,
         )
+    if plot is not None:
+        with user_errors():
+            try:
+                plot_profiles(heap, plot, dump.name)
+            except OSError as error:
+                raise DemcalError(f"{plot}: cannot write the plot ({error.strerror})") from None
     summary = heap.summary()
     if as_json:
         sys.stdout.write(json.dumps(summary, indent=2) + "\n")

@@ -82,6 +82,8 @@ class Flank:
     x_from_m: float
     x_to_m: float
     chord_deg: float
+    slope: float
+    intercept_m: float
 
 
 @dataclass(frozen=True)
@@ -190,6 +192,8 @@ def _fit_flank(
         x_from_m=float(xs.min()),
         x_to_m=float(xs.max()),
         chord_deg=chord,
+        slope=float(fit.slope),
+        intercept_m=float(fit.intercept),
     )
 
 

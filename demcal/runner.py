@@ -29,11 +29,11 @@ from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.case import Case
 from demcal.checks import ENERGY_BLOWUP_FACTOR, post_run_checks
 from demcal.deck import DECK_NAME, RenderedRun, render_run
-from demcal.dump import read_final_snapshot
+from demcal.dump import Snapshot, read_final_snapshot
 from demcal.errors import DemcalError, MeasureError, SetupError
 from demcal.logscan import LogScan, scan_line
 from demcal.profile import Profile, load_profile
-from demcal.repose import ANGLE_KEYS, Frame, Reading, measure_heap
+from demcal.repose import ANGLE_KEYS, Frame, Reading, ReposeResult, measure_heap
 from demcal.scene import Scene, plan_scene
 
 RESULT_NAME = "result.json"
@@ -344,6 +344,24 @@ def reading_of(case: Case) -> Reading:
     )
 
 
+def measure_final_state(
+    run_dir: Path, case: Case, scene: Scene | None = None
+) -> tuple[Snapshot, ReposeResult]:
+    """The final dump of a run directory and the heap measured in it, as the case reads it."""
+    scene = scene or plan_scene(case)
+    snapshot = read_final_snapshot(run_dir / FINAL_DUMP)
+    heap = measure_heap(
+        snapshot.column("x"),
+        snapshot.column("y"),
+        snapshot.column("z"),
+        snapshot.column("radius"),
+        frame_of(scene),
+        reading_of(case),
+        body=snapshot.column("mol") if scene.grain.multisphere else None,
+    )
+    return snapshot, heap
+
+
 def run_dir_of(case: Case, out_dir: str | Path = "runs") -> Path:
     """The run directory a case runs in (it need not exist yet)."""
     return Path(out_dir).resolve() / run_key(render_run(plan_scene(case)))[:HASH_LENGTH]
@@ -391,16 +409,7 @@ def run_case(
         )
         if status == "ok":
             try:
-                snapshot = read_final_snapshot(run_dir / FINAL_DUMP)
-                heap = measure_heap(
-                    snapshot.column("x"),
-                    snapshot.column("y"),
-                    snapshot.column("z"),
-                    snapshot.column("radius"),
-                    frame_of(scene),
-                    reading_of(case),
-                    body=snapshot.column("mol") if scene.grain.multisphere else None,
-                )
+                snapshot, heap = measure_final_state(run_dir, case, scene)
             except (MeasureError, DemcalError) as err:
                 status, message = "failed", f"measurement: {err}"
             else:

@@ -99,3 +99,25 @@ def test_failed_run_exits_1(tmp_path: Path, fake_liggghts):
     assert result.exit_code == 1
     assert "status failed" in result.stdout
     assert "β =" not in result.stdout
+
+
+def test_measure_plot_draws_the_profiles(tmp_path: Path):
+    surface = heap_surface(0.0, 0.08, 30.0, 30.0)
+    dump = tmp_path / "heap.dump"
+    dump.write_text(_dump_text(two_wall_heap(surface, surface)))
+    png = tmp_path / "profile.png"
+    result = runner.invoke(app, ["measure", str(dump), "--plot", str(png)])
+    assert result.exit_code == 0, result.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert png.stat().st_size > 20_000  # two panels with lines, not an empty canvas
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(png)
+    assert pixels.std() > 0.05  # not a uniform image
+
+
+def test_run_writes_its_profile_picture(smoke_run):
+    out = Path(smoke_run["run_dir"]).parent
+    result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out), "--json"])
+    data = json.loads(result.stdout)
+    assert Path(data["profile_png"]).stat().st_size > 20_000
