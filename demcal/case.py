@@ -382,6 +382,12 @@ class Case(_Strict):
     calibration: Calibration = Calibration()
     mpi_ranks: Annotated[int, Field(ge=1, le=256)] = 1
 
+    @property
+    def bed_volume_m3(self) -> float:
+        """The bed region, box length × thickness × bed height (m³)."""
+        g = self.geometry
+        return g.box_length_d * g.box_thickness_d * g.bed_height_d * self.particles.diameter_m**3
+
     @model_validator(mode="after")
     def _affordable(self) -> Case:
         count = self.particles.count
@@ -408,10 +414,8 @@ class Case(_Strict):
         # Random close packing of monodisperse spheres is ≈ 0.64: more grains than that
         # cannot lie in the bed, whatever the insertion does.
         g = self.geometry
-        d = self.particles.diameter_m
         grain_volume = grain_shape(self.particles).volume_m3 * self.particles.count
-        bed_volume = g.box_length_d * g.box_thickness_d * g.bed_height_d * d**3
-        fraction = grain_volume / bed_volume
+        fraction = grain_volume / self.bed_volume_m3
         if fraction > 0.64:
             raise ValueError(
                 f"particles.count: {self.particles.count} grains need a solid fraction of "

@@ -57,7 +57,7 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
             "time step / Rayleigh time",
             scene.time_step_s / scene.rayleigh_time_s,
             0.4,
-            1.0,
+            0.8,
             f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
             "of the smallest sphere",
         ),

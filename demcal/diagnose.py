@@ -29,10 +29,7 @@ class Diagnosis:
 def diagnose(case: Case, out_dir: str | Path = "runs") -> Diagnosis:
     """Pre-run checks of ``case``; post-run checks of its run under ``out_dir`` if any."""
     scene = plan_scene(case)
-    g = case.geometry
-    d = case.particles.diameter_m
-    bed = g.box_length_d * g.box_thickness_d * g.bed_height_d * d**3
-    before = pre_run_checks(scene, bed)
+    before = pre_run_checks(scene, case.bed_volume_m3)
     run_dir = run_dir_of(case, out_dir)
     status = None
     with contextlib.suppress(OSError, ValueError, AttributeError):

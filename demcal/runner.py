@@ -27,7 +27,7 @@ from typing import Any
 from demcal import __version__
 from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.case import Case
-from demcal.checks import ENERGY_BLOWUP_FACTOR, post_run_checks
+from demcal.checks import ENERGY_BLOWUP_FACTOR, post_run_checks, pre_run_checks
 from demcal.deck import DECK_NAME, RenderedRun, render_run
 from demcal.dump import Snapshot, read_final_snapshot
 from demcal.errors import DemcalError, MeasureError, SetupError
@@ -423,8 +423,10 @@ def run_case(
                     execution.scan.escaped,
                     body=snapshot.column("mol") if scene.grain.multisphere else None,
                 )
-                failing = [c for c in checks if c.verdict == "fail"]
+                before = pre_run_checks(scene, case.bed_volume_m3)
+                failing = [c for c in before + checks if c.verdict == "fail"]
                 measurement = heap.summary()
+                measurement["checks_before"] = [c.as_dict() for c in before]
                 measurement["checks"] = [c.as_dict() for c in checks]
                 if failing:
                     status = "unstable"
@@ -484,6 +486,7 @@ def _result(
         **angles,
         "reading": measurement.get("reading"),
         "fit_quality": measurement.get("fit_quality"),
+        "checks_before": measurement.get("checks_before"),
         "checks": measurement.get("checks"),
         "n_particles": (
             None

@@ -1,0 +1,5 @@
+# The highest static friction of the thesis's ladder.
+name: mu_s_high
+material:
+  static_friction: {pp: 1.35, pw: 2.025}
+  rolling_friction: {convention: length_m, pp: 0.05e-3, pw: 0.1e-3}
