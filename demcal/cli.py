@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import signal
 import sys
 from collections.abc import Iterator
@@ -20,8 +21,9 @@ from rich.progress import BarColumn, Progress, TextColumn
 from rich.table import Table
 
 from demcal import __version__
+from demcal.atomic import write_text_atomic
 from demcal.calibration import CalibrationRequest, calibrate
-from demcal.case import Case, load_case
+from demcal.case import Case, apply_override, case_from_dict, load_case, read_case_data
 from demcal.deck import render_deck
 from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
@@ -38,6 +40,7 @@ from demcal.runner import (
 )
 from demcal.scene import plan_scene
 from demcal.shapes import shape_table
+from demcal.study import parse_vary, plot_sweep, sweep
 
 app = typer.Typer(
     no_args_is_help=True,
@@ -110,7 +113,9 @@ def _load(case_path: Path, sets: list[str] | None, extra: list[str]) -> Case:
 
 
 def _fmt(value: Any) -> str:
-    return "—" if value is None else f"{value:.1f}"
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    return f"{value:.1f}"
 
 
 @app.command()
@@ -397,3 +402,65 @@ def check_command(
     every = diagnosis.before + (diagnosis.after or [])
     if any(c.verdict == "fail" for c in every):
         raise typer.Exit(1)
+
+
+study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("sweep")
+def study_sweep(
+    case_path: CasePath,
+    vary: Annotated[
+        list[str], typer.Option(help="KEY=V1,V2,... : a case key and its values (repeatable).")
+    ],
+    seeds: Annotated[int, typer.Option(help="Seeds per value.", min=1)] = 3,
+    jobs: Annotated[int, typer.Option(help="Runs at once.", min=1)] = 1,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", help="Study folder (default studies/NAME_sweep).")
+    ] = None,
+    runs_dir: Annotated[Path, typer.Option("--runs", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    sets: SetOption = None,
+    as_json: JsonOption = False,
+) -> None:
+    """One-factor sweeps: β (mean ± stderr over seeds) for each value of each key."""
+
+    def progress(point: Any, result: dict[str, Any]) -> None:
+        beta = result["beta"]
+        shown = f"{beta:.2f}°" if beta is not None else result["status"]
+        err.print(
+            f"{point.key}={point.value} seed {result['seed']}: {shown}"
+            f"{' (cached)' if result.get('cached') else ''}",
+            markup=False,
+            highlight=False,
+        )
+
+    with user_errors():
+        data = read_case_data(case_path)
+        for assignment in sets or []:
+            data = apply_override(data, assignment)
+        parsed = [parse_vary(v) for v in vary]
+        name = case_from_dict(data, str(case_path)).name
+        folder = out_dir or Path("studies") / f"{name}_sweep"
+        table = sweep(data, str(case_path), parsed, seeds, runs_dir, jobs, on_result=progress)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(folder / "sweep.csv", table.to_csv(index=False, float_format="%.6g"))
+            plot_sweep(table, folder / "sweep.png")
+        except OSError as error:
+            raise DemcalError(f"{folder}: cannot write the study ({error.strerror})") from None
+    if as_json:
+        sys.stdout.write(table.to_json(orient="records", indent=2) + "\n")
+        return
+    shown = Table(box=None, padding=(0, 2))
+    for column in ("key", "value", "β", "± se", "sd", "n", "wall s", "statuses"):
+        shown.add_column(column)
+    for _, row in table.iterrows():
+        shown.add_row(
+            row["key"], str(row["value"]), _fmt(row["beta_mean"]), _fmt(row["beta_stderr"]),
+            _fmt(row["beta_sd"]), str(row["n_seeds"]), f"{row['wall_time_s']:.0f}", row["statuses"],
+        )  # fmt: skip
+    out.print(shown)
+    out.print(f"  {folder / 'sweep.csv'} · {folder / 'sweep.png'}", markup=False)
