@@ -40,7 +40,14 @@ from demcal.runner import (
 )
 from demcal.scene import plan_scene
 from demcal.shapes import shape_table
-from demcal.study import parse_vary, plot_sweep, sweep
+from demcal.study import (
+    fidelity,
+    fidelity_markdown,
+    parse_vary,
+    plot_fidelity,
+    plot_sweep,
+    sweep,
+)
 
 app = typer.Typer(
     no_args_is_help=True,
@@ -464,3 +471,67 @@ def study_sweep(
         )  # fmt: skip
     out.print(shown)
     out.print(f"  {folder / 'sweep.csv'} · {folder / 'sweep.png'}", markup=False)
+
+
+@study_app.command("fidelity")
+def study_fidelity(
+    case_path: CasePath,
+    seeds: Annotated[
+        int, typer.Option(help="Seeds per setting (the reference gets 2×).", min=1)
+    ] = 3,
+    knob: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="KEY=V1,V2,... with the most careful value first (repeatable); default: time "
+            "step, rest threshold and hold, MPI ranks, and scale."
+        ),
+    ] = None,
+    jobs: Annotated[int, typer.Option(help="Runs at once.", min=1)] = 1,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", help="Study folder (default studies/NAME_fidelity).")
+    ] = None,
+    runs_dir: Annotated[Path, typer.Option("--runs", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    sets: SetOption = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Error in β against run time for each knob, around the most careful setting."""
+    with user_errors():
+        data = read_case_data(case_path)
+        for assignment in sets or []:
+            data = apply_override(data, assignment)
+        knobs = None
+        if knob:
+            knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob)}
+        name = case_from_dict(data, str(case_path)).name
+        folder = out_dir or Path("studies") / f"{name}_fidelity"
+
+        def progress(point: Any, result: dict[str, Any]) -> None:
+            beta = result["beta"]
+            shown = f"{beta:.2f}°" if beta is not None else result["status"]
+            err.print(f"{point.key}={point.value} seed {result['seed']}: {shown}", markup=False)
+
+        table, reference = fidelity(
+            data, str(case_path), seeds, runs_dir, jobs, knobs, on_result=progress
+        )
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(
+                folder / "fidelity.csv", table.to_csv(index=False, float_format="%.6g")
+            )
+            plot_fidelity(table, reference, folder / "fidelity.png")
+            write_text_atomic(folder / "fidelity.md", fidelity_markdown(table, reference, name))
+        except OSError as error:
+            raise DemcalError(f"{folder}: cannot write the study ({error.strerror})") from None
+    if as_json:
+        sys.stdout.write(
+            json.dumps(
+                {"reference": reference, "rows": json.loads(table.to_json(orient="records"))},
+                indent=2,
+                default=str,
+            )
+            + "\n"
+        )
+        return
+    out.print((folder / "fidelity.md").read_text(), markup=False)

@@ -54,20 +54,24 @@ def parse_vary(text: str) -> tuple[str, list[Any]]:
     return key.strip(), values
 
 
+def seeded_point(data: dict[str, Any], source: str, key: str, value: Any, seeds: int) -> StudyPoint:
+    """A study point: the case ``data`` at ``seeds`` consecutive seeds, validated."""
+    first = case_from_dict(data, source).run.seed
+    cases = tuple(
+        case_from_dict(apply_override(data, f"run.seed={first + i}"), source) for i in range(seeds)
+    )
+    return StudyPoint(key=key, value=_plain(value), cases=cases)
+
+
 def make_points(
     data: dict[str, Any], source: str, key: str, values: list[Any], seeds: int
 ) -> list[StudyPoint]:
     """Validate every value of ``key`` (and its seeds) before anything runs."""
-    base = case_from_dict(data, source)
-    points = []
-    for value in values:
-        cases = []
-        for i in range(seeds):
-            varied = apply_override(data, f"{key}={value}")
-            varied = apply_override(varied, f"run.seed={base.run.seed + i}")
-            cases.append(case_from_dict(varied, f"{source} with {key}={value}"))
-        points.append(StudyPoint(key=key, value=_plain(value), cases=tuple(cases)))
-    return points
+    case_from_dict(data, source)
+    return [
+        seeded_point(apply_override(data, f"{key}={v}"), f"{source} with {key}={v}", key, v, seeds)
+        for v in values
+    ]
 
 
 def _plain(value: Any) -> Any:
@@ -162,3 +166,182 @@ def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
     plt.close(fig)
     tmp.replace(path)
     return path
+
+
+# The knobs that trade accuracy for run time, and their most careful value (the
+# reference setting). Particle-count scaling is its own axis (`scale`): the box length,
+# plate width and grain count shrink together, thickness and heights stay.
+FIDELITY_KNOBS: dict[str, tuple[list[str], str]] = {
+    "run.time_step_fraction": (["0.1", "0.2", "0.3", "0.4"], "0.1"),
+    "run.rest.ke_ratio": (["1.0e-5", "1.0e-4", "1.0e-3"], "1.0e-5"),
+    "run.rest.hold_time_s": (["0.25", "0.5", "1.0"], "1.0"),
+    "mpi_ranks": (["1", "2"], "1"),
+    "scale": (["0.5", "0.75", "1.0"], "1.0"),
+}
+# Santos (2013): ±1 pixel (1.31 %) and random packing (5 %) combined.
+THESIS_UNCERTAINTY = math.hypot(1.31, 5.0) / 100.0
+FIDELITY_COLUMNS = [
+    "knob",
+    "value",
+    "wall_time_s",
+    "beta_mean",
+    "beta_stderr",
+    "beta_sd",
+    "error_deg",
+    "error_stderr",
+    "n_seeds",
+    "statuses",
+]
+
+
+def scaled(data: dict[str, Any], factor: float) -> dict[str, Any]:
+    """The case with its box length, plate width and grain count scaled by ``factor``."""
+    base = case_from_dict(data)
+    g, count = base.geometry, base.particles.count
+    out = apply_override(data, f"geometry.box_length_d={g.box_length_d * factor!r}")
+    out = apply_override(out, f"geometry.plate_width_d={g.plate_width_d * factor!r}")
+    return apply_override(out, f"particles.count={max(1, round(count * factor))}")
+
+
+def _knob_data(data: dict[str, Any], knob: str, value: str) -> dict[str, Any]:
+    if knob == "scale":
+        return scaled(data, float(value))
+    return apply_override(data, f"{knob}={value}")
+
+
+def fidelity(
+    data: dict[str, Any],
+    source: str,
+    seeds: int,
+    runs_dir: Path,
+    jobs: int = 1,
+    knobs: dict[str, tuple[list[str], str]] | None = None,
+    run: RunCase | None = None,
+    on_result: Callable[[StudyPoint, dict[str, Any]], None] | None = None,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Error of each cheaper setting against the most careful one (2× the seeds).
+
+    Returns the table and the reference row. Every setting is validated first.
+    """
+    knobs = knobs or FIDELITY_KNOBS
+    if case_from_dict(data, source).particles.is_clump:
+        knobs = {k: v for k, v in knobs.items() if k != "mpi_ranks"}  # clumps are serial
+    reference_data = data
+    for knob, (_, careful) in knobs.items():
+        reference_data = _knob_data(reference_data, knob, careful)
+    reference = seeded_point(reference_data, f"{source} (reference)", "reference", "", 2 * seeds)
+    labelled = [
+        seeded_point(
+            _knob_data(data, knob, value), f"{source} with {knob}={value}", knob, value, seeds
+        )
+        for knob, (values, _) in knobs.items()
+        for value in values
+    ]
+    everything = [reference, *labelled]
+    grouped = run_points(
+        everything, jobs, run or (lambda case: run_case(case, runs_dir)), on_result
+    )
+    ref = summarise(reference, grouped[0])
+    rows = []
+    for point, results in zip(labelled, grouped[1:], strict=True):
+        row = summarise(point, results)
+        error = abs(row["beta_mean"] - ref["beta_mean"])
+        rows.append(
+            {
+                "knob": point.key,
+                "value": point.value,
+                "wall_time_s": row["wall_time_s"],
+                "beta_mean": row["beta_mean"],
+                "beta_stderr": row["beta_stderr"],
+                "beta_sd": row["beta_sd"],
+                "error_deg": error,
+                "error_stderr": math.hypot(
+                    np.nan_to_num(row["beta_stderr"]), np.nan_to_num(ref["beta_stderr"])
+                ),
+                "n_seeds": row["n_seeds"],
+                "statuses": row["statuses"],
+            }
+        )
+    return pd.DataFrame(rows, columns=FIDELITY_COLUMNS), ref
+
+
+def cheapest_within_scatter(
+    table: pd.DataFrame, reference: dict[str, Any]
+) -> dict[str, Any] | None:
+    """The fastest setting whose error is within the seed scatter of the reference (sd)
+    and within two standard errors of zero: an error below the noise is not an error."""
+    scatter = reference["beta_sd"]
+    ok = table[
+        (table["error_deg"] <= np.nan_to_num(scatter, nan=0.0))
+        | (table["error_deg"] <= 2.0 * table["error_stderr"])
+    ]
+    if ok.empty:
+        return None
+    return ok.sort_values("wall_time_s").iloc[0].to_dict()
+
+
+def plot_fidelity(table: pd.DataFrame, reference: dict[str, Any], path: Path) -> Path:
+    """Error against wall time (log axis) per knob, with the thesis's ±5.16 % band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
+    band = THESIS_UNCERTAINTY * reference["beta_mean"]
+    ax.axhspan(0, band, color="tab:green", alpha=0.12, label=f"thesis ±5.16 % ({band:.1f}°)")
+    if math.isfinite(reference["beta_sd"]):
+        ax.axhline(reference["beta_sd"], color="0.4", ls="--", lw=1, label="seed scatter (sd)")
+    for knob, part in table.groupby("knob", sort=False):
+        ax.errorbar(part["wall_time_s"], part["error_deg"], yerr=part["error_stderr"],
+                    fmt="o-", capsize=3, label=knob)  # fmt: skip
+        for _, row in part.iterrows():
+            ax.annotate(str(row["value"]), (row["wall_time_s"], row["error_deg"]), fontsize=7,
+                        textcoords="offset points", xytext=(3, 3))  # fmt: skip
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time per run (s)")
+    ax.set_ylabel("|β − β_ref| (°)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+NUMBERS = ("beta_mean", "beta_stderr", "error_deg", "error_stderr")
+
+
+def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name: str) -> str:
+    """fidelity.md: the reference, the table, and the cheapest setting within the scatter."""
+    best = cheapest_within_scatter(table, reference)
+    lines = [
+        f"# Fidelity study of {case_name}",
+        "",
+        f"Reference (most careful setting, {reference['n_seeds']} seeds): "
+        f"β = {reference['beta_mean']:.2f} ± {reference['beta_stderr']:.2f}° "
+        f"(seed scatter sd {reference['beta_sd']:.2f}°), {reference['wall_time_s']:.0f} s a run.",
+        "",
+        "| knob | value | wall s | β | ± | error | ± | n | statuses |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        cells = [f"{r[k]:.2f}" if math.isfinite(r[k]) else "—" for k in NUMBERS]
+        lines.append(
+            f"| {r['knob']} | {r['value']} | {r['wall_time_s']:.0f} | "
+            + " | ".join(cells)
+            + f" | {r['n_seeds']} | {r['statuses']} |"
+        )
+    lines.append("")
+    if best is None:
+        lines.append("No cheaper setting stays within the seed scatter of the reference.")
+    else:
+        lines.append(
+            f"Cheapest setting within the seed scatter: **{best['knob']} = {best['value']}** "
+            f"({best['wall_time_s']:.0f} s a run, error {best['error_deg']:.2f} ± "
+            f"{best['error_stderr']:.2f}°)."
+        )
+    lines += ["", "![error against wall time](fidelity.png)", ""]
+    return "\n".join(lines)

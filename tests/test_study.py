@@ -56,3 +56,53 @@ def test_sweep_command_with_the_real_liggghts(smoke_run, tmp_path: Path):
     with open(tmp_path / "s" / "sweep.csv", newline="") as handle:
         assert len(list(csv.DictReader(handle))) == 2
     assert (tmp_path / "s" / "sweep.png").stat().st_size > 10_000
+
+
+def _fake(beta_by_dt):
+    def run(case):
+        beta = beta_by_dt[case.run.time_step_fraction] + 0.5 * (case.run.seed - 1.5)
+        return {
+            "status": "ok",
+            "beta": beta,
+            "n_on_plate": 10,
+            "wall_time_s": 1 / case.run.time_step_fraction,
+            "seed": case.run.seed,
+        }
+
+    return run
+
+
+def test_fidelity_arithmetic_and_the_cheapest_setting():
+    from demcal.study import cheapest_within_scatter, fidelity
+
+    data = read_case_data(CASES / "smoke.yaml")
+    knobs = {"run.time_step_fraction": (["0.1", "0.2", "0.4"], "0.1")}
+    table, ref = fidelity(
+        data, "smoke", 2, Path("unused"), knobs=knobs, run=_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})
+    )
+    assert ref["n_seeds"] == 4 and ref["beta_mean"] == pytest.approx(30.0 + 0.5)
+    errors = dict(zip(table["value"], table["error_deg"], strict=True))
+    # the reference has seeds 1-4 (mean offset +0.5), the others seeds 1-2 (offset 0)
+    assert errors[0.2] == pytest.approx(0.3) and errors[0.4] == pytest.approx(4.5)
+    best = cheapest_within_scatter(table, ref)
+    assert best["value"] == 0.2  # 0.4 is faster but 5° off; 0.2 is within the scatter
+
+
+def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
+    runs = Path(smoke_run["run_dir"]).parent
+    result = CliRunner().invoke(
+        app,
+        [
+            "study", "fidelity", str(CASES / "smoke.yaml"), "--seeds", "1",
+            "--knob", "run.time_step_fraction=0.15,0.3", "--out", str(tmp_path / "f"),
+            "--runs", str(runs), "--json",
+        ],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["reference"]["n_seeds"] == 2
+    assert [r["value"] for r in data["rows"]] == [0.15, 0.3]
+    slow, fast = data["rows"]
+    assert fast["wall_time_s"] < slow["wall_time_s"]  # a longer time step runs faster
+    for name in ("fidelity.csv", "fidelity.md", "fidelity.png"):
+        assert (tmp_path / "f" / name).stat().st_size > 0
