@@ -64,6 +64,8 @@ SetOption = Annotated[
     typer.Option("--set", help="Override a case value: key.path=value (repeatable)."),
 ]
 JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout, nothing else.")]
+JobsOption = Annotated[int, typer.Option(help="Runs at once.", min=1)]
+RunsOption = Annotated[Path, typer.Option("--runs", help="Folder of run directories.")]
 
 
 INTERRUPTED_EXIT = 130
@@ -282,14 +284,12 @@ def calibrate_command(
     ] = None,
     replicates: Annotated[int | None, typer.Option(help="Seeds per rung (default 3).")] = None,
     max_runs: Annotated[int | None, typer.Option(help="Budget of LIGGGHTS runs (30).")] = None,
-    jobs: Annotated[int, typer.Option(help="Runs at once.")] = 1,
+    jobs: JobsOption = 1,
     out_dir: Annotated[
         Path | None,
         typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
     ] = None,
-    runs_dir: Annotated[Path, typer.Option("--runs", help="Folder of run directories.")] = Path(
-        "runs"
-    ),
+    runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
     fresh: Annotated[bool, typer.Option(help="Start over instead of resuming.")] = False,
     oversubscribe: Annotated[
@@ -415,6 +415,31 @@ study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
 app.add_typer(study_app, name="study")
 
 
+def _study_case(case_path: Path, sets: list[str] | None) -> tuple[dict[str, Any], str]:
+    """The case mapping with its --set overrides, validated, and its name."""
+    data = read_case_data(case_path)
+    for assignment in sets or []:
+        data = apply_override(data, assignment)
+    return data, case_from_dict(data, str(case_path)).name
+
+
+def _study_progress(point: Any, result: dict[str, Any]) -> None:
+    beta = result["beta"]
+    shown = f"{beta:.2f}°" if beta is not None else result["status"]
+    cached = " (cached)" if result.get("cached") else ""
+    err.print(f"{point.key}={point.value} seed {result['seed']}: {shown}{cached}", markup=False)
+
+
+@contextlib.contextmanager
+def _writing(folder: Path) -> Iterator[None]:
+    """Create a study folder and turn a failed write into one DemcalError."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        yield
+    except OSError as error:
+        raise DemcalError(f"{folder}: cannot write the study ({error.strerror})") from None
+
+
 @study_app.command("sweep")
 def study_sweep(
     case_path: CasePath,
@@ -422,42 +447,25 @@ def study_sweep(
         list[str], typer.Option(help="KEY=V1,V2,... : a case key and its values (repeatable).")
     ],
     seeds: Annotated[int, typer.Option(help="Seeds per value.", min=1)] = 3,
-    jobs: Annotated[int, typer.Option(help="Runs at once.", min=1)] = 1,
+    jobs: JobsOption = 1,
     out_dir: Annotated[
         Path | None, typer.Option("--out", help="Study folder (default studies/NAME_sweep).")
     ] = None,
-    runs_dir: Annotated[Path, typer.Option("--runs", help="Folder of run directories.")] = Path(
-        "runs"
-    ),
+    runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """One-factor sweeps: β (mean ± stderr over seeds) for each value of each key."""
-
-    def progress(point: Any, result: dict[str, Any]) -> None:
-        beta = result["beta"]
-        shown = f"{beta:.2f}°" if beta is not None else result["status"]
-        err.print(
-            f"{point.key}={point.value} seed {result['seed']}: {shown}"
-            f"{' (cached)' if result.get('cached') else ''}",
-            markup=False,
-            highlight=False,
-        )
-
     with user_errors():
-        data = read_case_data(case_path)
-        for assignment in sets or []:
-            data = apply_override(data, assignment)
-        parsed = [parse_vary(v) for v in vary]
-        name = case_from_dict(data, str(case_path)).name
+        data, name = _study_case(case_path, sets)
         folder = out_dir or Path("studies") / f"{name}_sweep"
-        table = sweep(data, str(case_path), parsed, seeds, runs_dir, jobs, on_result=progress)
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
+        parsed = [parse_vary(v) for v in vary]
+        table = sweep(
+            data, str(case_path), parsed, seeds, runs_dir, jobs, on_result=_study_progress
+        )
+        with _writing(folder):
             write_text_atomic(folder / "sweep.csv", table.to_csv(index=False, float_format="%.6g"))
             plot_sweep(table, folder / "sweep.png")
-        except OSError as error:
-            raise DemcalError(f"{folder}: cannot write the study ({error.strerror})") from None
     if as_json:
         sys.stdout.write(table.to_json(orient="records", indent=2) + "\n")
         return
@@ -486,44 +494,30 @@ def study_fidelity(
             "step, rest threshold and hold, MPI ranks, and scale."
         ),
     ] = None,
-    jobs: Annotated[int, typer.Option(help="Runs at once.", min=1)] = 1,
+    jobs: JobsOption = 1,
     out_dir: Annotated[
         Path | None, typer.Option("--out", help="Study folder (default studies/NAME_fidelity).")
     ] = None,
-    runs_dir: Annotated[Path, typer.Option("--runs", help="Folder of run directories.")] = Path(
-        "runs"
-    ),
+    runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Error in β against run time for each knob, around the most careful setting."""
     with user_errors():
-        data = read_case_data(case_path)
-        for assignment in sets or []:
-            data = apply_override(data, assignment)
+        data, name = _study_case(case_path, sets)
+        folder = out_dir or Path("studies") / f"{name}_fidelity"
         knobs = None
         if knob:
             knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob)}
-        name = case_from_dict(data, str(case_path)).name
-        folder = out_dir or Path("studies") / f"{name}_fidelity"
-
-        def progress(point: Any, result: dict[str, Any]) -> None:
-            beta = result["beta"]
-            shown = f"{beta:.2f}°" if beta is not None else result["status"]
-            err.print(f"{point.key}={point.value} seed {result['seed']}: {shown}", markup=False)
-
         table, reference = fidelity(
-            data, str(case_path), seeds, runs_dir, jobs, knobs, on_result=progress
+            data, str(case_path), seeds, runs_dir, jobs, knobs, on_result=_study_progress
         )
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
+        with _writing(folder):
             write_text_atomic(
                 folder / "fidelity.csv", table.to_csv(index=False, float_format="%.6g")
             )
             plot_fidelity(table, reference, folder / "fidelity.png")
             write_text_atomic(folder / "fidelity.md", fidelity_markdown(table, reference, name))
-        except OSError as error:
-            raise DemcalError(f"{folder}: cannot write the study ({error.strerror})") from None
     if as_json:
         sys.stdout.write(
             json.dumps(

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from demcal.figures import pyplot, save_figure
 from demcal.repose import ReposeResult
 
 
@@ -13,10 +14,7 @@ def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path
     """A PNG of the front and back profiles: the free surface, the points each flank fit
     kept (inside the height band and the flank), the fitted lines and the angles, so an
     angle can be audited by eye."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     path = Path(path)
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
@@ -45,8 +43,4 @@ def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path
         f"{low:g}–{high:g} of the heap height)".strip()
     )
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path)

@@ -10,6 +10,7 @@ import pandas as pd
 
 from demcal.atomic import write_text_atomic
 from demcal.calibrate import Outcome, Rung
+from demcal.figures import pyplot, save_figure
 
 LADDER_COLUMNS = [
     "rung",
@@ -60,10 +61,7 @@ def write_ladder_csv(path: Path, table: pd.DataFrame) -> None:
 
 def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float) -> None:
     """β per rung with standard-error bars and the target band (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
     band = tolerance if math.isfinite(tolerance) else 0.5
@@ -94,10 +92,7 @@ def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float
     ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
+    save_figure(fig, path)
 
 
 def calibration_markdown(

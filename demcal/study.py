@@ -18,6 +18,7 @@ import pandas as pd
 
 from demcal.case import Case, apply_override, case_from_dict
 from demcal.errors import CaseError
+from demcal.figures import pyplot, save_figure
 from demcal.runner import run_case
 
 RunCase = Callable[[Case], dict[str, Any]]
@@ -146,10 +147,7 @@ def sweep(
 
 def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
     """β against each varied key with standard-error bars, one panel per key."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     keys = list(dict.fromkeys(table["key"]))
     fig, axes = plt.subplots(1, len(keys), figsize=(4.5 * len(keys), 3.6), dpi=110, squeeze=False)
@@ -161,11 +159,7 @@ def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
         ax.set_ylabel("β (°)")
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path)
 
 
 # The knobs that trade accuracy for run time, and their most careful value (the
@@ -282,10 +276,7 @@ def cheapest_within_scatter(
 
 def plot_fidelity(table: pd.DataFrame, reference: dict[str, Any], path: Path) -> Path:
     """Error against wall time (log axis) per knob, with the thesis's ±5.16 % band."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
     band = THESIS_UNCERTAINTY * reference["beta_mean"]
@@ -304,11 +295,7 @@ def plot_fidelity(table: pd.DataFrame, reference: dict[str, Any], path: Path) ->
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path)
 
 
 NUMBERS = ("beta_mean", "beta_stderr", "error_deg", "error_stderr")
