@@ -138,3 +138,29 @@ def test_calibrated_yaml_is_plain_yaml(tmp_path: Path):
     calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
     data = yaml.safe_load((out / "calibrated.yaml").read_text())
     assert data["name"] == "glass_spheres"
+
+
+def test_a_second_calibration_of_the_same_folder_is_refused(tmp_path: Path):
+    import threading
+
+    out = tmp_path / "cal"
+    started, release = threading.Event(), threading.Event()
+
+    def slow(case):
+        started.set()
+        release.wait(10)
+        return fake_run(case)
+
+    first = threading.Thread(
+        target=calibrate,
+        args=(CalibrationRequest(CASE, 30.0, out_dir=out),),
+        kwargs={"run_point": slow},
+    )
+    first.start()
+    assert started.wait(10)
+    try:
+        with pytest.raises(DemcalError, match="another demcal is running this calibration"):
+            calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    finally:
+        release.set()
+        first.join()
