@@ -264,10 +264,13 @@ class Rest(_Strict):
     The mean translational kinetic energy per grain, divided by m g d (the work to
     lift a grain by one diameter), must stay below ``ke_ratio`` and the count of grains
     on the plate must stay unchanged for ``hold_time_s``, checked every
-    ``check_interval_s``. Rotation is left out on purpose: epsd2 resists no torsion, so
-    a lone spinning grain could hold the total energy up forever (flowbox.md).
+    ``check_interval_s``. ``rule: fixed_time`` ends every run at ``run.max_time_s``
+    instead, as the thesis did (7 s for spheres). Rotation is left out on purpose:
+    epsd2 resists no torsion, so a lone spinning grain could hold the total energy up
+    forever (flowbox.md).
     """
 
+    rule: Literal["kinetic", "fixed_time"] = "kinetic"
     ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-4
     hold_time_s: Positive = 0.5
     check_interval_s: Positive = 0.05

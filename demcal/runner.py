@@ -318,6 +318,8 @@ def decide_status(execution: Execution, scene: Scene, wall_clock_limit_s: float)
             f"the heap was not at rest after {scan.end_time_s:.2f} s (run.max_time_s); "
             "no angle is reported"
         )
+    if scene.stages.fixed_end:
+        return "ok", f"ended at the fixed time of {scan.end_time_s:.2f} s simulated"
     return "ok", f"at rest after {scan.end_time_s:.2f} s simulated"
 
 

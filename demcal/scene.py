@@ -104,6 +104,7 @@ class Stages:
     hold_checks: int
     max_time_s: float
     thermo_steps: int
+    fixed_end: bool
 
 
 @dataclass(frozen=True)
@@ -321,6 +322,7 @@ def plan_scene(case: Case) -> Scene:
         hold_checks=max(1, math.ceil(run.rest.hold_time_s / (check_steps * dt) - 1e-9)),
         max_time_s=run.max_time_s,
         thermo_steps=check_steps,
+        fixed_end=run.rest.rule == "fixed_time",
     )
     mass = grain.mass_kg
     return Scene(

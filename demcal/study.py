@@ -164,13 +164,15 @@ def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
 
 # The knobs that trade accuracy for run time, and their most careful value (the
 # reference setting). Particle-count scaling is its own axis (`scale`): the box length,
-# plate width and grain count shrink together, thickness and heights stay.
+# plate width and grain count shrink together, thickness and heights stay. `fixed_end_s`
+# replaces the rest rule by a fixed end time, as the thesis ran (7 s for spheres).
 FIDELITY_KNOBS: dict[str, tuple[list[str], str]] = {
     "run.time_step_fraction": (["0.1", "0.2", "0.3", "0.4"], "0.1"),
     "run.rest.ke_ratio": (["1.0e-5", "1.0e-4", "1.0e-3"], "1.0e-5"),
     "run.rest.hold_time_s": (["0.25", "0.5", "1.0"], "1.0"),
     "mpi_ranks": (["1", "2"], "1"),
     "scale": (["0.5", "0.75", "1.0"], "1.0"),
+    "fixed_end_s": (["none", "5", "7", "10"], "none"),
 }
 # Santos (2013): ±1 pixel (1.31 %) and random packing (5 %) combined.
 THESIS_UNCERTAINTY = math.hypot(1.31, 5.0) / 100.0
@@ -200,6 +202,11 @@ def scaled(data: dict[str, Any], factor: float) -> dict[str, Any]:
 def _knob_data(data: dict[str, Any], knob: str, value: str) -> dict[str, Any]:
     if knob == "scale":
         return scaled(data, float(value))
+    if knob == "fixed_end_s":
+        if value == "none":
+            return data
+        fixed = apply_override(data, "run.rest.rule=fixed_time")
+        return apply_override(fixed, f"run.max_time_s={value}")
     return apply_override(data, f"{knob}={value}")
 
 

@@ -144,3 +144,18 @@ def test_custom_clump_deck():
     ]
     deck = deck_of({"particles": {"shape": "custom", "clump": clump, "count": 1000}})
     assert "nspheres 2 ntry 1000000 spheres -0.002 0.0 0.0 0.003 0.002 0.0 0.0 0.002 type 1" in deck
+
+
+def test_fixed_end_time_deck():
+    deck = deck_of({"run": {"rest": {"rule": "fixed_time"}, "max_time_s": 7.0}})
+    assert 'if              "${out_of_time} > 0" then "jump SELF at_rest"' in deck
+    assert '"${quiet} >=' not in deck
+
+
+def test_fixed_end_knob_of_the_fidelity_study():
+    from demcal.study import _knob_data
+
+    data = _knob_data({}, "fixed_end_s", "7")
+    case = case_from_dict(data)
+    assert case.run.rest.rule == "fixed_time" and case.run.max_time_s == 7.0
+    assert _knob_data({}, "fixed_end_s", "none") == {}
