@@ -7,7 +7,7 @@ and ``demcal.cases``.
 
 from __future__ import annotations
 
-from importlib import resources
+import importlib.util
 from pathlib import Path
 
 _CHECKOUT = Path(__file__).resolve().parent.parent
@@ -18,4 +18,8 @@ def package_data_dir(name: str) -> Path:
     beside = _CHECKOUT / name
     if beside.is_dir():
         return beside
-    return Path(str(resources.files(f"demcal.{name}")))
+    # an installed wheel: a folder without __init__.py, i.e. a namespace package
+    spec = importlib.util.find_spec(f"demcal.{name}")
+    if spec is None or not spec.submodule_search_locations:
+        raise FileNotFoundError(f"demcal's {name} folder is not installed")
+    return Path(next(iter(spec.submodule_search_locations)))
