@@ -9,14 +9,12 @@ path; ``fresh`` starts over.
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import hashlib
 import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,6 +27,7 @@ from demcal.case import apply_override, read_case_data
 from demcal.errors import DemcalError, SetupError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.journal import Journal
+from demcal.locks import folder_lock
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
 from demcal.runner import run_case
 
@@ -51,21 +50,6 @@ class CalibrationRequest:
 
 
 Progress = Callable[[str], None]
-
-
-@contextlib.contextmanager
-def _lock(directory: Path) -> Iterator[None]:
-    handle = open(directory / ".lock", "w")  # noqa: SIM115 - held for the block
-    try:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise DemcalError(
-                f"{directory}: another demcal is running this calibration; wait for it"
-            ) from None
-        yield
-    finally:
-        handle.close()
 
 
 def default_out_dir(name: str, target: float) -> Path:
@@ -101,7 +85,7 @@ def calibrate(
         raise SetupError(
             f"{out}: cannot create the calibration directory ({err.strerror})"
         ) from None
-    with _lock(out):
+    with folder_lock(out, 0.0, "another demcal is running this calibration; wait for it"):
         journal = Journal(out / JOURNAL)
         header = _header(data, request.target)
         if request.fresh:

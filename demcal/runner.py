@@ -10,7 +10,6 @@ reused instead of rerun.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import json
 import os
@@ -19,7 +18,7 @@ import signal
 import subprocess
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,6 +30,7 @@ from demcal.checks import ENERGY_BLOWUP_FACTOR, post_run_checks, pre_run_checks
 from demcal.deck import DECK_NAME, RenderedRun, render_run
 from demcal.dump import Snapshot, read_final_snapshot
 from demcal.errors import DemcalError, MeasureError, SetupError
+from demcal.locks import folder_lock
 from demcal.logscan import LogScan, scan_line
 from demcal.profile import Profile, load_profile
 from demcal.repose import ANGLE_KEYS, Frame, Reading, ReposeResult, measure_heap
@@ -41,7 +41,6 @@ LOG_NAME = "log.liggghts"
 SCREEN_NAME = "screen.txt"
 FINAL_DUMP = "dump/final.dump"
 HASH_LENGTH = 12
-LOCK_POLL_S = 0.5
 
 Progress = Callable[[float, str], None]
 
@@ -76,31 +75,15 @@ def files_key(run_dir: Path, names: list[str]) -> str | None:
     return run_key(RenderedRun(files=files))
 
 
-@contextlib.contextmanager
-def run_lock(run_dir: Path, wait_s: float) -> Iterator[None]:
-    """Hold an exclusive lock on a run directory.
-
-    Another demcal running the same case (two calibrations sharing the cache) is
-    waited for, up to ``wait_s``, so that its finished run is then reused; past that,
-    DemcalError.
-    """
-    handle = open(run_dir / ".lock", "w")  # noqa: SIM115 - held for the block
-    deadline = time.monotonic() + wait_s
-    try:
-        while True:
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                if time.monotonic() >= deadline:
-                    raise DemcalError(
-                        f"{run_dir}: another demcal process has been running this case for "
-                        f"over {wait_s:g} s; try again when it has finished"
-                    ) from None
-                time.sleep(LOCK_POLL_S)
-        yield
-    finally:
-        handle.close()
+def run_lock(run_dir: Path, wait_s: float) -> contextlib.AbstractContextManager[None]:
+    """An exclusive lock on a run directory. Another demcal running the same case (two
+    calibrations sharing the cache) is waited for, so that its finished run is reused."""
+    return folder_lock(
+        run_dir,
+        wait_s,
+        f"another demcal process has been running this case for over {wait_s:g} s; "
+        "try again when it has finished",
+    )
 
 
 def content_sha256(result: dict[str, Any]) -> str:
