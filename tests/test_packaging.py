@@ -11,7 +11,11 @@ from .conftest import ROOT
 
 def test_package_data_is_declared():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    assert config["package-dir"] == {"demcal.templates": "templates", "demcal.cases": "cases"}
+    assert config["package-dir"] == {
+        "demcal.templates": "templates",
+        "demcal.cases": "cases",
+        "demcal.cases.stability": "cases/stability",
+    }
     assert "*.j2" in config["package-data"]["demcal.templates"]
 
 
