@@ -145,7 +145,6 @@ class Scene:
     diameter_m: float
     count: int
     density_kg_m3: float
-    grain_mass_kg: float
     grain: Grain
     cohesion: CohesionPlan | None
     contact: Contact
@@ -170,7 +169,7 @@ class Scene:
         """m g (box height + catch depth) per sphere: more kinetic energy than this
         cannot come from the fall (LIGGGHTS sums kinetic energy over spheres)."""
         drop = self.box.z_top - self.box.catch_z
-        return self.grain_mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
+        return self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
 
 
 def is_prime(n: int) -> bool:
@@ -330,7 +329,6 @@ def plan_scene(case: Case) -> Scene:
         diameter_m=d,
         count=case.particles.count,
         density_kg_m3=case.particles.density_kg_m3,
-        grain_mass_kg=mass,
         grain=grain,
         cohesion=plan_cohesion(case, grain, contact),
         contact=contact,
