@@ -100,12 +100,11 @@ def calibrate(
                 f"{out / JOURNAL} belongs to another calibration (target {old.get('target')}°, "
                 "or another case); pass --fresh to start over or choose another --out"
             )
-        ladder_ref: list[Ladder] = []
 
         def report_run(point: Point, record: dict[str, Any], executed: int) -> None:
             if on_progress is None:
                 return
-            rung = len(ladder_ref[0].rungs) + 1 if ladder_ref else 1
+            rung = len(ladder.rungs) + 1  # runs start inside ladder.run(), after it exists
             beta = record["beta"]
             shown = f"{beta:.2f}°" if beta is not None else record["status"]
             on_progress(
@@ -130,7 +129,6 @@ def calibrate(
             mu_r_first_step=friction.mu_r_first_step(),
             evaluate=evaluator,
         )
-        ladder_ref.append(ladder)
         outcome = ladder.run()
         return _write_outputs(out, friction, outcome, request, evaluator, started)
 

@@ -24,6 +24,7 @@ from demcal import __version__
 from demcal.atomic import write_text_atomic
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import Case, apply_override, case_from_dict, load_case, read_case_data
+from demcal.checks import worst
 from demcal.deck import render_deck
 from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
@@ -406,8 +407,7 @@ def check_command(
             out.print(table)
         if diagnosis.after is None:
             out.print(f"no finished run of this case in {out_dir}", markup=False)
-    every = diagnosis.before + (diagnosis.after or [])
-    if any(c.verdict == "fail" for c in every):
+    if worst(diagnosis.before + (diagnosis.after or [])) == "fail":
         raise typer.Exit(1)
 
 
