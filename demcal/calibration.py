@@ -26,10 +26,10 @@ from demcal.calibrate import Ladder, Outcome, Point
 from demcal.case import apply_override, read_case_data
 from demcal.errors import DemcalError, SetupError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
+from demcal.executor import ExecutorKind, make_executor
 from demcal.journal import Journal
 from demcal.locks import folder_lock
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
-from demcal.runner import run_case
 
 JOURNAL = "journal.jsonl"
 OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.json")
@@ -47,6 +47,8 @@ class CalibrationRequest:
     jobs: int = 1
     fresh: bool = False
     oversubscribe: bool = False
+    executor: ExecutorKind = "local"
+    scheduler: str | None = None
 
 
 Progress = Callable[[str], None]
@@ -73,7 +75,8 @@ def calibrate(
             f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees"
         )
     cores = os.cpu_count() or 1
-    if request.jobs * friction.base.mpi_ranks > cores and not request.oversubscribe:
+    local = request.executor == "local"
+    if local and request.jobs * friction.base.mpi_ranks > cores and not request.oversubscribe:
         raise DemcalError(
             f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks} exceeds the {cores} "
             "cores of this machine (add --oversubscribe to insist)"
@@ -113,23 +116,21 @@ def calibrate(
                 f" · runs {executed}/{settings.max_runs}"
             )
 
-        evaluator = Evaluator(
-            friction,
-            run_point or (lambda case: run_case(case, request.runs_dir)),
-            journal,
-            max_runs=settings.max_runs,
-            jobs=request.jobs,
-            on_run=report_run,
-        )
-        ladder = Ladder(
-            target=request.target,
-            start=friction.start,
-            settings=settings,
-            mu_r_bounds=friction.mu_r_bounds(),
-            mu_r_first_step=friction.mu_r_first_step(),
-            evaluate=evaluator,
-        )
-        outcome = ladder.run()
+        with make_executor(
+            request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
+        ) as executor:
+            evaluator = Evaluator(
+                friction, executor, journal, max_runs=settings.max_runs, on_run=report_run
+            )
+            ladder = Ladder(
+                target=request.target,
+                start=friction.start,
+                settings=settings,
+                mu_r_bounds=friction.mu_r_bounds(),
+                mu_r_first_step=friction.mu_r_first_step(),
+                evaluate=evaluator,
+            )
+            outcome = ladder.run()
         return _write_outputs(out, friction, outcome, request, evaluator, started)
 
 

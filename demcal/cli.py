@@ -29,6 +29,7 @@ from demcal.deck import render_deck
 from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError
+from demcal.executor import ExecutorKind, make_executor
 from demcal.render import plot_profiles
 from demcal.repose import Frame, ReposeResult, measure_heap
 from demcal.runner import (
@@ -67,6 +68,18 @@ SetOption = Annotated[
 JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout, nothing else.")]
 JobsOption = Annotated[int, typer.Option(help="Runs at once.", min=1)]
 RunsOption = Annotated[Path, typer.Option("--runs", help="Folder of run directories.")]
+ExecutorOption = Annotated[
+    str,
+    typer.Option(
+        "--executor",
+        help="Where runs execute: local (this machine) or dask (workers of --scheduler; "
+        "--runs must be a folder every worker sees).",
+    ),
+]
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option(help="Dask scheduler address, tcp://HOST:PORT (for --executor dask)."),
+]
 
 
 INTERRUPTED_EXIT = 130
@@ -296,6 +309,8 @@ def calibrate_command(
     oversubscribe: Annotated[
         bool, typer.Option(help="Allow jobs × MPI ranks above the core count.")
     ] = False,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
@@ -316,12 +331,15 @@ def calibrate_command(
         jobs=jobs,
         fresh=fresh,
         oversubscribe=oversubscribe,
+        executor=executor,  # type: ignore[arg-type]  # checked below
+        scheduler=scheduler,
     )
 
     def progress(line: str) -> None:
         err.print(line, markup=False, highlight=False)
 
     with user_errors():
+        _executor_kind(executor)
         summary = calibrate(request, on_progress=progress)
     if as_json:
         sys.stdout.write(json.dumps(summary, indent=2) + "\n")
@@ -430,6 +448,12 @@ def _study_progress(point: Any, result: dict[str, Any]) -> None:
     err.print(f"{point.key}={point.value} seed {result['seed']}: {shown}{cached}", markup=False)
 
 
+def _executor_kind(name: str) -> ExecutorKind:
+    if name not in ("local", "dask"):
+        raise DemcalError(f"--executor {name!r}: choose local or dask")
+    return name  # type: ignore[return-value]
+
+
 @contextlib.contextmanager
 def _writing(folder: Path) -> Iterator[None]:
     """Create a study folder and turn a failed write into one DemcalError."""
@@ -453,6 +477,8 @@ def study_sweep(
     ] = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """One-factor sweeps: β (mean ± stderr over seeds) for each value of each key."""
@@ -460,9 +486,8 @@ def study_sweep(
         data, name = _study_case(case_path, sets)
         folder = out_dir or Path("studies") / f"{name}_sweep"
         parsed = [parse_vary(v) for v in vary]
-        table = sweep(
-            data, str(case_path), parsed, seeds, runs_dir, jobs, on_result=_study_progress
-        )
+        with make_executor(_executor_kind(executor), runs_dir, jobs, scheduler) as pool:
+            table = sweep(data, str(case_path), parsed, seeds, pool, on_result=_study_progress)
         with _writing(folder):
             write_text_atomic(folder / "sweep.csv", table.to_csv(index=False, float_format="%.6g"))
             plot_sweep(table, folder / "sweep.png")
@@ -500,6 +525,8 @@ def study_fidelity(
     ] = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Error in β against run time for each knob, around the most careful setting."""
@@ -509,9 +536,10 @@ def study_fidelity(
         knobs = None
         if knob:
             knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob)}
-        table, reference = fidelity(
-            data, str(case_path), seeds, runs_dir, jobs, knobs, on_result=_study_progress
-        )
+        with make_executor(_executor_kind(executor), runs_dir, jobs, scheduler) as pool:
+            table, reference = fidelity(
+                data, str(case_path), seeds, pool, knobs, on_result=_study_progress
+            )
         with _writing(folder):
             write_text_atomic(
                 folder / "fidelity.csv", table.to_csv(index=False, float_format="%.6g")

@@ -1,8 +1,9 @@
 """Measure a friction point over several seeds: journal, retries, budget, parallel jobs.
 
 `FrictionCase` turns a ladder `Point` into a case (particle–wall values by the
-case's wall rule); `Evaluator` runs that case for each seed through a ``run_point``
-function (normally `demcal.runner.run_case`, which reuses finished runs), records
+case's wall rule); `Evaluator` runs that case for each seed through an
+`Executor` (local threads or Dask workers running `demcal.runner.run_case`, which
+reuses finished runs), records
 every finished run in the journal, retries a failed or unstable run once with a new
 seed, and never uses one as a measurement.
 """
@@ -11,12 +12,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 from typing import Any
 
 from demcal.calibrate import BudgetExhausted, Point, Stats
 from demcal.case import Case, apply_override, case_from_dict
+from demcal.executor import Executor
 from demcal.journal import Journal
 from demcal.physics import rolling_friction_in_convention
 
@@ -99,22 +101,20 @@ class FrictionCase:
 
 
 class Evaluator:
-    """``evaluate(point, n_seeds) -> Stats`` over the journal and a pool of ``jobs`` runs."""
+    """``evaluate(point, n_seeds) -> Stats`` over the journal and an executor's slots."""
 
     def __init__(
         self,
         friction: FrictionCase,
-        run_point: RunPoint,
+        executor: Executor,
         journal: Journal,
         max_runs: int,
-        jobs: int = 1,
         on_run: OnRun | None = None,
     ) -> None:
         self.friction = friction
-        self.run_point = run_point
+        self.executor = executor
         self.journal = journal
         self.max_runs = max_runs
-        self.jobs = max(1, jobs)
         self.on_run = on_run
         _, records = journal.read()
         self.known: dict[tuple[str, int], dict[str, Any]] = {
@@ -132,10 +132,10 @@ class Evaluator:
         outcomes: dict[int, dict[str, Any]] = {}
         pending = list(seeds)
         retried: set[int] = set()
-        with ThreadPoolExecutor(max_workers=self.jobs) as pool:
-            running: dict[Future[dict[str, Any]], int] = {}
+        running: dict[Future[dict[str, Any]], int] = {}
+        try:
             while pending or running:
-                while pending and len(running) < self.jobs:
+                while pending and len(running) < self.executor.slots:
                     seed = pending.pop(0)
                     record = self.known.get((point.key(), seed))
                     if record is not None:
@@ -149,7 +149,7 @@ class Evaluator:
                     self.executed += 1
                     self.executed_now += 1
                     case = self.friction.case_at(point, seed)
-                    running[pool.submit(self.run_point, case)] = seed
+                    running[self.executor.submit(case)] = seed
                 if not running:
                     continue
                 done, _ = wait(running, return_when=FIRST_COMPLETED)
@@ -157,6 +157,9 @@ class Evaluator:
                     seed = running.pop(future)
                     record = self._record(point, seed, future.result())
                     self._settle(point, seed, record, outcomes, pending, retried)
+        finally:
+            for future in running:  # an error or interrupt: drop what has not started
+                future.cancel()
         betas, used, failed, wall = [], [], 0, 0.0
         for seed in seeds:
             record = outcomes.get(seed)

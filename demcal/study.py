@@ -8,7 +8,6 @@ import json
 import math
 from collections import Counter
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,10 +17,9 @@ import pandas as pd
 
 from demcal.case import Case, apply_override, case_from_dict
 from demcal.errors import CaseError
+from demcal.executor import Executor
 from demcal.figures import pyplot, save_figure
-from demcal.runner import run_case
 
-RunCase = Callable[[Case], dict[str, Any]]
 SWEEP_COLUMNS = [
     "key",
     "value",
@@ -85,20 +83,22 @@ def _plain(value: Any) -> Any:
 
 def run_points(
     points: list[StudyPoint],
-    jobs: int,
-    run: RunCase,
+    executor: Executor,
     on_result: Callable[[StudyPoint, dict[str, Any]], None] | None = None,
 ) -> list[list[dict[str, Any]]]:
-    """Run every case of every point, ``jobs`` at a time; results in the same order."""
+    """Run every case of every point on the executor; results in the same order."""
     tasks = [(p, c) for p in points for c in p.cases]
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = [pool.submit(run, case) for _, case in tasks]
-        results = []
+    futures = [executor.submit(case) for _, case in tasks]
+    results = []
+    try:
         for (point, _), future in zip(tasks, futures, strict=True):
             result = future.result()
             if on_result is not None:
                 on_result(point, result)
             results.append(result)
+    finally:
+        for future in futures:
+            future.cancel()
     grouped, i = [], 0
     for point in points:
         grouped.append(results[i : i + len(point.cases)])
@@ -133,14 +133,12 @@ def sweep(
     source: str,
     vary: list[tuple[str, list[Any]]],
     seeds: int,
-    runs_dir: Path,
-    jobs: int = 1,
-    run: RunCase | None = None,
+    executor: Executor,
     on_result: Callable[[StudyPoint, dict[str, Any]], None] | None = None,
 ) -> pd.DataFrame:
     """One-factor sweeps of each ``(key, values)`` around the case; a row per value."""
     points = [p for key, values in vary for p in make_points(data, source, key, values, seeds)]
-    grouped = run_points(points, jobs, run or (lambda case: run_case(case, runs_dir)), on_result)
+    grouped = run_points(points, executor, on_result)
     rows = [summarise(p, r) for p, r in zip(points, grouped, strict=True)]
     return pd.DataFrame(rows, columns=SWEEP_COLUMNS)
 
@@ -214,10 +212,8 @@ def fidelity(
     data: dict[str, Any],
     source: str,
     seeds: int,
-    runs_dir: Path,
-    jobs: int = 1,
+    executor: Executor,
     knobs: dict[str, tuple[list[str], str]] | None = None,
-    run: RunCase | None = None,
     on_result: Callable[[StudyPoint, dict[str, Any]], None] | None = None,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Error of each cheaper setting against the most careful one (2× the seeds).
@@ -239,9 +235,7 @@ def fidelity(
         for value in values
     ]
     everything = [reference, *labelled]
-    grouped = run_points(
-        everything, jobs, run or (lambda case: run_case(case, runs_dir)), on_result
-    )
+    grouped = run_points(everything, executor, on_result)
     ref = summarise(reference, grouped[0])
     rows = []
     for point, results in zip(labelled, grouped[1:], strict=True):

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
 from demcal.runner import run_case
 
@@ -22,6 +23,28 @@ def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> dict:
     """One real LIGGGHTS run of cases/smoke.yaml, shared by the tests that read it."""
     out = tmp_path_factory.mktemp("runs")
     return run_case(load_case(CASES / "smoke.yaml"), out)
+
+
+@pytest.fixture(scope="session")
+def smoke_calibration(smoke_run: dict, tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """A real calibration of cases/smoke.yaml to 4° above its baseline (local executor).
+
+    Returns the request and its summary; the start point's seed 1 is the smoke run.
+    """
+    target = round(smoke_run["beta"] + 4.0, 1)
+    request = CalibrationRequest(
+        case_path=CASES / "smoke.yaml",
+        target=target,
+        out_dir=tmp_path_factory.mktemp("cal") / "smoke",
+        runs_dir=Path(smoke_run["run_dir"]).parent,
+        overrides=(
+            "calibration.replicates=2",
+            "calibration.confirm_seeds=3",
+            "calibration.max_runs=24",
+        ),
+        jobs=2,
+    )
+    return {"request": request, "summary": calibrate(request)}
 
 
 @pytest.fixture

@@ -8,6 +8,7 @@ from typer.testing import CliRunner
 from demcal.case import read_case_data
 from demcal.cli import app
 from demcal.errors import CaseError
+from demcal.executor import LocalExecutor
 from demcal.study import make_points, parse_vary, sweep
 
 from .conftest import CASES
@@ -24,8 +25,8 @@ def test_invalid_values_are_refused_before_anything_runs(tmp_path: Path):
     calls = []
     with pytest.raises(CaseError, match="poisson_ratio"):
         sweep(
-            data, "smoke", [("material.elastic.poisson_ratio", ["0.3", "0.7"])], 1, tmp_path,
-            run=lambda case: calls.append(case),
+            data, "smoke", [("material.elastic.poisson_ratio", ["0.3", "0.7"])], 1,
+            LocalExecutor(calls.append),
         )  # fmt: skip
     assert calls == []
 
@@ -78,7 +79,7 @@ def test_fidelity_arithmetic_and_the_cheapest_setting():
     data = read_case_data(CASES / "smoke.yaml")
     knobs = {"run.time_step_fraction": (["0.1", "0.2", "0.4"], "0.1")}
     table, ref = fidelity(
-        data, "smoke", 2, Path("unused"), knobs=knobs, run=_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})
+        data, "smoke", 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})), knobs=knobs
     )
     assert ref["n_seeds"] == 4 and ref["beta_mean"] == pytest.approx(30.0 + 0.5)
     errors = dict(zip(table["value"], table["error_deg"], strict=True))

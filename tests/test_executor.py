@@ -1,0 +1,108 @@
+"""Executors: the local pool and Dask workers (a LocalCluster of two) give the same runs."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+from distributed import LocalCluster
+from typer.testing import CliRunner
+
+from demcal import executor as executor_module
+from demcal.calibration import calibrate
+from demcal.case import load_case
+from demcal.cli import app
+from demcal.errors import DemcalError, SetupError
+from demcal.executor import DaskExecutor, LocalExecutor, make_executor
+from demcal.journal import Journal
+from demcal.runner import run_case
+
+from .conftest import CASES
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two worker processes, one thread each, on this machine."""
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as local:
+        yield local
+
+
+def test_local_executor_runs_in_parallel_and_keeps_order():
+    with LocalExecutor(lambda case: {"seed": case.run.seed}, jobs=2) as pool:
+        assert pool.slots == 2
+        futures = [pool.submit(load_case(CASES / "smoke.yaml", [f"run.seed={s}"])) for s in (3, 4)]
+        assert [f.result()["seed"] for f in futures] == [3, 4]
+
+
+def test_executor_choices_are_checked(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    monkeypatch.delenv("DASK_SCHEDULER_ADDRESS", raising=False)
+    with pytest.raises(DemcalError, match="needs --scheduler"):
+        make_executor("dask", tmp_path)
+    with pytest.raises(DemcalError, match="choose local or dask"):
+        make_executor("slurm", tmp_path)  # type: ignore[arg-type]
+    with pytest.raises(DemcalError, match="--scheduler is for --executor dask"):
+        make_executor("local", tmp_path, scheduler="tcp://127.0.0.1:1")
+    monkeypatch.setattr(executor_module, "DASK_CONNECT_TIMEOUT_S", 1.0)
+    with pytest.raises(SetupError, match="no Dask scheduler answered"):
+        DaskExecutor("tcp://127.0.0.1:9", tmp_path)
+
+
+def test_cli_names_a_bad_executor(tmp_path: Path):
+    result = CliRunner().invoke(
+        app,
+        [
+            "study", "sweep", str(CASES / "smoke.yaml"), "--vary", "run.seed=1",
+            "--executor", "cloud", "--out", str(tmp_path / "s"),
+        ],
+    )  # fmt: skip
+    assert result.exit_code == 2
+    assert "--executor 'cloud': choose local or dask" in result.stderr
+
+
+def test_dask_runs_equal_local_runs_for_the_same_seeds(smoke_run, cluster, tmp_path: Path):
+    """A sweep through Dask workers into a fresh run folder simulates again (nothing is
+    cached there) and gives the local executor's angles, seed for seed."""
+    local_runs = Path(smoke_run["run_dir"]).parent
+    seed2 = run_case(load_case(CASES / "smoke.yaml", ["run.seed=2"]), local_runs)
+    dask_runs = tmp_path / "shared_runs"
+    result = CliRunner().invoke(
+        app,
+        [
+            "study", "sweep", str(CASES / "smoke.yaml"),
+            "--vary", "material.static_friction.pp=0.4",
+            "--seeds", "2", "--executor", "dask", "--scheduler", cluster.scheduler_address,
+            "--runs", str(dask_runs), "--out", str(tmp_path / "s"), "--json",
+        ],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    (row,) = json.loads(result.stdout)
+    assert json.loads(row["statuses"]) == {"ok": 2}
+    assert row["beta_mean"] == pytest.approx((smoke_run["beta"] + seed2["beta"]) / 2, abs=1e-9)
+    results = [json.loads(p.read_text()) for p in dask_runs.glob("*/result.json")]
+    assert sorted(r["seed"] for r in results) == [1, 2]
+    by_seed = {r["seed"]: r for r in results}
+    for local in (smoke_run, seed2):
+        remote = by_seed[local["seed"]]
+        assert remote["beta"] == pytest.approx(local["beta"], abs=1e-9)
+        assert remote["n_on_plate"] == local["n_on_plate"]
+        assert Path(remote["run_dir"]).name == Path(local["run_dir"]).name  # the same deck
+
+
+def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, cluster, tmp_path):
+    """The same calibration on Dask workers over the same run folder: every run is found
+    in the cache by the worker, and the answer is the local executor's."""
+    request = dataclasses.replace(
+        smoke_calibration["request"],
+        out_dir=tmp_path / "cal",
+        executor="dask",
+        scheduler=cluster.scheduler_address,
+    )
+    summary = calibrate(request)
+    local = smoke_calibration["summary"]
+    for key in ("status", "beta", "beta_stderr", "mu_s_pp", "mu_r_pp", "n_seeds", "rungs"):
+        assert summary[key] == local[key], key
+    _, records = Journal(tmp_path / "cal" / "journal.jsonl").read()
+    assert records and all(r["cached"] for r in records)
+    assert summary["runs"] == 0
