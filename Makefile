@@ -4,9 +4,9 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts venv test lint bench clean
+.PHONY: setup liggghts render-libs venv test lint bench bench-executors clean
 
-setup: liggghts venv
+setup: liggghts render-libs venv
 
 # LIGGGHTS 3.8.0 from Debian (the `liggghts` binary; it pulls in Open MPI's mpirun).
 liggghts:
@@ -15,6 +15,16 @@ liggghts:
 	else \
 		$(SUDO) apt-get update && \
 		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends liggghts; \
+	fi
+
+# Mesa's EGL and software OpenGL, for pictures without a display (pyvista/VTK).
+RENDER_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri
+render-libs:
+	@if dpkg -s $(RENDER_PKGS) >/dev/null 2>&1; then \
+		echo "EGL and Mesa found"; \
+	else \
+		$(SUDO) apt-get update && \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(RENDER_PKGS); \
 	fi
 
 venv:

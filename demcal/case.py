@@ -290,6 +290,9 @@ class Run(_Strict):
     gate_open_time_s: Positive = 0.01
     max_time_s: Positive = 20.0
     rest: Rest = Rest()
+    # Dump the whole state this often (simulated s) to dump/series.<step>.dump, for
+    # `demcal export` and ParaView; none: only the final state.
+    snapshot_interval_s: Positive | None = None
     seed: Annotated[int, Field(ge=0, le=999_999)] = 1
     wall_clock_limit_s: Annotated[float, Field(gt=0, le=7 * 86400, allow_inf_nan=False)] = 3600.0
 
@@ -308,6 +311,11 @@ class Run(_Strict):
             )
         if self.rest.check_interval_s > self.rest.hold_time_s:
             raise ValueError("rest.check_interval_s must not exceed rest.hold_time_s")
+        if self.snapshot_interval_s is not None and self.snapshot_interval_s < 0.01:
+            raise ValueError(
+                f"snapshot_interval_s {self.snapshot_interval_s:g} s would dump every few "
+                "steps; use 0.01 s or more"
+            )
         return self
 
 

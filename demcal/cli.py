@@ -30,9 +30,12 @@ from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError
 from demcal.executor import ExecutorKind, make_executor
-from demcal.render import plot_profiles
+from demcal.export import export_run
+from demcal.render import plot_profiles, render_heap
+from demcal.report_html import write_report
 from demcal.repose import Frame, ReposeResult, measure_heap
 from demcal.runner import (
+    FINAL_DUMP,
     RunInterrupted,
     frame_of,
     measure_final_state,
@@ -43,12 +46,15 @@ from demcal.runner import (
 from demcal.scene import plan_scene
 from demcal.shapes import shape_table
 from demcal.study import (
+    cheapest_sentence,
     fidelity,
     fidelity_markdown,
     parse_vary,
     plot_fidelity,
     plot_sweep,
+    run_row,
     sweep,
+    write_study_record,
 )
 
 app = typer.Typer(
@@ -153,6 +159,9 @@ def run(
     plot: Annotated[
         bool, typer.Option(help="Draw the profiles and flank fits to RUN_DIR/profile.png.")
     ] = True,
+    render: Annotated[
+        bool, typer.Option(help="Draw the final heap (pyvista) to RUN_DIR/heap.png.")
+    ] = True,
     as_json: JsonOption = False,
 ) -> None:
     """Run one flow-box simulation and measure the four-sided angle of repose."""
@@ -168,6 +177,8 @@ def run(
             run_dir = Path(result["run_dir"])
             _, heap = measure_final_state(run_dir, case)
             result["profile_png"] = str(plot_profiles(heap, run_dir / "profile.png", case.name))
+        if render and (Path(result["run_dir"]) / FINAL_DUMP).exists():
+            result["heap_png"] = str(render_heap(result["run_dir"]))
     if as_json:
         sys.stdout.write(json.dumps(result, indent=2) + "\n")
     else:
@@ -212,6 +223,8 @@ def _print_run(case: Case, result: dict[str, Any]) -> None:
     out.print(f"  run directory {result['run_dir']}", markup=False, soft_wrap=True)
     if result.get("profile_png"):
         out.print(f"  profiles and fits {result['profile_png']}", markup=False, soft_wrap=True)
+    if result.get("heap_png"):
+        out.print(f"  heap picture {result['heap_png']}", markup=False, soft_wrap=True)
 
 
 def _print_angles(result: dict[str, Any]) -> None:
@@ -359,6 +372,55 @@ def calibrate_command(
         raise typer.Exit(1)
 
 
+RunDirArgument = Annotated[
+    Path, typer.Argument(help="A run directory (runs/HASH).", show_default=False)
+]
+
+
+@app.command("render")
+def render_command(
+    run_dir: RunDirArgument,
+    out_png: Annotated[
+        Path | None, typer.Option("--out", help="PNG to write (default RUN_DIR/heap.png).")
+    ] = None,
+) -> None:
+    """Draw a run's final heap with its fitted flanks and four angles (off-screen)."""
+    with user_errors():
+        path = render_heap(run_dir, out_png)
+    out.print(str(path), markup=False)
+
+
+@app.command("export")
+def export_command(
+    run_dir: RunDirArgument,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", help="Folder for the VTK files (default RUN_DIR/vtk).")
+    ] = None,
+) -> None:
+    """Write a run's grains (final state and any time series) and box as VTK for ParaView."""
+    with user_errors():
+        paths = export_run(run_dir, out_dir)
+    out.print(f"{len(paths)} files in {paths[0].parent}", markup=False)
+
+
+@app.command("report")
+def report_command(
+    folder: Annotated[
+        Path,
+        typer.Argument(
+            help="A run directory, calibration folder or study folder.", show_default=False
+        ),
+    ],
+    out_html: Annotated[
+        Path | None, typer.Option("--out", help="HTML file (default FOLDER/report.html).")
+    ] = None,
+) -> None:
+    """One self-contained HTML page of a run, a calibration or a study."""
+    with user_errors():
+        path = write_report(folder, out_html)
+    out.print(str(path), markup=False)
+
+
 @app.command()
 def shapes(as_json: JsonOption = False) -> None:
     """List the particle-shape library against the thesis's Tables 4.14–4.16."""
@@ -441,11 +503,18 @@ def _study_case(case_path: Path, sets: list[str] | None) -> tuple[dict[str, Any]
     return data, case_from_dict(data, str(case_path)).name
 
 
-def _study_progress(point: Any, result: dict[str, Any]) -> None:
-    beta = result["beta"]
-    shown = f"{beta:.2f}°" if beta is not None else result["status"]
-    cached = " (cached)" if result.get("cached") else ""
-    err.print(f"{point.key}={point.value} seed {result['seed']}: {shown}{cached}", markup=False)
+class _StudyRuns:
+    """The progress line of each finished study run, and the runs for study.json."""
+
+    def __init__(self) -> None:
+        self.rows: list[dict[str, Any]] = []
+
+    def __call__(self, point: Any, result: dict[str, Any]) -> None:
+        beta = result["beta"]
+        shown = f"{beta:.2f}°" if beta is not None else result["status"]
+        cached = " (cached)" if result.get("cached") else ""
+        err.print(f"{point.key}={point.value} seed {result['seed']}: {shown}{cached}", markup=False)
+        self.rows.append(run_row(point, result))
 
 
 def _executor_kind(name: str) -> ExecutorKind:
@@ -486,11 +555,13 @@ def study_sweep(
         data, name = _study_case(case_path, sets)
         folder = out_dir or Path("studies") / f"{name}_sweep"
         parsed = [parse_vary(v) for v in vary]
+        runs = _StudyRuns()
         with make_executor(_executor_kind(executor), runs_dir, jobs, scheduler) as pool:
-            table = sweep(data, str(case_path), parsed, seeds, pool, on_result=_study_progress)
+            table = sweep(data, str(case_path), parsed, seeds, pool, on_result=runs)
         with _writing(folder):
             write_text_atomic(folder / "sweep.csv", table.to_csv(index=False, float_format="%.6g"))
             plot_sweep(table, folder / "sweep.png")
+            write_study_record(folder, "sweep", data, runs.rows)
     if as_json:
         sys.stdout.write(table.to_json(orient="records", indent=2) + "\n")
         return
@@ -536,16 +607,17 @@ def study_fidelity(
         knobs = None
         if knob:
             knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob)}
+        runs = _StudyRuns()
         with make_executor(_executor_kind(executor), runs_dir, jobs, scheduler) as pool:
-            table, reference = fidelity(
-                data, str(case_path), seeds, pool, knobs, on_result=_study_progress
-            )
+            table, reference = fidelity(data, str(case_path), seeds, pool, knobs, on_result=runs)
         with _writing(folder):
             write_text_atomic(
                 folder / "fidelity.csv", table.to_csv(index=False, float_format="%.6g")
             )
             plot_fidelity(table, reference, folder / "fidelity.png")
             write_text_atomic(folder / "fidelity.md", fidelity_markdown(table, reference, name))
+            conclusion = cheapest_sentence(table, reference)
+            write_study_record(folder, "fidelity", data, runs.rows, reference, conclusion)
     if as_json:
         sys.stdout.write(
             json.dumps(

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from demcal.atomic import write_through_temporary
+
 
 def pyplot() -> Any:
     """matplotlib.pyplot on the Agg backend (no display needed), imported on first use."""
@@ -18,12 +20,7 @@ def pyplot() -> Any:
 
 def save_figure(fig: Any, path: str | Path) -> Path:
     """Save ``fig`` as a PNG through a temporary name and a rename; close it."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp.png")
     try:
-        fig.savefig(tmp)
-        tmp.replace(path)
+        return write_through_temporary(path, fig.savefig)
     finally:
         pyplot().close(fig)
-        tmp.unlink(missing_ok=True)
-    return path

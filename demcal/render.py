@@ -1,4 +1,5 @@
-"""Pictures of a measured heap: each wall's free-surface profile with its flank fits."""
+"""Pictures of a measured heap: each wall's free-surface profile with its flank fits
+(matplotlib), and the heap itself with the fitted flanks drawn on it (pyvista)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from demcal.atomic import write_through_temporary
+from demcal.dump import read_final_snapshot
+from demcal.errors import DemcalError, MeasureError
 from demcal.figures import pyplot, save_figure
 from demcal.repose import ReposeResult
 
@@ -44,3 +48,103 @@ def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path
     )
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+# Pixels across the heap picture; its height follows the heap's proportions.
+HEAP_PICTURE_WIDTH_PX = 1600
+FRONT_COLOUR, BACK_COLOUR = "#d62728", "#1f77b4"
+
+
+def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
+    """A picture of a run's final heap seen through the front wall (pyvista, off-screen).
+
+    Grains are drawn as their spheres, coloured by height above the plate (clumps: by
+    body); the flank lines fitted along the front wall (red) and the back wall (blue)
+    are drawn over them with the four angles, in a parallel projection so that the
+    slopes on the picture are the measured ones — the picture the thesis read its
+    angles from (Santos 2013, §3.4). Writes RUN_DIR/heap.png unless ``out`` is given.
+    """
+    from demcal.runner import FINAL_DUMP, load_run, measure_final_state
+    from demcal.scene import plan_scene
+    from demcal.scene3d import grains_mesh, pyvista, sphere_glyphs
+
+    run_dir = Path(run_dir)
+    result, case = load_run(run_dir)
+    scene = plan_scene(case)
+    if not (run_dir / FINAL_DUMP).exists():
+        raise DemcalError(f"{run_dir}: no final state to draw ({FINAL_DUMP} is missing)")
+    snapshot, heap, why = read_final_snapshot(run_dir / FINAL_DUMP), None, ""
+    if result.get("status") == "ok":  # a broken run's heap is drawn, never its angles
+        try:
+            snapshot, heap = measure_final_state(run_dir, case, scene)
+        except MeasureError as err:
+            why = str(err)
+    else:
+        why = str(result.get("message", ""))
+    pv = pyvista()
+    b, d = scene.box, scene.diameter_m
+    cloud = grains_mesh(snapshot)
+    top = max([profile.heap_height_m for profile in heap.profiles.values()] if heap else [5 * d])
+    view_x = (b.plate_x_min - 2 * d, b.plate_x_max + 2 * d)
+    below = 2 * d if scene.grain.multisphere else 5 * d  # room for the colour bar
+    view_z = (b.plate_z - below, b.plate_z + top + 3 * d)
+    width = HEAP_PICTURE_WIDTH_PX
+    height = int(np.clip(width * (view_z[1] - view_z[0]) / (view_x[1] - view_x[0]), 300, 1200))
+    plotter = pv.Plotter(off_screen=True, window_size=(width, height))
+    plotter.set_background("white")
+    # the plate is seen edge-on: draw it as a slab so that it shows
+    plate = pv.Box(bounds=(b.plate_x_min, b.plate_x_max, b.y_front, b.y_back,
+                           b.plate_z - 0.4 * d, b.plate_z))  # fmt: skip
+    plotter.add_mesh(plate, color="#555555")
+    if cloud.n_points:
+        if scene.grain.multisphere:
+            cloud.point_data["body_colour"] = cloud.point_data["body"] % 20
+            plotter.add_mesh(sphere_glyphs(cloud, 12), scalars="body_colour", cmap="tab20",
+                             show_scalar_bar=False)  # fmt: skip
+        else:
+            cloud.point_data["height_mm"] = (cloud.points[:, 2] - b.plate_z) * 1e3
+            plotter.add_mesh(sphere_glyphs(cloud), scalars="height_mm", cmap="viridis",
+                             scalar_bar_args={"title": "height above plate (mm)",
+                                              "color": "black", "vertical": False,
+                                              "position_x": 0.35, "position_y": 0.02,
+                                              "width": 0.3, "height": 0.08})  # fmt: skip
+    if heap is not None:
+        labels, anchors = [], []
+        for offset, (wall, colour) in enumerate((("front", FRONT_COLOUR), ("back", BACK_COLOUR))):
+            profile = heap.profiles[wall]
+            y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
+            for side in ("left", "right"):
+                flank = getattr(profile, side)
+                ends = [
+                    (x, y, b.plate_z + flank.slope * x + flank.intercept_m)
+                    for x in (flank.x_from_m, flank.x_to_m)
+                ]
+                plotter.add_mesh(pv.Line(*ends), color=colour, line_width=5)
+                mid = np.mean(ends, axis=0)
+                anchors.append(mid + np.array([0.0, 0.0, (1.5 if wall == "front" else -1.5) * d]))
+                labels.append(f"{side} {wall} {flank.angle_deg:.1f}°")
+        plotter.add_point_labels(np.array(anchors), labels, font_size=18, point_size=1,
+                                 shape_opacity=0.7, always_visible=True)  # fmt: skip
+        # VTK's bundled font has no Greek letters
+        title = (
+            f"{case.name}, seed {case.run.seed}: beta = {heap.beta:.1f}°"
+            "  (fits: front wall red, back wall blue)"
+        )
+    else:
+        title = (
+            f"{case.name}, seed {case.run.seed}: status {result.get('status')}, no angle ({why})"
+        )
+    plotter.add_text(title, position="upper_left", font_size=12, color="black")
+    camera = plotter.camera
+    cx, cz = np.mean(view_x), np.mean(view_z)
+    camera.focal_point = (cx, 0.5 * (b.y_front + b.y_back), cz)
+    camera.position = (cx, b.y_front - 100 * d, cz)
+    camera.up = (0.0, 0.0, 1.0)
+    plotter.enable_parallel_projection()
+    camera.parallel_scale = 0.5 * (view_z[1] - view_z[0])
+    plotter.reset_camera_clipping_range()
+    path = Path(out) if out is not None else run_dir / "heap.png"
+    try:
+        return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
+    finally:
+        plotter.close()

@@ -25,7 +25,7 @@ from typing import Any
 
 from demcal import __version__
 from demcal.atomic import write_json_atomic, write_text_atomic
-from demcal.case import Case
+from demcal.case import Case, case_from_dict
 from demcal.checks import ENERGY_BLOWUP_FACTOR, post_run_checks, pre_run_checks
 from demcal.deck import DECK_NAME, RenderedRun, render_run
 from demcal.dump import Snapshot, read_final_snapshot
@@ -40,6 +40,7 @@ RESULT_NAME = "result.json"
 LOG_NAME = "log.liggghts"
 SCREEN_NAME = "screen.txt"
 FINAL_DUMP = "dump/final.dump"
+SERIES_DUMPS = "dump/series.*.dump"
 HASH_LENGTH = 12
 
 Progress = Callable[[float, str], None]
@@ -345,6 +346,22 @@ def measure_final_state(
         body=snapshot.column("mol") if scene.grain.multisphere else None,
     )
     return snapshot, heap
+
+
+def load_run(run_dir: str | Path) -> tuple[dict[str, Any], Case]:
+    """The result.json of a run directory and the case it ran (rebuilt and re-validated
+    from the copy the result holds)."""
+    run_dir = Path(run_dir)
+    path = run_dir / RESULT_NAME
+    try:
+        result = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DemcalError(f"{run_dir}: not a run directory (no {RESULT_NAME})") from None
+    except (OSError, ValueError, UnicodeDecodeError) as err:
+        raise DemcalError(f"{path}: unreadable ({err})") from None
+    if not isinstance(result, dict) or not isinstance(result.get("case"), dict):
+        raise DemcalError(f"{path}: not a demcal run result (no case in it)")
+    return result, case_from_dict(result["case"], str(path))
 
 
 def run_dir_of(case: Case, out_dir: str | Path = "runs") -> Path:

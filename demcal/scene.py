@@ -105,6 +105,7 @@ class Stages:
     max_time_s: float
     thermo_steps: int
     fixed_end: bool
+    snapshot_steps: int  # 0: no time series, only the final state
 
 
 @dataclass(frozen=True)
@@ -322,6 +323,7 @@ def plan_scene(case: Case) -> Scene:
         max_time_s=run.max_time_s,
         thermo_steps=check_steps,
         fixed_end=run.rest.rule == "fixed_time",
+        snapshot_steps=steps(run.snapshot_interval_s) if run.snapshot_interval_s else 0,
     )
     mass = grain.mass_kg
     return Scene(

@@ -15,11 +15,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from demcal.atomic import write_text_atomic
 from demcal.case import Case, apply_override, case_from_dict
 from demcal.errors import CaseError
 from demcal.executor import Executor
 from demcal.figures import pyplot, save_figure
 
+STUDY_NAME = "study.json"
 SWEEP_COLUMNS = [
     "key",
     "value",
@@ -304,7 +306,6 @@ NUMBERS = ("beta_mean", "beta_stderr", "error_deg", "error_stderr")
 
 def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name: str) -> str:
     """fidelity.md: the reference, the table, and the cheapest setting within the scatter."""
-    best = cheapest_within_scatter(table, reference)
     lines = [
         f"# Fidelity study of {case_name}",
         "",
@@ -322,14 +323,65 @@ def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name:
             + " | ".join(cells)
             + f" | {r['n_seeds']} | {r['statuses']} |"
         )
-    lines.append("")
-    if best is None:
-        lines.append("No cheaper setting stays within the seed scatter of the reference.")
-    else:
-        lines.append(
-            f"Cheapest setting within the seed scatter: **{best['knob']} = {best['value']}** "
-            f"({best['wall_time_s']:.0f} s a run, error {best['error_deg']:.2f} ± "
-            f"{best['error_stderr']:.2f}°)."
-        )
+    lines += ["", cheapest_sentence(table, reference, bold="**")]
     lines += ["", "![error against wall time](fidelity.png)", ""]
     return "\n".join(lines)
+
+
+def cheapest_sentence(table: pd.DataFrame, reference: dict[str, Any], bold: str = "") -> str:
+    """The fidelity study's conclusion in one sentence."""
+    best = cheapest_within_scatter(table, reference)
+    if best is None:
+        return "No cheaper setting stays within the seed scatter of the reference."
+    return (
+        f"Cheapest setting within the seed scatter: {bold}{best['knob']} = {best['value']}{bold} "
+        f"({best['wall_time_s']:.0f} s a run, error {best['error_deg']:.2f} ± "
+        f"{best['error_stderr']:.2f}°)."
+    )
+
+
+def run_row(point: StudyPoint, result: dict[str, Any]) -> dict[str, Any]:
+    """One run of a study, as study.json lists it."""
+    return {
+        "key": point.key,
+        "value": point.value,
+        "seed": result.get("seed"),
+        "status": result.get("status"),
+        "beta": result.get("beta"),
+        "wall_time_s": result.get("wall_time_s"),
+        "cached": bool(result.get("cached")),
+        "run_dir": result.get("run_dir"),
+    }
+
+
+def write_study_record(
+    folder: Path,
+    kind: str,
+    data: dict[str, Any],
+    runs: list[dict[str, Any]],
+    reference: dict[str, Any] | None = None,
+    conclusion: str | None = None,
+) -> None:
+    """study.json: the case, every run and its directory, for `demcal report`."""
+    record = {
+        "kind": kind,
+        "case_name": case_from_dict(data).name,
+        "case": data,
+        "reference": reference,
+        "conclusion": conclusion,
+        "runs": runs,
+        "run_dirs": [r["run_dir"] for r in runs if r.get("run_dir")],
+    }
+    text = json.dumps(_finite(record), indent=2, allow_nan=False, default=str)
+    write_text_atomic(folder / STUDY_NAME, text + "\n")
+
+
+def _finite(value: Any) -> Any:
+    """NaN and infinity as null, so that study.json is strict JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value

@@ -2,11 +2,16 @@
 
 from pathlib import Path
 
+import pyvista as pv
+
 from demcal.case import load_case
 from demcal.dump import read_final_snapshot
+from demcal.export import export_run
+from demcal.render import render_heap
 from demcal.runner import run_case
 
 from .conftest import CASES
+from .pictures import picture_stats
 
 # Clumps jam in the smoke box's 3 d gates; a 24 d box with a 14 d plate has 5 d gates.
 CLUMP_SMOKE = [
@@ -31,6 +36,10 @@ def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
     assert len(bodies) == 2 * len(set(bodies))  # whole clumps only, none cut by deletion
     assert 0 < result["n_on_plate"] <= len(set(bodies))
     assert 0.0 < result["beta"] < 60.0
+    picture = picture_stats(render_heap(result["run_dir"]))  # clumps drawn by body
+    assert picture["spread"] > 0.1 and picture["colours"] > 500
+    exported = pv.read(export_run(result["run_dir"], tmp_path / "vtk")[0])
+    assert sorted(set(exported.point_data["body"])) == sorted(set(bodies.astype(int)))
 
 
 def test_cohesive_polydisperse_spheres_run(tmp_path: Path):

@@ -1,0 +1,304 @@
+"""`demcal report DIR`: one self-contained HTML page for a run, a calibration or a study.
+
+The page holds its tables, its plots and the heap pictures (PNG embedded as data
+URIs), the case, the versions and the wall times, so it can be attached to a report
+as one file. The kind of folder is told by what it holds: ``result.json`` with a run
+key (a run directory), ``journal.jsonl`` (a calibration), ``fidelity.csv`` or
+``sweep.csv`` (a study written by ``demcal study``).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, Literal
+
+import jinja2
+import pandas as pd
+import yaml
+
+from demcal import __version__
+from demcal.atomic import write_text_atomic
+from demcal.deck import templates_dir
+from demcal.errors import DemcalError
+from demcal.journal import Journal
+from demcal.runner import FINAL_DUMP, RESULT_NAME, load_run
+from demcal.study import STUDY_NAME
+
+REPORT_NAME = "report.html"
+FLANKS = ("left_front", "left_back", "right_front", "right_back")
+
+
+@dataclass(frozen=True)
+class Item:
+    kind: Literal["text", "table", "image", "pre"]
+    body: str
+    caption: str = ""
+
+    @property
+    def html(self) -> str:
+        return self.body
+
+
+@dataclass
+class Section:
+    title: str
+    items: list[Item] = field(default_factory=list)
+
+    def text(self, body: str) -> None:
+        self.items.append(Item("text", body))
+
+    def table(self, frame: pd.DataFrame) -> None:
+        html = frame.to_html(index=False, escape=True, na_rep="—", float_format=_number, border=0)
+        self.items.append(Item("table", html))
+
+    def image(self, path: Path, caption: str) -> None:
+        if path.is_file():
+            data = base64.b64encode(path.read_bytes()).decode("ascii")
+            self.items.append(Item("image", f"data:image/png;base64,{data}", caption))
+        else:
+            self.text(f"(no picture: {path.name} is missing)")
+
+    def pre(self, body: str) -> None:
+        self.items.append(Item("pre", body))
+
+
+@dataclass
+class Report:
+    title: str
+    subtitle: str
+    sections: list[Section] = field(default_factory=list)
+
+    def section(self, title: str) -> Section:
+        self.sections.append(Section(title))
+        return self.sections[-1]
+
+
+def _number(value: float) -> str:
+    return f"{value:.4g}" if math.isfinite(value) else "—"
+
+
+def _shown(value: Any) -> str:
+    if value is None:
+        return "—"
+    return _number(value) if isinstance(value, float) else str(value)
+
+
+def _pairs(rows: list[tuple[str, Any]]) -> pd.DataFrame:
+    return pd.DataFrame([(k, _shown(v)) for k, v in rows], columns=["quantity", "value"])
+
+
+def _case_yaml(data: dict[str, Any]) -> str:
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+
+
+def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
+    """Write the HTML report of ``folder`` (default FOLDER/report.html); return its path."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise DemcalError(f"{folder}: no such folder")
+    if (folder / "journal.jsonl").exists():
+        report = calibration_report(folder)
+    elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
+        report = study_report(folder)
+    elif (folder / RESULT_NAME).exists():
+        report = run_report(folder)
+    else:
+        raise DemcalError(
+            f"{folder}: neither a run directory (result.json), a calibration (journal.jsonl) "
+            "nor a study (fidelity.csv or sweep.csv)"
+        )
+    environment = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(templates_dir()),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+    )
+    html = environment.get_template("report.html.j2").render(report=report)
+    path = Path(out) if out is not None else folder / REPORT_NAME
+    write_text_atomic(path, html)
+    return path
+
+
+def _subtitle(liggghts: str | None) -> str:
+    stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    return f"demcal {__version__} · {liggghts or 'LIGGGHTS version unknown'} · written {stamp}"
+
+
+def _heap_picture(run_dir: Path) -> Path:
+    """RUN_DIR/heap.png, drawn now if the run left a final state but no picture."""
+    from demcal.render import render_heap
+
+    path = run_dir / "heap.png"
+    if not path.exists() and (run_dir / FINAL_DUMP).exists():
+        render_heap(run_dir)
+    return path
+
+
+def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: Any) -> None:
+    from demcal.render import plot_profiles
+    from demcal.runner import measure_final_state
+
+    summary = report.section("Result")
+    rows: list[tuple[str, Any]] = [
+        ("status", result.get("status")),
+        ("message", result.get("message")),
+        ("β (°)", result.get("beta")),
+    ]
+    quality = result.get("fit_quality") or {}
+    for flank in FLANKS:
+        fit = quality.get(flank, {})
+        angle = result.get(f"beta_{flank}")
+        shown = None if angle is None else f"{angle:.2f} ± {fit.get('stderr_deg', math.nan):.2f}"
+        rows.append((f"β {flank.replace('_', ' ')} (° ± fit stderr)", shown))
+    rows += [
+        ("reading", json.dumps(result.get("reading"))),
+        ("grains on the plate", result.get("n_on_plate")),
+        ("grains requested", result.get("n_requested")),
+        ("simulated time (s)", result.get("simulated_time_s")),
+        ("wall time (s)", result.get("wall_time_s")),
+        ("LIGGGHTS wall time (s)", result.get("liggghts_wall_s")),
+        ("time step (s)", result.get("time_step_s")),
+        ("Rayleigh time (s)", result.get("rayleigh_time_s")),
+        ("seed", result.get("seed")),
+        ("MPI ranks", result.get("mpi_ranks")),
+        ("run directory", str(run_dir)),
+    ]
+    summary.table(_pairs(rows))
+    pictures = report.section("The heap")
+    pictures.image(
+        _heap_picture(run_dir),
+        "Final heap seen through the front wall, with the flank fits of both walls.",
+    )
+    profile = run_dir / "profile.png"
+    if not profile.exists() and result.get("status") == "ok":
+        _, heap = measure_final_state(run_dir, case)
+        plot_profiles(heap, profile, case.name)
+    pictures.image(profile, "Free-surface profiles along each wall and the points each fit kept.")
+    checks = result.get("checks") or []
+    if checks:
+        report.section("Numerical checks").table(
+            pd.DataFrame(checks)[["name", "value", "warn_above", "fail_above", "verdict", "detail"]]
+        )
+    report.section("Case").pre(_case_yaml(result["case"]))
+
+
+def run_report(run_dir: Path) -> Report:
+    result, case = load_run(run_dir)
+    beta = result.get("beta")
+    shown = f"β = {beta:.2f}°" if beta is not None else f"status {result.get('status')}"
+    report = Report(
+        f"Run of {case.name}, seed {result.get('seed')}: {shown}",
+        _subtitle((result.get("versions") or {}).get("liggghts")),
+    )
+    _run_sections(report, run_dir, result, case)
+    return report
+
+
+def calibration_report(folder: Path) -> Report:
+    try:
+        summary = json.loads((folder / "result.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise DemcalError(
+            f"{folder}: the calibration has no readable result.json yet ({err}); "
+            "run demcal calibrate again to finish or resume it"
+        ) from None
+    _, records = Journal(folder / "journal.jsonl").read()
+    runs = [r for r in records if r.get("kind") == "run"]
+    best = [
+        r for r in runs
+        if r["status"] == "ok" and r.get("run_dir")
+        and r["mu_s"] == summary["mu_s_pp"] and r["mu_r"] == summary["mu_r_pp"]
+    ]  # fmt: skip
+    best_result = None
+    if best and Path(best[0]["run_dir"], RESULT_NAME).exists():
+        best_result = load_run(best[0]["run_dir"])[0]
+    report = Report(
+        f"Calibration of {summary['case']} to {summary['target']:g}°: {summary['status']}",
+        _subtitle(((best_result or {}).get("versions") or {}).get("liggghts")),
+    )
+    overview = report.section("Result")
+    overview.text(summary.get("message", ""))
+    overview.table(
+        _pairs(
+            [
+                ("status", summary["status"]),
+                ("target β (°)", summary["target"]),
+                ("tolerance (°)", summary.get("tolerance_deg")),
+                ("β (°)", summary.get("beta")),
+                ("β standard error (°)", summary.get("beta_stderr")),
+                ("seeds at the answer", summary.get("n_seeds")),
+                ("μs particle–particle", summary["mu_s_pp"]),
+                ("μr particle–particle", summary["mu_r_pp"]),
+                ("μs particle–wall", summary["mu_s_pw"]),
+                ("μr particle–wall", summary["mu_r_pw"]),
+                ("rolling-friction convention", summary.get("rolling_friction_convention")),
+                ("LIGGGHTS runs", summary.get("runs")),
+                ("rungs", summary.get("rungs")),
+                ("wall time (s)", summary.get("wall_time_s")),
+            ]
+        )
+    )
+    ladder = report.section("The ladder")
+    if (folder / "ladder.csv").exists():
+        ladder.table(pd.read_csv(folder / "ladder.csv"))
+    ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
+    if runs:
+        journal = pd.DataFrame(runs)
+        columns = [c for c in ("mu_s", "mu_r", "seed", "status", "beta", "wall_time_s", "cached")
+                   if c in journal.columns]  # fmt: skip
+        report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
+    if best_result is not None:
+        heap = report.section("The heap at the answer")
+        heap.text(f"Seed {best_result.get('seed')} of the answer, in {best[0]['run_dir']}.")
+        heap.image(
+            _heap_picture(Path(best[0]["run_dir"])),
+            "Final heap seen through the front wall, with the flank fits of both walls.",
+        )
+    calibrated = folder / "calibrated.yaml"
+    if calibrated.exists():
+        report.section("Calibrated case").pre(calibrated.read_text(encoding="utf-8"))
+    return report
+
+
+def study_report(folder: Path) -> Report:
+    kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
+    meta: dict[str, Any] = {}
+    if (folder / STUDY_NAME).exists():
+        meta = json.loads((folder / STUDY_NAME).read_text(encoding="utf-8"))
+    liggghts = None
+    for run_dir in meta.get("run_dirs", []):
+        if Path(run_dir, RESULT_NAME).exists():
+            liggghts = (load_run(run_dir)[0].get("versions") or {}).get("liggghts")
+            break
+    name = meta.get("case_name", folder.name)
+    title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
+    report = Report(f"{title} of {name}", _subtitle(liggghts))
+    table = report.section("Table")
+    if kind == "fidelity" and meta.get("reference"):
+        ref = meta["reference"]
+        table.text(
+            f"Reference (most careful setting, {ref['n_seeds']} seeds): β = "
+            f"{ref['beta_mean']:.2f} ± {ref['beta_stderr']:.2f}° (seed scatter sd "
+            f"{ref['beta_sd']:.2f}°), {ref['wall_time_s']:.0f} s a run."
+        )
+    if meta.get("conclusion"):
+        table.text(meta["conclusion"])
+    table.table(pd.read_csv(folder / f"{kind}.csv"))
+    caption = (
+        "Error against wall time per knob (log axis), with the seed scatter and the "
+        "thesis's ±5.16 % band."
+        if kind == "fidelity"
+        else "β against each varied key (mean ± standard error over seeds)."
+    )
+    report.section("Plot").image(folder / f"{kind}.png", caption)
+    if meta.get("runs"):
+        report.section(f"Runs ({len(meta['runs'])})").table(pd.DataFrame(meta["runs"]))
+    if meta.get("case"):
+        report.section("Case").pre(
+            yaml.safe_dump(meta["case"], sort_keys=False, allow_unicode=True)
+        )
+    return report

@@ -1,0 +1,136 @@
+"""Heap pictures (pyvista, off-screen), VTK export and the HTML report, on real runs."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import pyvista as pv
+from typer.testing import CliRunner
+
+from demcal.cli import app
+from demcal.dump import read_dump, read_final_snapshot
+from demcal.errors import DemcalError
+from demcal.export import export_run
+from demcal.render import render_heap
+from demcal.report_html import write_report
+from demcal.runner import load_run
+from demcal.scene import plan_scene
+
+from .conftest import CASES
+from .pictures import Page, count_near, picture_stats
+
+FRONT_RED, BACK_BLUE = (214, 39, 40), (31, 119, 180)  # demcal.render's line colours
+
+
+def test_the_heap_picture_of_a_smoke_run(smoke_run, tmp_path: Path):
+    path = render_heap(smoke_run["run_dir"], tmp_path / "heap.png")
+    stats = picture_stats(path)
+    assert stats["bytes"] > 20_000 and stats["width"] == 1600
+    assert stats["spread"] > 0.1 and stats["colours"] > 500  # not blank, not one colour
+    # both walls' flank lines are drawn
+    assert count_near(path, FRONT_RED) > 500 and count_near(path, BACK_BLUE) > 500
+
+
+def test_a_picture_needs_a_run_directory(tmp_path: Path):
+    with pytest.raises(DemcalError, match="not a run directory"):
+        render_heap(tmp_path)
+    result = CliRunner().invoke(app, ["render", str(tmp_path)])
+    assert result.exit_code == 2 and "not a run directory" in result.stderr
+
+
+def test_export_writes_what_paraview_reads(smoke_run, tmp_path: Path):
+    paths = export_run(smoke_run["run_dir"], tmp_path / "vtk")
+    final = pv.read(tmp_path / "vtk" / "grains_final.vtp")
+    snapshot = read_final_snapshot(smoke_run["final_dump"])
+    assert final.n_points == len(snapshot.atoms) > 0
+    np.testing.assert_allclose(final.points[:, 2], snapshot.column("z"), rtol=1e-6)
+    np.testing.assert_allclose(final.point_data["radius"], snapshot.column("radius"))
+    assert final.point_data["velocity"].shape == (final.n_points, 3)
+    np.testing.assert_allclose(final.point_data["velocity"][:, 0], snapshot.column("vx"))
+    np.testing.assert_array_equal(final.point_data["body"], snapshot.column("id"))
+    _, case = load_run(smoke_run["run_dir"])
+    box = plan_scene(case).box
+    plate = pv.read(tmp_path / "vtk" / "box" / "plate.vtp")
+    assert plate.bounds[0] == pytest.approx(box.plate_x_min)
+    assert plate.bounds[1] == pytest.approx(box.plate_x_max)
+    assert {p.name for p in paths} >= {"grains_final.vtp", "plate.vtp", "wall_front.vtp"}
+
+
+def test_a_time_series_is_dumped_and_exported(tmp_path: Path):
+    runner = CliRunner()
+    result = runner.invoke(
+        app,
+        [
+            "run", str(CASES / "smoke.yaml"), "--set", "run.snapshot_interval_s=1.0",
+            "--out", str(tmp_path / "runs"), "--no-render", "--json",
+        ],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    run = json.loads(result.stdout)
+    assert "heap_png" not in run  # --no-render
+    series = sorted(
+        Path(run["run_dir"]).glob("dump/series.*.dump"), key=lambda p: int(p.name.split(".")[1])
+    )
+    simulated = run["simulated_time_s"]
+    assert int(simulated) <= len(series) <= int(simulated) + 1  # one a second, step 0 too
+    exported = runner.invoke(app, ["export", run["run_dir"], "--out", str(tmp_path / "vtk")])
+    assert exported.exit_code == 0, exported.output
+    files = sorted((tmp_path / "vtk").glob("grains_0*.vtp"))
+    assert len(files) == len(series)
+    steps = [int(f.stem.split("_")[1]) for f in files]
+    assert steps == sorted(steps) and steps[0] < steps[-1]
+    last_dumped = read_dump(series[-1])[-1]
+    assert pv.read(files[-1]).n_points == len(last_dumped.atoms)
+
+
+def test_the_report_of_a_run(smoke_run):
+    path = write_report(smoke_run["run_dir"])
+    page = Page(path.read_text(encoding="utf-8"))
+    assert "smoke" in page.title and "β" in page.title
+    rows = {r[0]: r[1] for r in page.tables[0] if len(r) == 2}
+    assert float(rows["β (°)"]) == pytest.approx(smoke_run["beta"], abs=0.01)
+    assert rows["status"] == "ok"
+    assert len(page.png_images()) == 2  # the heap and the profiles
+    assert any("Numerical checks" in h for h in page.headings)
+    assert any("name: smoke" in p for p in page.pre)  # the case
+    assert "LIGGGHTS-PUBLIC 3.8.0" in path.read_text(encoding="utf-8")
+    assert not [link for link in page.links if link]  # self-contained: nothing to fetch
+
+
+def test_the_report_of_a_calibration(smoke_calibration):
+    folder = smoke_calibration["request"].out_dir
+    page = Page(write_report(folder).read_text(encoding="utf-8"))
+    summary = smoke_calibration["summary"]
+    assert summary["status"] in page.title
+    ladder_rows = (folder / "ladder.csv").read_text().strip().splitlines()
+    ladder = next(t for t in page.tables if t and t[0][:2] == ["rung", "role"])
+    assert len(ladder) == len(ladder_rows)  # header + one row per rung
+    assert len(page.png_images()) == 2  # the ladder plot and the heap at the answer
+    assert any("Calibrated case" in h for h in page.headings)
+
+
+def test_the_report_of_a_sweep(smoke_run, tmp_path: Path):
+    runs = Path(smoke_run["run_dir"]).parent
+    result = CliRunner().invoke(
+        app,
+        [
+            "study", "sweep", str(CASES / "smoke.yaml"), "--vary", "run.seed=1",
+            "--seeds", "1", "--out", str(tmp_path / "s"), "--runs", str(runs),
+        ],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    record = json.loads((tmp_path / "s" / "study.json").read_text())
+    assert record["run_dirs"] == [smoke_run["run_dir"]]
+    reported = CliRunner().invoke(app, ["report", str(tmp_path / "s")])
+    assert reported.exit_code == 0, reported.output
+    page = Page((tmp_path / "s" / "report.html").read_text(encoding="utf-8"))
+    assert page.title == "One-factor sweep of smoke"
+    assert len(page.png_images()) == 1
+    assert any(row[:2] == ["run.seed", "1"] for row in page.tables[0])
+
+
+def test_report_refuses_a_folder_it_does_not_know(tmp_path: Path):
+    result = CliRunner().invoke(app, ["report", str(tmp_path)])
+    assert result.exit_code == 2
+    assert "neither a run directory" in result.stderr
