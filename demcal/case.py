@@ -55,11 +55,16 @@ class PairValues(_Strict):
     pw: NonNegative
 
 
-class Restitution(_Strict):
-    """Coefficient of restitution; LIGGGHTS needs 0 < e ≤ 1 (it takes ln e)."""
+# LIGGGHTS 3.8.0 refuses e ≤ 0.05 ("0.05 < coefficientRestitution <= 1 required",
+# src/global_properties.cpp); it takes ln e for the damping.
+MIN_RESTITUTION = 0.05
 
-    pp: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.5
-    pw: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.25
+
+class Restitution(_Strict):
+    """Coefficient of restitution; LIGGGHTS needs 0.05 < e ≤ 1."""
+
+    pp: Annotated[float, Field(gt=MIN_RESTITUTION, le=1, allow_inf_nan=False)] = 0.5
+    pw: Annotated[float, Field(gt=MIN_RESTITUTION, le=1, allow_inf_nan=False)] = 0.25
 
 
 class StaticFriction(_Strict):

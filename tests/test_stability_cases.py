@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from demcal.case import load_case
+from demcal.case import apply_override, case_from_dict, load_case, read_case_data
 from demcal.diagnose import diagnose
 from demcal.errors import CaseError
 from demcal.runner import run_case
@@ -15,6 +15,7 @@ STABILITY = CASES / "stability"
 REFUSED = {
     "bed_too_large.yaml": "particles.count",
     "youngs_below_floor.yaml": "accepts in SI units",
+    "restitution_low.yaml": "greater than 0.05",
 }
 FAILS_BEFORE_RUNNING = {"time_step_1_rayleigh.yaml", "time_step_5_rayleigh.yaml"}
 
@@ -49,3 +50,47 @@ def test_one_rayleigh_time_reports_no_angle(tmp_path: Path):
     assert result["status"] == "unstable", result["message"]
     assert "time step / Rayleigh time" in result["message"]
     assert result["beta"] is None
+
+
+# Each runnable stability case, shrunk to the smoke scene (its own material and time
+# step kept) and run with the real LIGGGHTS. Full-size: benchmarks/bench_stability.py.
+SMOKE_SCENE_KEYS = ("geometry", "particles.count", "run.fill_time_s", "run.settle_time_s",
+                    "run.max_time_s", "run.rest.hold_time_s")  # fmt: skip
+RUNS_SOUND = {"mu_s_high.yaml", "restitution_lowest.yaml", "restitution_high.yaml"}
+
+
+def tiny_version(path: Path) -> dict:
+    """The stability case on the smoke scene: smoke's box, count and stage times."""
+    data = read_case_data(path)
+    smoke = read_case_data(CASES / "smoke.yaml")
+    for key in SMOKE_SCENE_KEYS:
+        head, _, leaf = key.rpartition(".")
+        source, target = smoke, data
+        for part in filter(None, head.split(".")):
+            source, target = source[part], target.setdefault(part, {})
+        target[leaf] = source[leaf]
+    return data
+
+
+RUNNABLE = sorted(p for p in STABILITY.glob("*.yaml") if p.name not in REFUSED)
+
+
+@pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
+def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tmp_path: Path):
+    case = case_from_dict(tiny_version(path), f"tiny {path.name}")
+    if path.name == "glass_stiff.yaml":  # a time step 17× smaller: keep it short
+        case = case_from_dict(
+            apply_override(tiny_version(path), "run.max_time_s=2.5"), f"tiny {path.name}"
+        )
+    result = run_case(case, tmp_path)
+    assert result["status"] in ("ok", "failed", "unstable", "not_settled")
+    assert result["message"]
+    if path.name in FAILS_BEFORE_RUNNING:
+        assert result["status"] == "unstable"
+    if path.name in RUNS_SOUND:
+        assert result["status"] == "ok", result["message"]
+    if result["status"] == "ok":
+        assert 0.0 < result["beta"] < 90.0
+        assert all(c["verdict"] != "fail" for c in result["checks"])
+    else:
+        assert result["beta"] is None  # never a silent angle from a broken run
