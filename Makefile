@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs venv test lint bench bench-executors clean
+.PHONY: setup liggghts render-libs venv test lint bench bench-executors bench-stability clean
 
 setup: liggghts render-libs venv
 
@@ -41,6 +41,12 @@ lint:
 
 bench:
 	$(PY) benchmarks/bench_run.py
+
+bench-executors:
+	$(PY) benchmarks/bench_executors.py
+
+bench-stability:
+	$(PY) benchmarks/bench_stability.py
 
 clean:
 	rm -rf runs .pytest_cache .ruff_cache
