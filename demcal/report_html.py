@@ -123,19 +123,40 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
     return path
 
 
+def _read_json(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError) as err:
+        raise DemcalError(f"{path}: unreadable ({err})") from None
+    if not isinstance(data, dict):
+        raise DemcalError(f"{path}: not a JSON object")
+    return data
+
+
+def _liggghts_of(result: dict[str, Any]) -> str | None:
+    return (result.get("versions") or {}).get("liggghts")
+
+
 def _subtitle(liggghts: str | None) -> str:
     stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     return f"demcal {__version__} · {liggghts or 'LIGGGHTS version unknown'} · written {stamp}"
 
 
-def _heap_picture(run_dir: Path) -> Path:
-    """RUN_DIR/heap.png, drawn now if the run left a final state but no picture."""
+def _heap_picture(section: Section, run_dir: Path) -> None:
+    """RUN_DIR/heap.png in the section, drawn now if the run left a final state but no
+    picture; a run that cannot be drawn (an older demcal's result) gets a line why."""
     from demcal.render import render_heap
 
     path = run_dir / "heap.png"
     if not path.exists() and (run_dir / FINAL_DUMP).exists():
-        render_heap(run_dir)
-    return path
+        try:
+            render_heap(run_dir)
+        except DemcalError as err:
+            section.text(f"(no heap picture: {err})")
+            return
+    section.image(
+        path, "Final heap seen through the front wall, with the flank fits of both walls."
+    )
 
 
 def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: Any) -> None:
@@ -169,10 +190,7 @@ def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: A
     ]
     summary.table(_pairs(rows))
     pictures = report.section("The heap")
-    pictures.image(
-        _heap_picture(run_dir),
-        "Final heap seen through the front wall, with the flank fits of both walls.",
-    )
+    _heap_picture(pictures, run_dir)
     profile = run_dir / "profile.png"
     if not profile.exists() and result.get("status") == "ok":
         _, heap = measure_final_state(run_dir, case)
@@ -192,7 +210,7 @@ def run_report(run_dir: Path) -> Report:
     shown = f"β = {beta:.2f}°" if beta is not None else f"status {result.get('status')}"
     report = Report(
         f"Run of {case.name}, seed {result.get('seed')}: {shown}",
-        _subtitle((result.get("versions") or {}).get("liggghts")),
+        _subtitle(_liggghts_of(result)),
     )
     _run_sections(report, run_dir, result, case)
     return report
@@ -200,10 +218,10 @@ def run_report(run_dir: Path) -> Report:
 
 def calibration_report(folder: Path) -> Report:
     try:
-        summary = json.loads((folder / "result.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
+        summary = _read_json(folder / "result.json")
+    except DemcalError as err:
         raise DemcalError(
-            f"{folder}: the calibration has no readable result.json yet ({err}); "
+            f"{err}: the calibration has not finished; "
             "run demcal calibrate again to finish or resume it"
         ) from None
     _, records = Journal(folder / "journal.jsonl").read()
@@ -215,10 +233,10 @@ def calibration_report(folder: Path) -> Report:
     ]  # fmt: skip
     best_result = None
     if best and Path(best[0]["run_dir"], RESULT_NAME).exists():
-        best_result = load_run(best[0]["run_dir"])[0]
+        best_result = _read_json(Path(best[0]["run_dir"], RESULT_NAME))
     report = Report(
         f"Calibration of {summary['case']} to {summary['target']:g}°: {summary['status']}",
-        _subtitle(((best_result or {}).get("versions") or {}).get("liggghts")),
+        _subtitle(_liggghts_of(best_result or {})),
     )
     overview = report.section("Result")
     overview.text(summary.get("message", ""))
@@ -254,10 +272,7 @@ def calibration_report(folder: Path) -> Report:
     if best_result is not None:
         heap = report.section("The heap at the answer")
         heap.text(f"Seed {best_result.get('seed')} of the answer, in {best[0]['run_dir']}.")
-        heap.image(
-            _heap_picture(Path(best[0]["run_dir"])),
-            "Final heap seen through the front wall, with the flank fits of both walls.",
-        )
+        _heap_picture(heap, Path(best[0]["run_dir"]))
     calibrated = folder / "calibrated.yaml"
     if calibrated.exists():
         report.section("Calibrated case").pre(calibrated.read_text(encoding="utf-8"))
@@ -268,11 +283,11 @@ def study_report(folder: Path) -> Report:
     kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
     meta: dict[str, Any] = {}
     if (folder / STUDY_NAME).exists():
-        meta = json.loads((folder / STUDY_NAME).read_text(encoding="utf-8"))
+        meta = _read_json(folder / STUDY_NAME)
     liggghts = None
     for run_dir in meta.get("run_dirs", []):
         if Path(run_dir, RESULT_NAME).exists():
-            liggghts = (load_run(run_dir)[0].get("versions") or {}).get("liggghts")
+            liggghts = _liggghts_of(_read_json(Path(run_dir, RESULT_NAME)))
             break
     name = meta.get("case_name", folder.name)
     title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
