@@ -24,6 +24,7 @@ from typing import Literal
 import numpy as np
 
 from demcal.case import Calibration
+from demcal.uncertainty import BetaError, beta_error
 
 Variable = Literal["static", "rolling"]
 
@@ -57,6 +58,12 @@ class Stats:
     seeds: tuple[int, ...]
     failed: int = 0
     wall_s: float = 0.0
+    fit_stderrs: tuple[float | None, ...] = ()
+
+    @property
+    def error(self) -> BetaError:
+        """Seed scatter, flank-fit error and the two combined (demcal.uncertainty)."""
+        return beta_error(self.betas, self.fit_stderrs)
 
     @property
     def n(self) -> int:

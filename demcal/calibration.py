@@ -170,6 +170,8 @@ def _write_outputs(
     )
     beta = best.stats.beta if best else math.nan
     stderr = best.stats.stderr if best else math.nan
+    fit_error = best.stats.error.fit if best else math.nan
+    error = best.stats.error.combined if best else math.nan
     summary = {
         "status": outcome.status,
         "message": outcome.message,
@@ -178,6 +180,8 @@ def _write_outputs(
         "tolerance_deg": outcome.tolerance_deg if math.isfinite(outcome.tolerance_deg) else None,
         "beta": beta if math.isfinite(beta) else None,
         "beta_stderr": stderr if math.isfinite(stderr) else None,
+        "beta_fit_error": fit_error if math.isfinite(fit_error) else None,
+        "beta_error": error if math.isfinite(error) else None,
         "n_seeds": best.stats.n if best else 0,
         "mu_s_pp": point.mu_s,
         "mu_r_pp": point.mu_r,

@@ -208,7 +208,7 @@ def _print_run(case: Case, result: dict[str, Any]) -> None:
     cached = " (cached)" if result.get("cached") else ""
     out.print(f"{case.name}  seed {result['seed']}  status [bold]{result['status']}[/]{cached}")
     out.print(f"  {result['message']}", markup=False)
-    if result.get("rerun_because"):
+    if result.get("rerun_because") and not result.get("cached"):
         out.print(f"  earlier result not reused: {result['rerun_because']}", markup=False)
     if result["status"] == "ok":
         _print_angles(result)
@@ -229,7 +229,10 @@ def _print_run(case: Case, result: dict[str, Any]) -> None:
 
 def _print_angles(result: dict[str, Any]) -> None:
     reading = result.get("reading") or {}
-    out.print(f"  angle of repose (°), reading: {reading.get('method', '?')}")
+    method = reading.get("method", "?")
+    if method == "fit":
+        method = f"fit over {reading['band'][0]:g}–{reading['band'][1]:g} of the heap height"
+    out.print(f"  angle of repose (°), reading: {method}")
     table = Table(box=None, padding=(0, 2))
     table.add_column("flank")
     table.add_column("front", justify="right")
@@ -243,7 +246,16 @@ def _print_angles(result: dict[str, Any]) -> None:
             _fmt(result[f"beta_{side}"]),
         )
     out.print(table)
-    out.print(f"  [bold]β = {_fmt(result['beta'])}°[/]")
+    fit = result.get("beta_fit_stderr")
+    shown = f" ± {fit:.1f} (flank fits)" if fit is not None else ""
+    out.print(f"  [bold]β = {_fmt(result['beta'])}°[/]{shown}")
+    others = [
+        f"{name} {_fmt(values.get('beta'))}°"
+        for name, values in (result.get("readings") or {}).items()
+        if "beta" in values
+    ]
+    if others:
+        out.print(f"  readings of this heap: {', '.join(others)}", markup=False)
 
 
 @app.command()
@@ -566,12 +578,13 @@ def study_sweep(
         sys.stdout.write(table.to_json(orient="records", indent=2) + "\n")
         return
     shown = Table(box=None, padding=(0, 2))
-    for column in ("key", "value", "β", "± se", "sd", "n", "wall s", "statuses"):
+    for column in ("key", "value", "β", "± seeds", "± fit", "E", "sd", "n", "wall s", "statuses"):
         shown.add_column(column)
     for _, row in table.iterrows():
         shown.add_row(
             row["key"], str(row["value"]), _fmt(row["beta_mean"]), _fmt(row["beta_stderr"]),
-            _fmt(row["beta_sd"]), str(row["n_seeds"]), f"{row['wall_time_s']:.0f}", row["statuses"],
+            _fmt(row["beta_fit_error"]), _fmt(row["beta_error"]), _fmt(row["beta_sd"]),
+            str(row["n_seeds"]), f"{row['wall_time_s']:.0f}", row["statuses"],
         )  # fmt: skip
     out.print(shown)
     out.print(f"  {folder / 'sweep.csv'} · {folder / 'sweep.png'}", markup=False)

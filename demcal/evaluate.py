@@ -160,7 +160,7 @@ class Evaluator:
         finally:
             for future in running:  # an error or interrupt: drop what has not started
                 future.cancel()
-        betas, used, failed, wall = [], [], 0, 0.0
+        betas, used, fits, failed, wall = [], [], [], 0, 0.0
         for seed in seeds:
             record = outcomes.get(seed)
             if record is None:
@@ -169,9 +169,11 @@ class Evaluator:
             if record["status"] == "ok" and record["beta"] is not None:
                 betas.append(float(record["beta"]))
                 used.append(int(record["seed"]))
+                fits.append(record.get("beta_fit_stderr"))
             else:
                 failed += 1
-        return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed, wall_s=wall)
+        return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed,
+                     wall_s=wall, fit_stderrs=tuple(fits))  # fmt: skip
 
     def _record(self, point: Point, seed: int, result: dict[str, Any]) -> dict[str, Any]:
         beta = result.get("beta")
@@ -183,6 +185,7 @@ class Evaluator:
             "seed": seed,
             "status": result.get("status"),
             "beta": beta if beta is not None and math.isfinite(beta) else None,
+            "beta_fit_stderr": result.get("beta_fit_stderr"),
             "message": result.get("message"),
             "wall_time_s": result.get("wall_time_s"),
             "run_dir": result.get("run_dir"),

@@ -23,6 +23,8 @@ LADDER_COLUMNS = [
     "beta_mean",
     "beta_stderr",
     "beta_sd",
+    "beta_fit_error",
+    "beta_error",
     "n_seeds",
     "failed_runs",
     "wall_time_s",
@@ -47,6 +49,8 @@ def ladder_table(rungs: list[Rung], wall_values: Any) -> pd.DataFrame:
                 "beta_mean": s.beta,
                 "beta_stderr": s.stderr,
                 "beta_sd": s.sd,
+                "beta_fit_error": s.error.fit,
+                "beta_error": s.error.combined,
                 "n_seeds": s.n,
                 "failed_runs": s.failed,
                 "wall_time_s": s.wall_s,
@@ -60,7 +64,8 @@ def write_ladder_csv(path: Path, table: pd.DataFrame) -> None:
 
 
 def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float) -> None:
-    """β per rung with standard-error bars and the target band (PNG)."""
+    """β per rung with error bars (E, or the standard error where E is unknown) and
+    the target band (PNG)."""
     plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
@@ -69,7 +74,7 @@ def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float
         target - band, target + band, color="tab:green", alpha=0.15, label="target ± tolerance"
     )
     ax.axhline(target, color="tab:green", lw=1)
-    stderr = table["beta_stderr"].fillna(0.0)
+    stderr = table["beta_error"].fillna(table["beta_stderr"]).fillna(0.0)
     for accepted, colour, label in (
         (True, "tab:blue", "accepted rung"),
         (False, "tab:grey", "other"),
@@ -107,20 +112,24 @@ def calibration_markdown(
         f"- friction: μs_pp {summary['mu_s_pp']:g}, μr_pp {summary['mu_r_pp']:g}, "
         f"μs_pw {summary['mu_s_pw']:g}, μr_pw {summary['mu_r_pw']:g} "
         f"(rolling friction convention `{summary['rolling_friction_convention']}`)",
-        f"- β = {_num(summary['beta'])} ± {_num(summary['beta_stderr'])}° (standard error)",
+        f"- β = {_num(summary['beta'])} ± {_num(summary['beta_error'])}° (E = √(seed² + fit²);"
+        f" seed scatter ± {_num(summary['beta_stderr'])}, flank fits ±"
+        f" {_num(summary['beta_fit_error'])})",
         f"- LIGGGHTS runs executed: {summary['runs']}; wall time {summary['wall_time_s']:.0f} s",
         f"- calibrated case: `{summary['calibrated_case']}`",
         "",
         f"![ladder]({plot_name})",
         "",
-        "| rung | role | accepted | μs_pp | μr_pp | μs_pw | μr_pw | β | ± | n | failed |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| rung | role | accepted | μs_pp | μr_pp | μs_pw | μr_pw | β | ± seeds | ± fit | E |"
+        " n | failed |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
         lines.append(
             f"| {r['rung']} | {r['role']} | {'yes' if r['accepted'] else ''} | "
             f"{r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | {r['mu_r_pw']:.4g} | "
-            f"{_num(r['beta_mean'])} | {_num(r['beta_stderr'])} | {r['n_seeds']} | "
+            f"{_num(r['beta_mean'])} | {_num(r['beta_stderr'])} | {_num(r['beta_fit_error'])} | "
+            f"{_num(r['beta_error'])} | {r['n_seeds']} | "
             f"{r['failed_runs']} |"
         )
     return "\n".join(lines) + "\n"

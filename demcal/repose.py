@@ -116,11 +116,26 @@ class ReposeResult:
     reading: Reading
     profiles: dict[str, WallProfile] = field(repr=False)
 
+    @property
+    def beta_fit_stderr(self) -> float | None:
+        """Standard error of β from the four flank fits (°): β is their mean, so
+        σ_β = √(Σ σ_i²) / 4, each σ_i the slope's standard error through d(atan s)/ds.
+        None for the chord, which is not a fit."""
+        if self.reading.method != "fit":
+            return None
+        errors = [
+            getattr(profile, side).stderr_deg
+            for profile in self.profiles.values()
+            for side in ("left", "right")
+        ]
+        return math.sqrt(sum(e * e for e in errors)) / len(errors)
+
     def summary(self) -> dict[str, object]:
         """The angles and the reading, without the profiles."""
         data: dict[str, object] = {
             name: getattr(self, name) for name in (*ANGLE_KEYS, "n_on_plate")
         }
+        data["beta_fit_stderr"] = self.beta_fit_stderr
         data["reading"] = asdict(self.reading)
         data["fit_quality"] = {
             f"{flank}_{wall}": {
@@ -305,3 +320,35 @@ def measure_heap(
         reading=reading,
         profiles=profiles,
     )
+
+
+def reading_name(reading: Reading) -> str:
+    """A reading's short name: ``fit 0.15-0.85`` or ``chord``."""
+    if reading.method == "chord":
+        return "chord"
+    return f"fit {reading.band[0]:g}-{reading.band[1]:g}"
+
+
+def compare_readings(
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    radius: np.ndarray,
+    frame: Frame,
+    readings: list[Reading],
+    body: np.ndarray | None = None,
+) -> dict[str, dict[str, object]]:
+    """β and the four flank angles of one heap under each reading, by reading name; a
+    reading that cannot measure this heap gets ``{"error": why}`` instead."""
+    out: dict[str, dict[str, object]] = {}
+    for reading in readings:
+        try:
+            heap = measure_heap(x, y, z, radius, frame, reading, body)
+        except MeasureError as err:
+            out[reading_name(reading)] = {"error": str(err)}
+            continue
+        out[reading_name(reading)] = {
+            **{k: getattr(heap, k) for k in ANGLE_KEYS},
+            "beta_fit_stderr": heap.beta_fit_stderr,
+        }
+    return out

@@ -19,9 +19,11 @@ import subprocess
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from demcal import __version__
 from demcal.atomic import write_json_atomic, write_text_atomic
@@ -33,7 +35,15 @@ from demcal.errors import DemcalError, MeasureError, SetupError
 from demcal.locks import folder_lock
 from demcal.logscan import LogScan, scan_line
 from demcal.profile import Profile, load_profile
-from demcal.repose import ANGLE_KEYS, Frame, Reading, ReposeResult, measure_heap
+from demcal.repose import (
+    ANGLE_KEYS,
+    Frame,
+    Reading,
+    ReposeResult,
+    compare_readings,
+    measure_heap,
+    reading_name,
+)
 from demcal.scene import Scene, plan_scene
 
 RESULT_NAME = "result.json"
@@ -42,6 +52,9 @@ SCREEN_NAME = "screen.txt"
 FINAL_DUMP = "dump/final.dump"
 SERIES_DUMPS = "dump/series.*.dump"
 HASH_LENGTH = 12
+# Fit bands every result also reads, beside the case's own reading and the chord: the
+# default, and one above the shoulder of 1–2 grains along the plate edges.
+COMPARISON_BANDS = ((0.15, 0.85), (0.3, 0.85))
 
 Progress = Callable[[float, str], None]
 
@@ -330,22 +343,66 @@ def reading_of(case: Case) -> Reading:
     )
 
 
+def comparison_readings(case: Case) -> list[Reading]:
+    """The case's own reading first, then the others every result carries for
+    comparison: fits over COMPARISON_BANDS and the thesis's chord."""
+    own = reading_of(case)
+    readings = [own, *(replace(own, method="fit", band=b) for b in COMPARISON_BANDS)]
+    readings.append(replace(own, method="chord"))
+    unique: dict[str, Reading] = {}
+    for reading in readings:
+        unique.setdefault(reading_name(reading), reading)
+    return list(unique.values())
+
+
 def measure_final_state(
     run_dir: Path, case: Case, scene: Scene | None = None
 ) -> tuple[Snapshot, ReposeResult]:
     """The final dump of a run directory and the heap measured in it, as the case reads it."""
     scene = scene or plan_scene(case)
     snapshot = read_final_snapshot(run_dir / FINAL_DUMP)
-    heap = measure_heap(
-        snapshot.column("x"),
-        snapshot.column("y"),
-        snapshot.column("z"),
-        snapshot.column("radius"),
-        frame_of(scene),
-        reading_of(case),
-        body=snapshot.column("mol") if scene.grain.multisphere else None,
-    )
+    heap = measure_heap(*_spheres(snapshot), frame_of(scene), reading_of(case),
+                        body=_bodies(snapshot, scene))  # fmt: skip
     return snapshot, heap
+
+
+def _spheres(snapshot: Snapshot) -> tuple[np.ndarray, ...]:
+    return tuple(snapshot.column(name) for name in ("x", "y", "z", "radius"))
+
+
+def _bodies(snapshot: Snapshot, scene: Scene) -> np.ndarray | None:
+    return snapshot.column("mol") if scene.grain.multisphere else None
+
+
+def _measurement(run_dir: Path, case: Case, scene: Scene) -> tuple[Snapshot, dict[str, Any]]:
+    """The final state, and the heap's summary as the case reads it with every
+    comparison reading."""
+    snapshot, heap = measure_final_state(run_dir, case, scene)
+    measurement = heap.summary()
+    measurement["readings"] = compare_readings(
+        *_spheres(snapshot), frame_of(scene), comparison_readings(case), _bodies(snapshot, scene)
+    )
+    return snapshot, measurement
+
+
+def reread(result: dict[str, Any], run_dir: Path, case: Case, scene: Scene) -> dict[str, Any]:
+    """A cached ok result as ``case`` reads it. The reading is not part of the deck, so a
+    run directory is shared by cases that differ only in ``measure``: when the stored
+    reading is another one, the stored final state is measured again (nothing is
+    written; the stored result stays as its run made it)."""
+    wanted = json.loads(json.dumps(asdict(reading_of(case))))
+    if result.get("reading") == wanted and result.get("readings") is not None:
+        return result
+    out = {**result, "case": case.model_dump(mode="json"), "remeasured": True}
+    try:
+        _, measurement = _measurement(run_dir, case, scene)
+    except (MeasureError, DemcalError) as err:
+        return {**out, **dict.fromkeys(ANGLE_KEYS), "beta_fit_stderr": None,
+                "status": "failed", "message": f"measurement: {err}"}  # fmt: skip
+    for key in (*ANGLE_KEYS, "n_on_plate", "beta_fit_stderr", "reading", "fit_quality",
+                "readings"):  # fmt: skip
+        out[key] = measurement[key]
+    return out
 
 
 def load_run(run_dir: str | Path) -> tuple[dict[str, Any], Case]:
@@ -394,7 +451,7 @@ def run_case(
     with run_lock(run_dir, wait_s=case.run.wall_clock_limit_s):
         cached, rejected = check_cached(run_dir, key)
         if cached is not None:
-            return {**cached, "cached": True}
+            return {**reread(cached, run_dir, case, scene), "cached": True}
         command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
         try:
             prepare_run_dir(run_dir, rendered)
@@ -402,7 +459,7 @@ def run_case(
             raise SetupError(f"{run_dir}: cannot write the run files ({err.strerror})") from None
         execution = execute(command, run_dir, case.run.wall_clock_limit_s, on_progress)
         status, message = decide_status(execution, scene, case.run.wall_clock_limit_s)
-        angles: dict[str, Any] = dict.fromkeys(ANGLE_KEYS)
+        angles: dict[str, Any] = dict.fromkeys((*ANGLE_KEYS, "beta_fit_stderr"))
         measurement: dict[str, Any] = {}
         n_on_plate = (
             execution.scan.checks[-1].on_plate // scene.grain.n_spheres
@@ -411,23 +468,19 @@ def run_case(
         )
         if status == "ok":
             try:
-                snapshot, heap = measure_final_state(run_dir, case, scene)
+                snapshot, measurement = _measurement(run_dir, case, scene)
             except (MeasureError, DemcalError) as err:
                 status, message = "failed", f"measurement: {err}"
             else:
                 checks = post_run_checks(
                     scene,
-                    snapshot.column("x"),
-                    snapshot.column("y"),
-                    snapshot.column("z"),
-                    snapshot.column("radius"),
+                    *_spheres(snapshot),
                     peak_ke_per_atom(execution.scan),
                     execution.scan.escaped,
-                    body=snapshot.column("mol") if scene.grain.multisphere else None,
+                    body=_bodies(snapshot, scene),
                 )
                 before = pre_run_checks(scene, case.bed_volume_m3)
                 failing = [c for c in before + checks if c.verdict == "fail"]
-                measurement = heap.summary()
                 measurement["checks_before"] = [c.as_dict() for c in before]
                 measurement["checks"] = [c.as_dict() for c in checks]
                 if failing:
@@ -437,7 +490,7 @@ def run_case(
                         for c in failing
                     )
                 else:
-                    angles = {k: measurement.pop(k) for k in ANGLE_KEYS}
+                    angles = {k: measurement.pop(k) for k in (*ANGLE_KEYS, "beta_fit_stderr")}
                     n_on_plate = measurement.pop("n_on_plate")
         result = _result(
             case,
@@ -488,6 +541,7 @@ def _result(
         **angles,
         "reading": measurement.get("reading"),
         "fit_quality": measurement.get("fit_quality"),
+        "readings": measurement.get("readings"),
         "checks_before": measurement.get("checks_before"),
         "checks": measurement.get("checks"),
         "n_particles": (

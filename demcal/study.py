@@ -20,6 +20,7 @@ from demcal.case import Case, apply_override, case_from_dict
 from demcal.errors import CaseError
 from demcal.executor import Executor
 from demcal.figures import pyplot, save_figure
+from demcal.uncertainty import beta_error
 
 STUDY_NAME = "study.json"
 SWEEP_COLUMNS = [
@@ -28,6 +29,8 @@ SWEEP_COLUMNS = [
     "beta_mean",
     "beta_stderr",
     "beta_sd",
+    "beta_fit_error",
+    "beta_error",
     "n_seeds",
     "n_on_plate_mean",
     "wall_time_s",
@@ -109,10 +112,10 @@ def run_points(
 
 
 def summarise(point: StudyPoint, results: list[dict[str, Any]]) -> dict[str, Any]:
-    """A sweep row: β mean, standard error and spread over the ok runs of one point."""
-    betas = np.array([r["beta"] for r in results if r["status"] == "ok" and r["beta"] is not None])
-    n = len(betas)
-    sd = float(np.std(betas, ddof=1)) if n > 1 else math.nan
+    """A sweep row: β mean, standard error and spread over the ok runs of one point,
+    the flank fits' error of the mean and the two combined (demcal.uncertainty)."""
+    ok = [r for r in results if r["status"] == "ok" and r["beta"] is not None]
+    error = beta_error([r["beta"] for r in ok], [r.get("beta_fit_stderr") for r in ok])
     plate = [r["n_on_plate"] for r in results if r["status"] == "ok" and r["n_on_plate"]]
     walls = [r["wall_time_s"] for r in results if not r.get("cached")] or [
         r["wall_time_s"] for r in results
@@ -120,10 +123,12 @@ def summarise(point: StudyPoint, results: list[dict[str, Any]]) -> dict[str, Any
     return {
         "key": point.key,
         "value": point.value,
-        "beta_mean": float(betas.mean()) if n else math.nan,
-        "beta_stderr": sd / math.sqrt(n) if n > 1 else math.nan,
-        "beta_sd": sd,
-        "n_seeds": n,
+        "beta_mean": error.mean,
+        "beta_stderr": error.scatter,
+        "beta_sd": error.sd,
+        "beta_fit_error": error.fit,
+        "beta_error": error.combined,
+        "n_seeds": error.n,
         "n_on_plate_mean": float(np.mean(plate)) if plate else math.nan,
         "wall_time_s": float(np.mean(walls)) if walls else math.nan,
         "statuses": json.dumps(dict(Counter(r["status"] for r in results)), sort_keys=True),
@@ -146,7 +151,7 @@ def sweep(
 
 
 def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
-    """β against each varied key with standard-error bars, one panel per key."""
+    """β against each varied key with error bars (E = √(seed² + fit²)), a panel per key."""
     plt = pyplot()
 
     keys = list(dict.fromkeys(table["key"]))
@@ -154,7 +159,8 @@ def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
     for ax, key in zip(axes[0], keys, strict=True):
         part = table[table["key"] == key]
         x = pd.to_numeric(part["value"], errors="coerce")
-        ax.errorbar(x, part["beta_mean"], yerr=part["beta_stderr"].fillna(0), fmt="o-", capsize=3)
+        error = part["beta_error"].fillna(part["beta_stderr"]).fillna(0)
+        ax.errorbar(x, part["beta_mean"], yerr=error, fmt="o-", capsize=3)
         ax.set_xlabel(key)
         ax.set_ylabel("β (°)")
         ax.grid(alpha=0.3)

@@ -68,3 +68,19 @@ def two_wall_heap(
     if middle is not None:
         parts.append(grains_under(middle, (FRAME.y_front + FRAME.y_back) / 2, rng))
     return np.vstack(parts)
+
+
+def noisy_surface_grains(
+    surface: Surface, rng: np.random.Generator, sigma_m: float, frame: Frame = FRAME
+) -> np.ndarray:
+    """Surface grains along both walls with their heights scattered by a normal noise of
+    ``sigma_m``: a heap of known slope and known roughness."""
+    rows = []
+    for y in (frame.y_front + R, frame.y_back - R):
+        xs = np.arange(frame.plate_x_min + R, frame.plate_x_max - R + 1e-9, D / 4)
+        tops = surface(xs)
+        keep = tops >= D
+        xs, tops = xs[keep], tops[keep]
+        z = frame.plate_z + tops - R + rng.normal(0.0, sigma_m, xs.size)
+        rows.append(np.column_stack([xs, np.full(xs.size, y), z, np.full(xs.size, R)]))
+    return np.vstack(rows)

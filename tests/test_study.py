@@ -54,6 +54,8 @@ def test_sweep_command_with_the_real_liggghts(smoke_run, tmp_path: Path):
     assert rows[0]["beta_mean"] == pytest.approx(smoke_run["beta"])
     assert all(json.loads(r["statuses"]) == {"ok": 1} for r in rows)
     assert rows[1]["beta_mean"] < rows[0]["beta_mean"]  # less friction, lower heap
+    assert rows[0]["beta_fit_error"] == pytest.approx(smoke_run["beta_fit_stderr"])  # 1 seed
+    assert rows[0]["beta_error"] is None  # no seed scatter from one seed: no E
     with open(tmp_path / "s" / "sweep.csv", newline="") as handle:
         assert len(list(csv.DictReader(handle))) == 2
     assert (tmp_path / "s" / "sweep.png").stat().st_size > 10_000

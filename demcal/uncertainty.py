@@ -1,0 +1,52 @@
+"""How sure a multi-seed β is: seed scatter and fit error, each shown, then combined.
+
+Santos (2013, §4.1) combined the ±1 pixel of reading a screenshot with the scatter of
+random packings as E = √(a² + b²). demcal does the same with what it can measure: for
+a mean over n seeds, the scatter part is the standard error sd/√n over the seeds and
+the fit part is the flank fits' own error of that mean, rms(σ_fit)/√n (σ_fit of each
+run from its four slope fits, repose.ReposeResult.beta_fit_stderr). The scatter of
+the seeds already holds some fit noise, so E errs on the safe side.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class BetaError:
+    """A multi-seed β (°): its mean, the two parts of its error and their combination."""
+
+    mean: float
+    n: int
+    scatter: float  # sd/√n over the seeds; NaN below two seeds
+    fit: float  # rms(σ_fit)/√n; NaN when no run has a fit error (the chord)
+    sd: float
+
+    @property
+    def combined(self) -> float:
+        """E = √(scatter² + fit²); NaN unless the scatter is known."""
+        if not math.isfinite(self.scatter):
+            return math.nan
+        return math.hypot(self.scatter, self.fit if math.isfinite(self.fit) else 0.0)
+
+
+def beta_error(betas: Sequence[float], fit_stderrs: Sequence[float | None] = ()) -> BetaError:
+    """The error of the mean of ``betas``; ``fit_stderrs`` holds each run's σ_fit (or
+    None), and may be empty."""
+    values = np.asarray(betas, dtype=float)
+    n = len(values)
+    sd = float(np.std(values, ddof=1)) if n > 1 else math.nan
+    fits = np.array([f for f in fit_stderrs if f is not None and math.isfinite(f)], dtype=float)
+    fit = float(np.sqrt(np.mean(fits**2)) / math.sqrt(n)) if n and len(fits) else math.nan
+    return BetaError(
+        mean=float(values.mean()) if n else math.nan,
+        n=n,
+        scatter=sd / math.sqrt(n) if n > 1 else math.nan,
+        fit=fit,
+        sd=sd,
+    )
