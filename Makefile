@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs venv test lint bench bench-executors bench-stability clean
+.PHONY: setup liggghts render-libs venv test lint bench bench-executors bench-stability validate clean
 
 setup: liggghts render-libs venv
 
@@ -41,6 +41,10 @@ lint:
 
 bench:
 	$(PY) benchmarks/bench_run.py
+
+# docs/validation.md from full-size runs (about an hour on 2 cores from an empty cache)
+validate:
+	$(PY) -m demcal.validation --jobs 2
 
 bench-executors:
 	$(PY) benchmarks/bench_executors.py
