@@ -23,12 +23,13 @@ import yaml
 
 from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.calibrate import Ladder, Outcome, Point
-from demcal.case import apply_override, read_case_data
+from demcal.case import Case, apply_override, read_case_data
 from demcal.errors import DemcalError, SetupError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.executor import ExecutorKind, make_executor
 from demcal.journal import Journal
 from demcal.locks import folder_lock
+from demcal.physics import steepest_full_heap_deg
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
 
 JOURNAL = "journal.jsonl"
@@ -81,6 +82,10 @@ def calibrate(
             f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks} exceeds the {cores} "
             "cores of this machine (add --oversubscribe to insist)"
         )
+    warnings = scene_warnings(friction.base, request.target)
+    for warning in warnings:
+        if on_progress is not None:
+            on_progress(f"warning: {warning}")
     out = request.out_dir or default_out_dir(friction.base.name, request.target)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -131,7 +136,27 @@ def calibrate(
                 evaluate=evaluator,
             )
             outcome = ladder.run()
-        return _write_outputs(out, friction, outcome, request, evaluator, started)
+        return _write_outputs(out, friction, outcome, request, evaluator, started, warnings)
+
+
+# The settled bed is lower than its nominal height; ask for this much more.
+BED_HEIGHT_MARGIN = 1.2
+
+
+def scene_warnings(case: Case, target: float) -> list[str]:
+    """What in the scene stands between the case and the target angle."""
+    g, d = case.geometry, case.particles.diameter_m
+    steepest = steepest_full_heap_deg(g.bed_height_d * d, g.plate_width_d * d)
+    if target <= steepest:
+        return []
+    needed = math.ceil(BED_HEIGHT_MARGIN * math.tan(math.radians(target)) * g.plate_width_d / 2)
+    return [
+        f"the target {target:g}° is steeper than the steepest heap this scene can build "
+        f"across its plate (about {steepest:.1f}°: a {g.bed_height_d:g} d bed over a "
+        f"{g.plate_width_d:g} d plate). Steeper heaps have flat tops and short flanks that "
+        f"often cannot be measured. Raise geometry.bed_height_d to at least {needed} d, "
+        "with particles.count in proportion."
+    ]
 
 
 def _header(data: dict[str, Any], target: float) -> dict[str, Any]:
@@ -153,6 +178,7 @@ def _write_outputs(
     request: CalibrationRequest,
     evaluator: Evaluator,
     started: float,
+    warnings: list[str],
 ) -> dict[str, Any]:
     table = ladder_table(outcome.rungs, friction.wall_values)
     write_ladder_csv(out / "ladder.csv", table)
@@ -194,6 +220,7 @@ def _write_outputs(
         "wall_time_s": time.monotonic() - started,
         "calibrated_case": str(calibrated),
         "directory": str(out),
+        "warnings": warnings,
     }
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):

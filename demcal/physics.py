@@ -156,3 +156,15 @@ def cohesion_energy_density(
         2 / 3
     )
     return 1.5 * surface_energy_j_m2 / overlap
+
+
+def steepest_full_heap_deg(bed_height_m: float, plate_width_m: float) -> float:
+    """The steepest heap that spans the plate, in degrees: atan(2 H / W).
+
+    Grains do not climb, so a heap on the plate is at most as high as the bed H above
+    it. With its toes at the plate edges (width W) its chord is atan(H / (W/2)). A
+    steeper heap keeps a flat top at the bed height, and only short flanks near the
+    edges, which a fit reads poorly or not at all. H is the nominal bed height, and the
+    settled bed is a little lower, so this is an upper bound.
+    """
+    return math.degrees(math.atan2(2.0 * bed_height_m, plate_width_m))

@@ -117,6 +117,7 @@ def calibration_markdown(
         f" {_num(summary['beta_fit_error'])})",
         f"- LIGGGHTS runs executed: {summary['runs']}; wall time {summary['wall_time_s']:.0f} s",
         f"- calibrated case: `{summary['calibrated_case']}`",
+        *(f"- warning: {w}" for w in summary.get("warnings", [])),
         "",
         f"![ladder]({plot_name})",
         "",

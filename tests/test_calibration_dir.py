@@ -164,3 +164,23 @@ def test_a_second_calibration_of_the_same_folder_is_refused(tmp_path: Path):
     finally:
         release.set()
         first.join()
+
+
+def test_a_target_steeper_than_the_scene_can_hold_is_warned_of(tmp_path: Path):
+    from demcal.calibration import scene_warnings
+    from demcal.physics import steepest_full_heap_deg
+
+    case = load_case(CASE)  # a 12 d bed over a 30 d plate: heaps to atan(24/30)
+    assert steepest_full_heap_deg(0.12, 0.30) == pytest.approx(38.66, abs=0.01)
+    assert scene_warnings(case, 35.0) == []
+    (warning,) = scene_warnings(case, 48.4)
+    assert "bed_height_d to at least 21 d" in warning  # 1.2 × tan 48.4° × 15 d = 20.3
+    lines = []
+    summary = calibrate(
+        CalibrationRequest(CASE, 48.4, out_dir=tmp_path / "cal"), lines.append, fake_run
+    )
+    assert summary["warnings"] == [warning]
+    assert f"warning: {warning}" in lines
+    assert warning in (tmp_path / "cal" / "report.md").read_text()
+    tall = load_case(CASE, ["geometry.bed_height_d=21", "particles.count=3500"])
+    assert scene_warnings(tall, 48.4) == []
