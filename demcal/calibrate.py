@@ -10,8 +10,14 @@ tolerance, which is then confirmed with more seeds. ``first: rolling`` swaps the
 roles. A target below the start case descends the same way, lowering instead.
 
 Each rung's β is a mean over R seeds with its standard error; the tolerance is
-max(tolerance_deg, 2 standard errors). The logic here is pure: it calls an
-``evaluate(point, n_seeds)`` function and knows nothing of how a run is executed.
+max(tolerance_deg, 2 standard errors). The start is measured with R seeds, which also
+gives the seed scatter σ; a ladder rung whose predecessor lies further than the scout
+margin (3σ, at least 2°) from the target is first scouted with fewer seeds (one by
+default; its noise taken as σ/√n), and topped up to R seeds once it lands within the
+margin. Far from the target one seed tells "climb on" as well as three.
+
+The logic here is pure: it calls an ``evaluate(point, n_seeds)`` function and knows
+nothing of how a run is executed.
 """
 
 from __future__ import annotations
@@ -83,6 +89,10 @@ class Stats:
 
 
 Evaluate = Callable[[Point, int], Stats]
+# The scatter of one seed's β before the start rung has measured it, and the least
+# distance from the target at which ladder rungs are scouted (degrees).
+DEFAULT_SEED_SD_DEG = 1.0
+MIN_SCOUT_MARGIN_DEG = 2.0
 
 
 class BudgetExhausted(Exception):
@@ -135,14 +145,41 @@ class Ladder:
         self.rungs.append(rung)
         return rung
 
+    @property
+    def seed_sd(self) -> float:
+        """The scatter of one seed's β: the start rung's sd (1° until it is known)."""
+        sd = self.rungs[0].stats.sd if self.rungs else math.nan
+        return sd if math.isfinite(sd) else DEFAULT_SEED_SD_DEG
+
+    def scout_margin(self) -> float:
+        margin = self.settings.scout_margin_deg
+        return margin if margin is not None else max(MIN_SCOUT_MARGIN_DEG, 3.0 * self.seed_sd)
+
+    def _stderr(self, stats: Stats) -> float:
+        """A rung's standard error; with one seed, the start's scatter σ/√n."""
+        if math.isfinite(stats.stderr):
+            return stats.stderr
+        return self.seed_sd / math.sqrt(stats.n) if stats.n else 0.0
+
+    def _ladder_rung(self, point: Point, role: str, good: Rung) -> Rung:
+        """A ladder rung: scouted with few seeds while the last accepted rung is far
+        from the target, topped up to the full replicates when it lands near it."""
+        scout = abs(good.stats.beta - self.target) > self.scout_margin()
+        if not scout or self.settings.scout_seeds >= self.settings.replicates:
+            return self._measure(point, role)
+        rung = self._measure(point, role, self.settings.scout_seeds)
+        if abs(rung.stats.beta - self.target) <= self.scout_margin() or rung.stats.n == 0:
+            self.rungs.pop()  # measured again with every seed (the scout seed reused)
+            rung = self._measure(point, role)
+        return rung
+
     def tolerance(self, stats: Stats) -> float:
         """max(tolerance_deg, 2 standard errors)."""
         se = stats.stderr if math.isfinite(stats.stderr) else 0.0
         return max(self.settings.tolerance_deg, 2.0 * se)
 
     def _noise(self, a: Stats, b: Stats) -> float:
-        se = [s.stderr if math.isfinite(s.stderr) else 0.0 for s in (a, b)]
-        return self.noise_z * math.hypot(*se)
+        return self.noise_z * math.hypot(self._stderr(a), self._stderr(b))
 
     def _within(self, stats: Stats) -> bool:
         return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
@@ -213,14 +250,14 @@ class Ladder:
                 candidate = self.step(good.stats.point, primary, direction)
                 if candidate is None:
                     return self._unreachable(direction)
-            rung = self._measure(candidate, "ladder")
+            rung = self._ladder_rung(candidate, "ladder", good)
             while not self._climbs(good, rung, direction):
                 # a fall larger than the noise: the primary has saturated here, so move
                 # the secondary at this rung (the thesis doubled μr) and measure again
                 raised = self.step(rung.stats.point, secondary, direction)
                 if raised is None:
                     break
-                rung = self._measure(raised, "raise")
+                rung = self._ladder_rung(raised, "raise", good)
             if not self._climbs(good, rung, direction):
                 # the secondary is at its bound too, here: carry on with it as the primary
                 primary, secondary = secondary, primary

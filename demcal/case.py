@@ -371,6 +371,10 @@ class Calibration(_Strict):
     mu_r_factor: Annotated[float, Field(gt=1, le=10, allow_inf_nan=False)] = 2.0
     mu_r_first_step: Positive | None = None
     replicates: Annotated[int, Field(ge=1, le=50)] = 3
+    # Ladder rungs far from the target are scouted with fewer seeds (see calibrate.py);
+    # scout_margin_deg null: 3 seed standard deviations of the start, at least 2°.
+    scout_seeds: Annotated[int, Field(ge=1, le=50)] = 1
+    scout_margin_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)] | None = None
     confirm_seeds: Annotated[int, Field(ge=1, le=100)] = 5
     tolerance_deg: Annotated[float, Field(gt=0, le=45, allow_inf_nan=False)] = 0.5
     max_runs: Annotated[int, Field(ge=1, le=10_000)] = 30
@@ -382,6 +386,8 @@ class Calibration(_Strict):
             raise ValueError("mu_s_min must be below mu_s_max")
         if self.mu_r_max is not None and self.mu_r_min >= self.mu_r_max:
             raise ValueError("mu_r_min must be below mu_r_max")
+        if self.scout_seeds > self.replicates:
+            raise ValueError("scout_seeds must not exceed replicates")
         return self
 
 

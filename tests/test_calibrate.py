@@ -1,6 +1,7 @@
 """The friction ladder against deterministic fake measurements (no LIGGGHTS)."""
 
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -26,7 +27,8 @@ class FakeBench:
             if key not in self.runs:
                 if len(self.runs) >= self.max_runs:
                     raise BudgetExhausted
-                rng = np.random.default_rng(abs(hash((point.key(), s, self.seed))) % 2**32)
+                # crc32, not hash(): str hashes change from one process to the next
+                rng = np.random.default_rng(zlib.crc32(f"{point.key()}/{s}/{self.seed}".encode()))
                 self.runs[key] = self.beta(point) + rng.normal(0, self.noise_sd)
             betas.append(self.runs[key])
         return Stats(point=point, betas=tuple(betas), seeds=tuple(range(1, n + 1)))
@@ -146,3 +148,34 @@ def test_start_already_on_target_is_confirmed():
     assert outcome.status == "converged"
     assert outcome.best.stats.point == start
     assert len(bench.runs) == 5
+
+
+def glass_like(p: Point) -> float:
+    # fitted to the reference ladders of cases/glass_spheres.yaml: μs saturates near
+    # 30°, rolling friction adds about 3.5° per 0.1 mm
+    return 30.5 - 10.2 * math.exp(-(p.mu_s - 0.4) / 0.38) + 3.5e4 * (p.mu_r - 5e-05)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_scouting_reaches_a_steep_target_in_fewer_runs(seed):
+    runs = {}
+    for scout_seeds in (1, 3):
+        bench = FakeBench(glass_like, noise_sd=1.0, max_runs=60, seed=seed)
+        outcome = ladder(bench, 48.4, scout_seeds=scout_seeds, max_runs=60).run()
+        assert outcome.status == "converged", outcome.message
+        assert abs(outcome.best.stats.beta - 48.4) <= outcome.tolerance_deg
+        runs[scout_seeds] = len(bench.runs)
+    assert runs[1] <= 30 < runs[3] or runs[1] < runs[3] - 5
+    assert runs[1] <= 30
+
+
+def test_scouted_rungs_are_topped_up_near_the_target():
+    bench = FakeBench(glass_like, noise_sd=1.0, max_runs=60, seed=3)
+    lad = ladder(bench, 35.0, max_runs=60)
+    outcome = lad.run()
+    assert outcome.status == "converged"
+    for rung in lad.rungs:
+        near = abs(rung.stats.beta - 35.0) <= lad.scout_margin()
+        if rung.role in ("ladder", "raise") and near:
+            assert rung.stats.n == 3, rung  # topped up
+    assert any(r.stats.n == 1 for r in lad.rungs)  # and far rungs were scouted
