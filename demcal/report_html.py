@@ -168,6 +168,7 @@ def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: A
         ("status", result.get("status")),
         ("message", result.get("message")),
         ("β (°)", result.get("beta")),
+        ("β flank-fit error (°)", result.get("beta_fit_stderr")),
     ]
     quality = result.get("fit_quality") or {}
     for flank in FLANKS:
@@ -177,6 +178,10 @@ def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: A
         rows.append((f"β {flank.replace('_', ' ')} (° ± fit stderr)", shown))
     rows += [
         ("reading", json.dumps(result.get("reading"))),
+        *(
+            (f"β read as {name} (°)", values.get("beta", values.get("error")))
+            for name, values in (result.get("readings") or {}).items()
+        ),
         ("grains on the plate", result.get("n_on_plate")),
         ("grains requested", result.get("n_requested")),
         ("simulated time (s)", result.get("simulated_time_s")),
@@ -240,6 +245,8 @@ def calibration_report(folder: Path) -> Report:
     )
     overview = report.section("Result")
     overview.text(summary.get("message", ""))
+    for warning in summary.get("warnings", []):
+        overview.text(f"Warning: {warning}")
     overview.table(
         _pairs(
             [
@@ -247,7 +254,9 @@ def calibration_report(folder: Path) -> Report:
                 ("target β (°)", summary["target"]),
                 ("tolerance (°)", summary.get("tolerance_deg")),
                 ("β (°)", summary.get("beta")),
-                ("β standard error (°)", summary.get("beta_stderr")),
+                ("β seed standard error (°)", summary.get("beta_stderr")),
+                ("β flank-fit error (°)", summary.get("beta_fit_error")),
+                ("β error E = √(seed² + fit²) (°)", summary.get("beta_error")),
                 ("seeds at the answer", summary.get("n_seeds")),
                 ("μs particle–particle", summary["mu_s_pp"]),
                 ("μr particle–particle", summary["mu_r_pp"]),
