@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs venv test lint bench bench-executors bench-stability validate clean
+.PHONY: setup liggghts render-libs venv test lint bench bench-executors bench-stability bench-shapes validate clean
 
 setup: liggghts render-libs venv
 
@@ -51,6 +51,9 @@ bench-executors:
 
 bench-stability:
 	$(PY) benchmarks/bench_stability.py
+
+bench-shapes:
+	$(PY) benchmarks/bench_shapes.py
 
 clean:
 	rm -rf runs .pytest_cache .ruff_cache
