@@ -172,13 +172,17 @@ def plot_sweep(table: pd.DataFrame, path: Path) -> Path:
 # reference setting). Particle-count scaling is its own axis (`scale`): the box length,
 # plate width and grain count shrink together, thickness and heights stay. `fixed_end_s`
 # replaces the rest rule by a fixed end time, as the thesis ran (7 s for spheres).
+# The rest checks are also the thermo output (`run.rest.check_interval_s`); a time series
+# dump (`run.snapshot_interval_s`) costs output only, its careful value is none.
 FIDELITY_KNOBS: dict[str, tuple[list[str], str]] = {
-    "run.time_step_fraction": (["0.1", "0.2", "0.3", "0.4"], "0.1"),
+    "run.time_step_fraction": (["0.1", "0.2", "0.3", "0.4", "0.5"], "0.1"),
     "run.rest.ke_ratio": (["1.0e-5", "1.0e-4", "1.0e-3"], "1.0e-5"),
     "run.rest.hold_time_s": (["0.25", "0.5", "1.0"], "1.0"),
+    "fixed_end_s": (["none", "5", "7", "10"], "none"),
+    "run.rest.check_interval_s": (["0.02", "0.05", "0.1"], "0.02"),
+    "run.snapshot_interval_s": (["null", "0.1", "1.0"], "null"),
     "mpi_ranks": (["1", "2"], "1"),
     "scale": (["0.5", "0.75", "1.0"], "1.0"),
-    "fixed_end_s": (["none", "5", "7", "10"], "none"),
 }
 # Santos (2013): ±1 pixel (1.31 %) and random packing (5 %) combined.
 THESIS_UNCERTAINTY = math.hypot(1.31, 5.0) / 100.0
