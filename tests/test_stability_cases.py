@@ -1,5 +1,6 @@
 """cases/stability/: each case is refused clearly, or its checks say what to expect."""
 
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -75,14 +76,25 @@ def tiny_version(path: Path) -> dict:
 RUNNABLE = sorted(p for p in STABILITY.glob("*.yaml") if p.name not in REFUSED)
 
 
-@pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
-def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tmp_path: Path):
-    case = case_from_dict(tiny_version(path), f"tiny {path.name}")
+def tiny_case(path: Path):
+    data = tiny_version(path)
     if path.name == "glass_stiff.yaml":  # a time step 17× smaller: keep it short
-        case = case_from_dict(
-            apply_override(tiny_version(path), "run.max_time_s=2.5"), f"tiny {path.name}"
-        )
-    result = run_case(case, tmp_path)
+        data = apply_override(data, "run.max_time_s=2.5")
+    return case_from_dict(data, f"tiny {path.name}")
+
+
+@pytest.fixture(scope="module")
+def tiny_results(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict]:
+    """Every runnable stability case, tiny, two LIGGGHTS runs at a time."""
+    out = tmp_path_factory.mktemp("stability_runs")
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = pool.map(lambda p: run_case(tiny_case(p), out), RUNNABLE)
+        return {p.name: r for p, r in zip(RUNNABLE, results, strict=True)}
+
+
+@pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
+def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tiny_results: dict):
+    result = tiny_results[path.name]
     assert result["status"] in ("ok", "failed", "unstable", "not_settled")
     assert result["message"]
     if path.name in FAILS_BEFORE_RUNNING:
