@@ -9,9 +9,11 @@ from demcal.case import read_case_data
 from demcal.cli import app
 from demcal.errors import CaseError
 from demcal.executor import LocalExecutor
+from demcal.report_html import write_report
 from demcal.study import make_points, parse_vary, sweep
 
 from .conftest import CASES
+from .pictures import Page
 
 
 def test_parse_vary():
@@ -107,5 +109,11 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
     assert [r["value"] for r in data["rows"]] == [0.15, 0.3]
     slow, fast = data["rows"]
     assert fast["wall_time_s"] < slow["wall_time_s"]  # a longer time step runs faster
-    for name in ("fidelity.csv", "fidelity.md", "fidelity.png"):
+    for name in ("fidelity.csv", "fidelity.md", "fidelity.png", "study.json"):
         assert (tmp_path / "f" / name).stat().st_size > 0
+    page = Page(write_report(tmp_path / "f").read_text(encoding="utf-8"))
+    assert page.title == "Fidelity study of smoke"
+    assert len(page.png_images()) == 1
+    knob = "run.time_step_fraction"
+    assert [row[:2] for row in page.tables[0][1:]] == [[knob, "0.15"], [knob, "0.3"]]
+    assert len(page.tables[1]) == 1 + 4  # every run: the reference's 2 seeds and 1 each
