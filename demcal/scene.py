@@ -164,6 +164,7 @@ class Scene:
     seeds: tuple[int, int, int]
     class_seeds: tuple[int, ...]
     mpi_ranks: int
+    processor_grid: tuple[int, int, int]
 
     @property
     def fall_energy_per_atom_j(self) -> float:
@@ -211,6 +212,29 @@ def size_class_seeds(seed: int, classes: int) -> tuple[int, ...]:
     while len(primes) < classes:
         primes.append(next_prime(primes[-1] + 2))
     return tuple(primes)
+
+
+# A subdomain no thinner than this across the box (in d), so that y is split only in
+# thick boxes.
+MIN_SUBDOMAIN_D = 4.0
+
+
+def processor_grid(
+    ranks: int, length_m: float, thickness_m: float, d: float
+) -> tuple[int, int, int]:
+    """The MPI grid (x, y, z) for ``ranks``: z is never split (the grains end at the
+    bottom, so ranks above would idle); x and y are split so the subdomains are as
+    square in plan as they can be, none thinner than MIN_SUBDOMAIN_D grains in y. The
+    reference box (40 d × 4 d) is split along x only."""
+    best = (ranks, 1, 1)
+    best_gap = math.inf
+    for py in range(1, ranks + 1):
+        if ranks % py or thickness_m / py < MIN_SUBDOMAIN_D * d:
+            continue
+        gap = abs(length_m / (ranks // py) - thickness_m / py)
+        if gap < best_gap:
+            best, best_gap = (ranks // py, py, 1), gap
+    return best
 
 
 def plan_scene(case: Case) -> Scene:
@@ -350,6 +374,9 @@ def plan_scene(case: Case) -> Scene:
         seeds=liggghts_seeds(run.seed),
         class_seeds=size_class_seeds(run.seed, len(grain.size_classes)),
         mpi_ranks=case.mpi_ranks,
+        processor_grid=processor_grid(
+            case.mpi_ranks, domain.x_max - domain.x_min, domain.y_max - domain.y_min, d
+        ),
     )
 
 

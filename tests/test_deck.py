@@ -45,6 +45,9 @@ def test_no_rolling_friction_model_when_mu_r_is_zero():
 
 def test_mpi_ranks_split_the_long_axis():
     assert re.search(r"^processors\s+2 1 1$", deck_of({"mpi_ranks": 2}), re.M)
+    # a thick box is split across its thickness too, never in z
+    thick = {"mpi_ranks": 4, "geometry": {"box_thickness_d": 24}}
+    assert re.search(r"^processors\s+2 2 1$", deck_of(thick), re.M)
 
 
 def test_meshes_cover_plate_and_gates():
