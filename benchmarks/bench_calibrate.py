@@ -4,7 +4,12 @@ Each target gets its own fresh run folder (no cache shared with anything), so th
 and wall time are what one calibration costs from nothing. Goal (issue 4): each target
 within tolerance in at most 30 LIGGGHTS runs and 30 minutes on a 2-core machine.
 
-    python benchmarks/bench_calibrate.py --targets 35,42,48.4 --jobs 2 --keep DIR
+    python benchmarks/bench_calibrate.py --targets 35,42,48.4 --jobs 2 --keep DIR \
+        --set 48.4:geometry.bed_height_d=21 --set 48.4:particles.count=3500
+
+``--set TARGET:key=value`` overrides a case value for one target: the reference bed
+(12 d over a 30 d plate) holds heaps up to about 38.7°, and demcal warns when a target
+needs a taller one (see `demcal.calibration.scene_warnings`).
 """
 
 from __future__ import annotations
@@ -25,7 +30,13 @@ def main() -> int:
     parser.add_argument("--targets", default="35,42,48.4")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--keep", type=Path, help="keep calibration folders under this folder")
+    parser.add_argument("--set", action="append", default=[], dest="sets",
+                        help="TARGET:key=value, a case override for one target")  # fmt: skip
     args = parser.parse_args()
+    overrides: dict[float, list[str]] = {}
+    for item in args.sets:
+        target_text, _, assignment = item.partition(":")
+        overrides.setdefault(float(target_text), []).append(assignment)
     keep = args.keep or Path(tempfile.mkdtemp(prefix="demcal-bench-cal-"))
     rows = []
     for target in (float(t) for t in args.targets.split(",")):
@@ -38,6 +49,7 @@ def main() -> int:
                 runs_dir=out / "runs",
                 jobs=args.jobs,
                 fresh=True,
+                overrides=tuple(overrides.get(target, ())),
             ),
             on_progress=lambda line: print("  " + line, flush=True),
         )
