@@ -1,11 +1,10 @@
 """Measure a friction point over several seeds: journal, retries, budget, parallel jobs.
 
 `FrictionCase` turns a ladder `Point` into a case (particle–wall values by the
-case's wall rule); `Evaluator` runs that case for each seed through an
-`Executor` (local threads or Dask workers running `demcal.runner.run_case`, which
-reuses finished runs), records
-every finished run in the journal, retries a failed or unstable run once with a new
-seed, and never uses one as a measurement.
+case's wall rule). `Evaluator` runs that case for each seed through an `Executor`
+(local threads, or Dask workers, running `demcal.runner.run_case`, which reuses
+finished runs), records every finished run in the journal, retries a failed or
+unstable run once with a new seed, and never uses one as a measurement.
 """
 
 from __future__ import annotations

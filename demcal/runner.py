@@ -397,7 +397,7 @@ def reread(result: dict[str, Any], run_dir: Path, case: Case, scene: Scene) -> d
     try:
         _, measurement = _measurement(run_dir, case, scene)
     except (MeasureError, DemcalError) as err:
-        return {**out, **dict.fromkeys(ANGLE_KEYS), "beta_fit_stderr": None,
+        return {**out, **dict.fromkeys(ANGLE_KEYS), "beta_fit_stderr": None, "readings": None,
                 "status": "failed", "message": f"measurement: {err}"}  # fmt: skip
     for key in (*ANGLE_KEYS, "n_on_plate", "beta_fit_stderr", "reading", "fit_quality",
                 "readings"):  # fmt: skip
@@ -541,7 +541,7 @@ def _result(
         **angles,
         "reading": measurement.get("reading"),
         "fit_quality": measurement.get("fit_quality"),
-        "readings": measurement.get("readings"),
+        "readings": measurement.get("readings") if status == "ok" else None,  # no angle else
         "checks_before": measurement.get("checks_before"),
         "checks": measurement.get("checks"),
         "n_particles": (

@@ -51,6 +51,7 @@ def test_one_rayleigh_time_reports_no_angle(tmp_path: Path):
     assert result["status"] == "unstable", result["message"]
     assert "time step / Rayleigh time" in result["message"]
     assert result["beta"] is None
+    assert result["readings"] is None and result["beta_fit_stderr"] is None  # no angle at all
 
 
 # Each runnable stability case, shrunk to the smoke scene (its own material and time
@@ -106,3 +107,4 @@ def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tiny_results: dic
         assert all(c["verdict"] != "fail" for c in result["checks"])
     else:
         assert result["beta"] is None  # never a silent angle from a broken run
+        assert result["readings"] is None
