@@ -11,7 +11,7 @@ from demcal.atomic import write_through_temporary
 from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError, MeasureError
 from demcal.figures import pyplot, save_figure
-from demcal.repose import ReposeResult
+from demcal.repose import ReposeResult, WallProfile
 
 
 def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path:
@@ -48,6 +48,22 @@ def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path
     )
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def _flank_line(
+    heap: ReposeResult, profile: WallProfile, side: str, plate_z: float, x_min: float, x_max: float
+) -> list[tuple[float, float]]:
+    """The (x, z) ends of the line a flank was read by: its fit over the kept points, or
+    for the chord, plate edge to crest."""
+    if heap.reading.method == "chord":
+        top = plate_z + profile.heap_height_m
+        if side == "left":
+            return [(x_min, plate_z), (profile.crest_from_m, top)]
+        return [(profile.crest_to_m, top), (x_max, plate_z)]
+    flank = getattr(profile, side)
+    return [
+        (x, plate_z + flank.slope * x + flank.intercept_m) for x in (flank.x_from_m, flank.x_to_m)
+    ]
 
 
 # Pixels across the heap picture; its height follows the heap's proportions.
@@ -114,21 +130,19 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
             profile = heap.profiles[wall]
             y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
             for side in ("left", "right"):
-                flank = getattr(profile, side)
-                ends = [
-                    (x, y, b.plate_z + flank.slope * x + flank.intercept_m)
-                    for x in (flank.x_from_m, flank.x_to_m)
-                ]
+                ends = _flank_line(heap, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
+                ends = [(x, y, z) for x, z in ends]
                 plotter.add_mesh(pv.Line(*ends), color=colour, line_width=5)
                 mid = np.mean(ends, axis=0)
                 anchors.append(mid + np.array([0.0, 0.0, (1.5 if wall == "front" else -1.5) * d]))
-                labels.append(f"{side} {wall} {flank.angle_deg:.1f}°")
+                labels.append(f"{side} {wall} {getattr(heap, f'beta_{side}_{wall}'):.1f}°")
         plotter.add_point_labels(np.array(anchors), labels, font_size=18, point_size=1,
                                  shape_opacity=0.7, always_visible=True)  # fmt: skip
         # VTK's bundled font has no Greek letters
         title = (
             f"{case.name}, seed {case.run.seed}: beta = {heap.beta:.1f}°"
-            "  (fits: front wall red, back wall blue)"
+            f"  ({'chords' if heap.reading.method == 'chord' else 'fits'}: "
+            "front wall red, back wall blue)"
         )
     else:
         title = (
