@@ -9,7 +9,16 @@ from pathlib import Path
 import numpy as np
 from matplotlib import image
 
+from demcal.render import BACK_COLOUR, FRONT_COLOUR
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def _rgb(hex_colour: str) -> tuple[int, int, int]:
+    return tuple(int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+
+
+FRONT_RED, BACK_BLUE = _rgb(FRONT_COLOUR), _rgb(BACK_COLOUR)  # the flank lines' colours
 
 
 def picture_stats(path: Path) -> dict[str, float]:

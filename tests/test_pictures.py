@@ -18,9 +18,7 @@ from demcal.runner import load_run
 from demcal.scene import plan_scene
 
 from .conftest import CASES
-from .pictures import Page, count_near, picture_stats
-
-FRONT_RED, BACK_BLUE = (214, 39, 40), (31, 119, 180)  # demcal.render's line colours
+from .pictures import BACK_BLUE, FRONT_RED, Page, count_near, picture_stats
 
 
 def test_the_heap_picture_of_a_smoke_run(smoke_run, tmp_path: Path):

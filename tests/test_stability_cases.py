@@ -8,9 +8,11 @@ import pytest
 from demcal.case import apply_override, case_from_dict, load_case, read_case_data
 from demcal.diagnose import diagnose
 from demcal.errors import CaseError
+from demcal.render import render_heap
 from demcal.runner import run_case
 
 from .conftest import CASES
+from .pictures import BACK_BLUE, FRONT_RED, count_near, picture_stats
 
 STABILITY = CASES / "stability"
 REFUSED = {
@@ -52,6 +54,10 @@ def test_one_rayleigh_time_reports_no_angle(tmp_path: Path):
     assert "time step / Rayleigh time" in result["message"]
     assert result["beta"] is None
     assert result["readings"] is None and result["beta_fit_stderr"] is None  # no angle at all
+    # its picture shows the heap, its status, and no flank lines
+    picture = render_heap(result["run_dir"], tmp_path / "heap.png")
+    assert picture_stats(picture)["colours"] > 500
+    assert count_near(picture, FRONT_RED) == 0 and count_near(picture, BACK_BLUE) == 0
 
 
 # Each runnable stability case, shrunk to the smoke scene (its own material and time
