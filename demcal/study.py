@@ -34,6 +34,8 @@ SWEEP_COLUMNS = [
     "n_seeds",
     "n_on_plate_mean",
     "wall_time_s",
+    "simulated_time_s",
+    "steps",
     "statuses",
 ]
 
@@ -120,6 +122,8 @@ def summarise(point: StudyPoint, results: list[dict[str, Any]]) -> dict[str, Any
     walls = [r["wall_time_s"] for r in results if not r.get("cached")] or [
         r["wall_time_s"] for r in results
     ]
+    # steps are the cost a noisy machine cannot blur: wall time varies run to run
+    timed = [r for r in results if r.get("simulated_time_s") and r.get("time_step_s")]
     return {
         "key": point.key,
         "value": point.value,
@@ -131,8 +135,18 @@ def summarise(point: StudyPoint, results: list[dict[str, Any]]) -> dict[str, Any
         "n_seeds": error.n,
         "n_on_plate_mean": float(np.mean(plate)) if plate else math.nan,
         "wall_time_s": float(np.mean(walls)) if walls else math.nan,
+        "simulated_time_s": _mean([r["simulated_time_s"] for r in timed]),
+        "steps": _mean([r["simulated_time_s"] / r["time_step_s"] for r in timed]),
         "statuses": json.dumps(dict(Counter(r["status"] for r in results)), sort_keys=True),
     }
+
+
+def _shown(value: float, spec: str) -> str:
+    return format(value, spec) if math.isfinite(value) else "—"
+
+
+def _mean(values: list[float]) -> float:
+    return float(np.mean(values)) if values else math.nan
 
 
 def sweep(
@@ -190,6 +204,8 @@ FIDELITY_COLUMNS = [
     "knob",
     "value",
     "wall_time_s",
+    "simulated_time_s",
+    "steps",
     "beta_mean",
     "beta_stderr",
     "beta_sd",
@@ -258,6 +274,8 @@ def fidelity(
                 "knob": point.key,
                 "value": point.value,
                 "wall_time_s": row["wall_time_s"],
+                "simulated_time_s": row["simulated_time_s"],
+                "steps": row["steps"],
                 "beta_mean": row["beta_mean"],
                 "beta_stderr": row["beta_stderr"],
                 "beta_sd": row["beta_sd"],
@@ -321,15 +339,20 @@ def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name:
         "",
         f"Reference (most careful setting, {reference['n_seeds']} seeds): "
         f"β = {reference['beta_mean']:.2f} ± {reference['beta_stderr']:.2f}° "
-        f"(seed scatter sd {reference['beta_sd']:.2f}°), {reference['wall_time_s']:.0f} s a run.",
+        f"(seed scatter sd {reference['beta_sd']:.2f}°), {reference['wall_time_s']:.0f} s a run, "
+        f"{_shown(reference['steps'] / 1e3, '.0f')} k steps.",
         "",
-        "| knob | value | wall s | β | ± | error | ± | n | statuses |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "Wall times are means over the runs as they were measured (a loaded machine blurs "
+        "them); steps are LIGGGHTS time steps a run, a cost that load does not change.",
+        "",
+        "| knob | value | wall s | simulated s | k steps | β | ± | error | ± | n | statuses |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
         cells = [f"{r[k]:.2f}" if math.isfinite(r[k]) else "—" for k in NUMBERS]
         lines.append(
             f"| {r['knob']} | {r['value']} | {r['wall_time_s']:.0f} | "
+            f"{_shown(r['simulated_time_s'], '.2f')} | {_shown(r['steps'] / 1e3, '.0f')} | "
             + " | ".join(cells)
             + f" | {r['n_seeds']} | {r['statuses']} |"
         )
