@@ -178,7 +178,10 @@ def run(
             _, heap = measure_final_state(run_dir, case)
             result["profile_png"] = str(plot_profiles(heap, run_dir / "profile.png", case.name))
         if render and (Path(result["run_dir"]) / FINAL_DUMP).exists():
-            result["heap_png"] = str(render_heap(result["run_dir"]))
+            try:
+                result["heap_png"] = str(render_heap(result["run_dir"]))
+            except DemcalError as error:  # the run stands; only its picture is missing
+                result["heap_png_error"] = str(error)
     if as_json:
         sys.stdout.write(json.dumps(result, indent=2) + "\n")
     else:
@@ -225,6 +228,8 @@ def _print_run(case: Case, result: dict[str, Any]) -> None:
         out.print(f"  profiles and fits {result['profile_png']}", markup=False, soft_wrap=True)
     if result.get("heap_png"):
         out.print(f"  heap picture {result['heap_png']}", markup=False, soft_wrap=True)
+    if result.get("heap_png_error"):
+        out.print(f"  no heap picture: {result['heap_png_error']}", markup=False, soft_wrap=True)
 
 
 def _print_angles(result: dict[str, Any]) -> None:

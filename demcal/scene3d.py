@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from demcal.dump import Snapshot
+from demcal.errors import SetupError
 from demcal.scene import GATE_DROP_D, Scene
 
 # Per-atom vectors in a LIGGGHTS dump, gathered into one VTK array each.
@@ -26,7 +27,10 @@ def pyvista() -> Any:
     if not os.environ.get("DISPLAY") and ctypes.util.find_library("EGL"):
         # VTK's wheel would try X first and warn before falling back to EGL
         os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    import pyvista as pv
+    try:
+        import pyvista as pv
+    except ImportError as err:
+        raise SetupError(f"pictures and VTK export need pyvista ({err})") from None
 
     pv.OFF_SCREEN = True
     return pv
