@@ -132,3 +132,19 @@ def test_report_refuses_a_folder_it_does_not_know(tmp_path: Path):
     result = CliRunner().invoke(app, ["report", str(tmp_path)])
     assert result.exit_code == 2
     assert "neither a run directory" in result.stderr
+
+
+def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(
+    smoke_run, monkeypatch: pytest.MonkeyPatch
+):
+    import demcal.cli
+
+    def broken(*_args, **_kwargs):
+        raise DemcalError("pictures and VTK export need pyvista (no module named 'vtk')")
+
+    monkeypatch.setattr(demcal.cli, "render_heap", broken)
+    runs = str(Path(smoke_run["run_dir"]).parent)
+    result = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", runs])
+    assert result.exit_code == 0, result.output
+    assert "no heap picture: pictures and VTK export need pyvista" in result.stdout
+    assert f"β = {smoke_run['beta']:.1f}°" in result.stdout
