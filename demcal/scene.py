@@ -69,6 +69,10 @@ class Region:
     z_max: float
 
 
+# Above this (SI units) LIGGGHTS needs `hard_particles yes`.
+LIGGGHTS_MAX_YOUNGS_MODULUS_PA = 1.0e9
+
+
 @dataclass(frozen=True)
 class Contact:
     """Contact coefficients as LIGGGHTS takes them (atom type 1 grains, type 2 walls)."""
@@ -88,6 +92,13 @@ class Contact:
     def rolling_friction(self) -> bool:
         """Whether the deck needs the epsd2 rolling-friction model at all."""
         return self.rolling_pp > 0.0 or self.rolling_pw > 0.0
+
+    @property
+    def hard(self) -> bool:
+        """Whether the deck needs ``hard_particles yes``: LIGGGHTS 3.8 refuses a Young's
+        modulus above 1e9 Pa in SI units without it (src/global_properties.cpp), and
+        real glass (63 GPa) is above."""
+        return max(self.youngs_particle_pa, self.youngs_wall_pa) > LIGGGHTS_MAX_YOUNGS_MODULUS_PA
 
 
 @dataclass(frozen=True)

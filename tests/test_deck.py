@@ -108,3 +108,10 @@ def test_number_filter_formats():
     assert format_number(0.0) == "0.0"
     assert format_number(-0.0) == "0.0"
     assert format_number(1.8617821607565516e-05) == "1.86178216076e-05"
+
+
+def test_real_glass_stiffness_gets_hard_particles():
+    stiff = render_deck(plan_scene(load_case(CASES / "stability" / "glass_stiff.yaml")))
+    assert re.search(r"^hard_particles\s+yes$", stiff, re.M)
+    reference = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
+    assert "hard_particles" not in reference

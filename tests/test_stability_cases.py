@@ -104,6 +104,7 @@ def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tiny_results: dic
     result = tiny_results[path.name]
     assert result["status"] in ("ok", "failed", "unstable", "not_settled")
     assert result["message"]
+    assert "ERROR" not in result["message"], result["message"]  # every deck is one LIGGGHTS runs
     if path.name in FAILS_BEFORE_RUNNING:
         assert result["status"] == "unstable"
     if path.name in RUNS_SOUND:
