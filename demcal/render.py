@@ -12,6 +12,9 @@ from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError, MeasureError
 from demcal.figures import pyplot, save_figure
 from demcal.repose import ReposeResult, WallProfile
+from demcal.runner import FINAL_DUMP, load_run, measure_final_state
+from demcal.scene import plan_scene
+from demcal.scene3d import grains_mesh, pyvista, sphere_glyphs
 
 
 def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path:
@@ -80,10 +83,6 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     slopes on the picture are the measured ones — the picture the thesis read its
     angles from (Santos 2013, §3.4). Writes RUN_DIR/heap.png unless ``out`` is given.
     """
-    from demcal.runner import FINAL_DUMP, load_run, measure_final_state
-    from demcal.scene import plan_scene
-    from demcal.scene3d import grains_mesh, pyvista, sphere_glyphs
-
     run_dir = Path(run_dir)
     result, case = load_run(run_dir)
     scene = plan_scene(case)

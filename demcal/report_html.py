@@ -26,7 +26,8 @@ from demcal.atomic import write_text_atomic
 from demcal.deck import templates_dir
 from demcal.errors import DemcalError
 from demcal.journal import Journal
-from demcal.runner import FINAL_DUMP, RESULT_NAME, load_run
+from demcal.render import plot_profiles, render_heap
+from demcal.runner import FINAL_DUMP, RESULT_NAME, load_run, measure_final_state
 from demcal.study import STUDY_NAME
 
 REPORT_NAME = "report.html"
@@ -37,11 +38,7 @@ FLANKS = ("left_front", "left_back", "right_front", "right_back")
 class Item:
     kind: Literal["text", "table", "image", "pre"]
     body: str
-    caption: str = ""
-
-    @property
-    def html(self) -> str:
-        return self.body
+    caption: str = ""  # of an image
 
 
 @dataclass
@@ -145,8 +142,6 @@ def _subtitle(liggghts: str | None) -> str:
 def _heap_picture(section: Section, run_dir: Path) -> None:
     """RUN_DIR/heap.png in the section, drawn now if the run left a final state but no
     picture; a run that cannot be drawn (an older demcal's result) gets a line why."""
-    from demcal.render import render_heap
-
     path = run_dir / "heap.png"
     if not path.exists() and (run_dir / FINAL_DUMP).exists():
         try:
@@ -160,9 +155,6 @@ def _heap_picture(section: Section, run_dir: Path) -> None:
 
 
 def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: Any) -> None:
-    from demcal.render import plot_profiles
-    from demcal.runner import measure_final_state
-
     summary = report.section("Result")
     rows: list[tuple[str, Any]] = [
         ("status", result.get("status")),
