@@ -34,7 +34,14 @@ from demcal.atomic import write_text_atomic
 from demcal.case import apply_override, case_from_dict, read_case_data
 from demcal.executor import Executor
 from demcal.figures import pyplot, save_figure
-from demcal.study import THESIS_UNCERTAINTY, StudyPoint, make_points, run_points, seeded_point
+from demcal.study import (
+    THESIS_UNCERTAINTY,
+    StudyPoint,
+    make_points,
+    run_points,
+    seeded_point,
+    summarise,
+)
 from demcal.uncertainty import beta_error
 
 THESIS_BETA_DEG = 28.9  # Santos (2013), reference glass spheres
@@ -129,23 +136,6 @@ def convention_points(data: dict[str, Any], source: str, seeds: int) -> list[Stu
     return points
 
 
-def summary_row(point: StudyPoint, results: list[dict[str, Any]]) -> dict[str, Any]:
-    ok = [r for r in results if r["status"] == "ok" and r["beta"] is not None]
-    error = beta_error([r["beta"] for r in ok], [r.get("beta_fit_stderr") for r in ok])
-    return {
-        "key": point.key,
-        "value": point.value,
-        "beta": error.mean,
-        "seed_stderr": error.scatter,
-        "fit_error": error.fit,
-        "error": error.combined,
-        "sd": error.sd,
-        "n": error.n,
-        "statuses": ", ".join(sorted({r["status"] for r in results})),
-        "wall_s": float(sum(r["wall_time_s"] for r in results)),
-    }
-
-
 def readings_table(results: list[dict[str, Any]]) -> pd.DataFrame:
     """β under each reading on the same heaps: mean, seed sd and n per reading."""
     names = list(dict.fromkeys(n for r in results for n in (r.get("readings") or {})))
@@ -226,7 +216,7 @@ def plot_sweeps(table: pd.DataFrame, path: Path) -> Path:
     for ax, key in zip(axes[0], keys, strict=True):
         part = table[table["key"] == key]
         x = pd.to_numeric(part["value"])
-        ax.errorbar(x, part["beta"], yerr=part["error"].fillna(part["seed_stderr"]).fillna(0),
+        ax.errorbar(x, part["beta_mean"], yerr=_error(part).fillna(0),
                     fmt="o-", capsize=3)  # fmt: skip
         ax.set_xlabel(
             key.rsplit(".", 1)[-1] if key != "material.rolling_friction.pp" else "μr_pp (m)"
@@ -263,6 +253,11 @@ def plot_iso_beta(pairs: pd.DataFrame, path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _error(part: pd.DataFrame) -> pd.Series:
+    """E per setting, or the seed standard error where E is unknown."""
+    return part["beta_error"].fillna(part["beta_stderr"])
+
+
 def _fmt(value: Any, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "—"
@@ -287,15 +282,15 @@ def validate(
     points = [*sweep_points, *thickness_points(data, source, seeds),
               *convention_points(data, source, seeds)]  # fmt: skip
     grouped = run_points(points, executor, on_result)
-    rows = [summary_row(p, r) for p, r in zip(points, grouped, strict=True)]
+    rows = [summarise(p, r) for p, r in zip(points, grouped, strict=True)]
     table = pd.DataFrame(rows)
     sweeps = table[table["key"] != "convention"]
     zhou = zhou_trends(zhou_csv)
     symbols = {key: symbol for key, (_, symbol) in SWEEPS.items()} | {THICKNESS_KEY: "w"}
     trend_rows = []
     for key, part in sweeps.groupby("key", sort=False):
-        trend = trend_of(list(pd.to_numeric(part["value"])), list(part["beta"]),
-                         list(part["error"].fillna(part["seed_stderr"])))  # fmt: skip
+        trend = trend_of(list(pd.to_numeric(part["value"])), list(part["beta_mean"]),
+                         list(_error(part)))  # fmt: skip
         theirs = zhou.get(symbols[key], "?")
         trend_rows.append((key, trend, theirs, trend.sign == theirs))
     reference_results = grouped[next(i for i, p in enumerate(points) if p.key == "convention")]
@@ -328,7 +323,7 @@ def _report_lines(
     lines = [
         "# Validation against the literature",
         "",
-        "Written by `make validate` (demcal.validation) from full-size runs of "
+        "Written by `make validate` (demcal.validation) from runs of "
         f"`{case_path.name}`: {len(points)} settings × {seeds} seeds = {n_runs} runs "
         f"through the run cache. This call took {wall_s / 60:.1f} min of wall time, of which "
         f"{simulated_wall_s / 60:.1f} min were runs not already in the cache (run wall times "
@@ -347,8 +342,7 @@ def _report_lines(
     for key, trend, theirs, same in trend_rows:
         part = table[table["key"] == key]
         cells = ", ".join(f"{v}: {_fmt(b, 1)} ± {_fmt(e, 1)}"
-                          for v, b, e in zip(part["value"], part["beta"],
-                                             part["error"].fillna(part["seed_stderr"]),
+                          for v, b, e in zip(part["value"], part["beta_mean"], _error(part),
                                              strict=True))  # fmt: skip
         lines.append(f"| `{key}` | {cells} | {trend.slope:.3g} ± {trend.slope_stderr:.2g} | "
                      f"{trend.sign} | {theirs} | {'yes' if same else 'no'} |")  # fmt: skip
@@ -364,9 +358,10 @@ def _report_lines(
         "|---|---|---|---|---|---|---|",
     ]
     for _, r in table[table["key"] == "convention"].iterrows():
-        within = abs(r["beta"] - THESIS_BETA_DEG) <= band if math.isfinite(r["beta"]) else False
-        lines.append(f"| {r['value']} | {_fmt(r['beta'])} | {_fmt(r['seed_stderr'])} | "
-                     f"{_fmt(r['fit_error'])} | {_fmt(r['error'])} | {r['n']} | "
+        beta = r["beta_mean"]
+        within = abs(beta - THESIS_BETA_DEG) <= band if math.isfinite(beta) else False
+        lines.append(f"| {r['value']} | {_fmt(beta)} | {_fmt(r['beta_stderr'])} | "
+                     f"{_fmt(r['beta_fit_error'])} | {_fmt(r['beta_error'])} | {r['n_seeds']} | "
                      f"{'yes' if within else 'no'} |")  # fmt: skip
     spread = readings["beta"].max() - readings["beta"].min() if len(readings) else math.nan
     scatter = readings["sd"].mean() if len(readings) else math.nan
@@ -418,13 +413,14 @@ def _report_lines(
         "",
         "## Every setting",
         "",
-        "| key | value | β (°) | seed ± | fit ± | E | n | statuses | run wall s |",
+        "| key | value | β (°) | seed ± | fit ± | E | n | statuses | wall s a run |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
-        lines.append(f"| `{r['key']}` | {r['value']} | {_fmt(r['beta'])} | "
-                     f"{_fmt(r['seed_stderr'])} | {_fmt(r['fit_error'])} | {_fmt(r['error'])} | "
-                     f"{r['n']} | {r['statuses']} | {r['wall_s']:.0f} |")  # fmt: skip
+        lines.append(f"| `{r['key']}` | {r['value']} | {_fmt(r['beta_mean'])} | "
+                     f"{_fmt(r['beta_stderr'])} | {_fmt(r['beta_fit_error'])} | "
+                     f"{_fmt(r['beta_error'])} | {r['n_seeds']} | {r['statuses']} | "
+                     f"{r['wall_time_s']:.0f} |")  # fmt: skip
     return lines
 
 
