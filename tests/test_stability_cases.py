@@ -85,8 +85,8 @@ RUNNABLE = sorted(p for p in STABILITY.glob("*.yaml") if p.name not in REFUSED)
 
 def tiny_case(path: Path):
     data = tiny_version(path)
-    if path.name == "glass_stiff.yaml":  # a time step 17× smaller: keep it short
-        data = apply_override(data, "run.max_time_s=2.5")
+    if path.name == "glass_stiff.yaml":  # a time step 17× smaller: fewer grains, shorter
+        data = apply_override(apply_override(data, "run.max_time_s=1.2"), "particles.count=200")
     return case_from_dict(data, f"tiny {path.name}")
 
 
