@@ -605,7 +605,8 @@ def study_fidelity(
         list[str] | None,
         typer.Option(
             help="KEY=V1,V2,... with the most careful value first (repeatable); default: time "
-            "step, rest threshold and hold, MPI ranks, and scale."
+            "step, rest threshold and hold, fixed end times, rest-check and dump intervals, "
+            "MPI ranks, and scale."
         ),
     ] = None,
     jobs: JobsOption = 1,
