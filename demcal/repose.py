@@ -23,6 +23,10 @@ from scipy import stats
 from demcal.errors import MeasureError
 
 MIN_FLANK_POINTS = 3
+# Raised whenever the rules of measure_heap change, so that cached runs measured by
+# older rules are measured again (runner.reread) instead of being trusted.
+# 2: a bed that stands over the plate's ends is no heap (MAX_END_HEIGHT_FRACTION).
+MEASURE_VERSION = 2
 # The angles a measurement reports, in degrees.
 ANGLE_KEYS = (
     "beta",
@@ -37,6 +41,14 @@ ANGLE_KEYS = (
 MIN_HEAP_HEIGHT_RADII = 3.0
 # For the chord, the crest is where the profile is within one grain radius of its top.
 CREST_TOLERANCE_RADII = 1.0
+# A heap's flanks run down to the plate's ends: LIGGGHTS heaps keep a shoulder of a grain
+# or two there, at most 0.18 of the heap's height in the reference calibrations. A pile
+# standing higher than this fraction at an end is the bed that did not flow (a block
+# held up by very high rolling friction, measured at 0.73); its shoulders are no slope.
+# Piles only a few grains high (tiny test counts) keep a shoulder of half their height
+# (0.42 measured), so a block must also stand at least this many radii high at the end.
+MAX_END_HEIGHT_FRACTION = 0.5
+MIN_BLOCK_END_RADII = 6.0
 
 
 @dataclass(frozen=True)
@@ -232,6 +244,14 @@ def wall_profile(
         raise MeasureError(
             f"no heap at the {wall} wall: the free surface is {heap_height * 1e3:.1f} mm "
             f"high, less than {MIN_HEAP_HEIGHT_RADII / 2:g} grain diameters"
+        )
+    end_height = max(float(heights[0]), float(heights[-1]))
+    if end_height > max(MAX_END_HEIGHT_FRACTION * heap_height, MIN_BLOCK_END_RADII * mean_radius):
+        raise MeasureError(
+            f"no heap at the {wall} wall: the grains stand {end_height * 1e3:.0f} mm high at "
+            f"an end of the plate, {end_height / heap_height:.0%} of the pile's "
+            f"{heap_height * 1e3:.0f} mm (more than {MAX_END_HEIGHT_FRACTION:.0%}): the bed "
+            "did not flow off into a heap"
         )
     # Each flank runs from its plate edge inward to where the profile first reaches the
     # top of the band: what lies beyond (a flat top, the dips of a rough crest) is not

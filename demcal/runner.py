@@ -37,6 +37,7 @@ from demcal.logscan import LogScan, scan_line
 from demcal.profile import Profile, load_profile
 from demcal.repose import (
     ANGLE_KEYS,
+    MEASURE_VERSION,
     Frame,
     Reading,
     ReposeResult,
@@ -388,12 +389,18 @@ def _measurement(run_dir: Path, case: Case, scene: Scene) -> tuple[Snapshot, dic
 def reread(result: dict[str, Any], run_dir: Path, case: Case, scene: Scene) -> dict[str, Any]:
     """A cached ok result as ``case`` reads it. The reading is not part of the deck, so a
     run directory is shared by cases that differ only in ``measure``: when the stored
-    reading is another one, the stored final state is measured again (nothing is
-    written; the stored result stays as its run made it)."""
+    reading is another one, or was made by older measurement rules (MEASURE_VERSION),
+    the stored final state is measured again (nothing is written; the stored result
+    stays as its run made it)."""
     wanted = json.loads(json.dumps(asdict(reading_of(case))))
-    if result.get("reading") == wanted and result.get("readings") is not None:
+    if (
+        result.get("reading") == wanted
+        and result.get("readings") is not None
+        and result.get("measure_version") == MEASURE_VERSION
+    ):
         return result
-    out = {**result, "case": case.model_dump(mode="json"), "remeasured": True}
+    out = {**result, "case": case.model_dump(mode="json"), "remeasured": True,
+           "measure_version": MEASURE_VERSION}  # fmt: skip
     try:
         _, measurement = _measurement(run_dir, case, scene)
     except (MeasureError, DemcalError) as err:
@@ -540,6 +547,7 @@ def _result(
         "message": message,
         **angles,
         "reading": measurement.get("reading"),
+        "measure_version": MEASURE_VERSION,
         "fit_quality": measurement.get("fit_quality"),
         "readings": measurement.get("readings") if status == "ok" else None,  # no angle else
         "checks_before": measurement.get("checks_before"),

@@ -109,6 +109,20 @@ def test_no_heap_is_an_error():
         measure(np.array([[0.17, 0.01, -0.05, R]]))
 
 
+def test_a_bed_that_did_not_flow_is_no_heap():
+    # Very high rolling friction can leave the bed standing as a block over the plate's
+    # ends, with rounded shoulders: those shoulders are no angle of repose.
+    block = heap_surface(0.0, 0.24, 60.0, 60.0, flat_top=0.22, shoulder=0.16)
+    with pytest.raises(MeasureError, match="did not flow off"):
+        measure(two_wall_heap(block, block, seed=6))
+    # the same pile that flowed off down to the usual grain-high shoulder is measured
+    heap = heap_surface(0.0, 0.24, 60.0, 60.0, flat_top=0.22, shoulder=0.011)
+    assert_flanks(measure(two_wall_heap(heap, heap, seed=6)), 60.0, 60.0, 60.0, 60.0)
+    # a pile a few grains high keeps a shoulder of half its height: still a heap
+    low = heap_surface(0.0, 0.025, 12.0, 12.0, shoulder=0.013)
+    assert measure(two_wall_heap(low, low, seed=6)).beta > 0.0
+
+
 def _table_2_1() -> list[dict[str, str]]:
     with open(REFERENCE / "four_sided_examples.csv", newline="") as handle:
         return list(csv.DictReader(handle))

@@ -2,13 +2,17 @@
 seed-and-fit combination, and re-reading a finished run."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from demcal import runner
 from demcal.case import load_case
-from demcal.repose import Reading, compare_readings, measure_heap
-from demcal.runner import run_case
+from demcal.errors import MeasureError
+from demcal.repose import MEASURE_VERSION, Reading, compare_readings, measure_heap
+from demcal.runner import reread, run_case
+from demcal.scene import plan_scene
 from demcal.uncertainty import beta_error
 
 from .conftest import CASES
@@ -87,3 +91,23 @@ def test_a_finished_run_is_read_again_under_another_reading(smoke_run):
     assert same["beta"] == smoke_run["beta"] and not same.get("remeasured")
     assert smoke_run["beta_fit_stderr"] > 0
     assert set(smoke_run["readings"]) == {"fit 0.15-0.85", "fit 0.3-0.85", "chord"}
+
+
+def test_a_run_measured_by_older_rules_is_measured_again(smoke_run, monkeypatch):
+    """Cached heaps are re-read when the measurement rules changed since their run, and
+    a heap the new rules refuse stops being a measurement."""
+    case = load_case(CASES / "smoke.yaml")
+    run_dir = Path(smoke_run["run_dir"])
+    assert smoke_run["measure_version"] == MEASURE_VERSION
+    old = {**smoke_run, "measure_version": MEASURE_VERSION - 1, "beta": 89.0}
+    again = reread(old, run_dir, case, plan_scene(case))
+    assert again["remeasured"] and again["measure_version"] == MEASURE_VERSION
+    assert again["beta"] == pytest.approx(smoke_run["beta"])
+
+    def refuse(*args, **kwargs):
+        raise MeasureError("no heap at the front wall: the bed did not flow off into a heap")
+
+    monkeypatch.setattr(runner, "measure_heap", refuse)
+    refused = reread(old, run_dir, case, plan_scene(case))
+    assert refused["status"] == "failed" and refused["beta"] is None
+    assert "did not flow off" in refused["message"]
