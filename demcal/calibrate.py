@@ -62,7 +62,7 @@ class Stats:
     point: Point
     betas: tuple[float, ...]
     seeds: tuple[int, ...]
-    failed: int = 0
+    failed: int = 0  # failed runs at this point, retried ones included
     wall_s: float = 0.0
     fit_stderrs: tuple[float | None, ...] = ()
 

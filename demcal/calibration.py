@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from demcal.atomic import write_json_atomic, write_text_atomic
-from demcal.calibrate import Ladder, Outcome, Point
+from demcal.calibrate import Ladder, Outcome, Point, Rung
 from demcal.case import Case, apply_override, read_case_data
 from demcal.errors import DemcalError, SetupError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
@@ -159,6 +159,20 @@ def scene_warnings(case: Case, target: float) -> list[str]:
     ]
 
 
+def result_warnings(best: Rung | None) -> list[str]:
+    """What makes the result's β less than it seems: failed runs at its friction pair
+    (a bed that did not flow, an unstable run) leave β a mean over the packings that
+    gave a heap."""
+    if best is None or not best.stats.failed:
+        return []
+    n, failed = best.stats.n, best.stats.failed
+    return [
+        f"{failed} of {n + failed} runs at the calibrated friction pair failed (journal.jsonl "
+        f"says why); β is the mean of the {n} that gave a heap, and speaks for those "
+        "packings only."
+    ]
+
+
 def _header(data: dict[str, Any], target: float) -> dict[str, Any]:
     # The ladder settings (budget, replicates, tolerance) may change between calls:
     # every journaled run stays a valid measurement of its point and seed.
@@ -183,6 +197,7 @@ def _write_outputs(
     table = ladder_table(outcome.rungs, friction.wall_values)
     write_ladder_csv(out / "ladder.csv", table)
     best = outcome.best
+    warnings = warnings + result_warnings(best)
     point = best.stats.point if best else friction.start
     mu_s_pw, mu_r_pw = friction.wall_values(point)
     calibrated = out / "calibrated.yaml"

@@ -385,6 +385,8 @@ def calibrate_command(
             f"case {summary['calibrated_case']}",
             markup=False,
         )
+        for warning in summary["warnings"]:
+            out.print(f"  warning: {warning}", markup=False)
     if summary["status"] != "converged":
         raise typer.Exit(1)
 

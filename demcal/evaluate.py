@@ -165,12 +165,11 @@ class Evaluator:
             if record is None:
                 raise BudgetExhausted
             wall += record.get("attempt_wall_s", 0.0)
+            failed += record["failed_runs"]
             if record["status"] == "ok" and record["beta"] is not None:
                 betas.append(float(record["beta"]))
                 used.append(int(record["seed"]))
                 fits.append(record.get("beta_fit_stderr"))
-            else:
-                failed += 1
         return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed,
                      wall_s=wall, fit_stderrs=tuple(fits))  # fmt: skip
 
@@ -208,14 +207,20 @@ class Evaluator:
         pending: list[int],
         retried: set[int],
     ) -> None:
-        """File a finished run under its replicate; queue one retry for a failure."""
+        """File a finished run under its replicate; queue one retry for a failure. Each
+        replicate counts its failed attempts (``failed_runs``), a retried one included."""
         base = seed - RETRY_SEED_OFFSET if seed in retried else seed
         first_attempt = outcomes.get(base)
+        failed = int(record["status"] != "ok")
         if record["status"] == "ok" or seed in retried:
             if first_attempt is None or first_attempt["status"] != "ok":
-                outcomes[base] = {**record, "attempt_wall_s": _wall(first_attempt) + _wall(record)}
+                outcomes[base] = {
+                    **record,
+                    "attempt_wall_s": _wall(first_attempt) + _wall(record),
+                    "failed_runs": (first_attempt or {}).get("failed_runs", 0) + failed,
+                }
             return
-        outcomes[base] = {**record, "attempt_wall_s": _wall(record)}
+        outcomes[base] = {**record, "attempt_wall_s": _wall(record), "failed_runs": failed}
         retry = seed + RETRY_SEED_OFFSET
         retried.add(retry)
         pending.append(retry)

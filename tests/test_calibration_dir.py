@@ -123,6 +123,22 @@ def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
     assert all(r["beta"] is None for r in records if r["status"] != "ok")
     rows = list(csv.DictReader((out / "ladder.csv").open()))
     assert int(rows[0]["n_seeds"]) == 3
+    assert int(rows[0]["failed_runs"]) == 1  # the retried failure is still counted
+
+
+def test_a_replicate_whose_retry_fails_too_is_lost_and_counted_twice(tmp_path: Path):
+    def broken(case):
+        if case.run.seed in (2, 1002):
+            return {"status": "failed", "beta": None, "message": "x", "wall_time_s": 1.0}
+        return fake_run(case)
+
+    out = tmp_path / "cal"
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=broken)
+    start = next(csv.DictReader((out / "ladder.csv").open()))
+    assert (int(start["n_seeds"]), int(start["failed_runs"])) == (2, 2)
+    result = json.loads((out / "result.json").read_text())
+    assert any("runs at the calibrated friction pair failed" in w for w in result["warnings"])
+    assert "runs at the calibrated friction pair failed" in (out / "report.md").read_text()
 
 
 def test_jobs_beyond_cores_are_refused(tmp_path: Path):
