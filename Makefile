@@ -42,7 +42,7 @@ lint:
 bench:
 	$(PY) benchmarks/bench_run.py
 
-# docs/validation.md from full-size runs (about an hour on 2 cores from an empty cache)
+# docs/validation.md from full-size runs (about two hours on 2 cores from an empty cache)
 validate:
 	$(PY) -m demcal.validation --jobs 2
 

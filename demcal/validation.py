@@ -208,6 +208,16 @@ def same_beta_pairs(pairs: pd.DataFrame) -> list[tuple[dict[str, Any], dict[str,
     return found
 
 
+# Axis label and scale of each swept key in the sweep figure.
+SWEEP_AXES: dict[str, tuple[str, float]] = {
+    "material.static_friction.pp": ("μs particle–particle", 1.0),
+    "material.rolling_friction.pp": ("μr particle–particle (mm)", 1e3),
+    "material.restitution.pp": ("restitution particle–particle", 1.0),
+    "particles.density_kg_m3": ("density (kg/m³)", 1.0),
+    THICKNESS_KEY: ("box thickness (grain diameters)", 1.0),
+}
+
+
 def plot_sweeps(table: pd.DataFrame, path: Path) -> Path:
     plt = pyplot()
     keys = list(dict.fromkeys(table["key"]))
@@ -215,13 +225,11 @@ def plot_sweeps(table: pd.DataFrame, path: Path) -> Path:
                              squeeze=False)  # fmt: skip
     for ax, key in zip(axes[0], keys, strict=True):
         part = table[table["key"] == key]
-        x = pd.to_numeric(part["value"])
+        label, scale = SWEEP_AXES.get(key, (key, 1.0))
+        x = pd.to_numeric(part["value"]) * scale
         ax.errorbar(x, part["beta_mean"], yerr=_error(part).fillna(0),
                     fmt="o-", capsize=3)  # fmt: skip
-        ax.set_xlabel(
-            key.rsplit(".", 1)[-1] if key != "material.rolling_friction.pp" else "μr_pp (m)"
-        )
-        ax.set_title(key.split(".")[-2] if "." in key else key, fontsize=8)
+        ax.set_xlabel(label, fontsize=9)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("β (°)")
     fig.tight_layout()
@@ -246,6 +254,10 @@ def plot_iso_beta(pairs: pd.DataFrame, path: Path) -> Path:
         except (ValueError, RuntimeError):
             pass  # points on a line: no triangulation, the labelled points remain
     fig.colorbar(points, ax=ax, label="β (°)")
+    # room for the points on the bounds and their labels
+    for set_limits, values in ((ax.set_xlim, pairs["mu_s_pp"]), (ax.set_ylim, mu_r_mm)):
+        pad = 0.1 * (float(values.max() - values.min()) or 1.0)
+        set_limits(float(values.min()) - pad, float(values.max()) + pad)
     ax.set_xlabel("μs particle–particle")
     ax.set_ylabel("μr particle–particle (mm)")
     ax.grid(alpha=0.3)
@@ -300,8 +312,10 @@ def validate(
     plot_sweeps(sweeps, docs / "validation_sweeps.png")
     plot_iso_beta(pairs, docs / "validation_iso_beta.png")
     simulated = sum(r["wall_time_s"] for results in grouped for r in results if not r.get("cached"))
+    # every distinct run behind the report, cached or not: the cost of an empty cache
+    behind = {r["run_dir"]: r["wall_time_s"] for results in grouped for r in results}
     lines = _report_lines(case_path, seeds, points, table, trend_rows, readings, pairs,
-                          time.monotonic() - started, simulated)  # fmt: skip
+                          time.monotonic() - started, simulated, behind)  # fmt: skip
     path = docs / "validation.md"
     write_text_atomic(path, "\n".join(lines) + "\n")
     return path
@@ -317,6 +331,7 @@ def _report_lines(
     pairs: pd.DataFrame,
     wall_s: float,
     simulated_wall_s: float,
+    runs_behind: dict[str, float],
 ) -> list[str]:
     n_runs = sum(len(p.cases) for p in points)
     agree = sum(1 for *_, same in trend_rows if same)
@@ -327,7 +342,8 @@ def _report_lines(
         f"`{case_path.name}`: {len(points)} settings × {seeds} seeds = {n_runs} runs "
         f"through the run cache. This call took {wall_s / 60:.1f} min of wall time, of which "
         f"{simulated_wall_s / 60:.1f} min were runs not already in the cache (run wall times "
-        "summed over the jobs).",
+        f"summed over the jobs). The {len(runs_behind)} distinct runs behind this report took "
+        f"{sum(runs_behind.values()) / 60:.1f} min of run wall time when they were made.",
         "",
         "Every β below is a mean over seeds ± E = √(seed² + fit²) (demcal.uncertainty).",
         "",
