@@ -256,8 +256,9 @@ def plot_iso_beta(pairs: pd.DataFrame, path: Path) -> Path:
     fig.colorbar(points, ax=ax, label="β (°)")
     # room for the points on the bounds and their labels
     for set_limits, values in ((ax.set_xlim, pairs["mu_s_pp"]), (ax.set_ylim, mu_r_mm)):
-        pad = 0.1 * (float(values.max() - values.min()) or 1.0)
-        set_limits(float(values.min()) - pad, float(values.max()) + pad)
+        if len(values):
+            pad = 0.1 * (float(values.max() - values.min()) or 1.0)
+            set_limits(float(values.min()) - pad, float(values.max()) + pad)
     ax.set_xlabel("μs particle–particle")
     ax.set_ylabel("μr particle–particle (mm)")
     ax.grid(alpha=0.3)

@@ -75,6 +75,9 @@ def test_friction_pairs_are_gathered_from_the_run_cache(tmp_path: Path):
     assert pairs.loc[0, "stderr"] == pytest.approx(1.0)
     path = plot_iso_beta(pd.concat([pairs, pairs.assign(mu_s_pp=[0.6, 0.9])]), tmp_path / "i.png")
     assert path.stat().st_size > 10_000
+    # an empty cache has no pairs: the plane is drawn empty, not refused
+    empty = friction_pairs(tmp_path / "no_runs", reference)
+    assert plot_iso_beta(empty, tmp_path / "empty.png").exists()
 
 
 def test_different_friction_pairs_with_the_same_angle_are_found():
