@@ -42,7 +42,7 @@ MIN_HEAP_HEIGHT_RADII = 3.0
 # For the chord, the crest is where the profile is within one grain radius of its top.
 CREST_TOLERANCE_RADII = 1.0
 # A heap's flanks run down to the plate's ends: LIGGGHTS heaps keep a shoulder of a grain
-# or two there, at most 0.18 of the heap's height in the reference calibrations. A pile
+# or two there, at most 0.25 of the heap's height in the full-size runs measured. A pile
 # standing higher than this fraction at an end is the bed that did not flow (a block
 # held up by very high rolling friction, measured at 0.73); its shoulders are no slope.
 # Piles only a few grains high (tiny test counts) keep a shoulder of half their height
