@@ -349,7 +349,7 @@ def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
-        cells = [f"{r[k]:.2f}" if math.isfinite(r[k]) else "—" for k in NUMBERS]
+        cells = [_shown(r[k], ".2f") for k in NUMBERS]
         lines.append(
             f"| {r['knob']} | {r['value']} | {r['wall_time_s']:.0f} | "
             f"{_shown(r['simulated_time_s'], '.2f')} | {_shown(r['steps'] / 1e3, '.0f')} | "
