@@ -4,12 +4,11 @@ Each target gets its own fresh run folder (no cache shared with anything), so th
 and wall time are what one calibration costs from nothing. Goal (issue 4): each target
 within tolerance in at most 30 LIGGGHTS runs and 30 minutes on a 2-core machine.
 
-    python benchmarks/bench_calibrate.py --targets 35,42,48.4 --jobs 2 --keep DIR \
-        --set 48.4:geometry.bed_height_d=21 --set 48.4:particles.count=3500
+    python benchmarks/bench_calibrate.py --targets 35,42,48.4 --jobs 2 --keep DIR
 
-``--set TARGET:key=value`` overrides a case value for one target: the reference bed
-(12 d over a 30 d plate) holds heaps up to about 38.7°, and demcal warns when a target
-needs a taller one (see `demcal.calibration.scene_warnings`).
+``--set TARGET:key=value`` overrides a case value for one target (say, a taller bed:
+demcal warns when a target's flanks would be too short to fit on the case's bed; see
+`demcal.calibration.scene_warnings`).
 """
 
 from __future__ import annotations

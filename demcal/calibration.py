@@ -29,7 +29,7 @@ from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.executor import ExecutorKind, make_executor
 from demcal.journal import Journal
 from demcal.locks import folder_lock
-from demcal.physics import steepest_full_heap_deg
+from demcal.physics import flank_fit_points
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
 
 JOURNAL = "journal.jsonl"
@@ -139,23 +139,34 @@ def calibrate(
         return _write_outputs(out, friction, outcome, request, evaluator, started, warnings)
 
 
-# The settled bed is lower than its nominal height; ask for this much more.
-BED_HEIGHT_MARGIN = 1.2
+# Fewer expected points per flank than this and the fit's slope rests on a handful of
+# bins (the measurement refuses fewer than repose.MIN_FLANK_POINTS).
+MIN_EXPECTED_FLANK_POINTS = 8.0
 
 
 def scene_warnings(case: Case, target: float) -> list[str]:
-    """What in the scene stands between the case and the target angle."""
-    g, d = case.geometry, case.particles.diameter_m
-    steepest = steepest_full_heap_deg(g.bed_height_d * d, g.plate_width_d * d)
-    if target <= steepest:
+    """What in the scene stands between the case and the target angle: flanks too
+    short to fit (`demcal.physics.flank_fit_points`)."""
+    g, d, m = case.geometry, case.particles.diameter_m, case.measure
+    band = m.band[1] - m.band[0]
+    points = flank_fit_points(
+        g.bed_height_d * d, g.plate_width_d * d, target, band, m.bin_width_d * d
+    )
+    if points >= MIN_EXPECTED_FLANK_POINTS:
         return []
-    needed = math.ceil(BED_HEIGHT_MARGIN * math.tan(math.radians(target)) * g.plate_width_d / 2)
+    slope = math.tan(math.radians(target))
+    needed = math.ceil(MIN_EXPECTED_FLANK_POINTS * m.bin_width_d * slope / band)
+    if needed > slope * g.plate_width_d / 2:  # even a heap across the plate is too short
+        remedy = "Lower measure.bin_width_d or widen geometry.plate_width_d"
+    else:
+        remedy = (
+            f"Raise geometry.bed_height_d to at least {needed} d, "
+            "with particles.count in proportion"
+        )
     return [
-        f"the target {target:g}° is steeper than the steepest heap this scene can build "
-        f"across its plate (about {steepest:.1f}°: a {g.bed_height_d:g} d bed over a "
-        f"{g.plate_width_d:g} d plate). Steeper heaps have flat tops and short flanks that "
-        f"often cannot be measured. Raise geometry.bed_height_d to at least {needed} d, "
-        "with particles.count in proportion."
+        f"at the target {target:g}° a flank offers the fit only about {points:.0f} profile "
+        f"points (fewer than {MIN_EXPECTED_FLANK_POINTS:g}): a heap stands at most as high as "
+        f"the {g.bed_height_d:g} d bed, so steep flanks are short. {remedy}."
     ]
 
 

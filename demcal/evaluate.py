@@ -71,6 +71,10 @@ class FrictionCase:
             f"run.seed={seed}",
         ]
 
+    def can_spread(self) -> bool:
+        """Whether a run may take more MPI ranks (this LIGGGHTS runs clumps serially)."""
+        return not self.base.particles.is_clump
+
     def data_at(self, point: Point, seed: int | None = None) -> dict[str, Any]:
         """The case mapping at a point (and seed)."""
         data = self.data
@@ -78,8 +82,11 @@ class FrictionCase:
             data = apply_override(data, assignment)
         return data
 
-    def case_at(self, point: Point, seed: int) -> Case:
-        return case_from_dict(self.data_at(point, seed), self.source)
+    def case_at(self, point: Point, seed: int, mpi_ranks: int | None = None) -> Case:
+        data = self.data_at(point, seed)
+        if mpi_ranks is not None and mpi_ranks != self.base.mpi_ranks:
+            data = apply_override(data, f"mpi_ranks={mpi_ranks}")
+        return case_from_dict(data, self.source)
 
     def mu_r_bounds(self) -> tuple[float, float]:
         """(min, max) of μr_pp in the case's convention (max default: LIGGGHTS 0.4)."""
@@ -132,6 +139,7 @@ class Evaluator:
         pending = list(seeds)
         retried: set[int] = set()
         running: dict[Future[dict[str, Any]], int] = {}
+        ranks = self._ranks(point, seeds)
         try:
             while pending or running:
                 while pending and len(running) < self.executor.slots:
@@ -147,7 +155,7 @@ class Evaluator:
                         break
                     self.executed += 1
                     self.executed_now += 1
-                    case = self.friction.case_at(point, seed)
+                    case = self.friction.case_at(point, seed, ranks)
                     running[self.executor.submit(case)] = seed
                 if not running:
                     continue
@@ -173,6 +181,24 @@ class Evaluator:
         return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed,
                      wall_s=wall, fit_stderrs=tuple(fits))  # fmt: skip
 
+    def _ranks(self, point: Point, seeds: list[int]) -> int:
+        """MPI ranks per run: a measurement that needs one new run (a scout, a top-up)
+        runs it on every slot's cores, which would idle otherwise; a retry after a
+        failure then runs alone as well."""
+        ranks = self.friction.base.mpi_ranks
+        new = [s for s in seeds if self._needs_run(point, s)]
+        if len(new) == 1 and self.friction.can_spread():
+            return self.executor.lone_run_ranks(ranks)
+        return ranks
+
+    def _needs_run(self, point: Point, seed: int) -> bool:
+        """Whether a replicate has no finished run yet (a failure's retry counts)."""
+        record = self.known.get((point.key(), seed))
+        if record is None:
+            return True
+        retry = (point.key(), seed + RETRY_SEED_OFFSET)
+        return record["status"] != "ok" and retry not in self.known
+
     def _record(self, point: Point, seed: int, result: dict[str, Any]) -> dict[str, Any]:
         beta = result.get("beta")
         record = {
@@ -187,6 +213,7 @@ class Evaluator:
             "message": result.get("message"),
             "wall_time_s": result.get("wall_time_s"),
             "run_dir": result.get("run_dir"),
+            "mpi_ranks": result.get("mpi_ranks"),
             "cached": bool(result.get("cached")),
         }
         self.journal.append(record)

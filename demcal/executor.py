@@ -32,6 +32,10 @@ class Executor(ABC):
 
     slots: int
 
+    def lone_run_ranks(self, ranks: int) -> int:
+        """MPI ranks for a run that would otherwise leave the other slots idle."""
+        return ranks
+
     @abstractmethod
     def submit(self, case: Case) -> Future[dict[str, Any]]:
         """Start one run; the future holds run_case's result dict."""
@@ -54,6 +58,10 @@ class LocalExecutor(Executor):
         self.run = run
         self.slots = max(1, jobs)
         self._pool = ThreadPoolExecutor(max_workers=self.slots, thread_name_prefix="demcal-run")
+
+    def lone_run_ranks(self, ranks: int) -> int:
+        # every slot's cores: a single-seed scout then uses the machine, not half of it
+        return ranks * self.slots
 
     def submit(self, case: Case) -> Future[dict[str, Any]]:
         return self._pool.submit(self.run, case)

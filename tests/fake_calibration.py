@@ -33,6 +33,7 @@ def fake_run(case: Case, delay_s: float = 0.0) -> dict:
         "message": "fake",
         "wall_time_s": delay_s,
         "run_dir": None,
+        "mpi_ranks": case.mpi_ranks,
         "cached": False,
     }
 

@@ -182,21 +182,58 @@ def test_a_second_calibration_of_the_same_folder_is_refused(tmp_path: Path):
         first.join()
 
 
-def test_a_target_steeper_than_the_scene_can_hold_is_warned_of(tmp_path: Path):
+def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
     from demcal.calibration import scene_warnings
-    from demcal.physics import steepest_full_heap_deg
+    from demcal.physics import flank_fit_points
 
-    case = load_case(CASE)  # a 12 d bed over a 30 d plate: heaps to atan(24/30)
-    assert steepest_full_heap_deg(0.12, 0.30) == pytest.approx(38.66, abs=0.01)
+    # across the plate up to atan(2 H / W) = 38.7°: 0.7 of a 15 d run in 0.5 d bins
+    assert flank_fit_points(0.12, 0.30, 30.0, 0.7, 0.005) == pytest.approx(21.0)
+    # steeper, a flat top at the bed height: a 12 d rise over 12 d / tan 45°
+    assert flank_fit_points(0.12, 0.30, 45.0, 0.7, 0.005) == pytest.approx(16.8)
+    case = load_case(CASE)  # a 12 d bed over a 30 d plate
     assert scene_warnings(case, 35.0) == []
-    (warning,) = scene_warnings(case, 48.4)
-    assert "bed_height_d to at least 21 d" in warning  # 1.2 × tan 48.4° × 15 d = 20.3
+    assert scene_warnings(case, 48.4) == []  # 15 points; the 52° heaps gave 11-18
+    (warning,) = scene_warnings(case, 70.0)  # 16.8 / tan 70° = 6.1 points
+    assert "only about 6 profile points" in warning
+    assert "bed_height_d to at least 16 d" in warning  # 8 × 0.5 d × tan 70° / 0.7 = 15.7
     lines = []
     summary = calibrate(
-        CalibrationRequest(CASE, 48.4, out_dir=tmp_path / "cal"), lines.append, fake_run
+        CalibrationRequest(CASE, 70.0, out_dir=tmp_path / "cal"), lines.append, fake_run
     )
     assert summary["warnings"] == [warning]
     assert f"warning: {warning}" in lines
     assert warning in (tmp_path / "cal" / "report.md").read_text()
-    tall = load_case(CASE, ["geometry.bed_height_d=21", "particles.count=3500"])
-    assert scene_warnings(tall, 48.4) == []
+    tall = load_case(CASE, ["geometry.bed_height_d=16", "particles.count=2700"])
+    assert scene_warnings(tall, 70.0) == []
+    narrow = load_case(CASE, ["geometry.plate_width_d=8", "measure.bin_width_d=1"])
+    (warning,) = scene_warnings(narrow, 40.0)  # 0.7 × 4 d / 1 d = 2.8 points at most
+    assert "Lower measure.bin_width_d or widen geometry.plate_width_d" in warning
+
+
+def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
+    calls = []
+
+    def recording(case):
+        m = case.material
+        calls.append(((m.static_friction.pp, m.rolling_friction.pp), case.mpi_ranks))
+        return fake_run(case)
+
+    summary = calibrate(CalibrationRequest(CASE, 40.0, out_dir=tmp_path / "cal", jobs=2), None,
+                        recording)  # fmt: skip
+    assert summary["status"] == "converged"
+    runs_at = Counter(point for point, _ in calls)
+    lone = {point for point, n in runs_at.items() if n == 1}
+    assert lone, "the ladder scouted no rung with a single seed"
+    # a scout (one new run) spreads over both slots; the start's three seeds run one
+    # rank per slot
+    assert all(ranks == 2 for point, ranks in calls if point in lone)
+    assert [ranks for point, ranks in calls if point == (0.4, 5e-05)] == [1, 1, 1]
+    records = run_records(tmp_path / "cal")
+    assert {r["mpi_ranks"] for r in records} == {1, 2}
+    clumps = []
+    calibrate(
+        CalibrationRequest(CASES / "forma3.yaml", 40.0, out_dir=tmp_path / "clumps", jobs=2),
+        None,
+        lambda case: clumps.append(case.mpi_ranks) or fake_run(case),
+    )
+    assert clumps and set(clumps) == {1}  # clumps run serially in this LIGGGHTS
