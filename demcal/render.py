@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from demcal.atomic import write_through_temporary
-from demcal.dump import read_final_snapshot
+from demcal.dump import Snapshot, read_final_snapshot
 from demcal.errors import DemcalError, MeasureError
 from demcal.figures import pyplot, save_figure
 from demcal.repose import ReposeResult, WallProfile
@@ -74,6 +74,14 @@ HEAP_PICTURE_WIDTH_PX = 1600
 FRONT_COLOUR, BACK_COLOUR = "#d62728", "#1f77b4"
 
 
+def pile_top_m(snapshot: Snapshot, plate_z: float, least_m: float) -> float:
+    """How high above the plate the highest grain reaches (metres), at least ``least_m``."""
+    if snapshot.atoms.empty:
+        return least_m
+    tops = snapshot.column("z") + snapshot.column("radius") - plate_z
+    return max(least_m, float(np.max(tops)))
+
+
 def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     """A picture of a run's final heap seen through the front wall (pyvista, off-screen).
 
@@ -99,8 +107,12 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     pv = pyvista()
     b, d = scene.box, scene.diameter_m
     cloud = grains_mesh(snapshot)
-    top = max([profile.heap_height_m for profile in heap.profiles.values()] if heap else [5 * d])
-    view_x = (b.plate_x_min - 2 * d, b.plate_x_max + 2 * d)
+    if heap is not None:
+        top = max(profile.heap_height_m for profile in heap.profiles.values())
+        view_x = (b.plate_x_min - 2 * d, b.plate_x_max + 2 * d)
+    else:  # no heap measured (a bed that did not flow, say): every grain, the outlets too
+        top = pile_top_m(snapshot, b.plate_z, 5 * d)
+        view_x = (b.x_min - d, b.x_max + d)
     below = 2 * d if scene.grain.multisphere else 5 * d  # room for the colour bar
     view_z = (b.plate_z - below, b.plate_z + top + 3 * d)
     width = HEAP_PICTURE_WIDTH_PX

@@ -148,3 +148,18 @@ def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(
     assert result.exit_code == 0, result.output
     assert "no heap picture: pictures and VTK export need pyvista" in result.stdout
     assert f"β = {smoke_run['beta']:.1f}°" in result.stdout
+
+
+def test_a_pile_with_no_heap_is_framed_by_its_highest_grain():
+    import pandas as pd
+
+    from demcal.dump import Snapshot
+    from demcal.render import pile_top_m
+
+    atoms = pd.DataFrame({"x": [0.0, 0.1], "y": [0.02, 0.02], "z": [0.005, 0.124],
+                          "radius": [0.005, 0.005]})  # fmt: skip
+    snapshot = Snapshot(timestep=0, box=np.zeros((3, 2)), atoms=atoms)
+    # a bed standing 129 mm high gets its whole height in view, not the 5 d fallback
+    assert pile_top_m(snapshot, 0.0, 0.05) == pytest.approx(0.129)
+    assert pile_top_m(snapshot, 0.1, 0.05) == pytest.approx(0.05)
+    assert pile_top_m(Snapshot(0, np.zeros((3, 2)), atoms.iloc[:0]), 0.0, 0.05) == 0.05
