@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import signal
 import sys
 from collections.abc import Iterator
@@ -31,6 +30,7 @@ from demcal.dump import read_final_snapshot
 from demcal.errors import DemcalError
 from demcal.executor import ExecutorKind, make_executor
 from demcal.export import export_run
+from demcal.formatting import cell
 from demcal.render import plot_profiles, render_heap
 from demcal.report_html import write_report
 from demcal.repose import Frame, ReposeResult, measure_heap
@@ -141,12 +141,6 @@ def _load(case_path: Path, sets: list[str] | None, extra: list[str]) -> Case:
     return load_case(case_path, [*(sets or []), *extra])
 
 
-def _fmt(value: Any) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "—"
-    return f"{value:.1f}"
-
-
 @app.command()
 def run(
     case_path: CasePath,
@@ -246,16 +240,16 @@ def _print_angles(result: dict[str, Any]) -> None:
     for side in ("left", "right"):
         table.add_row(
             side,
-            _fmt(result[f"beta_{side}_front"]),
-            _fmt(result[f"beta_{side}_back"]),
-            _fmt(result[f"beta_{side}"]),
+            cell(result[f"beta_{side}_front"], ".1f"),
+            cell(result[f"beta_{side}_back"], ".1f"),
+            cell(result[f"beta_{side}"], ".1f"),
         )
     out.print(table)
     fit = result.get("beta_fit_stderr")
     shown = f" ± {fit:.1f} (flank fits)" if fit is not None else ""
-    out.print(f"  [bold]β = {_fmt(result['beta'])}°[/]{shown}")
+    out.print(f"  [bold]β = {cell(result['beta'], '.1f')}°[/]{shown}")
     others = [
-        f"{name} {_fmt(values.get('beta'))}°"
+        f"{name} {cell(values.get('beta'), '.1f')}°"
         for name, values in (result.get("readings") or {}).items()
         if "beta" in values
     ]
@@ -589,8 +583,9 @@ def study_sweep(
         shown.add_column(column)
     for _, row in table.iterrows():
         shown.add_row(
-            row["key"], str(row["value"]), _fmt(row["beta_mean"]), _fmt(row["beta_stderr"]),
-            _fmt(row["beta_fit_error"]), _fmt(row["beta_error"]), _fmt(row["beta_sd"]),
+            row["key"], str(row["value"]),
+            *(cell(row[k], ".1f") for k in
+              ("beta_mean", "beta_stderr", "beta_fit_error", "beta_error", "beta_sd")),
             str(row["n_seeds"]), f"{row['wall_time_s']:.0f}", row["statuses"],
         )  # fmt: skip
     out.print(shown)

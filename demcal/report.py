@@ -11,6 +11,7 @@ import pandas as pd
 from demcal.atomic import write_text_atomic
 from demcal.calibrate import Outcome, Rung
 from demcal.figures import pyplot, save_figure
+from demcal.formatting import cell
 
 LADDER_COLUMNS = [
     "rung",
@@ -112,9 +113,9 @@ def calibration_markdown(
         f"- friction: μs_pp {summary['mu_s_pp']:g}, μr_pp {summary['mu_r_pp']:g}, "
         f"μs_pw {summary['mu_s_pw']:g}, μr_pw {summary['mu_r_pw']:g} "
         f"(rolling friction convention `{summary['rolling_friction_convention']}`)",
-        f"- β = {_num(summary['beta'])} ± {_num(summary['beta_error'])}° (E = √(seed² + fit²);"
-        f" seed scatter ± {_num(summary['beta_stderr'])}, flank fits ±"
-        f" {_num(summary['beta_fit_error'])})",
+        f"- β = {cell(summary['beta'])} ± {cell(summary['beta_error'])}° (E = √(seed² + fit²);"
+        f" seed scatter ± {cell(summary['beta_stderr'])}, flank fits ±"
+        f" {cell(summary['beta_fit_error'])})",
         f"- LIGGGHTS runs executed: {summary['runs']}; wall time {summary['wall_time_s']:.0f} s",
         f"- calibrated case: `{summary['calibrated_case']}`",
         *(f"- warning: {w}" for w in summary.get("warnings", [])),
@@ -129,16 +130,8 @@ def calibration_markdown(
         lines.append(
             f"| {r['rung']} | {r['role']} | {'yes' if r['accepted'] else ''} | "
             f"{r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | {r['mu_r_pw']:.4g} | "
-            f"{_num(r['beta_mean'])} | {_num(r['beta_stderr'])} | {_num(r['beta_fit_error'])} | "
-            f"{_num(r['beta_error'])} | {r['n_seeds']} | "
+            f"{cell(r['beta_mean'])} | {cell(r['beta_stderr'])} | {cell(r['beta_fit_error'])} | "
+            f"{cell(r['beta_error'])} | {r['n_seeds']} | "
             f"{r['failed_runs']} |"
         )
     return "\n".join(lines) + "\n"
-
-
-def _num(value: Any) -> str:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return "—"
-    return f"{number:.2f}" if math.isfinite(number) else "—"

@@ -25,6 +25,7 @@ from demcal import __version__
 from demcal.atomic import write_text_atomic
 from demcal.deck import templates_dir
 from demcal.errors import DemcalError
+from demcal.formatting import MISSING, cell
 from demcal.journal import Journal
 from demcal.render import plot_profiles, render_heap
 from demcal.runner import FINAL_DUMP, RESULT_NAME, load_run, measure_final_state
@@ -50,7 +51,9 @@ class Section:
         self.items.append(Item("text", body))
 
     def table(self, frame: pd.DataFrame) -> None:
-        html = frame.to_html(index=False, escape=True, na_rep="—", float_format=_number, border=0)
+        html = frame.to_html(
+            index=False, escape=True, na_rep=MISSING, float_format=_html_cell, border=0
+        )
         self.items.append(Item("table", html))
 
     def image(self, path: Path, caption: str) -> None:
@@ -75,18 +78,12 @@ class Report:
         return self.sections[-1]
 
 
-def _number(value: float) -> str:
-    return f"{value:.4g}" if math.isfinite(value) else "—"
-
-
-def _shown(value: Any) -> str:
-    if value is None:
-        return "—"
-    return _number(value) if isinstance(value, float) else str(value)
+def _html_cell(value: Any) -> str:
+    return cell(value, ".4g")
 
 
 def _pairs(rows: list[tuple[str, Any]]) -> pd.DataFrame:
-    return pd.DataFrame([(k, _shown(v)) for k, v in rows], columns=["quantity", "value"])
+    return pd.DataFrame([(k, _html_cell(v)) for k, v in rows], columns=["quantity", "value"])
 
 
 def _case_yaml(data: dict[str, Any]) -> str:

@@ -20,6 +20,7 @@ from demcal.case import Case, apply_override, case_from_dict
 from demcal.errors import CaseError
 from demcal.executor import Executor
 from demcal.figures import pyplot, save_figure
+from demcal.formatting import cell
 from demcal.uncertainty import beta_error
 
 STUDY_NAME = "study.json"
@@ -139,10 +140,6 @@ def summarise(point: StudyPoint, results: list[dict[str, Any]]) -> dict[str, Any
         "steps": _mean([r["simulated_time_s"] / r["time_step_s"] for r in timed]),
         "statuses": json.dumps(dict(Counter(r["status"] for r in results)), sort_keys=True),
     }
-
-
-def _shown(value: float, spec: str) -> str:
-    return format(value, spec) if math.isfinite(value) else "—"
 
 
 def _mean(values: list[float]) -> float:
@@ -340,7 +337,7 @@ def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name:
         f"Reference (most careful setting, {reference['n_seeds']} seeds): "
         f"β = {reference['beta_mean']:.2f} ± {reference['beta_stderr']:.2f}° "
         f"(seed scatter sd {reference['beta_sd']:.2f}°), {reference['wall_time_s']:.0f} s a run, "
-        f"{_shown(reference['steps'] / 1e3, '.0f')} k steps.",
+        f"{cell(reference['steps'] / 1e3, '.0f')} k steps.",
         "",
         "Wall times are means over the runs as they were measured (a loaded machine blurs "
         "them); steps are LIGGGHTS time steps a run, a cost that load does not change.",
@@ -349,10 +346,10 @@ def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
-        cells = [_shown(r[k], ".2f") for k in NUMBERS]
+        cells = [cell(r[k], ".2f") for k in NUMBERS]
         lines.append(
             f"| {r['knob']} | {r['value']} | {r['wall_time_s']:.0f} | "
-            f"{_shown(r['simulated_time_s'], '.2f')} | {_shown(r['steps'] / 1e3, '.0f')} | "
+            f"{cell(r['simulated_time_s'], '.2f')} | {cell(r['steps'] / 1e3, '.0f')} | "
             + " | ".join(cells)
             + f" | {r['n_seeds']} | {r['statuses']} |"
         )

@@ -34,6 +34,7 @@ from demcal.atomic import write_text_atomic
 from demcal.case import apply_override, case_from_dict, read_case_data
 from demcal.executor import Executor
 from demcal.figures import pyplot, save_figure
+from demcal.formatting import cell
 from demcal.study import (
     THESIS_UNCERTAINTY,
     StudyPoint,
@@ -271,12 +272,6 @@ def _error(part: pd.DataFrame) -> pd.Series:
     return part["beta_error"].fillna(part["beta_stderr"])
 
 
-def _fmt(value: Any, digits: int = 2) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "—"
-    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
-
-
 def validate(
     case_path: Path,
     zhou_csv: Path,
@@ -358,7 +353,7 @@ def _report_lines(
     ]
     for key, trend, theirs, same in trend_rows:
         part = table[table["key"] == key]
-        cells = ", ".join(f"{v}: {_fmt(b, 1)} ± {_fmt(e, 1)}"
+        cells = ", ".join(f"{v}: {cell(b, '.1f')} ± {cell(e, '.1f')}"
                           for v, b, e in zip(part["value"], part["beta_mean"], _error(part),
                                              strict=True))  # fmt: skip
         lines.append(f"| `{key}` | {cells} | {trend.slope:.3g} ± {trend.slope_stderr:.2g} | "
@@ -377,8 +372,8 @@ def _report_lines(
     for _, r in table[table["key"] == "convention"].iterrows():
         beta = r["beta_mean"]
         within = abs(beta - THESIS_BETA_DEG) <= band if math.isfinite(beta) else False
-        lines.append(f"| {r['value']} | {_fmt(beta)} | {_fmt(r['beta_stderr'])} | "
-                     f"{_fmt(r['beta_fit_error'])} | {_fmt(r['beta_error'])} | {r['n_seeds']} | "
+        lines.append(f"| {r['value']} | {cell(beta)} | {cell(r['beta_stderr'])} | "
+                     f"{cell(r['beta_fit_error'])} | {cell(r['beta_error'])} | {r['n_seeds']} | "
                      f"{'yes' if within else 'no'} |")  # fmt: skip
     spread = readings["beta"].max() - readings["beta"].min() if len(readings) else math.nan
     scatter = readings["sd"].mean() if len(readings) else math.nan
@@ -387,13 +382,13 @@ def _report_lines(
         "## Readings of the same heaps",
         "",
         f"The reference heaps (length convention, {seeds} seeds) read three ways. The reading "
-        f"alone moves β by {_fmt(spread)}°; the seed scatter (sd) is about {_fmt(scatter)}°.",
+        f"alone moves β by {cell(spread)}°; the seed scatter (sd) is about {cell(scatter)}°.",
         "",
         "| reading | β (°) | sd over seeds | n |",
         "|---|---|---|---|",
     ]
     for _, r in readings.iterrows():
-        lines.append(f"| {r['reading']} | {_fmt(r['beta'])} | {_fmt(r['sd'])} | {r['n']} |")
+        lines.append(f"| {r['reading']} | {cell(r['beta'])} | {cell(r['sd'])} | {r['n']} |")
     lines += [
         "",
         "## The μs–μr trade-off",
@@ -424,8 +419,8 @@ def _report_lines(
         "|---|---|---|---|---|",
     ]
     for _, r in pairs.sort_values("beta").iterrows():
-        lines.append(f"| {r['mu_s_pp']:g} | {r['mu_r_pp'] * 1e3:g} | {_fmt(r['beta'])} | "
-                     f"{_fmt(r['stderr'])} | {int(r['n'])} |")  # fmt: skip
+        lines.append(f"| {r['mu_s_pp']:g} | {r['mu_r_pp'] * 1e3:g} | {cell(r['beta'])} | "
+                     f"{cell(r['stderr'])} | {int(r['n'])} |")  # fmt: skip
     lines += [
         "",
         "## Every setting",
@@ -434,9 +429,9 @@ def _report_lines(
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
-        lines.append(f"| `{r['key']}` | {r['value']} | {_fmt(r['beta_mean'])} | "
-                     f"{_fmt(r['beta_stderr'])} | {_fmt(r['beta_fit_error'])} | "
-                     f"{_fmt(r['beta_error'])} | {r['n_seeds']} | {r['statuses']} | "
+        lines.append(f"| `{r['key']}` | {r['value']} | {cell(r['beta_mean'])} | "
+                     f"{cell(r['beta_stderr'])} | {cell(r['beta_fit_error'])} | "
+                     f"{cell(r['beta_error'])} | {r['n_seeds']} | {r['statuses']} | "
                      f"{r['wall_time_s']:.0f} |")  # fmt: skip
     return lines
 
