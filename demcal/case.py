@@ -379,6 +379,10 @@ class Calibration(_Strict):
     tolerance_deg: Annotated[float, Field(gt=0, le=45, allow_inf_nan=False)] = 0.5
     max_runs: Annotated[int, Field(ge=1, le=10_000)] = 30
     max_refinements: Annotated[int, Field(ge=1, le=100)] = 6
+    # A lone new run (scout, top-up, retry) takes the idle slots as MPI ranks. Ranks
+    # change a run's trajectory, so false keeps every run on mpi_ranks: the same
+    # answer whatever --jobs or the executor.
+    spread_lone_runs: bool = True
 
     @model_validator(mode="after")
     def _ordered(self) -> Calibration:

@@ -72,8 +72,10 @@ class FrictionCase:
         ]
 
     def can_spread(self) -> bool:
-        """Whether a run may take more MPI ranks (this LIGGGHTS runs clumps serially)."""
-        return not self.base.particles.is_clump
+        """Whether a lone run may take more MPI ranks: the case allows it
+        (`calibration.spread_lone_runs`) and its grains are spheres (this LIGGGHTS runs
+        clumps serially)."""
+        return self.base.calibration.spread_lone_runs and not self.base.particles.is_clump
 
     def data_at(self, point: Point, seed: int | None = None) -> dict[str, Any]:
         """The case mapping at a point (and seed)."""

@@ -29,7 +29,9 @@ def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> dict:
 def smoke_calibration(smoke_run: dict, tmp_path_factory: pytest.TempPathFactory) -> dict:
     """A real calibration of cases/smoke.yaml to 4° above its baseline (local executor).
 
-    Returns the request and its summary; the start point's seed 1 is the smoke run.
+    Every run keeps one rank (no spreading of lone runs), so the same calibration on
+    any executor or number of jobs finds all its runs cached. Returns the request and
+    its summary; the start point's seed 1 is the smoke run.
     """
     target = round(smoke_run["beta"] + 4.0, 1)
     request = CalibrationRequest(
@@ -41,6 +43,7 @@ def smoke_calibration(smoke_run: dict, tmp_path_factory: pytest.TempPathFactory)
             "calibration.replicates=2",
             "calibration.confirm_seeds=3",
             "calibration.max_runs=24",
+            "calibration.spread_lone_runs=false",
         ),
         jobs=2,
     )

@@ -237,3 +237,11 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
         lambda case: clumps.append(case.mpi_ranks) or fake_run(case),
     )
     assert clumps and set(clumps) == {1}  # clumps run serially in this LIGGGHTS
+    kept = []
+    calibrate(
+        CalibrationRequest(CASE, 40.0, out_dir=tmp_path / "kept", jobs=2,
+                           overrides=("calibration.spread_lone_runs=false",)),
+        None,
+        lambda case: kept.append(case.mpi_ranks) or fake_run(case),
+    )  # fmt: skip
+    assert len(kept) == len(calls) and set(kept) == {1}  # the same ladder, on one rank

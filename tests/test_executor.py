@@ -92,17 +92,11 @@ def test_dask_runs_equal_local_runs_for_the_same_seeds(smoke_run, cluster, tmp_p
 
 def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, cluster, tmp_path):
     """The same calibration on Dask workers over the same run folder: every run is found
-    in the cache by the worker, and the answer is the local executor's.
-
-    Dask gives each run one slot, and a local pool of one job spreads nothing, so the
-    local reference here runs with --jobs 1: it finds the fixture's several-seed runs
-    in the cache and runs again, on one rank, the lone runs that two jobs spread."""
-    local_request = dataclasses.replace(
-        smoke_calibration["request"], out_dir=tmp_path / "local", jobs=1
-    )
-    local = calibrate(local_request)
+    in the cache by the worker, and the answer is the local executor's (the fixture
+    keeps every run on one rank, as Dask does)."""
+    local = smoke_calibration["summary"]
     request = dataclasses.replace(
-        local_request, out_dir=tmp_path / "cal", executor="dask",
+        smoke_calibration["request"], out_dir=tmp_path / "cal", executor="dask",
         scheduler=cluster.scheduler_address,
     )  # fmt: skip
     summary = calibrate(request)
