@@ -44,7 +44,8 @@ bench:
 
 # docs/validation.md from full-size runs (about two hours on 2 cores from an empty cache)
 validate:
-	$(PY) -m demcal.validation --jobs 2
+	$(VENV)/bin/demcal study validate cases/glass_spheres.yaml --jobs 2 --docs docs \
+		--zhou tests/data/reference/zhou2002_dem_parameters.csv
 
 bench-executors:
 	$(PY) benchmarks/bench_executors.py

@@ -19,6 +19,7 @@ import tempfile
 from pathlib import Path
 
 from demcal.calibration import CalibrationRequest, calibrate
+from demcal.case import load_case
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -42,13 +43,13 @@ def main() -> int:
         out = keep / f"target_{target:g}"
         summary = calibrate(
             CalibrationRequest(
-                case_path=args.case,
+                case=load_case(args.case, overrides.get(target, [])),
                 target=target,
+                source=str(args.case),
                 out_dir=out / "calibration",
                 runs_dir=out / "runs",
                 jobs=args.jobs,
                 fresh=True,
-                overrides=tuple(overrides.get(target, ())),
             ),
             on_progress=lambda line: print("  " + line, flush=True),
         )

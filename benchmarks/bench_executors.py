@@ -44,10 +44,10 @@ def timed_batch(executor: Executor, seeds: list[int]) -> tuple[float, list[float
     overheads = []
     for future in futures:
         result = future.result()
-        if result["status"] != "ok" or result.get("cached"):
-            raise SystemExit(f"benchmark run not fresh and ok: {result['status']}")
+        if result.status != "ok" or result.cached:
+            raise SystemExit(f"benchmark run not fresh and ok: {result.status}")
         # exact for a batch of one: the result has just reached the client
-        overheads.append(time.monotonic() - submitted[id(future)] - result["wall_time_s"])
+        overheads.append(time.monotonic() - submitted[id(future)] - result.wall_time_s)
     return time.monotonic() - started, overheads
 
 

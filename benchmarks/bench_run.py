@@ -38,13 +38,13 @@ def main() -> int:
             started = time.monotonic()
             result = run_case(case, out)
             outer = time.monotonic() - started
-            overhead = (outer - result["liggghts_wall_s"]) / outer
+            overhead = (outer - result.liggghts_wall_s) / outer
             rows.append((ranks, result, outer, overhead))
-            beta = "—" if result["beta"] is None else f"{result['beta']:.2f}"
+            beta = "—" if result.beta is None else f"{result.beta:.2f}"
             print(
-                f"ranks {ranks}: status {result['status']}, beta {beta} deg, "
-                f"simulated {result['simulated_time_s'] or 0:.2f} s, wall {outer:.1f} s, "
-                f"LIGGGHTS {result['liggghts_wall_s']:.1f} s, overhead {100 * overhead:.2f} %",
+                f"ranks {ranks}: status {result.status}, beta {beta} deg, "
+                f"simulated {result.simulated_time_s or 0:.2f} s, wall {outer:.1f} s, "
+                f"LIGGGHTS {result.liggghts_wall_s:.1f} s, overhead {100 * overhead:.2f} %",
                 flush=True,
             )
     serial = next((r for r in rows if r[0] == 1), None)
@@ -58,7 +58,7 @@ def main() -> int:
         met = "met" if overhead < 0.02 else "MISSED"
         line += f"  overhead {100 * overhead:.2f} % (goal < 2 %: {met})"
         print(line)
-    return 0 if all(r[1]["status"] == "ok" for r in rows) else 1
+    return 0 if all(r[1].ok for r in rows) else 1
 
 
 if __name__ == "__main__":

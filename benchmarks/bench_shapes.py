@@ -18,6 +18,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from demcal.case import load_case
+from demcal.result import RunResult
 from demcal.runner import run_case
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
@@ -33,13 +34,13 @@ def main() -> int:
     args = parser.parse_args()
     tasks = [(name, seed) for name in args.cases.split(",") for seed in range(1, args.seeds + 1)]
 
-    def one(task: tuple[str, int]) -> dict:
+    def one(task: tuple[str, int]) -> tuple[str, RunResult]:
         name, seed = task
         result = run_case(load_case(CASES / f"{name}.yaml", [f"run.seed={seed}"]), args.runs)
-        beta = "—" if result["beta"] is None else f"{result['beta']:.2f}°"
-        cached = " (cached)" if result.get("cached") else ""
-        print(f"{name} seed {seed}: {result['status']} {beta}{cached}", flush=True)
-        return {"name": name, **result}
+        beta = "—" if result.beta is None else f"{result.beta:.2f}°"
+        cached = " (cached)" if result.cached else ""
+        print(f"{name} seed {seed}: {result.status} {beta}{cached}", flush=True)
+        return name, result
 
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(one, tasks))
@@ -47,17 +48,17 @@ def main() -> int:
     print("| case | shape | grains | β mean ± sd (°) | seeds' β | wall s | on plate | statuses |")
     print("|---|---|---|---|---|---|---|---|")
     for name in args.cases.split(","):
-        rows = [r for r in results if r["name"] == name]
-        betas = [r["beta"] for r in rows if r["status"] == "ok"]
+        rows = [r for n, r in results if n == name]
+        betas = [r.beta for r in rows if r.ok and r.beta is not None]
         spread = f" ± {statistics.stdev(betas):.2f}" if len(betas) > 1 else ""
         mean = f"{statistics.mean(betas):.2f}{spread}" if betas else "—"
         each = ", ".join(f"{b:.2f}" for b in betas)
-        wall = statistics.mean(r["wall_time_s"] for r in rows)
-        plate = ", ".join(str(r["n_on_plate"]) for r in rows)
-        statuses = ", ".join(sorted({r["status"] for r in rows}))
-        print(f"| {name} | {rows[0]['shape']} | {rows[0]['n_requested']} | {mean} | {each} | "
+        wall = statistics.mean(r.wall_time_s for r in rows)
+        plate = ", ".join(str(r.n_on_plate) for r in rows)
+        statuses = ", ".join(sorted({r.status for r in rows}))
+        print(f"| {name} | {rows[0].shape} | {rows[0].n_requested} | {mean} | {each} | "
               f"{wall:.0f} | {plate} | {statuses} |")  # fmt: skip
-    return 0 if all(r["status"] == "ok" for r in results) else 1
+    return 0 if all(r.ok for _, r in results) else 1
 
 
 if __name__ == "__main__":

@@ -35,12 +35,12 @@ def one_case(path: Path, runs: Path) -> dict[str, Any]:
     result = run_case(case, runs)
     return {
         "case": path.stem,
-        "status": result["status"],
+        "status": result.status,
         "check": before,
-        "beta": result["beta"],
-        "wall": result["wall_time_s"],
-        "why": result["message"],
-        "cached": result.get("cached", False),
+        "beta": result.beta,
+        "wall": result.wall_time_s,
+        "why": result.message,
+        "cached": result.cached,
     }
 
 

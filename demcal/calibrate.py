@@ -27,8 +27,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
-import numpy as np
-
 from demcal.case import Calibration
 from demcal.uncertainty import BetaError, beta_error
 
@@ -77,15 +75,15 @@ class Stats:
 
     @property
     def beta(self) -> float:
-        return float(np.mean(self.betas)) if self.betas else math.nan
+        return self.error.mean
 
     @property
     def sd(self) -> float:
-        return float(np.std(self.betas, ddof=1)) if self.n > 1 else math.nan
+        return self.error.sd
 
     @property
     def stderr(self) -> float:
-        return self.sd / math.sqrt(self.n) if self.n > 1 else math.nan
+        return self.error.scatter
 
 
 Evaluate = Callable[[Point, int], Stats]

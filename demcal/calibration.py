@@ -23,14 +23,15 @@ import yaml
 
 from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.calibrate import Ladder, Outcome, Point, Rung
-from demcal.case import Case, apply_override, read_case_data
-from demcal.errors import DemcalError, SetupError
+from demcal.case import Case
+from demcal.errors import SetupError, UsageError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.executor import ExecutorKind, make_executor
 from demcal.journal import Journal
 from demcal.locks import folder_lock
 from demcal.physics import flank_fit_points
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
+from demcal.uncertainty import beta_error
 
 JOURNAL = "journal.jsonl"
 OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.json")
@@ -40,11 +41,11 @@ OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.j
 class CalibrationRequest:
     """What the user asked for (CLI options override the case's ``calibration`` section)."""
 
-    case_path: Path
+    case: Case
     target: float
+    source: str = "case"  # where the case came from, for the outputs' comments
     out_dir: Path | None = None
     runs_dir: Path = Path("runs")
-    overrides: tuple[str, ...] = ()
     jobs: int = 1
     fresh: bool = False
     oversubscribe: bool = False
@@ -66,19 +67,14 @@ def calibrate(
 ) -> dict[str, Any]:
     """Run (or resume) a calibration; return the summary written to result.json."""
     started = time.monotonic()
-    data = read_case_data(request.case_path)
-    for assignment in request.overrides:
-        data = apply_override(data, assignment)
-    friction = FrictionCase.of(data, str(request.case_path))
+    friction = FrictionCase(request.case)
     settings = friction.base.calibration
     if not 0.0 < request.target < 90.0:
-        raise DemcalError(
-            f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees"
-        )
+        raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
     cores = os.cpu_count() or 1
     local = request.executor == "local"
     if local and request.jobs * friction.base.mpi_ranks > cores and not request.oversubscribe:
-        raise DemcalError(
+        raise UsageError(
             f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks} exceeds the {cores} "
             "cores of this machine (add --oversubscribe to insist)"
         )
@@ -95,7 +91,7 @@ def calibrate(
         ) from None
     with folder_lock(out, 0.0, "another demcal is running this calibration; wait for it"):
         journal = Journal(out / JOURNAL)
-        header = _header(data, request.target)
+        header = _header(friction.base, request.target)
         if request.fresh:
             (out / JOURNAL).unlink(missing_ok=True)
             for name in OUTPUTS:
@@ -104,7 +100,7 @@ def calibrate(
         if old is None:
             journal.append(header)
         elif old.get("case_sha256") != header["case_sha256"] or old.get("target") != request.target:
-            raise DemcalError(
+            raise UsageError(
                 f"{out / JOURNAL} belongs to another calibration (target {old.get('target')}°, "
                 "or another case); pass --fresh to start over or choose another --out"
             )
@@ -184,10 +180,10 @@ def result_warnings(best: Rung | None) -> list[str]:
     ]
 
 
-def _header(data: dict[str, Any], target: float) -> dict[str, Any]:
+def _header(case: Case, target: float) -> dict[str, Any]:
     # The ladder settings (budget, replicates, tolerance) may change between calls:
     # every journaled run stays a valid measurement of its point and seed.
-    scene = {k: v for k, v in data.items() if k != "calibration"}
+    scene = case.model_dump(mode="json", exclude={"calibration"})
     text = json.dumps(scene, sort_keys=True, default=str)
     return {
         "kind": "header",
@@ -212,29 +208,24 @@ def _write_outputs(
     point = best.stats.point if best else friction.start
     mu_s_pw, mu_r_pw = friction.wall_values(point)
     calibrated = out / "calibrated.yaml"
-    data = friction.data_at(point)
+    # what differs from the reference scene, as a case file holds it
+    data = friction.case_at(point).model_dump(mode="json", exclude_defaults=True)
     comment = (
-        f"# demcal calibrate {request.case_path} --target {request.target:g}: {outcome.status}\n"
+        f"# demcal calibrate {request.source} --target {request.target:g}: {outcome.status}\n"
         f"# {outcome.message}\n"
     )
     write_text_atomic(
         calibrated, comment + yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
     )
-    beta = best.stats.beta if best else math.nan
-    stderr = best.stats.stderr if best else math.nan
-    fit_error = best.stats.error.fit if best else math.nan
-    error = best.stats.error.combined if best else math.nan
+    error = (best.stats.error if best else beta_error([])).columns(mean_key="beta")
+    error.pop("beta_sd")
     summary = {
         "status": outcome.status,
         "message": outcome.message,
         "case": friction.base.name,
         "target": request.target,
         "tolerance_deg": outcome.tolerance_deg if math.isfinite(outcome.tolerance_deg) else None,
-        "beta": beta if math.isfinite(beta) else None,
-        "beta_stderr": stderr if math.isfinite(stderr) else None,
-        "beta_fit_error": fit_error if math.isfinite(fit_error) else None,
-        "beta_error": error if math.isfinite(error) else None,
-        "n_seeds": best.stats.n if best else 0,
+        **{key: None if math.isnan(value) else value for key, value in error.items()},
         "mu_s_pp": point.mu_s,
         "mu_r_pp": point.mu_r,
         "mu_s_pw": mu_s_pw,

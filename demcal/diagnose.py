@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import contextlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 from demcal.case import Case
 from demcal.checks import Check, post_run_checks, pre_run_checks
 from demcal.dump import read_final_snapshot
-from demcal.errors import DumpError
+from demcal.errors import DumpError, ReadError
 from demcal.logscan import scan_log
-from demcal.runner import FINAL_DUMP, RESULT_NAME, SCREEN_NAME, peak_ke_per_atom, run_dir_of
+from demcal.measurement import bodies, spheres
+from demcal.rundir import RunDir
 from demcal.scene import plan_scene
+from demcal.status import peak_ke_per_atom
 
 
 @dataclass(frozen=True)
@@ -30,24 +31,22 @@ def diagnose(case: Case, out_dir: str | Path = "runs") -> Diagnosis:
     """Pre-run checks of ``case``; post-run checks of its run under ``out_dir`` if any."""
     scene = plan_scene(case)
     before = pre_run_checks(scene, case.bed_volume_m3)
-    run_dir = run_dir_of(case, out_dir)
+    folder = RunDir.of_case(case, out_dir)
+    run_dir = folder.path
     status = None
-    with contextlib.suppress(OSError, ValueError, AttributeError):
-        status = json.loads((run_dir / RESULT_NAME).read_text()).get("status")
+    with contextlib.suppress(ReadError):
+        status = folder.load().status
     try:
-        snapshot = read_final_snapshot(run_dir / FINAL_DUMP)
-        scan = scan_log((run_dir / SCREEN_NAME).read_text(errors="replace"))
+        snapshot = read_final_snapshot(folder.final_dump)
+        scan = scan_log(folder.screen.read_text(errors="replace"))
     except (DumpError, OSError):
         return Diagnosis(before, None, run_dir, status)
     after = post_run_checks(
         scene,
-        snapshot.column("x"),
-        snapshot.column("y"),
-        snapshot.column("z"),
-        snapshot.column("radius"),
+        *spheres(snapshot),
         peak_ke_per_atom(scan),
         scan.escaped,
-        body=snapshot.column("mol") if scene.grain.multisphere else None,
+        body=bodies(snapshot, scene),
     )
     if scan.end == "not_settled":
         after.append(

@@ -16,10 +16,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from demcal.calibrate import BudgetExhausted, Point, Stats
-from demcal.case import Case, apply_override, case_from_dict
+from demcal.case import Case
 from demcal.executor import Executor
+from demcal.grain import pp_rolling_in_convention
 from demcal.journal import Journal
-from demcal.physics import rolling_friction_in_convention
+from demcal.result import RunResult
 
 # A retry of seed s uses s + RETRY_SEED_OFFSET, far from the replicate seeds.
 RETRY_SEED_OFFSET = 1000
@@ -27,7 +28,7 @@ RETRY_SEED_OFFSET = 1000
 # the ratio from.
 ZHOU_ROLLING_WALL_RATIO = 2.0
 
-RunPoint = Callable[[Case], dict[str, Any]]
+RunPoint = Callable[[Case], RunResult]
 OnRun = Callable[[Point, dict[str, Any], int], None]
 
 
@@ -35,13 +36,7 @@ OnRun = Callable[[Point, dict[str, Any], int], None]
 class FrictionCase:
     """A case whose friction pair the ladder varies."""
 
-    data: dict[str, Any]
-    source: str
     base: Case
-
-    @classmethod
-    def of(cls, data: dict[str, Any], source: str) -> FrictionCase:
-        return cls(data=data, source=source, base=case_from_dict(data, source))
 
     @property
     def start(self) -> Point:
@@ -61,34 +56,25 @@ class FrictionCase:
         )
         return float(f"{point.mu_s * s_ratio:.6g}"), float(f"{point.mu_r * r_ratio:.6g}")
 
-    def overrides(self, point: Point, seed: int) -> list[str]:
-        mu_s_pw, mu_r_pw = self.wall_values(point)
-        return [
-            f"material.static_friction.pp={point.mu_s!r}",
-            f"material.static_friction.pw={mu_s_pw!r}",
-            f"material.rolling_friction.pp={point.mu_r!r}",
-            f"material.rolling_friction.pw={mu_r_pw!r}",
-            f"run.seed={seed}",
-        ]
-
     def can_spread(self) -> bool:
         """Whether a lone run may take more MPI ranks: the case allows it
         (`calibration.spread_lone_runs`) and its grains are spheres (this LIGGGHTS runs
         clumps serially)."""
         return self.base.calibration.spread_lone_runs and not self.base.particles.is_clump
 
-    def data_at(self, point: Point, seed: int | None = None) -> dict[str, Any]:
-        """The case mapping at a point (and seed)."""
-        data = self.data
-        for assignment in self.overrides(point, seed if seed is not None else self.base.run.seed):
-            data = apply_override(data, assignment)
-        return data
-
-    def case_at(self, point: Point, seed: int, mpi_ranks: int | None = None) -> Case:
-        data = self.data_at(point, seed)
-        if mpi_ranks is not None and mpi_ranks != self.base.mpi_ranks:
-            data = apply_override(data, f"mpi_ranks={mpi_ranks}")
-        return case_from_dict(data, self.source)
+    def case_at(self, point: Point, seed: int | None = None, mpi_ranks: int | None = None) -> Case:
+        """The case at a friction point (wall values by the wall rule), seed and ranks."""
+        mu_s_pw, mu_r_pw = self.wall_values(point)
+        values: dict[str, object] = {
+            "material.static_friction.pp": point.mu_s,
+            "material.static_friction.pw": mu_s_pw,
+            "material.rolling_friction.pp": point.mu_r,
+            "material.rolling_friction.pw": mu_r_pw,
+            "run.seed": seed if seed is not None else self.base.run.seed,
+        }
+        if mpi_ranks is not None:
+            values["mpi_ranks"] = mpi_ranks
+        return self.base.with_values(values)
 
     def mu_r_bounds(self) -> tuple[float, float]:
         """(min, max) of μr_pp in the case's convention (max default: LIGGGHTS 0.4)."""
@@ -103,9 +89,7 @@ class FrictionCase:
         return c.mu_r_first_step if c.mu_r_first_step is not None else self._from_liggghts(0.01)
 
     def _from_liggghts(self, value: float) -> float:
-        r = self.base.particles.diameter_m / 2
-        convention = self.base.material.rolling_friction.convention
-        return float(f"{rolling_friction_in_convention(value, convention, r, r):.6g}")
+        return float(f"{pp_rolling_in_convention(self.base, value):.6g}")
 
 
 class Evaluator:
@@ -140,7 +124,7 @@ class Evaluator:
         outcomes: dict[int, dict[str, Any]] = {}
         pending = list(seeds)
         retried: set[int] = set()
-        running: dict[Future[dict[str, Any]], int] = {}
+        running: dict[Future[RunResult], int] = {}
         ranks = self._ranks(point, seeds)
         try:
             while pending or running:
@@ -165,7 +149,7 @@ class Evaluator:
                 for future in done:
                     seed = running.pop(future)
                     record = self._record(point, seed, future.result())
-                    self._settle(point, seed, record, outcomes, pending, retried)
+                    self._settle(point, seed, record, outcomes, pending, retried, fresh=True)
         finally:
             for future in running:  # an error or interrupt: drop what has not started
                 future.cancel()
@@ -201,22 +185,22 @@ class Evaluator:
         retry = (point.key(), seed + RETRY_SEED_OFFSET)
         return record["status"] != "ok" and retry not in self.known
 
-    def _record(self, point: Point, seed: int, result: dict[str, Any]) -> dict[str, Any]:
-        beta = result.get("beta")
+    def _record(self, point: Point, seed: int, result: RunResult) -> dict[str, Any]:
+        beta = result.beta
         record = {
             "kind": "run",
             "point": point.key(),
             "mu_s": point.mu_s,
             "mu_r": point.mu_r,
             "seed": seed,
-            "status": result.get("status"),
+            "status": result.status,
             "beta": beta if beta is not None and math.isfinite(beta) else None,
-            "beta_fit_stderr": result.get("beta_fit_stderr"),
-            "message": result.get("message"),
-            "wall_time_s": result.get("wall_time_s"),
-            "run_dir": result.get("run_dir"),
-            "mpi_ranks": result.get("mpi_ranks"),
-            "cached": bool(result.get("cached")),
+            "beta_fit_stderr": result.beta_fit_stderr,
+            "message": result.message,
+            "wall_time_s": result.wall_time_s,
+            "run_dir": result.run_dir,
+            "mpi_ranks": result.mpi_ranks,
+            "cached": result.cached,
         }
         self.journal.append(record)
         self.known[(point.key(), seed)] = record
@@ -235,9 +219,12 @@ class Evaluator:
         outcomes: dict[int, dict[str, Any]],
         pending: list[int],
         retried: set[int],
+        fresh: bool = False,
     ) -> None:
         """File a finished run under its replicate; queue one retry for a failure. Each
-        replicate counts its failed attempts (``failed_runs``), a retried one included."""
+        replicate counts its failed attempts (``failed_runs``), a retried one included.
+        A retry decided on a run that just finished (``fresh``, not a replay) is
+        journaled as an action, with the failure that called for it."""
         base = seed - RETRY_SEED_OFFSET if seed in retried else seed
         first_attempt = outcomes.get(base)
         failed = int(record["status"] != "ok")
@@ -253,6 +240,17 @@ class Evaluator:
         retry = seed + RETRY_SEED_OFFSET
         retried.add(retry)
         pending.append(retry)
+        if fresh:
+            self.journal.append(
+                {
+                    "kind": "action",
+                    "point": point.key(),
+                    "seed": seed,
+                    "action": f"retry with seed {retry}",
+                    "because": record["status"],
+                    "message": record["message"],
+                }
+            )
 
 
 def _wall(record: dict[str, Any] | None) -> float:

@@ -18,10 +18,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 from demcal.case import Case
-from demcal.errors import DemcalError, SetupError
+from demcal.errors import SetupError, UsageError
+from demcal.result import RunResult
 from demcal.runner import run_case
 
-RunFunction = Callable[[Case], dict[str, Any]]
+RunFunction = Callable[[Case], RunResult]
 ExecutorKind = Literal["local", "dask"]
 # How long to wait for a Dask scheduler to answer before saying it is not there.
 DASK_CONNECT_TIMEOUT_S = 20.0
@@ -37,8 +38,8 @@ class Executor(ABC):
         return ranks
 
     @abstractmethod
-    def submit(self, case: Case) -> Future[dict[str, Any]]:
-        """Start one run; the future holds run_case's result dict."""
+    def submit(self, case: Case) -> Future[RunResult]:
+        """Start one run; the future holds its RunResult."""
 
     @abstractmethod
     def close(self) -> None:
@@ -63,14 +64,14 @@ class LocalExecutor(Executor):
         # every slot's cores: a single-seed scout then uses the machine, not half of it
         return ranks * self.slots
 
-    def submit(self, case: Case) -> Future[dict[str, Any]]:
+    def submit(self, case: Case) -> Future[RunResult]:
         return self._pool.submit(self.run, case)
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
-def run_on_worker(case: Case, runs_dir: str) -> dict[str, Any]:
+def run_on_worker(case: Case, runs_dir: str) -> RunResult:
     """What a Dask worker runs: one case into the shared run folder (run_case's cache
     and locks work there as they do locally)."""
     return run_case(case, runs_dir)
@@ -104,11 +105,11 @@ class DaskExecutor(Executor):
             raise SetupError(f"--scheduler {scheduler}: the scheduler has no workers")
         self.slots = max(1, jobs or threads)
 
-    def submit(self, case: Case) -> Future[dict[str, Any]]:
+    def submit(self, case: Case) -> Future[RunResult]:
         # pure=False: two submissions of one case are two tasks (the run cache, not
         # Dask's, decides what is re-simulated).
         remote = self.client.submit(run_on_worker, case, self.runs_dir, pure=False)
-        local: Future[dict[str, Any]] = Future()
+        local: Future[RunResult] = Future()
         local.set_running_or_notify_cancel()
 
         def settle(done: Any) -> None:
@@ -134,13 +135,13 @@ def make_executor(
     """The executor the command line asked for (``--executor``, ``--scheduler``)."""
     if kind == "local":
         if scheduler is not None:
-            raise DemcalError("--scheduler is for --executor dask")
+            raise UsageError("--scheduler is for --executor dask")
         return LocalExecutor(run or (lambda case: run_case(case, runs_dir)), jobs)
     if kind == "dask":
         address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
         if not address:
-            raise DemcalError(
+            raise UsageError(
                 "--executor dask needs --scheduler tcp://HOST:PORT (or DASK_SCHEDULER_ADDRESS)"
             )
         return DaskExecutor(address, runs_dir, jobs if jobs > 1 else None)
-    raise DemcalError(f"--executor {kind!r}: choose local or dask")
+    raise UsageError(f"--executor {kind!r}: choose local or dask")

@@ -15,7 +15,7 @@ from typing import Any
 
 from demcal.atomic import write_through_temporary
 from demcal.dump import read_dump
-from demcal.runner import FINAL_DUMP, SERIES_DUMPS, load_run
+from demcal.rundir import RunDir
 from demcal.scene import plan_scene
 from demcal.scene3d import box_meshes, grains_mesh
 
@@ -24,15 +24,13 @@ EXPORT_FOLDER = "vtk"
 
 def export_run(run_dir: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     """Write the VTK files of a run (see the module docstring); return their paths."""
-    run_dir = Path(run_dir)
-    _, case = load_run(run_dir)
-    scene = plan_scene(case)
-    out = Path(out_dir) if out_dir is not None else run_dir / EXPORT_FOLDER
+    folder = RunDir(Path(run_dir))
+    scene = plan_scene(folder.load().case)
+    final = read_dump(folder.final_dump)[-1]
+    out = Path(out_dir) if out_dir is not None else folder.path / EXPORT_FOLDER
     out.mkdir(parents=True, exist_ok=True)
-    written = []
-    final = read_dump(run_dir / FINAL_DUMP)[-1]
-    written.append(_save(grains_mesh(final), out / "grains_final.vtp"))
-    for path in run_dir.glob(SERIES_DUMPS):  # each named by its step below
+    written = [_save(grains_mesh(final), out / "grains_final.vtp")]
+    for path in folder.series_dumps():  # each named by its step below
         for snapshot in read_dump(path):
             name = f"grains_{snapshot.timestep:09d}.vtp"
             written.append(_save(grains_mesh(snapshot), out / name))

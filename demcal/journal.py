@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from demcal.errors import DemcalError
+from demcal.errors import ReadError, SetupError
 
 
 class Journal:
@@ -38,7 +38,7 @@ class Journal:
                 self.skipped += 1
                 continue
             if not isinstance(entry, dict):
-                raise DemcalError(f"{self.path}: line {number} is not a JSON object")
+                raise ReadError(f"{self.path}: line {number} is not a JSON object")
             if entry.get("kind") == "header":
                 header = entry
             else:
@@ -58,7 +58,7 @@ class Journal:
             finally:
                 os.close(fd)
         except OSError as err:
-            raise DemcalError(
+            raise SetupError(
                 f"{self.path}: cannot append to the journal ({err.strerror}); the lines "
                 "already written and the finished runs are kept"
             ) from None

@@ -8,7 +8,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from demcal.errors import DemcalError
+from demcal.errors import SetupError
 
 LOCK_NAME = ".lock"
 LOCK_POLL_S = 0.5
@@ -18,7 +18,7 @@ LOCK_POLL_S = 0.5
 def folder_lock(folder: Path, wait_s: float, busy: str) -> Iterator[None]:
     """Hold an exclusive lock on ``folder``, waiting up to ``wait_s`` for another holder.
 
-    Past the wait, DemcalError with ``busy`` (what the other process is doing). The lock
+    Past the wait, SetupError with ``busy`` (what the other process is doing). The lock
     goes with the process: a killed holder releases it.
     """
     handle = open(folder / LOCK_NAME, "w")  # noqa: SIM115 - held for the block
@@ -30,7 +30,7 @@ def folder_lock(folder: Path, wait_s: float, busy: str) -> Iterator[None]:
                 break
             except BlockingIOError:
                 if time.monotonic() >= deadline:
-                    raise DemcalError(f"{folder}: {busy}") from None
+                    raise SetupError(f"{folder}: {busy}") from None
                 time.sleep(LOCK_POLL_S)
         yield
     finally:

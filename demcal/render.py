@@ -9,10 +9,10 @@ import numpy as np
 
 from demcal.atomic import write_through_temporary
 from demcal.dump import Snapshot, read_final_snapshot
-from demcal.errors import DemcalError, MeasureError
+from demcal.errors import ReadError
 from demcal.figures import pyplot, save_figure
 from demcal.repose import ReposeResult, WallProfile
-from demcal.runner import FINAL_DUMP, load_run, measure_final_state
+from demcal.rundir import FINAL_DUMP, RunDir
 from demcal.scene import plan_scene
 from demcal.scene3d import grains_mesh, pyvista, sphere_glyphs
 
@@ -91,19 +91,15 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     slopes on the picture are the measured ones — the picture the thesis read its
     angles from (Santos 2013, §3.4). Writes RUN_DIR/heap.png unless ``out`` is given.
     """
-    run_dir = Path(run_dir)
-    result, case = load_run(run_dir)
+    folder = RunDir(Path(run_dir))
+    result = folder.load()
+    case = result.case
     scene = plan_scene(case)
-    if not (run_dir / FINAL_DUMP).exists():
-        raise DemcalError(f"{run_dir}: no final state to draw ({FINAL_DUMP} is missing)")
-    snapshot, heap, why = read_final_snapshot(run_dir / FINAL_DUMP), None, ""
-    if result.get("status") == "ok":  # a broken run's heap is drawn, never its angles
-        try:
-            snapshot, heap = measure_final_state(run_dir, case, scene)
-        except MeasureError as err:
-            why = str(err)
-    else:
-        why = str(result.get("message", ""))
+    if not folder.final_dump.exists():
+        raise ReadError(f"{folder.path}: no final state to draw ({FINAL_DUMP} is missing)")
+    snapshot = read_final_snapshot(folder.final_dump)
+    heap = result.heap  # a broken run's heap is drawn, never its angles: it has none
+    why = "" if heap is not None else result.message
     pv = pyvista()
     b, d = scene.box, scene.diameter_m
     cloud = grains_mesh(snapshot)
@@ -156,9 +152,7 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
             "front wall red, back wall blue)"
         )
     else:
-        title = (
-            f"{case.name}, seed {case.run.seed}: status {result.get('status')}, no angle ({why})"
-        )
+        title = f"{case.name}, seed {case.run.seed}: status {result.status}, no angle ({why})"
     plotter.add_text(title, position="upper_left", font_size=12, color="black")
     camera = plotter.camera
     cx, cz = np.mean(view_x), np.mean(view_z)
@@ -168,7 +162,7 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     plotter.enable_parallel_projection()
     camera.parallel_scale = 0.5 * (view_z[1] - view_z[0])
     plotter.reset_camera_clipping_range()
-    path = Path(out) if out is not None else run_dir / "heap.png"
+    path = Path(out) if out is not None else folder.path / "heap.png"
     try:
         return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
     finally:

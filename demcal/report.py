@@ -47,12 +47,7 @@ def ladder_table(rungs: list[Rung], wall_values: Any) -> pd.DataFrame:
                 "mu_r_pp": s.point.mu_r,
                 "mu_s_pw": mu_s_pw,
                 "mu_r_pw": mu_r_pw,
-                "beta_mean": s.beta,
-                "beta_stderr": s.stderr,
-                "beta_sd": s.sd,
-                "beta_fit_error": s.error.fit,
-                "beta_error": s.error.combined,
-                "n_seeds": s.n,
+                **s.error.columns(),
                 "failed_runs": s.failed,
                 "wall_time_s": s.wall_s,
             }

@@ -10,9 +10,10 @@ key (a run directory), ``journal.jsonl`` (a calibration), ``fidelity.csv`` or
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, Literal
@@ -24,11 +25,12 @@ import yaml
 from demcal import __version__
 from demcal.atomic import write_text_atomic
 from demcal.deck import templates_dir
-from demcal.errors import DemcalError
+from demcal.errors import DemcalError, ReadError
 from demcal.formatting import MISSING, cell
 from demcal.journal import Journal
 from demcal.render import plot_profiles, render_heap
-from demcal.runner import FINAL_DUMP, RESULT_NAME, load_run, measure_final_state
+from demcal.result import RunResult
+from demcal.rundir import RunDir
 from demcal.study import STUDY_NAME
 
 REPORT_NAME = "report.html"
@@ -94,15 +96,15 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
     """Write the HTML report of ``folder`` (default FOLDER/report.html); return its path."""
     folder = Path(folder)
     if not folder.is_dir():
-        raise DemcalError(f"{folder}: no such folder")
+        raise ReadError(f"{folder}: no such folder")
     if (folder / "journal.jsonl").exists():
         report = calibration_report(folder)
     elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
         report = study_report(folder)
-    elif (folder / RESULT_NAME).exists():
+    elif RunDir(folder).result_path.exists():
         report = run_report(folder)
     else:
-        raise DemcalError(
+        raise ReadError(
             f"{folder}: neither a run directory (result.json), a calibration (journal.jsonl) "
             "nor a study (fidelity.csv or sweep.csv)"
         )
@@ -121,14 +123,20 @@ def _read_json(path: Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError, UnicodeDecodeError) as err:
-        raise DemcalError(f"{path}: unreadable ({err})") from None
+        raise ReadError(f"{path}: unreadable ({err})") from None
     if not isinstance(data, dict):
-        raise DemcalError(f"{path}: not a JSON object")
+        raise ReadError(f"{path}: not a JSON object")
     return data
 
 
-def _liggghts_of(result: dict[str, Any]) -> str | None:
-    return (result.get("versions") or {}).get("liggghts")
+def _liggghts_of(run_dir: str | Path | None) -> str | None:
+    """The LIGGGHTS version a run directory's result names (None if it has none)."""
+    if run_dir is None:
+        return None
+    try:
+        return RunDir(Path(run_dir)).load().versions.liggghts
+    except ReadError:
+        return None
 
 
 def _subtitle(liggghts: str | None) -> str:
@@ -140,7 +148,7 @@ def _heap_picture(section: Section, run_dir: Path) -> None:
     """RUN_DIR/heap.png in the section, drawn now if the run left a final state but no
     picture; a run that cannot be drawn (an older demcal's result) gets a line why."""
     path = run_dir / "heap.png"
-    if not path.exists() and (run_dir / FINAL_DUMP).exists():
+    if not path.exists() and RunDir(run_dir).final_dump.exists():
         try:
             render_heap(run_dir)
         except DemcalError as err:
@@ -151,70 +159,72 @@ def _heap_picture(section: Section, run_dir: Path) -> None:
     )
 
 
-def _run_sections(report: Report, run_dir: Path, result: dict[str, Any], case: Any) -> None:
+def _run_sections(report: Report, result: RunResult) -> None:
+    run_dir = result.path
     summary = report.section("Result")
     rows: list[tuple[str, Any]] = [
-        ("status", result.get("status")),
-        ("message", result.get("message")),
-        ("β (°)", result.get("beta")),
-        ("β flank-fit error (°)", result.get("beta_fit_stderr")),
+        ("status", result.status),
+        ("message", result.message),
+        ("β (°)", result.beta),
+        ("β flank-fit error (°)", result.beta_fit_stderr),
     ]
-    quality = result.get("fit_quality") or {}
+    heap = result.heap
     for flank in FLANKS:
-        fit = quality.get(flank, {})
-        angle = result.get(f"beta_{flank}")
-        shown = None if angle is None else f"{angle:.2f} ± {fit.get('stderr_deg', math.nan):.2f}"
+        angle = getattr(result, f"beta_{flank}")
+        side, wall = flank.split("_")
+        fit = getattr(heap.profiles[wall], side).stderr_deg if heap is not None else math.nan
+        shown = None if angle is None else f"{angle:.2f} ± {fit:.2f}"
         rows.append((f"β {flank.replace('_', ' ')} (° ± fit stderr)", shown))
+    reading = result.reading
     rows += [
-        ("reading", json.dumps(result.get("reading"))),
+        ("reading", json.dumps(asdict(reading)) if reading is not None else None),
         *(
-            (f"β read as {name} (°)", values.get("beta", values.get("error")))
-            for name, values in (result.get("readings") or {}).items()
+            (f"β read as {name} (°)", values.beta if values.beta is not None else values.error)
+            for name, values in (result.readings or {}).items()
         ),
-        ("grains on the plate", result.get("n_on_plate")),
-        ("grains requested", result.get("n_requested")),
-        ("simulated time (s)", result.get("simulated_time_s")),
-        ("wall time (s)", result.get("wall_time_s")),
-        ("LIGGGHTS wall time (s)", result.get("liggghts_wall_s")),
-        ("time step (s)", result.get("time_step_s")),
-        ("Rayleigh time (s)", result.get("rayleigh_time_s")),
-        ("seed", result.get("seed")),
-        ("MPI ranks", result.get("mpi_ranks")),
+        ("grains on the plate", result.n_on_plate),
+        ("grains requested", result.n_requested),
+        ("simulated time (s)", result.simulated_time_s),
+        ("wall time (s)", result.wall_time_s),
+        ("LIGGGHTS wall time (s)", result.liggghts_wall_s),
+        ("time step (s)", result.time_step_s),
+        ("Rayleigh time (s)", result.rayleigh_time_s),
+        ("seed", result.seed),
+        ("MPI ranks", result.mpi_ranks),
         ("run directory", str(run_dir)),
     ]
     summary.table(_pairs(rows))
     pictures = report.section("The heap")
     _heap_picture(pictures, run_dir)
     profile = run_dir / "profile.png"
-    if not profile.exists() and result.get("status") == "ok":
-        _, heap = measure_final_state(run_dir, case)
-        plot_profiles(heap, profile, case.name)
+    if not profile.exists() and heap is not None:
+        plot_profiles(heap, profile, result.case.name)
     pictures.image(profile, "Free-surface profiles along each wall and the points each fit kept.")
-    checks = result.get("checks") or []
-    if checks:
+    if result.checks:
         report.section("Numerical checks").table(
-            pd.DataFrame(checks)[["name", "value", "warn_above", "fail_above", "verdict", "detail"]]
+            pd.DataFrame([asdict(c) for c in result.checks])[
+                ["name", "value", "warn_above", "fail_above", "verdict", "detail"]
+            ]
         )
-    report.section("Case").pre(_case_yaml(result["case"]))
+    report.section("Case").pre(_case_yaml(result.case.model_dump(mode="json")))
 
 
 def run_report(run_dir: Path) -> Report:
-    result, case = load_run(run_dir)
-    beta = result.get("beta")
-    shown = f"β = {beta:.2f}°" if beta is not None else f"status {result.get('status')}"
+    result = RunDir(run_dir).load()
+    shown = f"β = {result.beta:.2f}°" if result.beta is not None else f"status {result.status}"
     report = Report(
-        f"Run of {case.name}, seed {result.get('seed')}: {shown}",
-        _subtitle(_liggghts_of(result)),
+        f"Run of {result.case.name}, seed {result.seed}: {shown}",
+        _subtitle(result.versions.liggghts),
     )
-    _run_sections(report, run_dir, result, case)
+    _run_sections(report, result)
     return report
 
 
 def calibration_report(folder: Path) -> Report:
     try:
         summary = _read_json(folder / "result.json")
-    except DemcalError as err:
-        raise DemcalError(
+    except ReadError as err:
+        raise ReadError(
             f"{err}: the calibration has not finished; "
             "run demcal calibrate again to finish or resume it"
         ) from None
@@ -226,11 +236,12 @@ def calibration_report(folder: Path) -> Report:
         and r["mu_s"] == summary["mu_s_pp"] and r["mu_r"] == summary["mu_r_pp"]
     ]  # fmt: skip
     best_result = None
-    if best and Path(best[0]["run_dir"], RESULT_NAME).exists():
-        best_result = _read_json(Path(best[0]["run_dir"], RESULT_NAME))
+    if best:
+        with contextlib.suppress(ReadError):
+            best_result = RunDir(Path(best[0]["run_dir"])).load()
     report = Report(
         f"Calibration of {summary['case']} to {summary['target']:g}°: {summary['status']}",
-        _subtitle(_liggghts_of(best_result or {})),
+        _subtitle(best_result.versions.liggghts if best_result else None),
     )
     overview = report.section("Result")
     overview.text(summary.get("message", ""))
@@ -269,7 +280,7 @@ def calibration_report(folder: Path) -> Report:
         report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
     if best_result is not None:
         heap = report.section("The heap at the answer")
-        heap.text(f"Seed {best_result.get('seed')} of the answer, in {best[0]['run_dir']}.")
+        heap.text(f"Seed {best_result.seed} of the answer, in {best[0]['run_dir']}.")
         _heap_picture(heap, Path(best[0]["run_dir"]))
     calibrated = folder / "calibrated.yaml"
     if calibrated.exists():
@@ -282,11 +293,7 @@ def study_report(folder: Path) -> Report:
     meta: dict[str, Any] = {}
     if (folder / STUDY_NAME).exists():
         meta = _read_json(folder / STUDY_NAME)
-    liggghts = None
-    for run_dir in meta.get("run_dirs", []):
-        if Path(run_dir, RESULT_NAME).exists():
-            liggghts = _liggghts_of(_read_json(Path(run_dir, RESULT_NAME)))
-            break
+    liggghts = next(filter(None, map(_liggghts_of, meta.get("run_dirs", []))), None)
     name = meta.get("case_name", folder.name)
     title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
     report = Report(f"{title} of {name}", _subtitle(liggghts))

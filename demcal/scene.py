@@ -7,11 +7,11 @@ y = 0, back wall y = thickness), z up (plate top at z = 0).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
-from demcal.case import Case, grain_shape
+from demcal.case import Case
+from demcal.grain import Grain, liggghts_rolling_coefficients, plan_grain
 from demcal.physics import (
     STANDARD_GRAVITY_M_S2,
     cohesion_energy_density,
@@ -19,10 +19,9 @@ from demcal.physics import (
     effective_youngs_modulus,
     free_fall_speed,
     hertz_contact_time,
-    liggghts_rolling_friction,
     rayleigh_time_step,
-    sphere_volume,
 )
+from demcal.seeds import liggghts_seeds, size_class_seeds
 
 # The neighbour skin as a fraction of the particle diameter (LIGGGHTS tutorials use
 # 0.2 d); insertion keeps r + skin from walls, as fix wall/gran requires for meshes.
@@ -120,27 +119,6 @@ class Stages:
 
 
 @dataclass(frozen=True)
-class Grain:
-    """One grain: its spheres (x, y, z, r in m; one for a sphere) and size classes.
-
-    ``size_classes`` are (radius m, number fraction) of a discretised normal size
-    distribution; a single class for monodisperse grains.
-    """
-
-    multisphere: bool
-    spheres: tuple[tuple[float, float, float, float], ...]
-    size_classes: tuple[tuple[float, float], ...]
-    volume_m3: float
-    mass_kg: float
-    smallest_radius_m: float
-    contact_radius_m: float
-
-    @property
-    def n_spheres(self) -> int:
-        return len(self.spheres)
-
-
-@dataclass(frozen=True)
 class CohesionPlan:
     """SJKR cohesion energy densities (J/m³); ``sjkr2`` picks LIGGGHTS' second variant."""
 
@@ -183,46 +161,6 @@ class Scene:
         cannot come from the fall (LIGGGHTS sums kinetic energy over spheres)."""
         drop = self.box.z_top - self.box.catch_z
         return self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
-
-
-def is_prime(n: int) -> bool:
-    """Primality by trial division (n is at most a few million here)."""
-    if n < 2:
-        return False
-    if n % 2 == 0:
-        return n == 2
-    return all(n % k for k in range(3, math.isqrt(n) + 1, 2))
-
-
-def next_prime(n: int) -> int:
-    """The smallest prime ≥ n."""
-    while not is_prime(n):
-        n += 1
-    return n
-
-
-def liggghts_seeds(seed: int) -> tuple[int, int, int]:
-    """Three distinct primes > 10000 for LIGGGHTS' random generators, from one user seed.
-
-    LIGGGHTS wants prime seeds above 10000 for particletemplate, particledistribution
-    and insertion; spacing by 1000 keeps the three streams of one seed distinct and
-    every seed's triple different.
-    """
-    base = 10_007 + 3_000 * seed
-    first = next_prime(base)
-    second = next_prime(base + 1_000)
-    third = next_prime(base + 2_000)
-    return first, second, third
-
-
-def size_class_seeds(seed: int, classes: int) -> tuple[int, ...]:
-    """Distinct primes for the templates of a size distribution (none for one class)."""
-    if classes == 1:
-        return ()
-    primes = [next_prime(10_007 + 3_000 * seed + 2_500)]
-    while len(primes) < classes:
-        primes.append(next_prime(primes[-1] + 2))
-    return tuple(primes)
 
 
 # A subdomain no thinner than this across the box (in d), so that y is split only in
@@ -326,8 +264,7 @@ def plan_scene(case: Case) -> Scene:
         max(impact, 0.1),
     )
 
-    rf = m.rolling_friction
-    rc = grain.contact_radius_m
+    rolling_pp, rolling_pw = liggghts_rolling_coefficients(case)
     contact = Contact(
         youngs_particle_pa=e.youngs_pa,
         poisson_particle=e.poisson_ratio,
@@ -337,8 +274,8 @@ def plan_scene(case: Case) -> Scene:
         restitution_pw=m.restitution.pw,
         friction_pp=m.static_friction.pp,
         friction_pw=m.static_friction.pw,
-        rolling_pp=liggghts_rolling_friction(rf.pp, rf.convention, rc, rc),
-        rolling_pw=liggghts_rolling_friction(rf.pw, rf.convention, rc, math.inf),
+        rolling_pp=rolling_pp,
+        rolling_pw=rolling_pw,
     )
 
     def steps(seconds: float) -> int:
@@ -388,55 +325,6 @@ def plan_scene(case: Case) -> Scene:
         processor_grid=processor_grid(
             case.mpi_ranks, domain.x_max - domain.x_min, domain.y_max - domain.y_min, d
         ),
-    )
-
-
-# A normal size distribution is discretised into this many classes over ±3 σ.
-SIZE_CLASSES = 7
-
-
-def normal_size_classes(
-    mean_radius_m: float, sd_fraction: float
-) -> tuple[tuple[float, float], ...]:
-    """(radius, number fraction) of equal-width classes over mean ± 3σ, each class at its
-    midpoint with the normal probability of its interval."""
-    if sd_fraction == 0.0:
-        return ((mean_radius_m, 1.0),)
-    sd = sd_fraction * mean_radius_m
-    edges = [-3.0 + 6.0 * k / SIZE_CLASSES for k in range(SIZE_CLASSES + 1)]
-
-    def cdf(z: float) -> float:
-        return 0.5 * (1.0 + math.erf(z / math.sqrt(2.0)))
-
-    weights = [cdf(b) - cdf(a) for a, b in itertools.pairwise(edges)]
-    total = sum(weights)
-    return tuple(
-        (mean_radius_m + sd * (a + b) / 2.0, w / total)
-        for (a, b), w in zip(itertools.pairwise(edges), weights, strict=True)
-    )
-
-
-def plan_grain(case: Case) -> Grain:
-    """The grain of a case: spheres, size classes, volume and mass."""
-    p = case.particles
-    shape = grain_shape(p)
-    classes = normal_size_classes(p.diameter_m / 2.0, p.size_sd_fraction)
-    if p.is_clump:
-        smallest = shape.smallest_radius_m
-        contact_radius = shape.mean_radius_m
-        volume = shape.volume_m3
-    else:
-        smallest = min(radius for radius, _ in classes)
-        contact_radius = p.diameter_m / 2.0
-        volume = sum(w * sphere_volume(radius) for radius, w in classes)
-    return Grain(
-        multisphere=p.is_clump,
-        spheres=shape.spheres,
-        size_classes=classes,
-        volume_m3=volume,
-        mass_kg=volume * p.density_kg_m3,
-        smallest_radius_m=smallest,
-        contact_radius_m=contact_radius,
     )
 
 

@@ -34,6 +34,18 @@ class BetaError:
             return math.nan
         return math.hypot(self.scatter, self.fit if math.isfinite(self.fit) else 0.0)
 
+    def columns(self, mean_key: str = "beta_mean") -> dict[str, float | int]:
+        """The table columns every multi-seed β is shown with (sweeps, ladders, the
+        calibration's result): mean, seed standard error, sd, fit error, E, seeds."""
+        return {
+            mean_key: self.mean,
+            "beta_stderr": self.scatter,
+            "beta_sd": self.sd,
+            "beta_fit_error": self.fit,
+            "beta_error": self.combined,
+            "n_seeds": self.n,
+        }
+
 
 def beta_error(betas: Sequence[float], fit_stderrs: Sequence[float | None] = ()) -> BetaError:
     """The error of the mean of ``betas``; ``fit_stderrs`` holds each run's σ_fit (or

@@ -14,7 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from demcal.calibration import CalibrationRequest, calibrate
-from demcal.case import Case
+from demcal.case import Case, load_case
+from demcal.repose import MEASURE_VERSION, Frame
+from demcal.result import RollingFrictionValues, RunResult, Status, Versions
 
 
 def fake_beta(case: Case) -> float:
@@ -25,22 +27,31 @@ def fake_beta(case: Case) -> float:
     )
 
 
-def fake_run(case: Case, delay_s: float = 0.0) -> dict:
+def fake_result(
+    case: Case, status: Status = "ok", beta: float | None = None, wall_time_s: float = 0.0
+) -> RunResult:
+    """A RunResult of ``case`` that no simulator made: ``beta`` as given, the rest zero."""
+    return RunResult(
+        status=status, message="fake", beta=beta, measure_version=MEASURE_VERSION,
+        n_particles=case.particles.count, n_requested=case.particles.count, n_on_plate=10,
+        shape=case.particles.shape, spheres_per_grain=1, simulated_time_s=None,
+        wall_time_s=wall_time_s, liggghts_wall_s=wall_time_s, time_step_s=1e-5,
+        rayleigh_time_s=5e-5, hertz_time_s=1e-3, seed=case.run.seed, mpi_ranks=case.mpi_ranks,
+        rolling_friction=RollingFrictionValues(convention="liggghts", pp=0.0, pw=0.0,
+                                               liggghts_pp=0.0, liggghts_pw=0.0),
+        run_dir="", frame=Frame.reference(), exit_code=0, case=case,
+        versions=Versions(demcal="fake", liggghts=None), run_key="", files=(),
+    )  # fmt: skip
+
+
+def fake_run(case: Case, delay_s: float = 0.0) -> RunResult:
     time.sleep(delay_s)
-    return {
-        "status": "ok",
-        "beta": fake_beta(case),
-        "message": "fake",
-        "wall_time_s": delay_s,
-        "run_dir": None,
-        "mpi_ranks": case.mpi_ranks,
-        "cached": False,
-    }
+    return fake_result(case, beta=fake_beta(case), wall_time_s=delay_s)
 
 
 if __name__ == "__main__":
     # python -m tests.fake_calibration CASE OUT TARGET DELAY
     case_path, out, target, delay = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
-    request = CalibrationRequest(case_path=Path(case_path), target=target, out_dir=Path(out))
+    request = CalibrationRequest(case=load_case(case_path), target=target, out_dir=Path(out))
     summary = calibrate(request, run_point=lambda case: fake_run(case, delay))
     print(summary["status"], summary["mu_s_pp"], summary["mu_r_pp"], summary["runs"])

@@ -19,13 +19,14 @@ from demcal.errors import DemcalError
 from demcal.journal import Journal
 
 from .conftest import CASES, ROOT
-from .fake_calibration import fake_run
+from .fake_calibration import fake_result, fake_run
 
-CASE = CASES / "glass_spheres.yaml"
+CASE_PATH = CASES / "glass_spheres.yaml"
+CASE = load_case(CASE_PATH)
 
 
-def run_records(out: Path) -> list[dict]:
-    return Journal(out / "journal.jsonl").read()[1]
+def run_records(out: Path, kind: str = "run") -> list[dict]:
+    return [r for r in Journal(out / "journal.jsonl").read()[1] if r.get("kind") == kind]
 
 
 def test_outputs_of_a_calibration(tmp_path: Path):
@@ -67,7 +68,15 @@ def test_resume_after_kill_9(tmp_path: Path):
         CalibrationRequest(CASE, 33.0, out_dir=tmp_path / "whole"), run_point=fake_run
     )
     out = tmp_path / "killed"
-    command = [sys.executable, "-m", "tests.fake_calibration", str(CASE), str(out), "33", "0.15"]
+    command = [
+        sys.executable,
+        "-m",
+        "tests.fake_calibration",
+        str(CASE_PATH),
+        str(out),
+        "33",
+        "0.15",
+    ]
     process = subprocess.Popen(command, cwd=ROOT, start_new_session=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -112,7 +121,7 @@ def test_journal_of_another_target_is_refused(tmp_path: Path):
 def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
     def flaky(case):
         if case.run.seed == 2:
-            return {"status": "unstable", "beta": None, "message": "x", "wall_time_s": 1.0}
+            return fake_result(case, "unstable", wall_time_s=1.0)
         return fake_run(case)
 
     out = tmp_path / "cal"
@@ -120,6 +129,12 @@ def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
     records = run_records(out)
     seeds = {r["seed"] for r in records}
     assert 2 in seeds and 1002 in seeds  # the retry used a new seed
+    # each correction is journaled where it was made: one retry per failed seed-2 run
+    actions = run_records(out, "action")
+    failures = [r for r in records if r["seed"] == 2 and r["status"] == "unstable"]
+    assert len(actions) == len(failures) >= 1
+    assert all(a["action"] == "retry with seed 1002" for a in actions)
+    assert {a["point"] for a in actions} == {r["point"] for r in failures}
     assert all(r["beta"] is None for r in records if r["status"] != "ok")
     rows = list(csv.DictReader((out / "ladder.csv").open()))
     assert int(rows[0]["n_seeds"]) == 3
@@ -129,7 +144,7 @@ def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
 def test_a_replicate_whose_retry_fails_too_is_lost_and_counted_twice(tmp_path: Path):
     def broken(case):
         if case.run.seed in (2, 1002):
-            return {"status": "failed", "beta": None, "message": "x", "wall_time_s": 1.0}
+            return fake_result(case, "failed", wall_time_s=1.0)
         return fake_run(case)
 
     out = tmp_path / "cal"
@@ -190,7 +205,7 @@ def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
     assert flank_fit_points(0.12, 0.30, 30.0, 0.7, 0.005) == pytest.approx(21.0)
     # steeper, a flat top at the bed height: a 12 d rise over 12 d / tan 45°
     assert flank_fit_points(0.12, 0.30, 45.0, 0.7, 0.005) == pytest.approx(16.8)
-    case = load_case(CASE)  # a 12 d bed over a 30 d plate
+    case = CASE  # a 12 d bed over a 30 d plate
     assert scene_warnings(case, 35.0) == []
     assert scene_warnings(case, 48.4) == []  # 15 points; the 52° heaps gave 11-18
     (warning,) = scene_warnings(case, 70.0)  # 16.8 / tan 70° = 6.1 points
@@ -203,9 +218,9 @@ def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
     assert summary["warnings"] == [warning]
     assert f"warning: {warning}" in lines
     assert warning in (tmp_path / "cal" / "report.md").read_text()
-    tall = load_case(CASE, ["geometry.bed_height_d=16", "particles.count=2700"])
+    tall = load_case(CASE_PATH, ["geometry.bed_height_d=16", "particles.count=2700"])
     assert scene_warnings(tall, 70.0) == []
-    narrow = load_case(CASE, ["geometry.plate_width_d=8", "measure.bin_width_d=1"])
+    narrow = load_case(CASE_PATH, ["geometry.plate_width_d=8", "measure.bin_width_d=1"])
     (warning,) = scene_warnings(narrow, 40.0)  # 0.7 × 4 d / 1 d = 2.8 points at most
     assert "Lower measure.bin_width_d or widen geometry.plate_width_d" in warning
 
@@ -232,15 +247,17 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
     assert {r["mpi_ranks"] for r in records} == {1, 2}
     clumps = []
     calibrate(
-        CalibrationRequest(CASES / "forma3.yaml", 40.0, out_dir=tmp_path / "clumps", jobs=2),
+        CalibrationRequest(
+            load_case(CASES / "forma3.yaml"), 40.0, out_dir=tmp_path / "clumps", jobs=2
+        ),
         None,
         lambda case: clumps.append(case.mpi_ranks) or fake_run(case),
     )
     assert clumps and set(clumps) == {1}  # clumps run serially in this LIGGGHTS
     kept = []
     calibrate(
-        CalibrationRequest(CASE, 40.0, out_dir=tmp_path / "kept", jobs=2,
-                           overrides=("calibration.spread_lone_runs=false",)),
+        CalibrationRequest(CASE.with_values({"calibration.spread_lone_runs": False}), 40.0,
+                           out_dir=tmp_path / "kept", jobs=2),
         None,
         lambda case: kept.append(case.mpi_ranks) or fake_run(case),
     )  # fmt: skip

@@ -2,7 +2,9 @@ from pathlib import Path
 
 import pytest
 
-from demcal.case import Case, apply_override, case_from_dict, load_case, parse_yaml
+from demcal.case import Case, case_from_dict, load_case
+from demcal.case.overrides import apply_override
+from demcal.case.yaml_io import parse_yaml
 from demcal.errors import CaseError
 
 from .conftest import CASES, write

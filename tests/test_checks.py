@@ -73,7 +73,7 @@ def test_post_run_checks_catch_overlap_penetration_and_energy():
 
 
 def test_check_command_on_a_finished_run(smoke_run):
-    out = Path(smoke_run["run_dir"]).parent
+    out = Path(smoke_run.run_dir).parent
     result = CliRunner().invoke(
         app, ["check", str(CASES / "smoke.yaml"), "--out", str(out), "--json"]
     )
@@ -82,7 +82,7 @@ def test_check_command_on_a_finished_run(smoke_run):
     assert data["status"] == "ok"
     assert data["after"] is not None
     assert {c["verdict"] for c in data["after"]} == {"pass"}
-    assert smoke_run["checks"] == data["after"]
+    assert [c.as_dict() for c in smoke_run.checks] == data["after"]
 
 
 def test_check_command_fails_on_a_bad_time_step(tmp_path: Path):

@@ -76,21 +76,21 @@ def test_measure_garbage_dump_is_exit_2(tmp_path: Path):
 
 
 def test_run_json_prints_the_result_only(smoke_run):
-    out = Path(smoke_run["run_dir"]).parent
+    out = Path(smoke_run.run_dir).parent
     result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["status"] == "ok"
-    assert data["beta"] == smoke_run["beta"]
+    assert data["beta"] == smoke_run.beta
 
 
 def test_run_prints_angles(smoke_run):
-    out = Path(smoke_run["run_dir"]).parent
+    out = Path(smoke_run.run_dir).parent
     result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out)])
     assert result.exit_code == 0
     assert "β =" in result.stdout
     assert "status ok" in result.stdout
-    assert smoke_run["run_dir"] in result.stdout.replace("\n", "")
+    assert smoke_run.run_dir in result.stdout.replace("\n", "")
 
 
 def test_failed_run_exits_1(tmp_path: Path, fake_liggghts):
@@ -117,7 +117,7 @@ def test_measure_plot_draws_the_profiles(tmp_path: Path):
 
 
 def test_run_writes_its_profile_picture(smoke_run):
-    out = Path(smoke_run["run_dir"]).parent
+    out = Path(smoke_run.run_dir).parent
     result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out), "--json"])
     data = json.loads(result.stdout)
     assert Path(data["profile_png"]).stat().st_size > 20_000

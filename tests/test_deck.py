@@ -6,7 +6,8 @@ import pytest
 
 from demcal.case import case_from_dict, load_case
 from demcal.deck import format_number, render_deck, render_run
-from demcal.scene import Scene, liggghts_seeds, plan_scene
+from demcal.scene import Scene, plan_scene
+from demcal.seeds import liggghts_seeds
 
 from .conftest import CASES
 

@@ -2,6 +2,8 @@
 
 import dataclasses
 import json
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -18,6 +20,7 @@ from demcal.journal import Journal
 from demcal.runner import run_case
 
 from .conftest import CASES
+from .fake_calibration import fake_result
 
 
 @pytest.fixture(scope="module")
@@ -30,10 +33,25 @@ def cluster():
 
 
 def test_local_executor_runs_in_parallel_and_keeps_order():
-    with LocalExecutor(lambda case: {"seed": case.run.seed}, jobs=2) as pool:
+    """Two jobs are two runs in flight at once: each run waits at a barrier that only
+    the other can release, and their spans overlap."""
+    both_running = threading.Barrier(2, timeout=10)
+    spans = {}
+
+    def meet(case):
+        started = time.monotonic()
+        both_running.wait()  # BrokenBarrierError unless the other run is in flight too
+        time.sleep(0.2)
+        spans[case.run.seed] = (started, time.monotonic())
+        return fake_result(case)
+
+    base = load_case(CASES / "smoke.yaml")
+    with LocalExecutor(meet, jobs=2) as pool:
         assert pool.slots == 2
-        futures = [pool.submit(load_case(CASES / "smoke.yaml", [f"run.seed={s}"])) for s in (3, 4)]
-        assert [f.result()["seed"] for f in futures] == [3, 4]
+        futures = [pool.submit(base.with_values({"run.seed": s})) for s in (3, 4)]
+        assert [f.result().seed for f in futures] == [3, 4]
+    (a_start, a_end), (b_start, b_end) = spans[3], spans[4]
+    assert max(a_start, b_start) < min(a_end, b_end)
 
 
 def test_executor_choices_are_checked(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
@@ -64,7 +82,7 @@ def test_cli_names_a_bad_executor(tmp_path: Path):
 def test_dask_runs_equal_local_runs_for_the_same_seeds(smoke_run, cluster, tmp_path: Path):
     """A sweep through Dask workers into a fresh run folder simulates again (nothing is
     cached there) and gives the local executor's angles, seed for seed."""
-    local_runs = Path(smoke_run["run_dir"]).parent
+    local_runs = Path(smoke_run.run_dir).parent
     seed2 = run_case(load_case(CASES / "smoke.yaml", ["run.seed=2"]), local_runs)
     dask_runs = tmp_path / "shared_runs"
     result = CliRunner().invoke(
@@ -79,15 +97,15 @@ def test_dask_runs_equal_local_runs_for_the_same_seeds(smoke_run, cluster, tmp_p
     assert result.exit_code == 0, result.output
     (row,) = json.loads(result.stdout)
     assert json.loads(row["statuses"]) == {"ok": 2}
-    assert row["beta_mean"] == pytest.approx((smoke_run["beta"] + seed2["beta"]) / 2, abs=1e-9)
+    assert row["beta_mean"] == pytest.approx((smoke_run.beta + seed2.beta) / 2, abs=1e-9)
     results = [json.loads(p.read_text()) for p in dask_runs.glob("*/result.json")]
     assert sorted(r["seed"] for r in results) == [1, 2]
     by_seed = {r["seed"]: r for r in results}
     for local in (smoke_run, seed2):
-        remote = by_seed[local["seed"]]
-        assert remote["beta"] == pytest.approx(local["beta"], abs=1e-9)
-        assert remote["n_on_plate"] == local["n_on_plate"]
-        assert Path(remote["run_dir"]).name == Path(local["run_dir"]).name  # the same deck
+        remote = by_seed[local.seed]
+        assert remote["beta"] == pytest.approx(local.beta, abs=1e-9)
+        assert remote["n_on_plate"] == local.n_on_plate
+        assert Path(remote["run_dir"]).name == local.path.name  # the same deck
 
 
 def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, cluster, tmp_path):

@@ -17,7 +17,8 @@ from demcal.atomic import write_json_atomic
 from demcal.case import load_case
 from demcal.errors import DemcalError, SetupError
 from demcal.journal import Journal
-from demcal.runner import FINAL_DUMP, RESULT_NAME, check_cached, run_case
+from demcal.rundir import FINAL_DUMP, LOG_NAME, RESULT_NAME, RunDir
+from demcal.runner import run_case
 
 from .conftest import CASES, ROOT
 
@@ -61,13 +62,13 @@ def test_liggghts_killed_mid_run_fails_and_reruns_cleanly(tmp_path: Path):
 
     result = run_case(case, tmp_path, on_progress=kill_when_settling)
     assert killed.is_set()
-    assert result["status"] == "failed"
-    assert "killed by SIGKILL" in result["message"]
-    assert result["beta"] is None
-    run_dir = Path(result["run_dir"])
-    assert check_cached(run_dir, result["run_key"]) == (None, None)
+    assert result.status == "failed"
+    assert "killed by SIGKILL" in result.message
+    assert result.beta is None
+    run_dir = Path(result.run_dir)
+    assert RunDir(run_dir).cached(result.run_key) == (None, None)
     again = run_case(case, tmp_path)
-    assert again["status"] == "ok" and again["cached"] is False
+    assert again.status == "ok" and again.cached is False
 
 
 def test_sigterm_during_a_run_leaves_no_liggghts_and_no_result(tmp_path: Path):
@@ -146,11 +147,11 @@ def test_sigint_during_a_calibration_keeps_the_journal_and_resumes(tmp_path: Pat
     ids=["result-truncated", "result-edited", "deck-edited", "dump-truncated", "dump-deleted"],
 )
 def test_tampered_run_directory_is_detected(smoke_run, tmp_path: Path, tamper, reason):
-    copy = tmp_path / Path(smoke_run["run_dir"]).name
-    shutil.copytree(smoke_run["run_dir"], copy)
-    assert check_cached(copy, smoke_run["run_key"])[0] is not None
+    copy = tmp_path / Path(smoke_run.run_dir).name
+    shutil.copytree(smoke_run.run_dir, copy)
+    assert RunDir(copy).cached(smoke_run.run_key)[0] is not None
     tamper(copy)
-    result, why = check_cached(copy, smoke_run["run_key"])
+    result, why = RunDir(copy).cached(smoke_run.run_key)
     assert result is None
     assert reason in why
 
@@ -158,34 +159,43 @@ def test_tampered_run_directory_is_detected(smoke_run, tmp_path: Path, tamper, r
 def test_tampered_result_is_rerun_in_a_path_with_spaces(smoke_run, tmp_path: Path):
     out = tmp_path / "my runs with spaces"
     out.mkdir()
-    copy = out / Path(smoke_run["run_dir"]).name
-    shutil.copytree(smoke_run["run_dir"], copy)
+    copy = out / Path(smoke_run.run_dir).name
+    shutil.copytree(smoke_run.run_dir, copy)
     stored = json.loads((copy / RESULT_NAME).read_text())
     stored["beta"] = 55.0  # a hand edit
     (copy / RESULT_NAME).write_text(json.dumps(stored))
     result = run_case(load_case(CASES / "smoke.yaml"), out)
-    assert result["cached"] is False
-    assert "was edited" in result["rerun_because"]
-    assert result["status"] == "ok"
-    assert result["beta"] == pytest.approx(smoke_run["beta"])  # LIGGGHTS serial is repeatable
+    assert result.cached is False
+    assert "was edited" in result.rerun_because
+    assert result.status == "ok"
+    assert result.beta == pytest.approx(smoke_run.beta)  # LIGGGHTS serial is repeatable
 
 
 def test_full_disk_keeps_the_previous_result(tmp_path: Path, fake_liggghts, monkeypatch):
+    """A rerun (here of a failed run) prepares the directory again for real, runs, and
+    cannot write its result: the previous result.json stays whole until a new one is
+    complete, and no temporary is left beside it."""
     fake_liggghts("import sys\nprint('ERROR: fake crash')\nsys.exit(1)\n")
     case = load_case(CASES / "smoke.yaml")
     first = run_case(case, tmp_path)
-    path = Path(first["run_dir"]) / RESULT_NAME
+    path = Path(first.run_dir) / RESULT_NAME
     before = path.read_text()
+    (path.parent / LOG_NAME).write_text("the first attempt's log")
 
-    def full(handle_path, data):
+    def no_room(*_args, **_kwargs):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr("demcal.runner.write_json_atomic", full)
-    # the retry of a failed run prepares the directory again, and cannot write its result
-    monkeypatch.setattr("demcal.runner.prepare_run_dir", lambda run_dir, rendered: None)
+    def full(target, data):  # the real atomic writer, whose rename finds the disk full
+        with monkeypatch.context() as patch:
+            patch.setattr(os, "replace", no_room)
+            write_json_atomic(target, data)
+
+    monkeypatch.setattr("demcal.rundir.write_json_atomic", full)
     with pytest.raises(SetupError, match="No space left on device"):
         run_case(case, tmp_path)
     assert path.read_text() == before
+    assert not (path.parent / LOG_NAME).exists()  # the rerun cleared the first attempt
+    assert not [p.name for p in path.parent.iterdir() if p.name.startswith(".result")]
 
 
 def test_atomic_write_failure_leaves_the_old_file(tmp_path: Path, monkeypatch):

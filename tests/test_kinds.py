@@ -7,8 +7,9 @@ import pytest
 from demcal.case import case_from_dict
 from demcal.deck import render_deck
 from demcal.errors import CaseError
+from demcal.grain import normal_size_classes
 from demcal.physics import cohesion_energy_density, effective_youngs_modulus, jkr_pull_off_force
-from demcal.scene import normal_size_classes, plan_scene
+from demcal.scene import plan_scene
 
 COHESIVE = {"cohesion": {"surface_energy_j_m2": {"pp": 0.15, "pw": 0.01}}}
 
@@ -153,9 +154,9 @@ def test_fixed_end_time_deck():
 
 
 def test_fixed_end_knob_of_the_fidelity_study():
-    from demcal.study import _knob_data
+    from demcal.fidelity import knob_case
 
-    data = _knob_data({}, "fixed_end_s", "7")
-    case = case_from_dict(data)
+    base = case_from_dict({})
+    case = knob_case(base, "fixed_end_s", 7)
     assert case.run.rest.rule == "fixed_time" and case.run.max_time_s == 7.0
-    assert _knob_data({}, "fixed_end_s", "none") == {}
+    assert knob_case(base, "fixed_end_s", None) == base

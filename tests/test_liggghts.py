@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from demcal.case import load_case
-from demcal.runner import FINAL_DUMP, RESULT_NAME, cached_result, run_case
+from demcal.rundir import FINAL_DUMP, RESULT_NAME, RunDir, run_key
+from demcal.runner import run_case
 
 from .conftest import CASES
 
@@ -16,7 +17,8 @@ REQUIRED_FIELDS = {
     "status", "message", "beta", "beta_left", "beta_right", "beta_left_front",
     "beta_left_back", "beta_right_front", "beta_right_back", "n_particles", "n_on_plate",
     "simulated_time_s", "wall_time_s", "liggghts_wall_s", "time_step_s", "rayleigh_time_s",
-    "seed", "run_dir", "final_dump", "plate", "walls", "case", "versions",
+    "seed", "run_dir", "final_dump_sha256", "frame", "case", "versions", "heap",
+    "schema_version",
 }  # fmt: skip
 
 
@@ -26,55 +28,57 @@ def test_liggghts_is_installed():
 
 def test_smoke_run_is_ok_with_a_heap(smoke_run):
     result = smoke_run
-    assert result["status"] == "ok", result["message"]
-    assert result["n_particles"] == 400
-    assert 20 < result["n_on_plate"] < 400
+    assert result.status == "ok", result.message
+    assert result.n_particles == 400
+    assert 20 < result.n_on_plate < 400
     for key in ("beta_left_front", "beta_left_back", "beta_right_front", "beta_right_back"):
-        assert 0.0 < result[key] < 60.0, (key, result[key])
-    assert 3.0 < result["beta"] < 45.0
-    assert result["beta"] == pytest.approx((result["beta_left"] + result["beta_right"]) / 2)
-    assert result["simulated_time_s"] < load_case(CASES / "smoke.yaml").run.max_time_s
-    assert result["versions"]["liggghts"] == "LIGGGHTS-PUBLIC 3.8.0"
-    assert result["rolling_friction"]["convention"] == "length_m"
+        assert 0.0 < getattr(result, key) < 60.0, (key, getattr(result, key))
+    assert 3.0 < result.beta < 45.0
+    assert result.beta == pytest.approx((result.beta_left + result.beta_right) / 2)
+    assert result.simulated_time_s < load_case(CASES / "smoke.yaml").run.max_time_s
+    assert result.versions.liggghts == "LIGGGHTS-PUBLIC 3.8.0"
+    assert result.rolling_friction.convention == "length_m"
 
 
 def test_result_json_is_complete_on_disk(smoke_run):
-    run_dir = Path(smoke_run["run_dir"])
+    run_dir = Path(smoke_run.run_dir)
     stored = json.loads((run_dir / RESULT_NAME).read_text())
     assert set(stored) >= REQUIRED_FIELDS
-    assert stored["final_dump"] == str(run_dir / FINAL_DUMP)
-    assert Path(stored["final_dump"]).stat().st_size > 0
-    assert stored["plate"] == {"x_min": -0.09, "x_max": 0.09, "z": 0.0}
-    assert stored["walls"] == {"y_front": 0.0, "y_back": pytest.approx(0.04)}
+    assert (run_dir / FINAL_DUMP).stat().st_size > 0
+    frame = stored["frame"]
+    assert (frame["plate_x_min"], frame["plate_x_max"], frame["plate_z"]) == (-0.09, 0.09, 0.0)
+    assert (frame["y_front"], frame["y_back"]) == (0.0, pytest.approx(0.04))
+    # the measured heap travels in the result: both walls' profiles and flank fits
+    assert set(stored["heap"]["profiles"]) == {"front", "back"}
+    assert stored["heap"]["beta"] == stored["beta"]
     assert stored["time_step_s"] == pytest.approx(0.2 * stored["rayleigh_time_s"])
     assert (run_dir / "log.liggghts").is_file()
 
 
 def test_finished_run_is_reused(smoke_run):
-    out = Path(smoke_run["run_dir"]).parent
+    out = Path(smoke_run.run_dir).parent
     again = run_case(load_case(CASES / "smoke.yaml"), out)
-    assert again["cached"] is True
-    assert again["beta"] == smoke_run["beta"]
-    assert again["run_dir"] == smoke_run["run_dir"]
+    assert again.cached is True
+    assert again.beta == smoke_run.beta
+    assert again.run_dir == smoke_run.run_dir
 
 
 def test_another_seed_is_another_run_directory(smoke_run):
     from demcal.deck import render_run
-    from demcal.runner import run_key
     from demcal.scene import plan_scene
 
     other = load_case(CASES / "smoke.yaml", ["run.seed=2"])
-    assert run_key(render_run(plan_scene(other)))[:12] != Path(smoke_run["run_dir"]).name
+    assert run_key(render_run(plan_scene(other)))[:12] != Path(smoke_run.run_dir).name
 
 
 def test_edited_deck_is_not_reused(smoke_run, tmp_path: Path):
-    copy = tmp_path / Path(smoke_run["run_dir"]).name
-    shutil.copytree(smoke_run["run_dir"], copy)
-    key = smoke_run["run_key"]
-    assert cached_result(copy, key) is not None
+    copy = tmp_path / Path(smoke_run.run_dir).name
+    shutil.copytree(smoke_run.run_dir, copy)
+    key = smoke_run.run_key
+    assert RunDir(copy).cached(key)[0] is not None
     deck = copy / "in.flowbox"
     deck.write_text(deck.read_text().replace("timestep", "timestep ", 1))
-    assert cached_result(copy, key) is None
+    assert RunDir(copy).cached(key)[0] is None
 
 
 def test_time_step_of_five_rayleigh_times_is_unstable(tmp_path: Path):
@@ -82,21 +86,21 @@ def test_time_step_of_five_rayleigh_times_is_unstable(tmp_path: Path):
         CASES / "smoke.yaml", ["run.time_step_fraction=5", "run.unsafe_time_step=true"]
     )
     result = run_case(case, tmp_path)
-    assert result["status"] == "unstable", result["message"]
-    assert "Rayleigh" in result["message"]
-    assert result["beta"] is None
+    assert result.status == "unstable", result.message
+    assert "Rayleigh" in result.message
+    assert result.beta is None
 
 
 def test_too_short_a_run_is_not_settled(tmp_path: Path):
     case = load_case(CASES / "smoke.yaml", ["run.max_time_s=1.4"])
     result = run_case(case, tmp_path)
-    assert result["status"] == "not_settled", result["message"]
-    assert result["beta"] is None
-    assert math.isclose(result["simulated_time_s"], 1.4, abs_tol=0.06)
+    assert result.status == "not_settled", result.message
+    assert result.beta is None
+    assert math.isclose(result.simulated_time_s, 1.4, abs_tol=0.06)
 
 
 def test_two_mpi_ranks(tmp_path: Path):
     result = run_case(load_case(CASES / "smoke.yaml", ["mpi_ranks=2"]), tmp_path)
-    assert result["status"] == "ok", result["message"]
-    assert "processors      2 1 1" in (Path(result["run_dir"]) / "in.flowbox").read_text()
-    assert 3.0 < result["beta"] < 45.0
+    assert result.status == "ok", result.message
+    assert "processors      2 1 1" in (Path(result.run_dir) / "in.flowbox").read_text()
+    assert 3.0 < result.beta < 45.0

@@ -8,6 +8,7 @@ from demcal.case import load_case
 from demcal.dump import read_final_snapshot
 from demcal.export import export_run
 from demcal.render import render_heap
+from demcal.rundir import RunDir
 from demcal.runner import run_case
 
 from .conftest import CASES
@@ -29,25 +30,25 @@ COHESIVE_SMOKE = [
 
 def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
     result = run_case(load_case(CASES / "smoke.yaml", CLUMP_SMOKE), tmp_path)
-    assert result["status"] == "ok", result["message"]
-    assert result["n_particles"] == 500 and result["spheres_per_grain"] == 2
-    snapshot = read_final_snapshot(result["final_dump"])
+    assert result.status == "ok", result.message
+    assert result.n_particles == 500 and result.spheres_per_grain == 2
+    snapshot = read_final_snapshot(RunDir(result.path).final_dump)
     bodies = snapshot.column("mol")
     assert len(bodies) == 2 * len(set(bodies))  # whole clumps only, none cut by deletion
-    assert 0 < result["n_on_plate"] <= len(set(bodies))
-    assert 0.0 < result["beta"] < 60.0
-    picture = picture_stats(render_heap(result["run_dir"]))  # clumps drawn by body
+    assert 0 < result.n_on_plate <= len(set(bodies))
+    assert 0.0 < result.beta < 60.0
+    picture = picture_stats(render_heap(result.run_dir))  # clumps drawn by body
     assert picture["spread"] > 0.1 and picture["colours"] > 500
-    exported = pv.read(export_run(result["run_dir"], tmp_path / "vtk")[0])
+    exported = pv.read(export_run(result.run_dir, tmp_path / "vtk")[0])
     assert sorted(set(exported.point_data["body"])) == sorted(set(bodies.astype(int)))
 
 
 def test_cohesive_polydisperse_spheres_run(tmp_path: Path):
     result = run_case(load_case(CASES / "smoke.yaml", COHESIVE_SMOKE), tmp_path)
-    assert result["status"] == "ok", result["message"]
-    radii = read_final_snapshot(result["final_dump"]).column("radius")
+    assert result.status == "ok", result.message
+    radii = read_final_snapshot(RunDir(result.path).final_dump).column("radius")
     assert radii.min() < 0.005 < radii.max()
-    assert 0.0 < result["beta"] < 60.0
+    assert 0.0 < result.beta < 60.0
 
 
 def test_strong_cohesion_ends_with_a_clear_status(tmp_path: Path):
@@ -61,14 +62,14 @@ def test_strong_cohesion_ends_with_a_clear_status(tmp_path: Path):
         ],
     )
     result = run_case(case, tmp_path)
-    assert result["status"] in ("ok", "not_settled", "failed")
-    if result["status"] != "ok":
-        assert result["beta"] is None and result["message"]
+    assert result.status in ("ok", "not_settled", "failed")
+    if result.status != "ok":
+        assert result.beta is None and result.message
 
 
 def test_fixed_end_time_runs_to_its_end(tmp_path: Path):
     case = load_case(CASES / "smoke.yaml", ["run.rest.rule=fixed_time", "run.max_time_s=2.5"])
     result = run_case(case, tmp_path)
-    assert result["status"] == "ok", result["message"]
-    assert "fixed time" in result["message"]
-    assert abs(result["simulated_time_s"] - 2.5) < 0.06
+    assert result.status == "ok", result.message
+    assert "fixed time" in result.message
+    assert abs(result.simulated_time_s - 2.5) < 0.06

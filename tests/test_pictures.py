@@ -14,7 +14,7 @@ from demcal.errors import DemcalError
 from demcal.export import export_run
 from demcal.render import render_heap
 from demcal.report_html import write_report
-from demcal.runner import load_run
+from demcal.rundir import RunDir, load_run
 from demcal.scene import plan_scene
 
 from .conftest import CASES
@@ -22,7 +22,7 @@ from .pictures import BACK_BLUE, FRONT_RED, Page, count_near, picture_stats
 
 
 def test_the_heap_picture_of_a_smoke_run(smoke_run, tmp_path: Path):
-    path = render_heap(smoke_run["run_dir"], tmp_path / "heap.png")
+    path = render_heap(smoke_run.run_dir, tmp_path / "heap.png")
     stats = picture_stats(path)
     assert stats["bytes"] > 20_000 and stats["width"] == 1600
     assert stats["spread"] > 0.1 and stats["colours"] > 500  # not blank, not one colour
@@ -38,16 +38,16 @@ def test_a_picture_needs_a_run_directory(tmp_path: Path):
 
 
 def test_export_writes_what_paraview_reads(smoke_run, tmp_path: Path):
-    paths = export_run(smoke_run["run_dir"], tmp_path / "vtk")
+    paths = export_run(smoke_run.run_dir, tmp_path / "vtk")
     final = pv.read(tmp_path / "vtk" / "grains_final.vtp")
-    snapshot = read_final_snapshot(smoke_run["final_dump"])
+    snapshot = read_final_snapshot(RunDir(smoke_run.path).final_dump)
     assert final.n_points == len(snapshot.atoms) > 0
     np.testing.assert_allclose(final.points[:, 2], snapshot.column("z"), rtol=1e-6)
     np.testing.assert_allclose(final.point_data["radius"], snapshot.column("radius"))
     assert final.point_data["velocity"].shape == (final.n_points, 3)
     np.testing.assert_allclose(final.point_data["velocity"][:, 0], snapshot.column("vx"))
     np.testing.assert_array_equal(final.point_data["body"], snapshot.column("id"))
-    _, case = load_run(smoke_run["run_dir"])
+    case = load_run(smoke_run.run_dir).case
     box = plan_scene(case).box
     plate = pv.read(tmp_path / "vtk" / "box" / "plate.vtp")
     assert plate.bounds[0] == pytest.approx(box.plate_x_min)
@@ -83,11 +83,11 @@ def test_a_time_series_is_dumped_and_exported(tmp_path: Path):
 
 
 def test_the_report_of_a_run(smoke_run):
-    path = write_report(smoke_run["run_dir"])
+    path = write_report(smoke_run.run_dir)
     page = Page(path.read_text(encoding="utf-8"))
     assert "smoke" in page.title and "β" in page.title
     rows = {r[0]: r[1] for r in page.tables[0] if len(r) == 2}
-    assert float(rows["β (°)"]) == pytest.approx(smoke_run["beta"], abs=0.01)
+    assert float(rows["β (°)"]) == pytest.approx(smoke_run.beta, abs=0.01)
     assert rows["status"] == "ok"
     assert len(page.png_images()) == 2  # the heap and the profiles
     assert any("Numerical checks" in h for h in page.headings)
@@ -109,7 +109,7 @@ def test_the_report_of_a_calibration(smoke_calibration):
 
 
 def test_the_report_of_a_sweep(smoke_run, tmp_path: Path):
-    runs = Path(smoke_run["run_dir"]).parent
+    runs = Path(smoke_run.run_dir).parent
     result = CliRunner().invoke(
         app,
         [
@@ -119,7 +119,7 @@ def test_the_report_of_a_sweep(smoke_run, tmp_path: Path):
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     record = json.loads((tmp_path / "s" / "study.json").read_text())
-    assert record["run_dirs"] == [smoke_run["run_dir"]]
+    assert record["run_dirs"] == [smoke_run.run_dir]
     reported = CliRunner().invoke(app, ["report", str(tmp_path / "s")])
     assert reported.exit_code == 0, reported.output
     page = Page((tmp_path / "s" / "report.html").read_text(encoding="utf-8"))
@@ -137,17 +137,17 @@ def test_report_refuses_a_folder_it_does_not_know(tmp_path: Path):
 def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(
     smoke_run, monkeypatch: pytest.MonkeyPatch
 ):
-    import demcal.cli
+    import demcal.cli.run
 
     def broken(*_args, **_kwargs):
         raise DemcalError("pictures and VTK export need pyvista (no module named 'vtk')")
 
-    monkeypatch.setattr(demcal.cli, "render_heap", broken)
-    runs = str(Path(smoke_run["run_dir"]).parent)
+    monkeypatch.setattr(demcal.cli.run, "render_heap", broken)
+    runs = str(Path(smoke_run.run_dir).parent)
     result = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", runs])
     assert result.exit_code == 0, result.output
     assert "no heap picture: pictures and VTK export need pyvista" in result.stdout
-    assert f"β = {smoke_run['beta']:.1f}°" in result.stdout
+    assert f"β = {smoke_run.beta:.1f}°" in result.stdout
 
 
 def test_a_pile_with_no_heap_is_framed_by_its_highest_grain():

@@ -10,7 +10,8 @@ import pytest
 from demcal.case import case_from_dict, load_case
 from demcal.errors import SetupError
 from demcal.profile import Profile, load_profile
-from demcal.runner import RESULT_NAME, run_case
+from demcal.rundir import RESULT_NAME, RunDir
+from demcal.runner import run_case
 
 from .conftest import CASES
 
@@ -31,13 +32,13 @@ def test_crash_is_failed_and_not_reused(tmp_path: Path, fake_liggghts):
         """
     )
     result = run_case(smoke(), tmp_path)
-    assert result["status"] == "failed"
-    assert "Cannot open input script" in result["message"]
-    assert result["beta"] is None and result["final_dump"] is None
-    stored = json.loads((Path(result["run_dir"]) / RESULT_NAME).read_text())
+    assert result.status == "failed"
+    assert "Cannot open input script" in result.message
+    assert result.beta is None and result.heap is None and result.final_dump_sha256 is None
+    stored = json.loads((Path(result.run_dir) / RESULT_NAME).read_text())
     assert stored["status"] == "failed"
     again = run_case(smoke(), tmp_path)
-    assert again["cached"] is False  # a failure is never reused
+    assert again.cached is False  # a failure is never reused
 
 
 def test_hang_is_killed_with_its_process_group(tmp_path: Path, fake_liggghts):
@@ -54,8 +55,8 @@ def test_hang_is_killed_with_its_process_group(tmp_path: Path, fake_liggghts):
     started = time.monotonic()
     result = run_case(smoke(), tmp_path)
     assert time.monotonic() - started < 30
-    assert result["status"] == "failed"
-    assert "wall-clock limit of 2 s" in result["message"]
+    assert result.status == "failed"
+    assert "wall-clock limit of 2 s reached (run.wall_clock_limit_s)" in result.message
     child = int(pid_file.read_text())
     time.sleep(0.2)
     assert not alive(child)  # the grandchild is gone too
@@ -78,15 +79,15 @@ def test_garbage_output_is_failed(tmp_path: Path, fake_liggghts):
         """
     )
     result = run_case(smoke(), tmp_path)
-    assert result["status"] == "failed"
-    assert "before the fill finished" in result["message"]
+    assert result.status == "failed"
+    assert "before the fill finished" in result.message
 
 
 def test_missing_liggghts_names_make_setup(tmp_path: Path):
     profile = Profile(liggghts=("no-such-liggghts-binary",))
     with pytest.raises(SetupError, match="make setup"):
         run_case(smoke(), tmp_path, profile=profile)
-    assert not list(tmp_path.glob("*/result.json"))
+    assert not list(tmp_path.iterdir())  # refused before a run directory or lock was made
 
 
 def test_missing_mpirun_for_ranks(tmp_path: Path):
@@ -119,13 +120,10 @@ def test_mpirun_command_line_as_root():
 def test_a_second_demcal_waits_for_the_run_directory(tmp_path: Path):
     import threading
 
-    from demcal.errors import DemcalError
-    from demcal.runner import run_lock
-
     order = []
 
     def holder():
-        with run_lock(tmp_path, wait_s=5):
+        with RunDir(tmp_path).lock(wait_s=5):
             order.append("first in")
             time.sleep(0.8)
             order.append("first out")
@@ -133,7 +131,7 @@ def test_a_second_demcal_waits_for_the_run_directory(tmp_path: Path):
     thread = threading.Thread(target=holder)
     thread.start()
     time.sleep(0.2)
-    with run_lock(tmp_path, wait_s=5):
+    with RunDir(tmp_path).lock(wait_s=5):
         order.append("second in")
     thread.join()
     assert order == ["first in", "first out", "second in"]
@@ -141,6 +139,6 @@ def test_a_second_demcal_waits_for_the_run_directory(tmp_path: Path):
     thread = threading.Thread(target=holder)
     thread.start()
     time.sleep(0.2)
-    with pytest.raises(DemcalError, match="try again"), run_lock(tmp_path, wait_s=0.1):
+    with pytest.raises(SetupError, match="try again"), RunDir(tmp_path).lock(wait_s=0.1):
         pass
     thread.join()

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from demcal.case import apply_override, case_from_dict, load_case, read_case_data
+from demcal.case import Case, load_case
 from demcal.diagnose import diagnose
 from demcal.errors import CaseError
 from demcal.render import render_heap
@@ -50,12 +50,12 @@ def test_one_rayleigh_time_reports_no_angle(tmp_path: Path):
         CASES / "smoke.yaml", ["run.time_step_fraction=1.0", "run.unsafe_time_step=true"]
     )
     result = run_case(case, tmp_path)
-    assert result["status"] == "unstable", result["message"]
-    assert "time step / Rayleigh time" in result["message"]
-    assert result["beta"] is None
-    assert result["readings"] is None and result["beta_fit_stderr"] is None  # no angle at all
+    assert result.status == "unstable", result.message
+    assert "time step / Rayleigh time" in result.message
+    assert result.beta is None
+    assert result.readings is None and result.beta_fit_stderr is None  # no angle at all
     # its picture shows the heap, its status, and no flank lines
-    picture = render_heap(result["run_dir"], tmp_path / "heap.png")
+    picture = render_heap(result.run_dir, tmp_path / "heap.png")
     assert picture_stats(picture)["colours"] > 500
     assert count_near(picture, FRONT_RED) == 0 and count_near(picture, BACK_BLUE) == 0
 
@@ -67,27 +67,23 @@ SMOKE_SCENE_KEYS = ("geometry", "particles.count", "run.fill_time_s", "run.settl
 RUNS_SOUND = {"mu_s_high.yaml", "restitution_lowest.yaml", "restitution_high.yaml"}
 
 
-def tiny_version(path: Path) -> dict:
-    """The stability case on the smoke scene: smoke's box, count and stage times."""
-    data = read_case_data(path)
-    smoke = read_case_data(CASES / "smoke.yaml")
-    for key in SMOKE_SCENE_KEYS:
-        head, _, leaf = key.rpartition(".")
-        source, target = smoke, data
-        for part in filter(None, head.split(".")):
-            source, target = source[part], target.setdefault(part, {})
-        target[leaf] = source[leaf]
-    return data
+def value_at(case: Case, key: str) -> object:
+    value: object = case
+    for part in key.split("."):
+        value = getattr(value, part)
+    return value
 
 
 RUNNABLE = sorted(p for p in STABILITY.glob("*.yaml") if p.name not in REFUSED)
 
 
-def tiny_case(path: Path):
-    data = tiny_version(path)
+def tiny_case(path: Path) -> Case:
+    """The stability case on the smoke scene: smoke's box, count and stage times."""
+    smoke = load_case(CASES / "smoke.yaml")
+    values = {key: value_at(smoke, key) for key in SMOKE_SCENE_KEYS}
     if path.name == "glass_stiff.yaml":  # a time step 17× smaller: fewer grains, shorter
-        data = apply_override(apply_override(data, "run.max_time_s=1.2"), "particles.count=200")
-    return case_from_dict(data, f"tiny {path.name}")
+        values |= {"run.max_time_s": 1.2, "particles.count": 200}
+    return load_case(path).with_values(values, f"tiny {path.name}")
 
 
 @pytest.fixture(scope="module")
@@ -99,19 +95,47 @@ def tiny_results(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict]:
         return {p.name: r for p, r in zip(RUNNABLE, results, strict=True)}
 
 
+# What each tiny run must end as, and a word its message must hold. The statuses are
+# those the physics allows on the 400-grain smoke scene, not every status there is.
+EXPECTED: dict[str, tuple[set[str], str]] = {
+    # sticky grains leave a steep heap, or arch over the outlets and leave none
+    "cohesion_arching.yaml": ({"ok", "failed"}, ""),
+    # 1.2 s at a 17× smaller step is too short to come to rest: the deck must run,
+    # hard_particles and all, and say it did not settle
+    "glass_stiff.yaml": ({"not_settled"}, "not at rest"),
+    # the bed does not flow off the plate: a block, not a heap
+    "mu_r_high.yaml": ({"failed"}, "at an end of the plate"),
+    # spheres that roll freely keep rolling off: no rest within run.max_time_s
+    "mu_r_zero.yaml": ({"not_settled"}, "not at rest"),
+    "mu_s_high.yaml": ({"ok"}, "at rest"),
+    # frictionless grains spread into a layer, not a heap
+    "mu_s_zero.yaml": ({"failed"}, "no heap"),
+    "restitution_high.yaml": ({"ok"}, "at rest"),
+    "restitution_lowest.yaml": ({"ok"}, "at rest"),
+    # refused by the checks before the run, or by LIGGGHTS' own time-step warnings
+    "time_step_1_rayleigh.yaml": ({"unstable"}, "time step / Rayleigh time"),
+    "time_step_5_rayleigh.yaml": ({"unstable"}, "of the Rayleigh time"),
+}
+
+
+def test_every_runnable_case_has_its_expected_status():
+    assert set(EXPECTED) == {p.name for p in RUNNABLE}
+    assert {n for n, (statuses, _) in EXPECTED.items() if statuses == {"ok"}} == RUNS_SOUND
+    assert {n for n, (statuses, _) in EXPECTED.items() if statuses == {"unstable"}} == (
+        FAILS_BEFORE_RUNNING
+    )
+
+
 @pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
 def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tiny_results: dict):
     result = tiny_results[path.name]
-    assert result["status"] in ("ok", "failed", "unstable", "not_settled")
-    assert result["message"]
-    assert "ERROR" not in result["message"], result["message"]  # every deck is one LIGGGHTS runs
-    if path.name in FAILS_BEFORE_RUNNING:
-        assert result["status"] == "unstable"
-    if path.name in RUNS_SOUND:
-        assert result["status"] == "ok", result["message"]
-    if result["status"] == "ok":
-        assert 0.0 < result["beta"] < 90.0
-        assert all(c["verdict"] != "fail" for c in result["checks"])
+    statuses, hint = EXPECTED[path.name]
+    assert result.status in statuses, result.message
+    assert hint in result.message
+    assert "ERROR" not in result.message, result.message  # every deck is one LIGGGHTS runs
+    if result.status == "ok":
+        assert 0.0 < result.beta < 90.0
+        assert all(c.verdict != "fail" for c in result.checks)
     else:
-        assert result["beta"] is None  # never a silent angle from a broken run
-        assert result["readings"] is None
+        assert result.beta is None  # never a silent angle from a broken run
+        assert result.readings is None

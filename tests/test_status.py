@@ -3,9 +3,10 @@
 import pytest
 
 from demcal.case import case_from_dict
+from demcal.launch import Execution
 from demcal.logscan import scan_log
-from demcal.runner import Execution, decide_status
 from demcal.scene import plan_scene
+from demcal.status import decide_status
 
 SCENE = plan_scene(case_from_dict({"particles": {"count": 100}}))
 
@@ -21,8 +22,12 @@ TAIL = "DEMCAL at_rest time=4.25\nDEMCAL escaped 0\nDEMCAL done\n"
 
 
 def status_of(text: str, exit_code: int = 0, timed_out: bool = False) -> tuple[str, str]:
-    execution = Execution(exit_code=exit_code, wall_s=1.0, timed_out=timed_out, scan=scan_log(text))
-    return decide_status(execution, SCENE, 60.0)
+    execution = Execution(
+        exit_code=exit_code, wall_s=1.0, timed_out=timed_out, scan=scan_log(text),
+        wall_clock_limit_s=60.0,
+    )  # fmt: skip
+    finding = decide_status(execution, SCENE)
+    return finding.status, finding.message
 
 
 def test_a_complete_log_is_ok():

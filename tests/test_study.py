@@ -5,43 +5,48 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from demcal.case import read_case_data
+from demcal.case import load_case
+from demcal.case.overrides import parse_vary
 from demcal.cli import app
 from demcal.errors import CaseError
 from demcal.executor import LocalExecutor
 from demcal.report_html import write_report
-from demcal.study import make_points, parse_vary, sweep
+from demcal.study import make_points
+from demcal.sweep import sweep
 
 from .conftest import CASES
+from .fake_calibration import fake_result
 from .pictures import Page
 
 
 def test_parse_vary():
-    assert parse_vary("run.seed=1,2, 3") == ("run.seed", ["1", "2", "3"])
+    assert parse_vary("run.seed=1,2, 3") == ("run.seed", [1, 2, 3])  # read as YAML
+    assert parse_vary("run.snapshot_interval_s=null,0.1") == (
+        "run.snapshot_interval_s",
+        [None, 0.1],
+    )
     with pytest.raises(CaseError, match="KEY=V1"):
         parse_vary("run.seed")
 
 
 def test_invalid_values_are_refused_before_anything_runs(tmp_path: Path):
-    data = read_case_data(CASES / "smoke.yaml")
+    case = load_case(CASES / "smoke.yaml")
     calls = []
     with pytest.raises(CaseError, match="poisson_ratio"):
         sweep(
-            data, "smoke", [("material.elastic.poisson_ratio", ["0.3", "0.7"])], 1,
-            LocalExecutor(calls.append),
-        )  # fmt: skip
+            case, [("material.elastic.poisson_ratio", [0.3, 0.7])], 1, LocalExecutor(calls.append)
+        )
     assert calls == []
 
 
 def test_points_have_their_seeds():
-    data = read_case_data(CASES / "smoke.yaml")
-    (point,) = make_points(data, "smoke", "particles.density_kg_m3", ["5000"], 3)
+    (point,) = make_points(load_case(CASES / "smoke.yaml"), "particles.density_kg_m3", [5000], 3)
     assert [c.run.seed for c in point.cases] == [1, 2, 3]
     assert {c.particles.density_kg_m3 for c in point.cases} == {5000.0}
 
 
 def test_sweep_command_with_the_real_liggghts(smoke_run, tmp_path: Path):
-    runs = Path(smoke_run["run_dir"]).parent  # static friction 0.4, seed 1 is cached
+    runs = Path(smoke_run.run_dir).parent  # static friction 0.4, seed 1 is cached
     result = CliRunner().invoke(
         app,
         [
@@ -53,10 +58,10 @@ def test_sweep_command_with_the_real_liggghts(smoke_run, tmp_path: Path):
     assert result.exit_code == 0, result.output
     rows = json.loads(result.stdout)
     assert [r["value"] for r in rows] == [0.4, 0.2]
-    assert rows[0]["beta_mean"] == pytest.approx(smoke_run["beta"])
+    assert rows[0]["beta_mean"] == pytest.approx(smoke_run.beta)
     assert all(json.loads(r["statuses"]) == {"ok": 1} for r in rows)
     assert rows[1]["beta_mean"] < rows[0]["beta_mean"]  # less friction, lower heap
-    assert rows[0]["beta_fit_error"] == pytest.approx(smoke_run["beta_fit_stderr"])  # 1 seed
+    assert rows[0]["beta_fit_error"] == pytest.approx(smoke_run.beta_fit_stderr)  # 1 seed
     assert rows[0]["beta_error"] is None  # no seed scatter from one seed: no E
     with open(tmp_path / "s" / "sweep.csv", newline="") as handle:
         assert len(list(csv.DictReader(handle))) == 2
@@ -66,25 +71,19 @@ def test_sweep_command_with_the_real_liggghts(smoke_run, tmp_path: Path):
 def _fake(beta_by_dt):
     def run(case):
         beta = beta_by_dt[case.run.time_step_fraction] + 0.5 * (case.run.seed - 1.5)
-        return {
-            "status": "ok",
-            "beta": beta,
-            "n_on_plate": 10,
-            "wall_time_s": 1 / case.run.time_step_fraction,
-            "seed": case.run.seed,
-        }
+        return fake_result(case, beta=beta, wall_time_s=1 / case.run.time_step_fraction)
 
     return run
 
 
 def test_fidelity_arithmetic_and_the_cheapest_setting():
-    from demcal.study import cheapest_within_scatter, fidelity
+    from demcal.fidelity import cheapest_within_scatter, fidelity
 
-    data = read_case_data(CASES / "smoke.yaml")
-    knobs = {"run.time_step_fraction": (["0.1", "0.2", "0.4"], "0.1")}
+    knobs = {"run.time_step_fraction": ([0.1, 0.2, 0.4], 0.1)}
     table, ref = fidelity(
-        data, "smoke", 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})), knobs=knobs
-    )
+        load_case(CASES / "smoke.yaml"), 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})),
+        knobs=knobs,
+    )  # fmt: skip
     assert ref["n_seeds"] == 4 and ref["beta_mean"] == pytest.approx(30.0 + 0.5)
     errors = dict(zip(table["value"], table["error_deg"], strict=True))
     # the reference has seeds 1-4 (mean offset +0.5), the others seeds 1-2 (offset 0)
@@ -94,7 +93,7 @@ def test_fidelity_arithmetic_and_the_cheapest_setting():
 
 
 def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
-    runs = Path(smoke_run["run_dir"]).parent
+    runs = Path(smoke_run.run_dir).parent
     result = CliRunner().invoke(
         app,
         [

@@ -2,16 +2,15 @@
 seed-and-fit combination, and re-reading a finished run."""
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from demcal import runner
+from demcal import measurement
 from demcal.case import load_case
 from demcal.errors import MeasureError
 from demcal.repose import MEASURE_VERSION, Reading, compare_readings, measure_heap
-from demcal.runner import reread, run_case
+from demcal.runner import as_read_by, run_case
 from demcal.scene import plan_scene
 from demcal.uncertainty import beta_error
 
@@ -80,34 +79,33 @@ def test_seed_scatter_and_fit_error_combine_in_quadrature():
 def test_a_finished_run_is_read_again_under_another_reading(smoke_run):
     """The reading is not part of the deck: a case that differs only in `measure`
     shares the run directory, and gets its own angles from the stored final state."""
-    runs = smoke_run["run_dir"].rsplit("/", 1)[0]
+    runs = smoke_run.path.parent
     chord = run_case(load_case(CASES / "smoke.yaml", ["measure.method=chord"]), runs)
-    assert chord["cached"] and chord["remeasured"]
-    assert chord["run_dir"] == smoke_run["run_dir"]
-    assert chord["reading"]["method"] == "chord"
-    assert chord["beta"] == pytest.approx(smoke_run["readings"]["chord"]["beta"])
-    assert chord["beta_fit_stderr"] is None
+    assert chord.cached and chord.remeasured
+    assert chord.run_dir == smoke_run.run_dir
+    assert chord.reading is not None and chord.reading.method == "chord"
+    assert chord.beta == pytest.approx(smoke_run.readings["chord"].beta)
+    assert chord.beta_fit_stderr is None
     same = run_case(load_case(CASES / "smoke.yaml"), runs)
-    assert same["beta"] == smoke_run["beta"] and not same.get("remeasured")
-    assert smoke_run["beta_fit_stderr"] > 0
-    assert set(smoke_run["readings"]) == {"fit 0.15-0.85", "fit 0.3-0.85", "chord"}
+    assert same.beta == smoke_run.beta and not same.remeasured
+    assert smoke_run.beta_fit_stderr > 0
+    assert set(smoke_run.readings) == {"fit 0.15-0.85", "fit 0.3-0.85", "chord"}
 
 
 def test_a_run_measured_by_older_rules_is_measured_again(smoke_run, monkeypatch):
     """Cached heaps are re-read when the measurement rules changed since their run, and
     a heap the new rules refuse stops being a measurement."""
     case = load_case(CASES / "smoke.yaml")
-    run_dir = Path(smoke_run["run_dir"])
-    assert smoke_run["measure_version"] == MEASURE_VERSION
-    old = {**smoke_run, "measure_version": MEASURE_VERSION - 1, "beta": 89.0}
-    again = reread(old, run_dir, case, plan_scene(case))
-    assert again["remeasured"] and again["measure_version"] == MEASURE_VERSION
-    assert again["beta"] == pytest.approx(smoke_run["beta"])
+    assert smoke_run.measure_version == MEASURE_VERSION
+    old = smoke_run.model_copy(update={"measure_version": MEASURE_VERSION - 1, "beta": 89.0})
+    again = as_read_by(old, case, plan_scene(case))
+    assert again.remeasured and again.measure_version == MEASURE_VERSION
+    assert again.beta == pytest.approx(smoke_run.beta)
 
     def refuse(*args, **kwargs):
         raise MeasureError("no heap at the front wall: the bed did not flow off into a heap")
 
-    monkeypatch.setattr(runner, "measure_heap", refuse)
-    refused = reread(old, run_dir, case, plan_scene(case))
-    assert refused["status"] == "failed" and refused["beta"] is None
-    assert "did not flow off" in refused["message"]
+    monkeypatch.setattr(measurement, "measure_heap", refuse)
+    refused = as_read_by(old, case, plan_scene(case))
+    assert refused.status == "failed" and refused.beta is None
+    assert "did not flow off" in refused.message

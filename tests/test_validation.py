@@ -1,23 +1,18 @@
 """The validation report's own logic: trend signs, Zhou's trends, friction pairs."""
 
-import json
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from demcal.case import load_case
-from demcal.validation import (
-    THICKNESS_KEY,
-    friction_pairs,
-    plot_iso_beta,
-    same_beta_pairs,
-    thickness_points,
-    trend_of,
-    zhou_trends,
-)
+from demcal.case import Case, load_case
+from demcal.result import RunResult
+from demcal.rundir import RunDir, finished_runs
+from demcal.validation import THICKNESS_KEY, friction_pairs, thickness_points, trend_of, zhou_trends
+from demcal.validation_report import plot_iso_beta, same_beta_pairs
 
 from .conftest import CASES, REFERENCE
+from .fake_calibration import fake_result
 
 
 def test_trend_signs_need_a_slope_beyond_the_noise():
@@ -40,43 +35,46 @@ def test_zhou_trends_from_the_reference_table():
 
 
 def test_thickness_points_keep_the_bed_height():
-    case = load_case(CASES / "glass_spheres.yaml")
-    data = json.loads(json.dumps(case.model_dump(mode="json")))
-    points = thickness_points(data, "glass", 2)
+    points = thickness_points(load_case(CASES / "glass_spheres.yaml"), 2)
     counts = {p.value: p.cases[0].particles.count for p in points}
     assert counts == {4: 2000, 8: 4000, 16: 8000, 24: 12000}
     assert all(p.key == THICKNESS_KEY and len(p.cases) == 2 for p in points)
 
 
-def _result(case: dict, mu_s: float, mu_r: float, seed: int, beta: float) -> dict:
-    changed = json.loads(json.dumps(case))
-    changed["material"]["static_friction"]["pp"] = mu_s
-    changed["material"]["rolling_friction"]["pp"] = mu_r
-    changed["run"]["seed"] = seed
-    return {"status": "ok", "beta": beta, "case": changed}
+def _result(case: Case, mu_s: float, mu_r: float, seed: int, beta: float) -> RunResult:
+    changed = case.with_values(
+        {
+            "material.static_friction.pp": mu_s,
+            "material.rolling_friction.pp": mu_r,
+            "run.seed": seed,
+        }
+    )
+    return fake_result(changed, beta=beta)
 
 
 def test_friction_pairs_are_gathered_from_the_run_cache(tmp_path: Path):
-    reference = load_case(CASES / "glass_spheres.yaml").model_dump(mode="json")
+    reference = load_case(CASES / "glass_spheres.yaml")
     other = load_case(CASES / "glass_spheres.yaml", ["particles.density_kg_m3=5000"])
     results = [
         _result(reference, 0.4, 5e-05, 1, 20.0),
         _result(reference, 0.4, 5e-05, 2, 22.0),
         _result(reference, 1.35, 4e-04, 1, 43.0),
-        _result(other.model_dump(mode="json"), 0.4, 5e-05, 1, 30.0),  # another material
-        {**_result(reference, 0.9, 5e-05, 1, 28.0), "status": "failed"},
+        _result(other, 0.4, 5e-05, 1, 30.0),  # another material
+        _result(reference, 0.9, 5e-05, 1, 28.0).model_copy(update={"status": "failed"}),
     ]
-    for i, result in enumerate(results):
-        (tmp_path / str(i)).mkdir()
-        (tmp_path / str(i) / "result.json").write_text(json.dumps(result))
-    pairs = friction_pairs(tmp_path, reference).sort_values("mu_s_pp").reset_index(drop=True)
+    for i, result in enumerate(results):  # a run cache of these results, as rundir writes it
+        RunDir(tmp_path / str(i)).create()
+        RunDir(tmp_path / str(i)).write(result)
+    cached = finished_runs(tmp_path)
+    assert len(cached) == 4  # the failed run is no measurement
+    pairs = friction_pairs(cached, reference).sort_values("mu_s_pp").reset_index(drop=True)
     assert list(pairs["mu_s_pp"]) == [0.4, 1.35]
     assert pairs.loc[0, "beta"] == pytest.approx(21.0) and pairs.loc[0, "n"] == 2
     assert pairs.loc[0, "stderr"] == pytest.approx(1.0)
     path = plot_iso_beta(pd.concat([pairs, pairs.assign(mu_s_pp=[0.6, 0.9])]), tmp_path / "i.png")
     assert path.stat().st_size > 10_000
     # an empty cache has no pairs: the plane is drawn empty, not refused
-    empty = friction_pairs(tmp_path / "no_runs", reference)
+    empty = friction_pairs(finished_runs(tmp_path / "no_runs"), reference)
     assert plot_iso_beta(empty, tmp_path / "empty.png").exists()
 
 

@@ -1,0 +1,175 @@
+"""`Case`: one flow-box experiment, validated whole, and its one typed edit.
+
+`Case.with_values({"material.static_friction.pp": 0.6, "run.seed": 2})` sets values
+by key path and validates the result again; it is how the library changes a case
+(a calibration point, a study setting). Text (``key=value``) is parsed only at the
+command line's edge (`demcal.case.overrides`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Annotated, Any
+
+from pydantic import BaseModel, Field, ValidationError, model_validator
+
+from demcal.case.cost import MAX_GRAINS, grain_shape, run_cost
+from demcal.case.sections import (
+    Calibration,
+    Elastic,
+    Geometry,
+    Material,
+    Measure,
+    Particles,
+    Run,
+    _Strict,
+)
+from demcal.errors import CaseError
+
+# Random close packing of monodisperse spheres.
+RANDOM_CLOSE_PACKING = 0.64
+
+
+class Case(_Strict):
+    """One flow-box experiment. Immutable; ``model_dump()`` gives the resolved case."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")] = "case"
+    particles: Particles = Particles()
+    material: Material = Material()
+    wall: Elastic = Elastic()
+    geometry: Geometry = Geometry()
+    run: Run = Run()
+    measure: Measure = Measure()
+    calibration: Calibration = Calibration()
+    mpi_ranks: Annotated[int, Field(ge=1, le=256)] = 1
+
+    @property
+    def bed_volume_m3(self) -> float:
+        """The bed region, box length × thickness × bed height (m³)."""
+        g = self.geometry
+        return g.box_length_d * g.box_thickness_d * g.bed_height_d * self.particles.diameter_m**3
+
+    @model_validator(mode="after")
+    def _affordable(self) -> Case:
+        count = self.particles.count
+        if count > MAX_GRAINS:
+            cpu_h, memory_gb = run_cost(self)
+            raise ValueError(
+                f"particles.count: {count} grains would need about {memory_gb:.3g} GB of memory "
+                f"and {cpu_h:.3g} CPU-hours per run (up to run.max_time_s); demcal takes at "
+                f"most {MAX_GRAINS}"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _serial_clumps(self) -> Case:
+        if self.particles.is_clump and self.mpi_ranks > 1:
+            raise ValueError(
+                "mpi_ranks: this LIGGGHTS build runs multisphere clumps serially only; "
+                f"set mpi_ranks: 1 for shape {self.particles.shape}"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _bed_fits(self) -> Case:
+        # More grains than random close packing cannot lie in the bed, whatever the
+        # insertion does.
+        g = self.geometry
+        grain_volume = grain_shape(self.particles).volume_m3 * self.particles.count
+        fraction = grain_volume / self.bed_volume_m3
+        if fraction > RANDOM_CLOSE_PACKING:
+            raise ValueError(
+                f"particles.count: {self.particles.count} grains need a solid fraction of "
+                f"{fraction:.2f} in the "
+                f"{g.box_length_d:g} d × {g.box_thickness_d:g} d × {g.bed_height_d:g} d bed; "
+                "random close packing is 0.64: raise geometry.bed_height_d or lower "
+                "particles.count"
+            )
+        return self
+
+    def with_values(self, values: Mapping[str, Any], source: str | None = None) -> Case:
+        """This case with each ``key.path`` set to its value, validated again (CaseError
+        naming the key path and ``source``). A value may be a whole section (a mapping).
+
+        The edit starts from the resolved case, so the result is the same whether this
+        case came from a short file or a long one.
+        """
+        data = self.model_dump(mode="json")
+        for path, value in values.items():
+            node = data
+            keys = path.split(".")
+            for depth, key in enumerate(keys[:-1]):
+                child = node.get(key)
+                if not isinstance(child, dict):
+                    raise CaseError(f"{'.'.join(keys[: depth + 1])}: not a section of a case")
+                node = child
+            node[keys[-1]] = _plain(value)
+        where = source or f"{self.name} with " + ", ".join(
+            f"{path} {value!r}" for path, value in values.items()
+        )
+        return case_from_dict(data, where)
+
+
+def _plain(value: Any) -> Any:
+    """A value as the JSON dump of a case holds it (tuples as lists, models as dicts)."""
+    if isinstance(value, BaseModel):
+        return value.model_dump(mode="json")
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _describe_error(error: dict[str, Any]) -> str:
+    loc = ".".join(str(part) for part in error["loc"])
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        valid = _valid_keys(error["loc"][:-1])
+        return f"{loc}: unknown key; valid keys here: {', '.join(valid)}"
+    if kind == "string_pattern_mismatch" and error["loc"] == ("name",):
+        return (
+            f"name: use letters, digits, '_', '.' and '-' (at most 64, not starting with '.'), "
+            f"got {error['input']!r}"
+        )
+    if kind in ("model_type", "dict_type"):
+        valid = _valid_keys(error["loc"])
+        return f"{loc}: must be a section (a mapping) with keys: {', '.join(valid)}"
+    message = error["msg"]
+    if message.startswith("Value error, "):
+        message = message[len("Value error, ") :]
+    prefix = f"{loc}: " if loc else ""
+    if "input" in error and kind != "missing" and not isinstance(error["input"], dict):
+        return f"{prefix}{message} (got {error['input']!r})"
+    return f"{prefix}{message}"
+
+
+def _valid_keys(loc: tuple[Any, ...]) -> list[str]:
+    model: Any = Case
+    for part in loc:
+        field = getattr(model, "model_fields", {}).get(part)
+        if field is None:
+            return []
+        annotation = field.annotation
+        candidates = [annotation, *getattr(annotation, "__args__", ())]
+        model = next(
+            (c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)), None
+        )
+        if model is None:
+            return []
+    return sorted(model.model_fields)
+
+
+def case_from_dict(data: Any, source: str = "case") -> Case:
+    """Validate a parsed case mapping; raise CaseError naming the first bad key path."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise CaseError(f"{source}: a case must be a mapping of keys, got {type(data).__name__}")
+    try:
+        return Case.model_validate(data)
+    except ValidationError as err:
+        errors = err.errors()
+        first = _describe_error(errors[0])
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise CaseError(f"{source}: {first}{more}") from None

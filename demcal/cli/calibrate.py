@@ -1,0 +1,90 @@
+"""`demcal calibrate`: the friction ladder to a target angle, resumable."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from demcal.calibration import CalibrationRequest, calibrate
+from demcal.cli.common import (
+    CasePath,
+    ExecutorOption,
+    JobsOption,
+    JsonOption,
+    RunsOption,
+    SchedulerOption,
+    SetOption,
+    cli_case,
+    executor_kind,
+    out,
+    say,
+    user_errors,
+)
+
+
+def calibrate_command(
+    case_path: CasePath,
+    target: Annotated[float, typer.Option(help="Measured angle of repose to match (°).")],
+    tolerance: Annotated[
+        float | None,
+        typer.Option(help="Tolerance floor (°); the tolerance is max(this, 2 standard errors)."),
+    ] = None,
+    replicates: Annotated[int | None, typer.Option(help="Seeds per rung (default 3).")] = None,
+    max_runs: Annotated[int | None, typer.Option(help="Budget of LIGGGHTS runs (30).")] = None,
+    jobs: JobsOption = 1,
+    out_dir: Annotated[
+        Path | None,
+        typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
+    ] = None,
+    runs_dir: RunsOption = Path("runs"),
+    sets: SetOption = None,
+    fresh: Annotated[bool, typer.Option(help="Start over instead of resuming.")] = False,
+    oversubscribe: Annotated[
+        bool, typer.Option(help="Allow jobs × MPI ranks above the core count.")
+    ] = False,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
+    with user_errors():
+        settings = {
+            "calibration.tolerance_deg": tolerance,
+            "calibration.replicates": replicates,
+            "calibration.max_runs": max_runs,
+        }
+        request = CalibrationRequest(
+            case=cli_case(case_path, sets, settings),
+            target=target,
+            source=str(case_path),
+            out_dir=out_dir,
+            runs_dir=runs_dir,
+            jobs=jobs,
+            fresh=fresh,
+            oversubscribe=oversubscribe,
+            executor=executor_kind(executor),
+            scheduler=scheduler,
+        )
+        summary = calibrate(request, on_progress=say)
+    if as_json:
+        sys.stdout.write(json.dumps(summary, indent=2) + "\n")
+    else:
+        out.print(f"[bold]{summary['status']}[/]: {summary['message']}")
+        out.print(
+            f"  μs_pp {summary['mu_s_pp']:g}  μr_pp {summary['mu_r_pp']:g}  "
+            f"μs_pw {summary['mu_s_pw']:g}  μr_pw {summary['mu_r_pw']:g}"
+            f"  ({summary['rolling_friction_convention']})"
+        )
+        out.print(
+            f"  runs {summary['runs']} · wall time {summary['wall_time_s']:.0f} s · "
+            f"case {summary['calibrated_case']}",
+            markup=False,
+        )
+        for warning in summary["warnings"]:
+            out.print(f"  warning: {warning}", markup=False)
+    if summary["status"] != "converged":
+        raise typer.Exit(1)

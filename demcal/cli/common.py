@@ -1,0 +1,94 @@
+"""What every command shares: the consoles, the option types, turning a DemcalError
+into one line and exit code 2, and the case as the command line gives it."""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+
+from demcal.case import Case, load_case
+from demcal.errors import DemcalError, RunInterrupted, UsageError
+from demcal.executor import ExecutorKind
+from demcal.launch import stop_all_runs
+
+out = Console()
+err = Console(stderr=True)
+
+CasePath = Annotated[Path, typer.Argument(help="Case file (YAML).", show_default=False)]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override a case value: key.path=value (repeatable)."),
+]
+JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout, nothing else.")]
+JobsOption = Annotated[int, typer.Option(help="Runs at once.", min=1)]
+RunsOption = Annotated[Path, typer.Option("--runs", help="Folder of run directories.")]
+ExecutorOption = Annotated[
+    str,
+    typer.Option(
+        "--executor",
+        help="Where runs execute: local (this machine) or dask (workers of --scheduler; "
+        "--runs must be a folder every worker sees).",
+    ),
+]
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option(help="Dask scheduler address, tcp://HOST:PORT (for --executor dask)."),
+]
+RunDirArgument = Annotated[
+    Path, typer.Argument(help="A run directory (runs/HASH).", show_default=False)
+]
+
+INTERRUPTED_EXIT = 130
+
+
+def say(line: str) -> None:
+    """One progress line on stderr, as it is."""
+    err.print(line, markup=False, highlight=False, soft_wrap=True)
+
+
+def _interrupt(signum: int, _frame: object) -> None:
+    # End every LIGGGHTS first: worker threads wait on them, not on this signal.
+    stop_all_runs()
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+@contextlib.contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn a DemcalError into one line on stderr and exit code 2; an interrupt
+    (Ctrl-C, SIGTERM) ends all LIGGGHTS runs and exits 130, keeping what finished."""
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    except (KeyboardInterrupt, RunInterrupted):
+        stop_all_runs()
+        say(
+            "demcal: interrupted: LIGGGHTS stopped; finished runs and the journal are kept, "
+            "run the same command to resume"
+        )
+        raise typer.Exit(INTERRUPTED_EXIT) from None
+    except DemcalError as error:
+        say(f"demcal: error: {error}")
+        raise typer.Exit(2) from None
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def cli_case(path: Path, sets: list[str] | None, values: Mapping[str, Any] | None = None) -> Case:
+    """The case file with its ``--set`` overrides, then the command's own options
+    (``--seed``, ``--np``, …) as typed values; options left unset (None) change nothing."""
+    case = load_case(path, sets or [])
+    given = {key: value for key, value in (values or {}).items() if value is not None}
+    return case.with_values(given, str(path)) if given else case
+
+
+def executor_kind(name: str) -> ExecutorKind:
+    if name not in ("local", "dask"):
+        raise UsageError(f"--executor {name!r}: choose local or dask")
+    return name  # type: ignore[return-value]

@@ -1,0 +1,112 @@
+"""`demcal measure`, `demcal deck` and `demcal check`: look at a dump, a deck, a case."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from demcal.case import load_case
+from demcal.checks import Check, worst
+from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
+from demcal.cli.show import print_angles
+from demcal.deck import render_deck
+from demcal.diagnose import diagnose
+from demcal.dump import read_final_snapshot
+from demcal.errors import SetupError
+from demcal.measurement import bodies, frame_of, reading_of, spheres
+from demcal.render import plot_profiles
+from demcal.repose import ANGLE_KEYS, Frame, measure_heap
+from demcal.scene import plan_scene
+
+
+def measure(
+    dump: Annotated[Path, typer.Argument(help="A LIGGGHTS dump custom file.", show_default=False)],
+    case_path: Annotated[
+        Path | None,
+        typer.Option(
+            "--case", help="Case whose frame and reading to use (default: the reference frame)."
+        ),
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Draw the profiles and flank fits to this PNG.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Measure the four-sided angle of repose of a dumped heap."""
+    with user_errors():
+        snapshot = read_final_snapshot(dump)
+        if case_path is not None:
+            case = load_case(case_path)
+            scene = plan_scene(case)
+            frame, reading, body = frame_of(scene), reading_of(case), bodies(snapshot, scene)
+        else:
+            # clumps are told by their body ids: the count on the plate counts grains
+            has_bodies = "mol" in snapshot.atoms.columns and snapshot.column("mol").any()
+            frame, reading = Frame.reference(), None
+            body = snapshot.column("mol") if has_bodies else None
+        heap = measure_heap(*spheres(snapshot), frame, reading, body)
+        if plot is not None:
+            try:
+                plot_profiles(heap, plot, dump.name)
+            except OSError as error:
+                raise SetupError(f"{plot}: cannot write the plot ({error.strerror})") from None
+    if as_json:
+        sys.stdout.write(json.dumps(heap.summary(), indent=2) + "\n")
+        return
+    print_angles({k: getattr(heap, k) for k in ANGLE_KEYS}, heap.beta_fit_stderr, heap.reading)
+    out.print(f"  grains on plate {heap.n_on_plate}")
+
+
+def deck(case_path: CasePath, sets: SetOption = None) -> None:
+    """Print the rendered LIGGGHTS deck of a case (nothing is run)."""
+    with user_errors():
+        text = render_deck(plan_scene(cli_case(case_path, sets)))
+    sys.stdout.write(text)
+
+
+def check(
+    case_path: CasePath,
+    sets: SetOption = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    as_json: JsonOption = False,
+) -> None:
+    """Numerical checks of a case, and of its finished run if it has one; exit 1 on a fail."""
+    with user_errors():
+        diagnosis = diagnose(cli_case(case_path, sets), out_dir)
+    if as_json:
+        data = {
+            "run_dir": str(diagnosis.run_dir),
+            "status": diagnosis.status,
+            "before": [c.as_dict() for c in diagnosis.before],
+            "after": None if diagnosis.after is None else [c.as_dict() for c in diagnosis.after],
+        }
+        sys.stdout.write(json.dumps(data, indent=2) + "\n")
+    else:
+        _print_checks("before the run", diagnosis.before)
+        if diagnosis.after is not None:
+            _print_checks(f"the run in {diagnosis.run_dir}", diagnosis.after)
+        else:
+            out.print(f"no finished run of this case in {out_dir}", markup=False)
+    if worst(diagnosis.before + (diagnosis.after or [])) == "fail":
+        raise typer.Exit(1)
+
+
+def _print_checks(title: str, checks: list[Check]) -> None:
+    out.print(f"{title}:", markup=False)
+    table = Table(box=None, padding=(0, 2))
+    for column in ("check", "value", "warn >", "fail >", ""):
+        table.add_column(column, justify="left" if column in ("check", "") else "right")
+    for c in checks:
+        colour = {"pass": "green", "warn": "yellow", "fail": "red"}[c.verdict]
+        table.add_row(
+            c.name, f"{c.value:.3g}", f"{c.warn_above:g}", f"{c.fail_above:g}",
+            f"[{colour}]{c.verdict}[/]",
+        )  # fmt: skip
+    out.print(table)

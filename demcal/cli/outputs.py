@@ -1,0 +1,85 @@
+"""`demcal render`, `export`, `report` and `shapes`: pictures, VTK, HTML, the shapes."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from demcal.cli.common import JsonOption, RunDirArgument, out, user_errors
+from demcal.export import export_run
+from demcal.render import render_heap
+from demcal.report_html import write_report
+from demcal.shapes import shape_table
+
+
+def render(
+    run_dir: RunDirArgument,
+    out_png: Annotated[
+        Path | None, typer.Option("--out", help="PNG to write (default RUN_DIR/heap.png).")
+    ] = None,
+) -> None:
+    """Draw a run's final heap with its fitted flanks and four angles (off-screen)."""
+    with user_errors():
+        path = render_heap(run_dir, out_png)
+    out.print(str(path), markup=False)
+
+
+def export(
+    run_dir: RunDirArgument,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", help="Folder for the VTK files (default RUN_DIR/vtk).")
+    ] = None,
+) -> None:
+    """Write a run's grains (final state and any time series) and box as VTK for ParaView."""
+    with user_errors():
+        paths = export_run(run_dir, out_dir)
+    out.print(f"{len(paths)} files in {paths[0].parent}", markup=False)
+
+
+def report(
+    folder: Annotated[
+        Path,
+        typer.Argument(
+            help="A run directory, calibration folder or study folder.", show_default=False
+        ),
+    ],
+    out_html: Annotated[
+        Path | None, typer.Option("--out", help="HTML file (default FOLDER/report.html).")
+    ] = None,
+) -> None:
+    """One self-contained HTML page of a run, a calibration or a study."""
+    with user_errors():
+        path = write_report(folder, out_html)
+    out.print(str(path), markup=False)
+
+
+def shapes(as_json: JsonOption = False) -> None:
+    """List the particle-shape library against the thesis's Tables 4.14–4.16."""
+    rows = shape_table()
+    if as_json:
+        sys.stdout.write(json.dumps(rows, indent=2) + "\n")
+        return
+    out.print(
+        "  volume V (mm³), surface S (mm²), sphericity ψ; thesis: Santos 2013 Tables 4.14–4.16"
+    )
+    table = Table(box=None, padding=(0, 1))
+    for column in ("shape", "n", "V", "S", "ψ", "thesis V", "thesis S", "thesis ψ", "how"):
+        table.add_column(column, justify="left" if column in ("shape", "how") else "right")
+    for row in rows:
+        table.add_row(
+            str(row["shape"]),
+            str(row["n_spheres"]),
+            f"{row['volume_mm3']:.2f}",
+            f"{row['surface_mm2']:.2f}",
+            f"{row['sphericity']:.3f}",
+            f"{row['thesis_volume_mm3']:.2f}",
+            f"{row['thesis_surface_mm2']:.2f}",
+            f"{row['thesis_sphericity']:.2f}",
+            "exact" if row["method"] == "exact" else "MC",
+        )
+    out.print(table)

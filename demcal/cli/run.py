@@ -1,0 +1,97 @@
+"""`demcal run`: one flow-box simulation, its four angles, β and its pictures."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn
+
+from demcal.case import Case
+from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, err, out, user_errors
+from demcal.cli.show import print_angles
+from demcal.errors import DemcalError
+from demcal.render import plot_profiles, render_heap
+from demcal.result import RunResult
+from demcal.rundir import RunDir
+from demcal.runner import run_case
+
+
+def run(
+    case_path: CasePath,
+    seed: Annotated[int | None, typer.Option(help="Random seed (run.seed).")] = None,
+    sets: SetOption = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(
+        "runs"
+    ),
+    np: Annotated[int | None, typer.Option("--np", help="MPI ranks (mpi_ranks).")] = None,
+    plot: Annotated[
+        bool, typer.Option(help="Draw the profiles and flank fits to RUN_DIR/profile.png.")
+    ] = True,
+    render: Annotated[
+        bool, typer.Option(help="Draw the final heap (pyvista) to RUN_DIR/heap.png.")
+    ] = True,
+    as_json: JsonOption = False,
+) -> None:
+    """Run one flow-box simulation and measure the four-sided angle of repose."""
+    pictures: dict[str, str] = {}
+    with user_errors():
+        case = cli_case(case_path, sets, {"run.seed": seed, "mpi_ranks": np})
+        result = _run_with_progress(case, out_dir, show=not as_json and err.is_terminal)
+        if plot and result.heap is not None:
+            path = plot_profiles(result.heap, result.path / "profile.png", case.name)
+            pictures["profile_png"] = str(path)
+        if render and RunDir(result.path).final_dump.exists():
+            try:
+                pictures["heap_png"] = str(render_heap(result.path))
+            except DemcalError as error:  # the run stands; only its picture is missing
+                pictures["heap_png_error"] = str(error)
+    if as_json:
+        shown = {**result.stored(), "cached": result.cached, **pictures}
+        sys.stdout.write(json.dumps(shown, indent=2) + "\n")
+    else:
+        _print_run(case, result, pictures)
+    if not result.ok:
+        raise typer.Exit(1)
+
+
+def _run_with_progress(case: Case, out_dir: Path, show: bool) -> RunResult:
+    if not show:
+        return run_case(case, out_dir)
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:.2f} / {task.total:.0f} s simulated · {task.fields[stage]}"),
+    )
+    with Progress(*columns, console=err, transient=True) as progress:
+        task = progress.add_task(case.name, total=case.run.max_time_s, stage="start")
+
+        def update(sim_time: float, stage: str) -> None:
+            progress.update(task, completed=sim_time, stage=stage)
+
+        return run_case(case, out_dir, on_progress=update)
+
+
+def _print_run(case: Case, result: RunResult, pictures: dict[str, str]) -> None:
+    cached = " (cached)" if result.cached else ""
+    out.print(f"{case.name}  seed {result.seed}  status [bold]{result.status}[/]{cached}")
+    out.print(f"  {result.message}", markup=False)
+    if result.rerun_because and not result.cached:
+        out.print(f"  earlier result not reused: {result.rerun_because}", markup=False)
+    if result.ok:
+        print_angles(result.angles(), result.beta_fit_stderr, result.reading, result.readings)
+        out.print(
+            f"  grains on plate {result.n_on_plate} of {result.n_particles}"
+            f" · simulated {result.simulated_time_s or 0.0:.2f} s · Δt {result.time_step_s:.3g} s"
+            f" ({case.run.time_step_fraction:g} T_R)"
+        )
+    out.print(f"  wall time {result.wall_time_s:.1f} s (LIGGGHTS {result.liggghts_wall_s:.1f} s)")
+    lines = {"run directory": result.run_dir, "profiles and fits": pictures.get("profile_png"),
+             "heap picture": pictures.get("heap_png"),
+             "no heap picture:": pictures.get("heap_png_error")}  # fmt: skip
+    for label, value in lines.items():
+        if value:
+            out.print(f"  {label} {value}", markup=False, soft_wrap=True)

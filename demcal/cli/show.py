@@ -1,0 +1,46 @@
+"""The angles as a person reads them: the four flanks, their means and β."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from rich.table import Table
+
+from demcal.cli.common import out
+from demcal.formatting import cell
+from demcal.repose import Reading
+from demcal.result import ReadingAngles
+
+
+def print_angles(
+    angles: Mapping[str, float | None],
+    fit_stderr: float | None,
+    reading: Reading | None,
+    readings: Mapping[str, ReadingAngles] | None = None,
+) -> None:
+    """The flank table, β with its fit error, and β under each comparison reading."""
+    method = reading.method if reading is not None else "?"
+    if reading is not None and method == "fit":
+        method = f"fit over {reading.band[0]:g}–{reading.band[1]:g} of the heap height"
+    out.print(f"  angle of repose (°), reading: {method}")
+    table = Table(box=None, padding=(0, 2))
+    for column, justify in (("flank", "left"), ("front", "right"), ("back", "right"),
+                            ("mean", "right")):  # fmt: skip
+        table.add_column(column, justify=justify)  # type: ignore[arg-type]
+    for side in ("left", "right"):
+        table.add_row(
+            side,
+            cell(angles[f"beta_{side}_front"], ".1f"),
+            cell(angles[f"beta_{side}_back"], ".1f"),
+            cell(angles[f"beta_{side}"], ".1f"),
+        )
+    out.print(table)
+    shown = f" ± {fit_stderr:.1f} (flank fits)" if fit_stderr is not None else ""
+    out.print(f"  [bold]β = {cell(angles['beta'], '.1f')}°[/]{shown}")
+    others = [
+        f"{name} {cell(values.beta, '.1f')}°"
+        for name, values in (readings or {}).items()
+        if values.beta is not None
+    ]
+    if others:
+        out.print(f"  readings of this heap: {', '.join(others)}", markup=False)

@@ -1,0 +1,140 @@
+"""`demcal study sweep | fidelity | validate`: studies over many runs."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from demcal.case.overrides import parse_vary
+from demcal.cli.common import (
+    CasePath,
+    ExecutorOption,
+    JobsOption,
+    JsonOption,
+    RunsOption,
+    SchedulerOption,
+    SetOption,
+    cli_case,
+    executor_kind,
+    out,
+    say,
+    user_errors,
+)
+from demcal.executor import make_executor
+from demcal.fidelity import FidelityRequest, run_fidelity
+from demcal.formatting import cell
+from demcal.study import StudyRuns
+from demcal.sweep import SweepRequest, run_sweep
+from demcal.validation import validate
+
+study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
+OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (default studies/…).")]
+
+
+@study_app.command("sweep")
+def sweep_command(
+    case_path: CasePath,
+    vary: Annotated[
+        list[str], typer.Option(help="KEY=V1,V2,... : a case key and its values (repeatable).")
+    ],
+    seeds: Annotated[int, typer.Option(help="Seeds per value.", min=1)] = 3,
+    jobs: JobsOption = 1,
+    out_dir: OutOption = None,
+    runs_dir: RunsOption = Path("runs"),
+    sets: SetOption = None,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
+    as_json: JsonOption = False,
+) -> None:
+    """One-factor sweeps: β (mean ± stderr over seeds) for each value of each key."""
+    with user_errors():
+        request = SweepRequest(
+            case=cli_case(case_path, sets),
+            vary=tuple((key, tuple(values)) for key, values in map(parse_vary, vary)),
+            seeds=seeds, out_dir=out_dir, runs_dir=runs_dir, jobs=jobs,
+            executor=executor_kind(executor), scheduler=scheduler,
+        )  # fmt: skip
+        outcome = run_sweep(request, on_progress=say)
+    table = outcome.table
+    if as_json:
+        sys.stdout.write(table.to_json(orient="records", indent=2) + "\n")
+        return
+    shown = Table(box=None, padding=(0, 2))
+    for column in ("key", "value", "β", "± seeds", "± fit", "E", "sd", "n", "wall s", "statuses"):
+        shown.add_column(column)
+    for _, row in table.iterrows():
+        shown.add_row(
+            row["key"], str(row["value"]),
+            *(cell(row[k], ".1f") for k in
+              ("beta_mean", "beta_stderr", "beta_fit_error", "beta_error", "beta_sd")),
+            str(row["n_seeds"]), f"{row['wall_time_s']:.0f}", row["statuses"],
+        )  # fmt: skip
+    out.print(shown)
+    out.print(f"  {outcome.folder / 'sweep.csv'} · {outcome.folder / 'sweep.png'}", markup=False)
+
+
+@study_app.command("fidelity")
+def fidelity_command(
+    case_path: CasePath,
+    seeds: Annotated[
+        int, typer.Option(help="Seeds per setting (the reference gets 2×).", min=1)
+    ] = 3,
+    knob: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="KEY=V1,V2,... with the most careful value first (repeatable); default: time "
+            "step, rest threshold and hold, fixed end times, rest-check and dump intervals, "
+            "MPI ranks, and scale."
+        ),
+    ] = None,
+    jobs: JobsOption = 1,
+    out_dir: OutOption = None,
+    runs_dir: RunsOption = Path("runs"),
+    sets: SetOption = None,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Error in β against run time for each knob, around the most careful setting."""
+    with user_errors():
+        knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob or [])}
+        request = FidelityRequest(
+            case=cli_case(case_path, sets), seeds=seeds, knobs=knobs or None, out_dir=out_dir,
+            runs_dir=runs_dir, jobs=jobs, executor=executor_kind(executor), scheduler=scheduler,
+        )  # fmt: skip
+        outcome = run_fidelity(request, on_progress=say)
+    if as_json:
+        rows = json.loads(outcome.table.to_json(orient="records"))
+        shown = json.dumps({"reference": outcome.reference, "rows": rows}, indent=2, default=str)
+        sys.stdout.write(shown + "\n")
+        return
+    out.print(outcome.markdown.read_text(encoding="utf-8"), markup=False)
+
+
+@study_app.command("validate")
+def validate_command(
+    case_path: CasePath,
+    zhou: Annotated[
+        Path,
+        typer.Option(help="Zhou et al. (2002)'s parameter table, zhou2002_dem_parameters.csv."),
+    ],
+    docs: Annotated[Path, typer.Option(help="Folder for validation.md and its figures.")] = Path(
+        "docs"
+    ),
+    seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
+    jobs: JobsOption = 2,
+    runs_dir: RunsOption = Path("runs"),
+    sets: SetOption = None,
+) -> None:
+    """demcal against the literature: sweeps against Zhou's trends, the conventions, the
+    readings and the friction pairs of the cache, written to DOCS/validation.md."""
+    with user_errors():
+        case = cli_case(case_path, sets)
+        with make_executor("local", runs_dir, jobs) as pool:
+            path = validate(case, zhou, docs, pool, runs_dir, seeds, StudyRuns(say), case_path.name)
+    out.print(str(path), markup=False)
