@@ -154,3 +154,21 @@ def test_overrides_apply_and_validate(tmp_path: Path):
 def test_malformed_overrides(assignment, hint):
     with pytest.raises(CaseError, match=hint):
         case_from_dict(apply_override({"particles": {"count": 5}}, assignment), "c")
+
+
+def test_with_values_is_a_typed_edit_that_validates_again():
+    base = load_case(CASES / "smoke.yaml")
+    changed = base.with_values({"material.static_friction.pp": 0.6, "run.seed": 7})
+    assert changed.material.static_friction.pp == 0.6 and changed.run.seed == 7
+    assert base.material.static_friction.pp == 0.4 and base.run.seed == 1  # base untouched
+    assert changed.with_values({"material.static_friction.pp": 0.4, "run.seed": 1}) == base
+    section = base.with_values(
+        {"material.rolling_friction": {"convention": "liggghts", "pp": 0.05, "pw": 0.1}}
+    )
+    assert section.material.rolling_friction.convention == "liggghts"
+    with pytest.raises(CaseError, match=r"material\.static_friction\.pp: .*greater than or equal"):
+        base.with_values({"material.static_friction.pp": -1.0})
+    with pytest.raises(CaseError, match="material.nope: not a section"):
+        base.with_values({"material.nope.pp": 1.0})
+    with pytest.raises(CaseError, match="unknown key"):
+        base.with_values({"material.static_friction.pq": 1.0})

@@ -1,10 +1,14 @@
 """Tiny real LIGGGHTS runs of each kind of deck: clumps, cohesion with a size distribution."""
 
+import json
 from pathlib import Path
 
 import pyvista as pv
+import yaml
+from typer.testing import CliRunner
 
 from demcal.case import load_case
+from demcal.cli import app
 from demcal.dump import read_final_snapshot
 from demcal.export import export_run
 from demcal.render import render_heap
@@ -13,6 +17,14 @@ from demcal.runner import run_case
 
 from .conftest import CASES
 from .pictures import picture_stats
+
+
+def write_case(path: Path, overrides: list[str]) -> Path:
+    """The smoke case with ``overrides`` as a case file of its own."""
+    case = load_case(CASES / "smoke.yaml", overrides)
+    path.write_text(yaml.safe_dump(case.model_dump(mode="json", exclude_defaults=True)))
+    return path
+
 
 # Clumps jam in the smoke box's 3 d gates; a 24 d box with a 14 d plate has 5 d gates.
 CLUMP_SMOKE = [
@@ -41,6 +53,15 @@ def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
     assert picture["spread"] > 0.1 and picture["colours"] > 500
     exported = pv.read(export_run(result.run_dir, tmp_path / "vtk")[0])
     assert sorted(set(exported.point_data["body"])) == sorted(set(bodies.astype(int)))
+    # `demcal measure` of the same dump counts grains on the plate (clumps), not spheres
+    dump = str(RunDir(result.path).final_dump)
+    case_file = write_case(tmp_path / "c.yaml", CLUMP_SMOKE)
+    measured = CliRunner().invoke(app, ["measure", dump, "--case", str(case_file), "--json"])
+    assert measured.exit_code == 0, measured.output
+    assert json.loads(measured.stdout)["n_on_plate"] == result.n_on_plate
+    bare = CliRunner().invoke(app, ["measure", dump, "--json"])
+    assert bare.exit_code == 0, bare.output  # no case: the body ids still tell the clumps
+    assert json.loads(bare.stdout)["n_on_plate"] <= len(set(bodies))
 
 
 def test_cohesive_polydisperse_spheres_run(tmp_path: Path):
