@@ -1,5 +1,5 @@
-# A tiny flow box for tests and CI: 320 glass spheres of 10 mm in a
-# 24 d × 3 d × 16 d box with an 18 d plate (3 d gates); the material of
+# A tiny flow box for tests and CI: 400 glass spheres of 10 mm in a
+# 24 d × 4 d × 16 d box with an 18 d plate (3 d gates); the material of
 # glass_spheres.yaml. The plate is long enough for a heap about four grains
 # high, so each flank still has a slope to fit; shorter stages keep the run
 # to a few seconds of wall time.

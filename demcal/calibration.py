@@ -12,7 +12,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -30,6 +29,7 @@ from demcal.executor import ExecutorKind, make_executor
 from demcal.journal import Journal
 from demcal.locks import folder_lock
 from demcal.physics import flank_fit_points
+from demcal.profile import check_cores
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
 from demcal.uncertainty import beta_error
 
@@ -71,58 +71,61 @@ def calibrate(
     settings = friction.base.calibration
     if not 0.0 < request.target < 90.0:
         raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
-    cores = os.cpu_count() or 1
-    local = request.executor == "local"
-    if local and request.jobs * friction.base.mpi_ranks > cores and not request.oversubscribe:
-        raise UsageError(
-            f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks} exceeds the {cores} "
-            "cores of this machine (add --oversubscribe to insist)"
+    if request.executor == "local":
+        check_cores(
+            request.jobs * friction.base.mpi_ranks,
+            request.oversubscribe,
+            f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks}",
         )
     warnings = scene_warnings(friction.base, request.target)
     for warning in warnings:
         if on_progress is not None:
             on_progress(f"warning: {warning}")
     out = request.out_dir or default_out_dir(friction.base.name, request.target)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise SetupError(
-            f"{out}: cannot create the calibration directory ({err.strerror})"
-        ) from None
-    with folder_lock(out, 0.0, "another demcal is running this calibration; wait for it"):
-        journal = Journal(out / JOURNAL)
-        header = _header(friction.base, request.target)
-        if request.fresh:
-            (out / JOURNAL).unlink(missing_ok=True)
-            for name in OUTPUTS:
-                (out / name).unlink(missing_ok=True)
-        old, _ = journal.read()
-        if old is None:
-            journal.append(header)
-        elif old.get("case_sha256") != header["case_sha256"] or old.get("target") != request.target:
-            raise UsageError(
-                f"{out / JOURNAL} belongs to another calibration (target {old.get('target')}°, "
-                "or another case); pass --fresh to start over or choose another --out"
+    say = on_progress or (lambda _line: None)
+    # the executor is checked (and a Dask scheduler reached) before anything is written
+    with make_executor(
+        request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
+    ) as executor:
+        _make_folder(out)
+        with folder_lock(out, 0.0, "another demcal is running this calibration; wait for it"):
+            journal = _open_journal(out, friction.base, request)
+            say(
+                f"calibrating {friction.base.name} to {request.target:g}° in {out}: the friction "
+                f"ladder, {settings.replicates} seeds a rung ({settings.scout_seeds} to scout), "
+                f"at most {settings.max_runs} LIGGGHTS runs, {executor.slots} at a time, runs "
+                f"in {request.runs_dir}"
             )
+            ladder: Ladder | None = None
 
-        def report_run(point: Point, record: dict[str, Any], executed: int) -> None:
-            if on_progress is None:
-                return
-            rung = len(ladder.rungs) + 1  # runs start inside ladder.run(), after it exists
-            beta = record["beta"]
-            shown = f"{beta:.2f}°" if beta is not None else record["status"]
-            on_progress(
-                f"rung {rung}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed {record['seed']}: "
-                f"{shown}{' (cached)' if record['cached'] else ''}"
-                f" · runs {executed}/{settings.max_runs}"
-            )
+            def rung() -> int:  # runs start inside ladder.run(), after it exists
+                return (len(ladder.rungs) if ladder is not None else 0) + 1
 
-        with make_executor(
-            request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
-        ) as executor:
+            def report_start(point: Point, seed: int, executed: int) -> None:
+                say(
+                    f"rung {rung()}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed {seed}: "
+                    f"started · runs {executed}/{settings.max_runs}"
+                )
+
+            def report_run(point: Point, record: dict[str, Any], executed: int) -> None:
+                beta = record["beta"]
+                shown = f"{beta:.2f}°" if beta is not None else record["status"]
+                wall = "cached" if record["cached"] else f"{record['wall_time_s']:.0f} s"
+                say(
+                    f"rung {rung()}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed "
+                    f"{record['seed']}: {shown} ({wall}) · runs {executed}/{settings.max_runs}"
+                )
+
+            def report_wait(in_flight: int) -> None:
+                say(
+                    f"rung {rung()}: {in_flight} run(s) in flight · "
+                    f"{time.monotonic() - started:.0f} s elapsed"
+                )
+
             evaluator = Evaluator(
-                friction, executor, journal, max_runs=settings.max_runs, on_run=report_run
-            )
+                friction, executor, journal, max_runs=settings.max_runs, on_run=report_run,
+                on_start=report_start, on_wait=report_wait,
+            )  # fmt: skip
             ladder = Ladder(
                 target=request.target,
                 start=friction.start,
@@ -132,7 +135,35 @@ def calibrate(
                 evaluate=evaluator,
             )
             outcome = ladder.run()
-        return _write_outputs(out, friction, outcome, request, evaluator, started, warnings)
+            return _write_outputs(out, friction, outcome, request, evaluator, started, warnings)
+
+
+def _make_folder(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SetupError(
+            f"{out}: cannot create the calibration directory ({err.strerror})"
+        ) from None
+
+
+def _open_journal(out: Path, case: Case, request: CalibrationRequest) -> Journal:
+    """The folder's journal, started or resumed; another calibration's is refused."""
+    journal = Journal(out / JOURNAL)
+    if request.fresh:
+        (out / JOURNAL).unlink(missing_ok=True)
+        for name in OUTPUTS:
+            (out / name).unlink(missing_ok=True)
+    header = _header(case, request.target)
+    old, _ = journal.read()
+    if old is None:
+        journal.append(header)
+    elif old.get("case_sha256") != header["case_sha256"] or old.get("target") != request.target:
+        raise UsageError(
+            f"{out / JOURNAL} belongs to another calibration (target {old.get('target')}°, "
+            "or another case); pass --fresh to start over or choose another --out"
+        )
+    return journal
 
 
 # Fewer expected points per flank than this and the fit's slope rests on a handful of

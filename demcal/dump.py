@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from demcal.errors import DumpError
+from demcal.inputs import MAX_DUMP_BYTES, read_text
 
 
 @dataclass(frozen=True)
@@ -96,18 +97,19 @@ def _parse_atoms(rows: list[str], columns: list[str], source: str, first_line: i
         ) from None
     if len(frame) != len(rows) or frame.isna().any().any():
         raise DumpError(f"{source}: atom lines from line {first_line + 1} have missing values")
+    if not np.isfinite(frame.to_numpy()).all():
+        raise DumpError(f"{source}: atom lines from line {first_line + 1} hold inf or nan")
+    if "radius" in frame and (frame["radius"] <= 0).any():
+        raise DumpError(f"{source}: atom lines from line {first_line + 1} hold a radius ≤ 0")
     return frame
 
 
 def read_dump(path: str | Path) -> list[Snapshot]:
     """Every snapshot of a dump file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="ascii")
-    except FileNotFoundError:
-        raise DumpError(f"{path}: no such dump file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise DumpError(f"{path}: cannot read dump ({err})") from None
+    if not path.exists():
+        raise DumpError(f"{path}: no such dump file")
+    text = read_text(path, "dump", MAX_DUMP_BYTES, DumpError)
     return parse_dump(text, str(path))
 
 

@@ -30,6 +30,10 @@ ZHOU_ROLLING_WALL_RATIO = 2.0
 
 RunPoint = Callable[[Case], RunResult]
 OnRun = Callable[[Point, dict[str, Any], int], None]
+OnStart = Callable[[Point, int, int], None]
+OnWait = Callable[[int], None]
+# While runs are in flight, the evaluator says so at least this often (wall seconds).
+HEARTBEAT_S = 4.0
 
 
 @dataclass(frozen=True)
@@ -102,12 +106,16 @@ class Evaluator:
         journal: Journal,
         max_runs: int,
         on_run: OnRun | None = None,
+        on_start: OnStart | None = None,
+        on_wait: OnWait | None = None,
     ) -> None:
         self.friction = friction
         self.executor = executor
         self.journal = journal
         self.max_runs = max_runs
         self.on_run = on_run
+        self.on_start = on_start
+        self.on_wait = on_wait
         _, records = journal.read()
         self.known: dict[tuple[str, int], dict[str, Any]] = {
             (r["point"], int(r["seed"])): r for r in records if r.get("kind") == "run"
@@ -143,9 +151,13 @@ class Evaluator:
                     self.executed_now += 1
                     case = self.friction.case_at(point, seed, ranks)
                     running[self.executor.submit(case)] = seed
+                    if self.on_start is not None:
+                        self.on_start(point, seed, self.executed)
                 if not running:
                     continue
-                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                done, _ = wait(running, timeout=HEARTBEAT_S, return_when=FIRST_COMPLETED)
+                if not done and self.on_wait is not None:
+                    self.on_wait(len(running))
                 for future in done:
                     seed = running.pop(future)
                     record = self._record(point, seed, future.result())

@@ -15,6 +15,8 @@ from typing import Any
 
 from demcal.atomic import write_through_temporary
 from demcal.dump import read_dump
+from demcal.errors import SetupError
+from demcal.output_paths import output_dir
 from demcal.rundir import RunDir
 from demcal.scene import plan_scene
 from demcal.scene3d import box_meshes, grains_mesh
@@ -25,10 +27,13 @@ EXPORT_FOLDER = "vtk"
 def export_run(run_dir: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     """Write the VTK files of a run (see the module docstring); return their paths."""
     folder = RunDir(Path(run_dir))
+    out = output_dir(out_dir) if out_dir is not None else folder.path / EXPORT_FOLDER
     scene = plan_scene(folder.load().case)
-    final = read_dump(folder.final_dump)[-1]
-    out = Path(out_dir) if out_dir is not None else folder.path / EXPORT_FOLDER
-    out.mkdir(parents=True, exist_ok=True)
+    final = read_dump(folder.final_dump)[-1]  # DumpError before any folder is made
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SetupError(f"{out}: cannot create the VTK folder ({err.strerror})") from None
     written = [_save(grains_mesh(final), out / "grains_final.vtp")]
     for path in folder.series_dumps():  # each named by its step below
         for snapshot in read_dump(path):

@@ -13,6 +13,10 @@ from pathlib import Path
 from typing import Any
 
 from demcal.errors import ReadError, SetupError
+from demcal.inputs import read_text
+
+# A journal line is a few hundred bytes; a million of them is no calibration's.
+MAX_JOURNAL_BYTES = 500_000_000
 
 
 class Journal:
@@ -24,11 +28,11 @@ class Journal:
 
     def read(self) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
         """(header, records); a torn last line is skipped."""
-        if not self.path.exists():
+        if not os.path.lexists(self.path):
             return None, []
         header: dict[str, Any] | None = None
         records: list[dict[str, Any]] = []
-        lines = self.path.read_text(encoding="utf-8").splitlines()
+        lines = read_text(self.path, "journal", MAX_JOURNAL_BYTES).splitlines()
         for number, line in enumerate(lines, start=1):
             try:
                 entry = json.loads(line)

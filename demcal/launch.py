@@ -22,7 +22,18 @@ SCREEN_NAME = "screen.txt"
 # How long LIGGGHTS gets to end after SIGTERM before it is killed.
 TERM_GRACE_S = 5.0
 
-Progress = Callable[[float, str], None]
+
+@dataclass(frozen=True)
+class RunProgress:
+    """How far a running LIGGGHTS has come, as its screen tells it."""
+
+    stage: str  # fill, settle, gates, rest (or start, before the first marker)
+    simulated_s: float
+    on_plate: int | None  # grains on the plate at the latest rest check
+    elapsed_s: float  # wall time since LIGGGHTS started
+
+
+Progress = Callable[[RunProgress], None]
 
 
 @dataclass(frozen=True)
@@ -72,11 +83,15 @@ def execute(
     run_dir: Path,
     wall_clock_limit_s: float,
     on_progress: Progress | None = None,
+    time_step_s: float = 0.0,
+    grains_per_atom: int = 1,
 ) -> Execution:
     """Run ``command`` in ``run_dir`` and wait for it (see the module docstring).
 
-    Raises SetupError when the command cannot start, RunInterrupted when demcal was
-    told to stop while it ran.
+    ``on_progress`` hears of every marker and thermo row (simulated time = step ×
+    ``time_step_s``; spheres on the plate / ``grains_per_atom`` grains). Raises
+    SetupError when the command cannot start, RunInterrupted when demcal was told to
+    stop while it ran.
     """
     scan = LogScan()
     start = time.monotonic()
@@ -102,10 +117,20 @@ def execute(
         with open(run_dir / SCREEN_NAME, "w", encoding="utf-8") as screen:
             for line in process.stdout:
                 screen.write(line)
+                was_step = scan.last_step
                 in_thermo = scan_line(scan, line, in_thermo)
-                if on_progress is not None and line.startswith("DEMCAL "):
-                    latest = scan.checks[-1].time_s if scan.checks else 0.0
-                    on_progress(latest, scan.stage or "")
+                if on_progress is not None and (
+                    line.startswith("DEMCAL ") or scan.last_step != was_step
+                ):
+                    plate = scan.checks[-1].on_plate // grains_per_atom if scan.checks else None
+                    on_progress(
+                        RunProgress(
+                            stage=scan.stage or "start",
+                            simulated_s=scan.last_step * time_step_s,
+                            on_plate=plate,
+                            elapsed_s=time.monotonic() - start,
+                        )
+                    )
 
     reader = threading.Thread(target=pump, daemon=True)
     reader.start()

@@ -56,6 +56,7 @@ class LogScan:
     done: bool = False
     thermo_ke_per_atom_max_j: float = 0.0
     non_finite_thermo: bool = False
+    last_step: int = 0  # the latest thermo row's step: how far the run has come
 
 
 def _float(text: str) -> float:
@@ -86,6 +87,7 @@ def scan_line(scan: LogScan, line: str, in_thermo: bool) -> bool:
         return True
     if in_thermo:
         if m := _THERMO_ROW.match(line):
+            scan.last_step = max(scan.last_step, int(m[1]))
             atoms, ke = int(m[2]), _float(m[3])
             if not math.isfinite(ke):
                 scan.non_finite_thermo = True

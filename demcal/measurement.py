@@ -11,6 +11,7 @@ import numpy as np
 
 from demcal.case import Case
 from demcal.dump import Snapshot, read_final_snapshot
+from demcal.errors import MeasureError
 from demcal.repose import Frame, Reading, ReposeResult, compare_readings, measure_heap, reading_name
 from demcal.scene import Scene
 
@@ -63,6 +64,24 @@ def spheres(snapshot: Snapshot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
 def bodies(snapshot: Snapshot, scene: Scene) -> np.ndarray | None:
     """The clump each sphere belongs to (None for single spheres)."""
     return snapshot.column("mol") if scene.grain.multisphere else None
+
+
+def check_fits(snapshot: Snapshot, scene: Scene, source: str) -> None:
+    """MeasureError unless every sphere of the snapshot lies in the scene's box (within
+    one diameter): a dump of another box would be measured in the wrong frame."""
+    x, y, z, _ = spheres(snapshot)
+    b, d = scene.box, scene.diameter_m
+    outside = (
+        (x < b.x_min - d) | (x > b.x_max + d)
+        | (y < b.y_front - d) | (y > b.y_back + d)
+        | (z < b.catch_z - d) | (z > b.z_top + d)
+    )  # fmt: skip
+    if outside.any():
+        raise MeasureError(
+            f"{source}: {int(outside.sum())} of {len(x)} spheres lie outside this case's box "
+            f"(x {b.x_min:g} to {b.x_max:g} m, y {b.y_front:g} to {b.y_back:g} m, z "
+            f"{b.catch_z:g} to {b.z_top:g} m): the dump is of another box; pass its own --case"
+        )
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from demcal.errors import SetupError
+from demcal.errors import SetupError, UsageError
+from demcal.inputs import MAX_CONFIG_BYTES, read_text
 
 CONFIG_ENV = "DEMCAL_CONFIG"
 
@@ -34,7 +35,10 @@ class Profile:
     def command(self, deck: str, ranks: int) -> list[str]:
         """The command line that runs ``deck`` (a file name in the run directory)."""
         self._require(self.liggghts[0], "LIGGGHTS")
-        run = [*self.liggghts, "-in", deck]
+        # LIGGGHTS' screen goes to a pipe, which C stdio fills 4 kB at a time: line
+        # buffering lets progress arrive as it is printed (coreutils' stdbuf).
+        unbuffered = ["stdbuf", "-oL"] if shutil.which("stdbuf") else []
+        run = [*unbuffered, *self.liggghts, "-in", deck]
         if ranks <= 1:
             return run
         self._require(self.mpirun[0], "mpirun")
@@ -64,14 +68,15 @@ def config_path() -> Path:
 def load_profile() -> Profile:
     """The profile from the user config file, or the Debian defaults."""
     path = config_path()
-    if not path.is_file():
+    if not os.path.lexists(path):
         if os.environ.get(CONFIG_ENV):
             raise SetupError(f"{path}: ${CONFIG_ENV} names a config file that does not exist")
         return Profile()
+    text = read_text(path, "config file", MAX_CONFIG_BYTES, SetupError)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
-        raise SetupError(f"{path}: unreadable config ({err})") from None
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise SetupError(f"{path}: not a valid TOML config ({err})") from None
     section = data.get("profile", {})
     if not isinstance(section, dict):
         raise SetupError(f"{path}: [profile] must be a table")
@@ -92,3 +97,14 @@ def load_profile() -> Profile:
                 raise SetupError(f"{path}: profile.{key} must be a non-empty list of strings")
             values[key] = tuple(value)
     return Profile(**values)
+
+
+def check_cores(ranks: int, oversubscribe: bool, what: str) -> None:
+    """Refuse more MPI ranks in flight (``what``: how they add up) than this machine has
+    cores, unless ``--oversubscribe`` insists (UsageError)."""
+    cores = os.cpu_count() or 1
+    if ranks > cores and not oversubscribe:
+        raise UsageError(
+            f"{what} = {ranks} MPI ranks exceeds the {cores} cores of this machine "
+            "(add --oversubscribe to insist)"
+        )

@@ -11,6 +11,7 @@ from demcal.atomic import write_through_temporary
 from demcal.dump import Snapshot, read_final_snapshot
 from demcal.errors import ReadError
 from demcal.figures import pyplot, save_figure
+from demcal.output_paths import output_file
 from demcal.repose import ReposeResult, WallProfile
 from demcal.rundir import FINAL_DUMP, RunDir
 from demcal.scene import plan_scene
@@ -91,6 +92,7 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     slopes on the picture are the measured ones — the picture the thesis read its
     angles from (Santos 2013, §3.4). Writes RUN_DIR/heap.png unless ``out`` is given.
     """
+    target = output_file(out, (".png",)) if out is not None else None
     folder = RunDir(Path(run_dir))
     result = folder.load()
     case = result.case
@@ -162,7 +164,7 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     plotter.enable_parallel_projection()
     camera.parallel_scale = 0.5 * (view_z[1] - view_z[0])
     plotter.reset_camera_clipping_range()
-    path = Path(out) if out is not None else folder.path / "heap.png"
+    path = target if target is not None else folder.path / "heap.png"
     try:
         return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
     finally:

@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import base64
 import contextlib
+import io
 import json
 import math
+import os
+import tempfile
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -25,15 +28,18 @@ import yaml
 from demcal import __version__
 from demcal.atomic import write_text_atomic
 from demcal.deck import templates_dir
-from demcal.errors import DemcalError, ReadError
+from demcal.errors import DemcalError, ReadError, SetupError
 from demcal.formatting import MISSING, cell
+from demcal.inputs import MAX_TABLE_BYTES, read_bytes, read_text
 from demcal.journal import Journal
+from demcal.output_paths import output_file
 from demcal.render import plot_profiles, render_heap
 from demcal.result import RunResult
 from demcal.rundir import RunDir
 from demcal.study import STUDY_NAME
 
 REPORT_NAME = "report.html"
+MAX_PICTURE_BYTES = 50_000_000
 FLANKS = ("left_front", "left_back", "right_front", "right_back")
 
 
@@ -59,11 +65,15 @@ class Section:
         self.items.append(Item("table", html))
 
     def image(self, path: Path, caption: str) -> None:
-        if path.is_file():
-            data = base64.b64encode(path.read_bytes()).decode("ascii")
-            self.items.append(Item("image", f"data:image/png;base64,{data}", caption))
-        else:
+        if not path.exists():
             self.text(f"(no picture: {path.name} is missing)")
+            return
+        try:
+            data = base64.b64encode(read_bytes(path, "picture", MAX_PICTURE_BYTES))
+        except ReadError as err:
+            self.text(f"(no picture: {err})")
+            return
+        self.items.append(Item("image", f"data:image/png;base64,{data.decode('ascii')}", caption))
 
     def pre(self, body: str) -> None:
         self.items.append(Item("pre", body))
@@ -93,16 +103,21 @@ def _case_yaml(data: dict[str, Any]) -> str:
 
 
 def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
-    """Write the HTML report of ``folder`` (default FOLDER/report.html); return its path."""
+    """Write the HTML report of ``folder`` (default FOLDER/report.html); return its path.
+
+    Nothing is written but that page, and pictures it draws only into ``folder`` itself
+    (a run directory); paths on the page are relative to the page's own folder."""
     folder = Path(folder)
     if not folder.is_dir():
         raise ReadError(f"{folder}: no such folder")
+    path = output_file(out, (".html", ".htm")) if out is not None else folder / REPORT_NAME
+    where = _Relative(path.parent)
     if (folder / "journal.jsonl").exists():
-        report = calibration_report(folder)
+        report = calibration_report(folder, where)
     elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
-        report = study_report(folder)
+        report = study_report(folder, where)
     elif RunDir(folder).result_path.exists():
-        report = run_report(folder)
+        report = run_report(folder, where)
     else:
         raise ReadError(
             f"{folder}: neither a run directory (result.json), a calibration (journal.jsonl) "
@@ -114,19 +129,40 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
         undefined=jinja2.StrictUndefined,
     )
     html = environment.get_template("report.html.j2").render(report=report)
-    path = Path(out) if out is not None else folder / REPORT_NAME
-    write_text_atomic(path, html)
+    try:
+        write_text_atomic(path, html)
+    except OSError as err:
+        raise SetupError(f"{path}: cannot write the report ({err.strerror})") from None
     return path
 
 
+@dataclass(frozen=True)
+class _Relative:
+    """Paths as the page shows them: relative to the page's own folder."""
+
+    base: Path
+
+    def __call__(self, path: str | Path) -> str:
+        return os.path.relpath(Path(path).resolve(), self.base.resolve())
+
+
 def _read_json(path: Path) -> dict[str, Any]:
+    text = read_text(path, "JSON file", MAX_TABLE_BYTES)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, UnicodeDecodeError) as err:
-        raise ReadError(f"{path}: unreadable ({err})") from None
+        data = json.loads(text)
+    except ValueError as err:
+        raise ReadError(f"{path}: not JSON ({err})") from None
     if not isinstance(data, dict):
         raise ReadError(f"{path}: not a JSON object")
     return data
+
+
+def _read_csv(path: Path) -> pd.DataFrame:
+    text = read_text(path, "table", MAX_TABLE_BYTES)
+    try:
+        return pd.read_csv(io.StringIO(text))
+    except (ValueError, pd.errors.ParserError) as err:  # EmptyDataError is a ValueError
+        raise ReadError(f"{path}: not a table demcal wrote ({str(err).splitlines()[0]})") from None
 
 
 def _liggghts_of(run_dir: str | Path | None) -> str | None:
@@ -144,22 +180,27 @@ def _subtitle(liggghts: str | None) -> str:
     return f"demcal {__version__} · {liggghts or 'LIGGGHTS version unknown'} · written {stamp}"
 
 
-def _heap_picture(section: Section, run_dir: Path) -> None:
+def _heap_picture(section: Section, run_dir: Path, ours: bool) -> None:
     """RUN_DIR/heap.png in the section, drawn now if the run left a final state but no
-    picture; a run that cannot be drawn (an older demcal's result) gets a line why."""
+    picture: into the run directory when the report is of that run (``ours``), else
+    into a temporary folder, so that a report writes nowhere it was not pointed. A run
+    that cannot be drawn (an older demcal's result) gets a line why."""
+    caption = "Final heap seen through the front wall, with the flank fits of both walls."
     path = run_dir / "heap.png"
-    if not path.exists() and RunDir(run_dir).final_dump.exists():
+    if path.exists() or not RunDir(run_dir).final_dump.exists():
+        section.image(path, caption)
+        return
+    with tempfile.TemporaryDirectory(prefix="demcal-report-") as scratch:
+        target = path if ours else Path(scratch) / "heap.png"
         try:
-            render_heap(run_dir)
+            render_heap(run_dir, target)
         except DemcalError as err:
             section.text(f"(no heap picture: {err})")
             return
-    section.image(
-        path, "Final heap seen through the front wall, with the flank fits of both walls."
-    )
+        section.image(target, caption)
 
 
-def _run_sections(report: Report, result: RunResult) -> None:
+def _run_sections(report: Report, result: RunResult, where: _Relative) -> None:
     run_dir = result.path
     summary = report.section("Result")
     rows: list[tuple[str, Any]] = [
@@ -191,11 +232,11 @@ def _run_sections(report: Report, result: RunResult) -> None:
         ("Rayleigh time (s)", result.rayleigh_time_s),
         ("seed", result.seed),
         ("MPI ranks", result.mpi_ranks),
-        ("run directory", str(run_dir)),
+        ("run directory", where(run_dir)),
     ]
     summary.table(_pairs(rows))
     pictures = report.section("The heap")
-    _heap_picture(pictures, run_dir)
+    _heap_picture(pictures, run_dir, ours=True)
     profile = run_dir / "profile.png"
     if not profile.exists() and heap is not None:
         plot_profiles(heap, profile, result.case.name)
@@ -209,25 +250,31 @@ def _run_sections(report: Report, result: RunResult) -> None:
     report.section("Case").pre(_case_yaml(result.case.model_dump(mode="json")))
 
 
-def run_report(run_dir: Path) -> Report:
+def run_report(run_dir: Path, where: _Relative) -> Report:
     result = RunDir(run_dir).load()
     shown = f"β = {result.beta:.2f}°" if result.beta is not None else f"status {result.status}"
     report = Report(
         f"Run of {result.case.name}, seed {result.seed}: {shown}",
         _subtitle(result.versions.liggghts),
     )
-    _run_sections(report, result)
+    _run_sections(report, result, where)
     return report
 
 
-def calibration_report(folder: Path) -> Report:
-    try:
-        summary = _read_json(folder / "result.json")
-    except ReadError as err:
+CALIBRATION_KEYS = ("status", "message", "case", "target", "mu_s_pp", "mu_r_pp", "mu_s_pw",
+                    "mu_r_pw")  # fmt: skip
+
+
+def calibration_report(folder: Path, where: _Relative) -> Report:
+    if not (folder / "result.json").exists():
         raise ReadError(
-            f"{err}: the calibration has not finished; "
+            f"{folder / 'result.json'}: missing: the calibration has not finished; "
             "run demcal calibrate again to finish or resume it"
-        ) from None
+        )
+    summary = _read_json(folder / "result.json")
+    missing = [key for key in CALIBRATION_KEYS if key not in summary]
+    if missing:
+        raise ReadError(f"{folder / 'result.json'}: not a calibration summary (no {missing[0]})")
     _, records = Journal(folder / "journal.jsonl").read()
     runs = [r for r in records if r.get("kind") == "run"]
     best = [
@@ -271,7 +318,7 @@ def calibration_report(folder: Path) -> Report:
     )
     ladder = report.section("The ladder")
     if (folder / "ladder.csv").exists():
-        ladder.table(pd.read_csv(folder / "ladder.csv"))
+        ladder.table(_read_csv(folder / "ladder.csv"))
     ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
     if runs:
         journal = pd.DataFrame(runs)
@@ -280,15 +327,15 @@ def calibration_report(folder: Path) -> Report:
         report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
     if best_result is not None:
         heap = report.section("The heap at the answer")
-        heap.text(f"Seed {best_result.seed} of the answer, in {best[0]['run_dir']}.")
-        _heap_picture(heap, Path(best[0]["run_dir"]))
+        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0]['run_dir'])}.")
+        _heap_picture(heap, Path(best[0]["run_dir"]), ours=False)
     calibrated = folder / "calibrated.yaml"
     if calibrated.exists():
-        report.section("Calibrated case").pre(calibrated.read_text(encoding="utf-8"))
+        report.section("Calibrated case").pre(read_text(calibrated, "case", MAX_TABLE_BYTES))
     return report
 
 
-def study_report(folder: Path) -> Report:
+def study_report(folder: Path, where: _Relative) -> Report:
     kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
     meta: dict[str, Any] = {}
     if (folder / STUDY_NAME).exists():
@@ -307,7 +354,7 @@ def study_report(folder: Path) -> Report:
         )
     if meta.get("conclusion"):
         table.text(meta["conclusion"])
-    table.table(pd.read_csv(folder / f"{kind}.csv"))
+    table.table(_read_csv(folder / f"{kind}.csv"))
     caption = (
         "Error against wall time per knob (log axis), with the seed scatter and the "
         "thesis's ±5.16 % band."
@@ -316,7 +363,10 @@ def study_report(folder: Path) -> Report:
     )
     report.section("Plot").image(folder / f"{kind}.png", caption)
     if meta.get("runs"):
-        report.section(f"Runs ({len(meta['runs'])})").table(pd.DataFrame(meta["runs"]))
+        runs = pd.DataFrame(meta["runs"])
+        if "run_dir" in runs:
+            runs["run_dir"] = [where(r) if isinstance(r, str) else r for r in runs["run_dir"]]
+        report.section(f"Runs ({len(meta['runs'])})").table(runs)
     if meta.get("case"):
         report.section("Case").pre(
             yaml.safe_dump(meta["case"], sort_keys=False, allow_unicode=True)

@@ -312,7 +312,11 @@ def measure_heap(
     x, y, z, radius = (np.asarray(a, dtype=float) for a in (x, y, z, radius))
     on_plate = (z > frame.plate_z) & (x >= frame.plate_x_min) & (x <= frame.plate_x_max)
     if not on_plate.any():
-        raise MeasureError("no grains on the plate")
+        raise MeasureError(
+            f"no grains on the plate: none of the {len(x)} spheres lies above z = "
+            f"{frame.plate_z:g} m between x = {frame.plate_x_min:g} and {frame.plate_x_max:g} m "
+            "(is this the frame of the run that made the dump? pass its --case)"
+        )
     front = on_plate & (y <= frame.y_front + reading.slab_width_m)
     back = on_plate & (y >= frame.y_back - reading.slab_width_m)
     profiles = {

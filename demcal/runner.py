@@ -15,7 +15,7 @@ from demcal import __version__
 from demcal.case import Case
 from demcal.checks import post_run_checks, pre_run_checks
 from demcal.deck import DECK_NAME, render_run
-from demcal.errors import DumpError, MeasureError
+from demcal.errors import CaseError, DumpError, MeasureError
 from demcal.launch import Execution, Progress, execute
 from demcal.measurement import Measurement, bodies, frame_of, measure_dump, reading_of, spheres
 from demcal.profile import Profile, load_profile
@@ -39,6 +39,7 @@ def run_case(
     """
     started = time.monotonic()
     scene = plan_scene(case)
+    refuse_failing_checks(case, scene)
     rendered = render_run(scene)
     key = run_key(rendered)
     command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
@@ -49,7 +50,14 @@ def run_case(
         if cached is not None:
             return as_read_by(cached, case, scene).model_copy(update={"cached": True})
         folder.prepare(rendered)
-        execution = execute(command, folder.path, case.run.wall_clock_limit_s, on_progress)
+        execution = execute(
+            command,
+            folder.path,
+            case.run.wall_clock_limit_s,
+            on_progress,
+            time_step_s=scene.time_step_s,
+            grains_per_atom=scene.grain.n_spheres,
+        )
         result = read_results(case, scene, folder, execution)
         result = result.model_copy(
             update={
@@ -60,6 +68,22 @@ def run_case(
             }
         )
         return folder.write(result)
+
+
+def refuse_failing_checks(case: Case, scene: Scene) -> None:
+    """A run that `demcal check` already fails never starts (CaseError naming the
+    check), unless the case asks for it to study instability (run.unsafe_time_step)."""
+    if case.run.unsafe_time_step:
+        return
+    failing = [c for c in pre_run_checks(scene, case.bed_volume_m3) if c.verdict == "fail"]
+    if failing:
+        named = "; ".join(
+            f"{c.name} = {c.value:.3g} (limit {c.fail_above:g}): {c.detail}" for c in failing
+        )
+        raise CaseError(
+            f"{case.name}: demcal check fails before the run: {named}; set "
+            "run.unsafe_time_step: true only to study instability"
+        )
 
 
 def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution) -> RunResult:

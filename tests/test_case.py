@@ -129,14 +129,14 @@ def test_missing_file(tmp_path: Path):
 
 
 def test_overrides_apply_and_validate(tmp_path: Path):
-    path = write(tmp_path / "c.yaml", "particles: {count: 100}\n")
+    path = write(tmp_path / "c.yaml", "particles: {count: 300}\n")
     case = load_case(
         path, ["material.static_friction.pp=0.9", "run.seed=7", "measure.band=[0.1, 0.9]"]
     )
     assert case.material.static_friction.pp == 0.9
     assert case.run.seed == 7
     assert case.measure.band == (0.1, 0.9)
-    assert case.particles.count == 100
+    assert case.particles.count == 300
     with pytest.raises(CaseError, match=r"material\.static_friction\.pp"):
         load_case(path, ["material.static_friction.pp=-1"])
 
@@ -168,7 +168,7 @@ def test_with_values_is_a_typed_edit_that_validates_again():
     assert section.material.rolling_friction.convention == "liggghts"
     with pytest.raises(CaseError, match=r"material\.static_friction\.pp: .*greater than or equal"):
         base.with_values({"material.static_friction.pp": -1.0})
-    with pytest.raises(CaseError, match="material.nope: not a section"):
+    with pytest.raises(CaseError, match=r"material\.nope: not a section"):
         base.with_values({"material.nope.pp": 1.0})
     with pytest.raises(CaseError, match="unknown key"):
         base.with_values({"material.static_friction.pq": 1.0})

@@ -54,8 +54,8 @@ def test_liggghts_killed_mid_run_fails_and_reruns_cleanly(tmp_path: Path):
     case = load_case(CASES / "smoke.yaml")
     killed = threading.Event()
 
-    def kill_when_settling(_time: float, stage: str) -> None:
-        if stage == "settle" and not killed.is_set():
+    def kill_when_settling(progress) -> None:
+        if progress.stage == "settle" and not killed.is_set():
             for pid in liggghts_under(tmp_path):
                 os.kill(pid, signal.SIGKILL)
             killed.set()

@@ -8,7 +8,7 @@ from demcal.logscan import scan_log
 from demcal.scene import plan_scene
 from demcal.status import decide_status
 
-SCENE = plan_scene(case_from_dict({"particles": {"count": 100}}))
+SCENE = plan_scene(case_from_dict({"particles": {"count": 200}}))
 
 HEAD = """LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled 2022-01-26-19:42:32 by buildd)
 DEMCAL stage fill
@@ -16,7 +16,7 @@ DEMCAL stage fill
        0        0              0              0
     2686      100   0.0012345678     0.12345678
 """
-INSERTED = "DEMCAL inserted 100 of 100\nDEMCAL stage rest\n"
+INSERTED = "DEMCAL inserted 200 of 200\nDEMCAL stage rest\n"
 CHECK = "DEMCAL check time=3.1 ke_grain=1e-12 plate=40 grains=41 quiet=3\n"
 TAIL = "DEMCAL at_rest time=4.25\nDEMCAL escaped 0\nDEMCAL done\n"
 
@@ -50,7 +50,7 @@ def test_a_complete_log_is_ok():
             "Lost",
         ),
         (HEAD + INSERTED + CHECK, 139, "failed", "code 139"),
-        (HEAD + "DEMCAL inserted 87 of 100\n" + TAIL, 0, "failed", "inserted 87 of 100"),
+        (HEAD + "DEMCAL inserted 87 of 200\n" + TAIL, 0, "failed", "inserted 87 of 200"),
         (HEAD, 0, "failed", "before the fill finished"),
         (HEAD + INSERTED + CHECK, 0, "failed", "before writing the final state"),
         (
@@ -68,7 +68,7 @@ def test_a_complete_log_is_ok():
         (
             "WARNING: time-step is 499.452020 % of rayleigh time (./src/fix_check.cpp:200)\n"
             + HEAD
-            + "DEMCAL inserted 0 of 100\n"
+            + "DEMCAL inserted 0 of 200\n"
             + TAIL,
             0,
             "unstable",

@@ -9,8 +9,12 @@ per grain above a 20 MB base (its "Memory usage per processor" lines for 400 and
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from functools import cache
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from demcal.case.sections import Particles
 from demcal.physics import rayleigh_time_step
@@ -46,15 +50,64 @@ def _union_volume(spheres: tuple[tuple[float, float, float, float], ...]) -> flo
     return clump_geometry([Sphere(*s) for s in spheres]).volume_m3
 
 
-def run_cost(case: Case) -> tuple[float, float]:
-    """(CPU-hours, GB of memory) of one run up to ``run.max_time_s``, from the rates above."""
-    e = case.material.elastic
-    r = case.particles.diameter_m / 2.0
-    dt = case.run.time_step_fraction * rayleigh_time_step(
-        r, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
-    )
-    steps = case.run.max_time_s / dt
-    count = case.particles.count
-    cpu_hours = count * steps * CPU_S_PER_GRAIN_STEP / 3600.0
-    memory_gb = (BASE_MEMORY_BYTES + count * BYTES_PER_GRAIN) / 1e9
-    return cpu_hours, memory_gb
+@dataclass(frozen=True)
+class RunCost:
+    """What one run up to ``run.max_time_s`` costs, from the rates above."""
+
+    steps: float
+    cpu_hours: float
+    memory_gb: float
+
+    def refusal(self) -> str | None:
+        """Why demcal will not start such a run (None: it will)."""
+        if not (self.steps <= MAX_STEPS and self.cpu_hours <= MAX_CPU_HOURS):
+            return (
+                f"{self.steps:.3g} time steps and about {self.cpu_hours:.3g} CPU-hours a run "
+                f"(demcal takes at most {MAX_STEPS:.0e} steps and {MAX_CPU_HOURS:g} CPU-hours)"
+            )
+        if self.memory_gb > MAX_MEMORY_GB:
+            return (
+                f"about {self.memory_gb:.3g} GB of memory a run (demcal takes at most "
+                f"{MAX_MEMORY_GB:g} GB)"
+            )
+        return None
+
+
+# The keys that drive the cost, named in every refusal: one rule for all of them.
+COST_KEYS = (
+    "particles.count, particles.diameter_m (and the clump's smallest sphere), "
+    "particles.density_kg_m3, material.elastic, run.time_step_fraction, run.max_time_s"
+)
+MAX_STEPS = 1e9
+MAX_CPU_HOURS = 100.0
+MAX_MEMORY_GB = 16.0
+
+
+def run_cost(case: Case) -> RunCost:
+    """Steps, CPU-hours and memory of one run up to ``run.max_time_s``. The time step
+    follows the smallest sphere (of a clump, or of the size distribution's ±3σ)."""
+    p, e = case.particles, case.material.elastic
+    smallest = grain_shape(p).smallest_radius_m * (1.0 - 3.0 * p.size_sd_fraction)
+    with np.errstate(all="ignore"):
+        dt = case.run.time_step_fraction * rayleigh_time_step(
+            smallest, p.density_kg_m3, e.shear_pa, e.poisson_ratio
+        )
+        steps = case.run.max_time_s / dt if dt > 0 else math.inf
+    spheres = p.count * len(grain_shape(p).spheres)
+    cpu_hours = spheres * steps * CPU_S_PER_GRAIN_STEP / 3600.0
+    memory_gb = (BASE_MEMORY_BYTES + spheres * BYTES_PER_GRAIN) / 1e9
+    return RunCost(steps=steps, cpu_hours=cpu_hours, memory_gb=memory_gb)
+
+
+# A heap must stand this high for the measurement (repose needs 1.5 d), and a heap's
+# grains pack at about this solid fraction.
+LEAST_HEAP_HEIGHT_D = 2.0
+HEAP_PACKING = 0.6
+
+
+def least_heap_grains(case: Case) -> int:
+    """The fewest grains that can leave a measurable heap: a wedge LEAST_HEAP_HEIGHT_D
+    high across the plate and the box's thickness, at HEAP_PACKING."""
+    g, d = case.geometry, case.particles.diameter_m
+    wedge_m3 = 0.5 * g.plate_width_d * LEAST_HEAP_HEIGHT_D * g.box_thickness_d * d**3
+    return math.ceil(wedge_m3 * HEAP_PACKING / grain_shape(case.particles).volume_m3)

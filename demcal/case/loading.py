@@ -3,6 +3,7 @@ applied, validated into a `Case`."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -10,23 +11,15 @@ from demcal.case.model import Case, case_from_dict
 from demcal.case.overrides import apply_override
 from demcal.case.yaml_io import parse_yaml
 from demcal.errors import CaseError
-
-MAX_CASE_BYTES = 1_000_000
+from demcal.inputs import MAX_CASE_BYTES, read_text
+from demcal.paths import package_data_dir
 
 
 def read_case_data(path: str | Path) -> dict[str, Any]:
-    """Read a case file into a plain mapping (not yet validated)."""
+    """Read a case file into a plain mapping (not yet validated), through the guarded
+    door (`demcal.inputs`: a regular file of at most MAX_CASE_BYTES, UTF-8)."""
     path = Path(path)
-    try:
-        size = path.stat().st_size
-    except OSError as err:
-        raise CaseError(f"{path}: cannot read case file ({err.strerror})") from None
-    if size > MAX_CASE_BYTES:
-        raise CaseError(f"{path}: case file is {size} bytes; a case is at most {MAX_CASE_BYTES}")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise CaseError(f"{path}: cannot read case file ({err})") from None
+    text = read_text(path, "case file", MAX_CASE_BYTES, CaseError)
     data = parse_yaml(text, str(path))
     if data is None:
         return {}
@@ -36,8 +29,43 @@ def read_case_data(path: str | Path) -> dict[str, Any]:
 
 
 def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
-    """Load, override (``key.path=value`` strings) and validate a case file."""
+    """Load, override (``key.path=value`` strings) and validate a case file (or a
+    packaged case by name, `resolve_case`)."""
+    path = resolve_case(path)
     data = read_case_data(path)
     for assignment in overrides:
         data = apply_override(data, assignment)
     return case_from_dict(data, str(path))
+
+
+def packaged_cases() -> dict[str, Path]:
+    """The case files shipped with demcal, by name (``stability/NAME`` for those)."""
+    root = package_data_dir("cases")
+    found = {path.stem: path for path in sorted(root.glob("*.yaml"))}
+    found |= {f"stability/{p.stem}": p for p in sorted((root / "stability").glob("*.yaml"))}
+    return found
+
+
+def case_summary(path: Path) -> str:
+    """The first comment line of a case file: what it is."""
+    for line in read_text(path, "case file", MAX_CASE_BYTES, CaseError).splitlines():
+        if line.startswith("#"):
+            return line.lstrip("# ").strip()
+    return ""
+
+
+def resolve_case(text: str | Path) -> Path:
+    """A case file's path: as given when it exists, else a packaged case of that name
+    (``glass_spheres``, ``smoke``, ``stability/mu_s_high``), so that a case shipped with
+    demcal is reachable from any folder."""
+    path = Path(text)
+    if os.path.lexists(path):
+        return path
+    name = str(text).removesuffix(".yaml").removeprefix("cases/")
+    packaged = packaged_cases()
+    if name in packaged:
+        return packaged[name]
+    raise CaseError(
+        f"{path}: cannot read case file (no such file, and no packaged case of that name; "
+        f"`demcal cases` lists them: {', '.join(n for n in packaged if '/' not in n)})"
+    )

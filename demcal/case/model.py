@@ -13,7 +13,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, Field, ValidationError, model_validator
 
-from demcal.case.cost import MAX_GRAINS, grain_shape, run_cost
+from demcal.case.cost import COST_KEYS, MAX_GRAINS, grain_shape, least_heap_grains, run_cost
 from demcal.case.sections import (
     Calibration,
     Elastic,
@@ -51,13 +51,25 @@ class Case(_Strict):
 
     @model_validator(mode="after")
     def _affordable(self) -> Case:
-        count = self.particles.count
-        if count > MAX_GRAINS:
-            cpu_h, memory_gb = run_cost(self)
+        if self.particles.count > MAX_GRAINS:
+            cost = run_cost(self)
             raise ValueError(
-                f"particles.count: {count} grains would need about {memory_gb:.3g} GB of memory "
-                f"and {cpu_h:.3g} CPU-hours per run (up to run.max_time_s); demcal takes at "
-                f"most {MAX_GRAINS}"
+                f"particles.count: {self.particles.count} grains would need about "
+                f"{cost.memory_gb:.3g} GB of memory and {cost.cpu_hours:.3g} CPU-hours per run "
+                f"(up to run.max_time_s); demcal takes at most {MAX_GRAINS}"
+            )
+        why = run_cost(self).refusal()
+        if why is not None:
+            raise ValueError(f"this run would need {why}; lower the cost through {COST_KEYS}")
+        return self
+
+    @model_validator(mode="after")
+    def _can_leave_a_heap(self) -> Case:
+        least = least_heap_grains(self)
+        if self.particles.count < least:
+            raise ValueError(
+                f"particles.count: {self.particles.count} grains cannot leave a measurable "
+                f"heap on the {self.geometry.plate_width_d:g} d plate (at least {least})"
             )
         return self
 
@@ -130,7 +142,7 @@ def _describe_error(error: dict[str, Any]) -> str:
     if kind == "string_pattern_mismatch" and error["loc"] == ("name",):
         return (
             f"name: use letters, digits, '_', '.' and '-' (at most 64, not starting with '.'), "
-            f"got {error['input']!r}"
+            f"got {_shown(error['input'])}"
         )
     if kind in ("model_type", "dict_type"):
         valid = _valid_keys(error["loc"])
@@ -140,8 +152,19 @@ def _describe_error(error: dict[str, Any]) -> str:
         message = message[len("Value error, ") :]
     prefix = f"{loc}: " if loc else ""
     if "input" in error and kind != "missing" and not isinstance(error["input"], dict):
-        return f"{prefix}{message} (got {error['input']!r})"
+        return f"{prefix}{message} (got {_shown(error['input'])})"
     return f"{prefix}{message}"
+
+
+# A message shows this much of a bad value (a 10 000-sphere clump is no one-liner).
+MAX_SHOWN_CHARS = 80
+# Errors named in one message; more are counted.
+MAX_ERRORS_SHOWN = 3
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= MAX_SHOWN_CHARS else text[: MAX_SHOWN_CHARS - 1] + "…"
 
 
 def _valid_keys(loc: tuple[Any, ...]) -> list[str]:
@@ -170,6 +193,7 @@ def case_from_dict(data: Any, source: str = "case") -> Case:
         return Case.model_validate(data)
     except ValidationError as err:
         errors = err.errors()
-        first = _describe_error(errors[0])
-        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-        raise CaseError(f"{source}: {first}{more}") from None
+        named = "; ".join(_describe_error(e) for e in errors[:MAX_ERRORS_SHOWN])
+        rest = len(errors) - MAX_ERRORS_SHOWN
+        more = f"; and {rest} more" if rest > 0 else ""
+        raise CaseError(f"{source}: {named}{more}") from None

@@ -11,6 +11,9 @@ from demcal.case.yaml_io import parse_yaml
 from demcal.errors import CaseError
 
 _KEY_PATH = re.compile(r"^[a-z_][a-z0-9_]*(\.[a-z_][a-z0-9_]*)*$")
+# The deepest key of a case is four names deep (material.cohesion.surface_energy_j_m2.pp).
+MAX_KEY_DEPTH = 6
+MAX_VALUE_CHARS = 10_000
 
 
 def apply_override(data: dict[str, Any], assignment: str) -> dict[str, Any]:
@@ -22,6 +25,13 @@ def apply_override(data: dict[str, Any], assignment: str) -> dict[str, Any]:
         raise CaseError(f"--set {assignment!r}: expected key.path=value")
     path, _, raw = assignment.partition("=")
     path = path.strip()
+    if path.count(".") >= MAX_KEY_DEPTH:
+        raise CaseError(
+            f"--set {path[:60]}…: a key path is at most {MAX_KEY_DEPTH} names deep "
+            "(the deepest case key has four)"
+        )
+    if len(raw) > MAX_VALUE_CHARS:
+        raise CaseError(f"--set {path}: the value is longer than {MAX_VALUE_CHARS} characters")
     if not _KEY_PATH.match(path):
         raise CaseError(
             f"--set {assignment!r}: key path must be dot-separated lower-case names, "

@@ -21,6 +21,9 @@ LIGGGHTS_MIN_YOUNGS_MODULUS_PA = 5.0e6
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+# Stiffer than any solid (diamond: E ≈ 1.1e12 Pa) is a typing error, and E = 2G(1 + ν)
+# of 1e308 would overflow.
+Modulus = Annotated[float, Field(gt=0, le=1e13, allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
@@ -72,8 +75,8 @@ class Elastic(_Strict):
     """Elastic constants of a solid: ν and exactly one of G or E (Pa)."""
 
     poisson_ratio: Annotated[float, Field(gt=0, lt=0.5, allow_inf_nan=False)] = 0.3
-    shear_modulus_pa: Positive | None = 8.31e7
-    youngs_modulus_pa: Positive | None = None
+    shear_modulus_pa: Modulus | None = 8.31e7
+    youngs_modulus_pa: Modulus | None = None
 
     @model_validator(mode="before")
     @classmethod
@@ -122,7 +125,7 @@ class ClumpSphere(_Strict):
     x_m: Coordinate
     y_m: Coordinate
     z_m: Coordinate
-    radius_m: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
+    radius_m: Annotated[float, Field(ge=1e-6, le=1, allow_inf_nan=False)]
 
 
 class Particles(_Strict):
@@ -136,9 +139,9 @@ class Particles(_Strict):
     """
 
     shape: Literal["sphere", "forma1", "forma2", "forma3", "forma4", "custom"] = "sphere"
-    diameter_m: Annotated[float, Field(gt=0, le=1.0, allow_inf_nan=False)] = 0.010
+    diameter_m: Annotated[float, Field(ge=1e-5, le=1.0, allow_inf_nan=False)] = 0.010
     count: Annotated[int, Field(ge=1)] = 2000
-    density_kg_m3: Annotated[float, Field(gt=0, le=25_000, allow_inf_nan=False)] = 2500.0
+    density_kg_m3: Annotated[float, Field(ge=1.0, le=25_000, allow_inf_nan=False)] = 2500.0
     size_sd_fraction: Annotated[float, Field(ge=0, le=0.2, allow_inf_nan=False)] = 0.0
     clump: (
         Annotated[
@@ -257,7 +260,7 @@ class Rest(_Strict):
     rule: Literal["kinetic", "fixed_time"] = "kinetic"
     ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-4
     hold_time_s: Positive = 0.5
-    check_interval_s: Positive = 0.05
+    check_interval_s: Annotated[float, Field(ge=1e-3, allow_inf_nan=False)] = 0.05
 
 
 class Run(_Strict):
@@ -271,7 +274,7 @@ class Run(_Strict):
     unsafe_time_step: bool = False
     fill_time_s: Positive = 1.0
     settle_time_s: NonNegative = 1.0
-    gate_open_time_s: Positive = 0.01
+    gate_open_time_s: Annotated[float, Field(ge=1e-4, allow_inf_nan=False)] = 0.01
     max_time_s: Positive = 20.0
     rest: Rest = Rest()
     # Dump the whole state this often (simulated s) to dump/series.<step>.dump, for
@@ -299,6 +302,11 @@ class Run(_Strict):
             raise ValueError(
                 f"snapshot_interval_s {self.snapshot_interval_s:g} s would dump every few "
                 "steps; use 0.01 s or more"
+            )
+        if self.snapshot_interval_s is not None and self.snapshot_interval_s > self.max_time_s:
+            raise ValueError(
+                f"snapshot_interval_s {self.snapshot_interval_s:g} s is longer than the run "
+                f"(max_time_s {self.max_time_s:g} s)"
             )
         return self
 

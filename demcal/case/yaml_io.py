@@ -1,5 +1,12 @@
-"""YAML read safely: no object tags, no duplicate keys, and 1e-4 a float (YAML 1.1
-would read it as a string)."""
+"""YAML read safely, with the YAML 1.2 core schema's scalars.
+
+PyYAML speaks YAML 1.1, where ``010`` is octal 8, ``1:20`` is 80 (base 60), ``1e-4``
+is a string and ``yes`` a boolean. A case file is read by the 1.2 core schema
+instead: decimal integers (``0o`` octal and ``0x`` hex spelt out), floats with or
+without a dot, ``true``/``false``, ``null``; anything else is a string, which the
+schema then refuses where a number belongs. No object tags, no duplicate keys, no
+complex (non-scalar) keys, and merge keys (``<<``) are refused by name.
+"""
 
 from __future__ import annotations
 
@@ -10,37 +17,61 @@ import yaml
 
 from demcal.errors import CaseError
 
+# Longest key path and value text a --set or a case may nest or hold.
+MAX_DEPTH = 32
+
 
 class _CaseLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys and reads 1e-4 as a float (YAML 1.1 does not)."""
+    """SafeLoader with the YAML 1.2 core schema's implicit scalars (see above)."""
 
 
-_FLOAT = re.compile(
-    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-    |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""",
-    re.X,
-)
-_CaseLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
+_CaseLoader.yaml_implicit_resolvers = {}
+_RESOLVERS = {
+    "tag:yaml.org,2002:bool": (r"^(?:true|True|TRUE|false|False|FALSE)$", "tTfF"),
+    "tag:yaml.org,2002:null": (r"^(?:~|null|Null|NULL|)$", ["~", "n", "N", ""]),
+    "tag:yaml.org,2002:int": (r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$", "-+0123456789"),
+    "tag:yaml.org,2002:float": (
+        r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+        r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$",
+        "-+0123456789.",
+    ),
+}
+for _tag, (_pattern, _first) in _RESOLVERS.items():
+    _CaseLoader.add_implicit_resolver(_tag, re.compile(_pattern), list(_first))
+
+
+def _construct_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> int:
+    text = str(loader.construct_scalar(node))
+    if text.startswith("0o"):
+        return int(text[2:], 8)
+    if text.startswith("0x"):
+        return int(text[2:], 16)
+    return int(text, 10)  # 010 is ten, as YAML 1.2 reads it
 
 
 def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
     mapping: dict[Any, Any] = {}
     for key_node, value_node in node.value:
+        line = key_node.start_mark.line + 1
+        if not isinstance(key_node, yaml.ScalarNode):
+            raise CaseError(f"line {line}: a key must be a plain name, not a list or mapping")
+        if key_node.tag == "tag:yaml.org,2002:merge" or key_node.value == "<<":
+            raise CaseError(
+                f"line {line}: YAML merge keys (<<) are not supported; write the keys out"
+            )
         key = loader.construct_object(key_node)
         if key in mapping:
-            raise CaseError(f"duplicate key {key!r} (line {key_node.start_mark.line + 1})")
+            raise CaseError(f"duplicate key {key!r} (line {line})")
         mapping[key] = loader.construct_object(value_node)
     return mapping
 
 
+_CaseLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 _CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
 def parse_yaml(text: str, source: str) -> Any:
-    """Parse YAML text safely (no object tags, no duplicate keys)."""
+    """Parse YAML text safely (see the module docstring); CaseError naming ``source``."""
     try:
         return yaml.load(text, Loader=_CaseLoader)  # a SafeLoader subclass
     except CaseError as err:

@@ -5,15 +5,44 @@ exit code 2; a run that ends but not ``ok`` exits 1.
 
 from __future__ import annotations
 
-from typing import Annotated
+import sys
+from typing import Annotated, Any
 
 import typer
+from typer._click import exceptions as click_errors  # typer 0.29 carries its own click
+from typer.core import TyperGroup
 
 from demcal import __version__
 from demcal.cli import calibrate, inspect, outputs, run, study
-from demcal.cli.common import out
+from demcal.cli.common import out, say
+
+
+class OneLineErrors(TyperGroup):
+    """Usage errors (a missing argument, ``--seed 0x10``, ``--jobs 0``) as demcal's one
+    line and exit code 2, instead of click's boxed help."""
+
+    def main(self, *args: Any, standalone_mode: bool = True, **kwargs: Any) -> Any:
+        try:
+            code = super().main(*args, standalone_mode=False, **kwargs)
+        except click_errors.NoArgsIsHelpError as error:  # bare `demcal`: the help
+            error.show()
+            code = 2
+        except click_errors.UsageError as error:
+            where = error.ctx.command_path if error.ctx is not None else "demcal"
+            say(f"demcal: error: {where}: {error.format_message()} (see {where} --help)")
+            code = 2
+        except click_errors.ClickException as error:
+            say(f"demcal: error: {error.format_message()}")
+            code = error.exit_code
+        except typer.Abort:
+            code = 130
+        if not standalone_mode:
+            return code
+        sys.exit(code if isinstance(code, int) else 0)
+
 
 app = typer.Typer(
+    cls=OneLineErrors,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -45,4 +74,5 @@ app.command("render")(outputs.render)
 app.command("export")(outputs.export)
 app.command("report")(outputs.report)
 app.command("shapes")(outputs.shapes)
+app.command("cases")(outputs.cases)
 app.add_typer(study.study_app, name="study")

@@ -20,7 +20,14 @@ from demcal.launch import stop_all_runs
 out = Console()
 err = Console(stderr=True)
 
-CasePath = Annotated[Path, typer.Argument(help="Case file (YAML).", show_default=False)]
+CasePath = Annotated[
+    Path,
+    typer.Argument(
+        metavar="CASE",
+        help="Case file (YAML), or the name of a packaged case (`demcal cases`).",
+        show_default=False,
+    ),
+]
 SetOption = Annotated[
     list[str] | None,
     typer.Option("--set", help="Override a case value: key.path=value (repeatable)."),

@@ -18,7 +18,8 @@ from demcal.deck import render_deck
 from demcal.diagnose import diagnose
 from demcal.dump import read_final_snapshot
 from demcal.errors import SetupError
-from demcal.measurement import bodies, frame_of, reading_of, spheres
+from demcal.measurement import bodies, check_fits, frame_of, reading_of, spheres
+from demcal.output_paths import output_file
 from demcal.render import plot_profiles
 from demcal.repose import ANGLE_KEYS, Frame, measure_heap
 from demcal.scene import plan_scene
@@ -39,10 +40,13 @@ def measure(
 ) -> None:
     """Measure the four-sided angle of repose of a dumped heap."""
     with user_errors():
+        if plot is not None:
+            output_file(plot, (".png",))
         snapshot = read_final_snapshot(dump)
         if case_path is not None:
             case = load_case(case_path)
             scene = plan_scene(case)
+            check_fits(snapshot, scene, str(dump))
             frame, reading, body = frame_of(scene), reading_of(case), bodies(snapshot, scene)
         else:
             # clumps are told by their body ids: the count on the plate counts grains

@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
+from demcal.case.loading import case_summary, packaged_cases
 from demcal.cli.common import JsonOption, RunDirArgument, out, user_errors
 from demcal.export import export_run
 from demcal.render import render_heap
@@ -82,4 +83,23 @@ def shapes(as_json: JsonOption = False) -> None:
             f"{row['thesis_sphericity']:.2f}",
             "exact" if row["method"] == "exact" else "MC",
         )
+    out.print(table)
+
+
+def cases(as_json: JsonOption = False) -> None:
+    """List the case files shipped with demcal; each runs by its name from any folder
+    (`demcal run glass_spheres`)."""
+    with user_errors():
+        rows = [
+            {"name": name, "path": str(path), "about": case_summary(path)}
+            for name, path in packaged_cases().items()
+        ]
+    if as_json:
+        sys.stdout.write(json.dumps(rows, indent=2) + "\n")
+        return
+    table = Table(box=None, padding=(0, 2))
+    table.add_column("case")
+    table.add_column("what it is")
+    for row in rows:
+        table.add_row(row["name"], row["about"])
     out.print(table)

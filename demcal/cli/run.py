@@ -4,16 +4,18 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import BarColumn, Progress, TextColumn
 
 from demcal.case import Case
-from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, err, out, user_errors
+from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
+from demcal.cli.progress import run_progress
 from demcal.cli.show import print_angles
 from demcal.errors import DemcalError
+from demcal.profile import check_cores
 from demcal.render import plot_profiles, render_heap
 from demcal.result import RunResult
 from demcal.rundir import RunDir
@@ -28,6 +30,9 @@ def run(
         "runs"
     ),
     np: Annotated[int | None, typer.Option("--np", help="MPI ranks (mpi_ranks).")] = None,
+    oversubscribe: Annotated[
+        bool, typer.Option(help="Allow more MPI ranks than this machine has cores.")
+    ] = False,
     plot: Annotated[
         bool, typer.Option(help="Draw the profiles and flank fits to RUN_DIR/profile.png.")
     ] = True,
@@ -40,7 +45,12 @@ def run(
     pictures: dict[str, str] = {}
     with user_errors():
         case = cli_case(case_path, sets, {"run.seed": seed, "mpi_ranks": np})
-        result = _run_with_progress(case, out_dir, show=not as_json and err.is_terminal)
+        check_cores(case.mpi_ranks, oversubscribe, "mpi_ranks")
+        called = time.monotonic()
+        label = f"{case.name} seed {case.run.seed}"
+        with run_progress(label) as on_progress:
+            result = run_case(case, out_dir, on_progress=on_progress)
+        call_s = time.monotonic() - called
         if plot and result.heap is not None:
             path = plot_profiles(result.heap, result.path / "profile.png", case.name)
             pictures["profile_png"] = str(path)
@@ -53,29 +63,12 @@ def run(
         shown = {**result.stored(), "cached": result.cached, **pictures}
         sys.stdout.write(json.dumps(shown, indent=2) + "\n")
     else:
-        _print_run(case, result, pictures)
+        _print_run(case, result, pictures, call_s)
     if not result.ok:
         raise typer.Exit(1)
 
 
-def _run_with_progress(case: Case, out_dir: Path, show: bool) -> RunResult:
-    if not show:
-        return run_case(case, out_dir)
-    columns = (
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed:.2f} / {task.total:.0f} s simulated · {task.fields[stage]}"),
-    )
-    with Progress(*columns, console=err, transient=True) as progress:
-        task = progress.add_task(case.name, total=case.run.max_time_s, stage="start")
-
-        def update(sim_time: float, stage: str) -> None:
-            progress.update(task, completed=sim_time, stage=stage)
-
-        return run_case(case, out_dir, on_progress=update)
-
-
-def _print_run(case: Case, result: RunResult, pictures: dict[str, str]) -> None:
+def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: float) -> None:
     cached = " (cached)" if result.cached else ""
     out.print(f"{case.name}  seed {result.seed}  status [bold]{result.status}[/]{cached}")
     out.print(f"  {result.message}", markup=False)
@@ -88,7 +81,15 @@ def _print_run(case: Case, result: RunResult, pictures: dict[str, str]) -> None:
             f" · simulated {result.simulated_time_s or 0.0:.2f} s · Δt {result.time_step_s:.3g} s"
             f" ({case.run.time_step_fraction:g} T_R)"
         )
-    out.print(f"  wall time {result.wall_time_s:.1f} s (LIGGGHTS {result.liggghts_wall_s:.1f} s)")
+    if result.cached:
+        out.print(
+            f"  cached: this call took {call_s:.1f} s; the run took {result.wall_time_s:.1f} s "
+            f"when it ran (LIGGGHTS {result.liggghts_wall_s:.1f} s)"
+        )
+    else:
+        out.print(
+            f"  wall time {result.wall_time_s:.1f} s (LIGGGHTS {result.liggghts_wall_s:.1f} s)"
+        )
     lines = {"run directory": result.run_dir, "profiles and fits": pictures.get("profile_png"),
              "heap picture": pictures.get("heap_png"),
              "no heap picture:": pictures.get("heap_png_error")}  # fmt: skip
