@@ -4,9 +4,10 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs venv test lint bench bench-executors bench-stability bench-shapes validate clean
 
-setup: liggghts render-libs venv
+.PHONY: setup liggghts render-libs browser venv test lint bench bench-executors bench-stability bench-shapes validate clean
+
+setup: liggghts render-libs browser venv
 
 # LIGGGHTS 3.8.0 from Debian (the `liggghts` binary; it pulls in Open MPI's mpirun).
 liggghts:
@@ -25,6 +26,15 @@ render-libs:
 	else \
 		$(SUDO) apt-get update && \
 		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(RENDER_PKGS); \
+	fi
+
+# Debian's Chromium, headless, for the test that looks at the HTML reports as a reader would.
+browser:
+	@if command -v chromium >/dev/null 2>&1; then \
+		echo "chromium found at $$(command -v chromium)"; \
+	else \
+		$(SUDO) apt-get update && \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium; \
 	fi
 
 venv:

@@ -87,6 +87,7 @@ def calibrate(
     with make_executor(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
     ) as executor:
+        Journal(out / JOURNAL).read()  # a journal demcal cannot read is refused first
         _make_folder(out)
         with folder_lock(out, 0.0, "another demcal is running this calibration; wait for it"):
             journal = _open_journal(out, friction.base, request)

@@ -24,7 +24,7 @@ def output_file(path: str | Path, suffixes: tuple[str, ...]) -> Path:
     naming the path and what is allowed otherwise). An existing regular file is
     replaced whole when it is written."""
     allowed = " or ".join(suffixes)
-    if str(path).strip() == "":
+    if str(path).strip() in ("", "."):  # typer turns an empty path into "."
         raise UsageError(f"the output path is empty: give a file name ending in {allowed}")
     path = Path(path)
     if path.suffix.lower() not in suffixes:

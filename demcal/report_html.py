@@ -200,8 +200,7 @@ def _heap_picture(section: Section, run_dir: Path, ours: bool) -> None:
         section.image(target, caption)
 
 
-def _run_sections(report: Report, result: RunResult, where: _Relative) -> None:
-    run_dir = result.path
+def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Relative) -> None:
     summary = report.section("Result")
     rows: list[tuple[str, Any]] = [
         ("status", result.status),
@@ -257,7 +256,7 @@ def run_report(run_dir: Path, where: _Relative) -> Report:
         f"Run of {result.case.name}, seed {result.seed}: {shown}",
         _subtitle(result.versions.liggghts),
     )
-    _run_sections(report, result, where)
+    _run_sections(report, run_dir, result, where)
     return report
 
 

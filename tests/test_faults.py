@@ -67,7 +67,10 @@ def test_liggghts_killed_mid_run_fails_and_reruns_cleanly(tmp_path: Path):
     assert result.beta is None
     run_dir = Path(result.run_dir)
     assert RunDir(run_dir).cached(result.run_key) == (None, None)
+    stale = run_dir / "restart_forced_liggghts_12345.data"  # what a killed LIGGGHTS leaves
+    stale.write_text("restart")
     again = run_case(case, tmp_path)
+    assert not stale.exists()  # the rerun clears the killed run's leftovers
     assert again.status == "ok" and again.cached is False
 
 
@@ -85,7 +88,9 @@ def test_sigterm_during_a_run_leaves_no_liggghts_and_no_result(tmp_path: Path):
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=30)
     assert process.returncode == 130
-    assert "interrupted" in stderr and len(stderr.strip().splitlines()) == 1
+    *progress, last = stderr.strip().splitlines()
+    assert "interrupted" in last  # one line says so, after the run's progress lines
+    assert all(line.startswith("[") for line in progress), progress
     time.sleep(0.2)
     assert liggghts_under(out) == []
     assert list(out.glob(f"*/{RESULT_NAME}")) == []

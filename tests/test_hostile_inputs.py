@@ -6,6 +6,7 @@ The catalogue is the table of issue 8; `python -m tests.test_hostile_inputs` pri
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -152,6 +153,293 @@ def test_hostile_input_is_refused_in_one_line(tmp_path: Path, name, text, extra,
     assert "Traceback" not in result.output
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
+
+
+# --- Hostile input II: every bad file, number and path, on every command -----------
+#
+# (name, setup(tmp) -> argv, what the one line must say, environment). Each entry's
+# files are made in a fresh folder that is also the working directory; the command
+# must exit 2 with one line and change nothing in that folder.
+
+SMOKE = str(CASES / "smoke.yaml")
+CLUMP_10000 = "particles:\n  shape: custom\n  clump:\n" + "".join(
+    f"    - {{x_m: 0, y_m: 0, z_m: 0, radius_m: 0.001}}  # {i}\n" for i in range(10_000)
+)
+
+
+def _case(text: str):
+    def setup(tmp: Path) -> list[str]:
+        (tmp / "case.yaml").write_text(text, encoding="utf-8")
+        return ["run", "case.yaml", "--out", "runs"]
+
+    return setup
+
+
+def _run(*extra: str):
+    return lambda tmp: ["run", SMOKE, "--out", "runs", *extra]
+
+
+def _fifo(name: str) -> Path:
+    os.mkfifo(name)
+    return Path(name)
+
+
+def _sparse(name: str, size: int) -> Path:
+    with open(name, "wb") as handle:
+        handle.truncate(size)
+    return Path(name)
+
+
+def _dump(text: str) -> str:
+    Path("heap.dump").write_text(text)
+    return "heap.dump"
+
+
+def _fake_run_dir(tmp: Path, *, dump: str | None = "link", result: str | None = None) -> str:
+    """A run folder with a real demcal result (made without LIGGGHTS) and a final dump
+    that is a link to /dev/zero, missing, or absent."""
+    from demcal.case import load_case
+    from demcal.rundir import RunDir
+
+    from .fake_calibration import fake_result
+
+    folder = RunDir(tmp / "run")
+    folder.create()
+    folder.write(fake_result(load_case(SMOKE), beta=20.0))
+    if result is not None:
+        folder.result_path.write_text(result)
+    (folder.path / "dump").mkdir()
+    if dump == "link":
+        (folder.path / "dump" / "final.dump").symlink_to("/dev/zero")
+    return "run"
+
+
+def _study(csv: bytes):
+    def setup(tmp: Path) -> list[str]:
+        (tmp / "study").mkdir()
+        (tmp / "study" / "sweep.csv").write_bytes(csv)
+        return ["report", "study"]
+
+    return setup
+
+
+def _calibration(result: str | None, journal: bytes | None = b"", journal_dir: bool = False):
+    def setup(tmp: Path) -> list[str]:
+        folder = tmp / "cal"
+        folder.mkdir()
+        if journal_dir:
+            (folder / "journal.jsonl").mkdir()
+        elif journal is not None:
+            (folder / "journal.jsonl").write_bytes(journal)
+        if result is not None:
+            (folder / "result.json").write_text(result)
+        return ["report", "cal"]
+
+    return setup
+
+
+def _config(make):
+    def setup(tmp: Path) -> list[str]:
+        make(tmp)
+        return ["run", SMOKE, "--out", "runs"]
+
+    return setup
+
+
+GOOD_DUMP = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n" + (
+    "-1 1\n-1 1\n-1 1\nITEM: ATOMS id type x y z radius\n1 1 0.0 0.02 0.01 0.005\n"
+)
+CAL_SUMMARY = (
+    '{"status": "converged", "message": "m", "case": "c", "target": 30, "mu_s_pp": 0.4,'
+    ' "mu_r_pp": 0, "mu_s_pw": 0.6, "mu_r_pw": 0}'
+)
+
+GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
+    # special files: they would hang or fill the memory
+    ("case is a FIFO", lambda t: ["run", str(_fifo("c.yaml")), "--out", "runs"], "FIFO", None),
+    ("case is /dev/zero", lambda t: ["run", "/dev/zero", "--out", "runs"], "character device",
+     None),
+    ("case is /dev/urandom", lambda t: ["deck", "/dev/urandom"], "character device", None),
+    ("case is a 1 GB sparse file", lambda t: ["deck", str(_sparse("c.yaml", 2**30))],
+     "at most 1000000", None),
+    ("case is a folder", lambda t: ["run", str(t), "--out", "runs"], "a directory", None),
+    ("dump is a FIFO", lambda t: ["measure", str(_fifo("d.dump"))], "FIFO", None),
+    ("dump is /dev/zero", lambda t: ["measure", "/dev/zero"], "character device", None),
+    ("dump is a 2 GB sparse file", lambda t: ["measure", str(_sparse("d.dump", 2_100_000_000))],
+     "at most 2000000000", None),
+    ("final dump links to /dev/zero", lambda t: ["render", _fake_run_dir(t)],
+     "character device", None),
+    ("export of a dump linked to /dev/zero", lambda t: ["export", _fake_run_dir(t)],
+     "character device", None),
+    # numbers at the edge of float
+    ("diameter 1e-320", _case("particles: {diameter_m: 1.0e-320}\n"), "particles.diameter_m",
+     None),
+    ("shear modulus 1e308", _case("material: {elastic: {shear_modulus_pa: 1.0e308}}\n"),
+     "shear_modulus_pa", None),
+    ("Young's modulus 1e308", _case("wall: {youngs_modulus_pa: 1.0e308}\n"),
+     "wall.youngs_modulus_pa", None),
+    ("snapshot interval 1e308", _case("run: {snapshot_interval_s: 1.0e308}\n"),
+     "snapshot_interval_s", None),
+    ("clump sphere of 1e-300 m",
+     _case("particles: {shape: custom, clump: [{x_m: 0, y_m: 0, z_m: 0, radius_m: 1.0e-300}]}\n"),
+     "radius_m", None),
+    ("complex key ? [a, b]", _case("? [a, b]\n: 1\n"), "plain name", None),
+    ("complex key {[1, 2]: 3}", _case("{[1, 2]: 3}\n"), "plain name", None),
+    ("two very deep --set paths",
+     _run("--set", "a." * 3000 + "b=1", "--set", "a." * 3000 + "c=2"), "names deep", None),
+    ("dump with a negative radius",
+     lambda t: ["measure", _dump(GOOD_DUMP.replace("0.005\n", "-0.005\n"))], "radius ≤ 0",
+     None),
+    # absurd but valid-looking runs: refused before LIGGGHTS starts, by one cost rule
+    ("diameter 1e-6", _case("particles: {diameter_m: 1.0e-6}\n"), "particles.diameter_m", None),
+    ("diameter 3e-5: the cost", _case("particles: {diameter_m: 3.0e-5}\n"), "CPU-hours", None),
+    ("time step fraction 1e-300", _case("run: {time_step_fraction: 1.0e-300}\n"), "time steps",
+     None),
+    ("max_time_s 1e9 with a fixed end",
+     _case("run: {max_time_s: 1.0e9, rest: {rule: fixed_time}}\n"), "CPU-hours", None),
+    ("clump with a 1e-12 m sphere",
+     _case("particles: {shape: custom, clump: [{x_m: 0, y_m: 0, z_m: 0, radius_m: 0.004},"
+           " {x_m: 0, y_m: 0, z_m: 0, radius_m: 1.0e-12}]}\n"), "radius_m", None),
+    ("clump with a 2e-6 m sphere: the cost",
+     _case("particles: {shape: custom, clump: [{x_m: 0, y_m: 0, z_m: 0, radius_m: 0.004},"
+           " {x_m: 0, y_m: 0, z_m: 0, radius_m: 2.0e-6}]}\n"), "CPU-hours", None),
+    ("one grain: no heap can form", _case("particles: {count: 1}\n"), "measurable heap", None),
+    ("a time step demcal check fails", _run("--set", "run.time_step_fraction=0.9"),
+     "demcal check fails", None),
+    ("--np 256 on this machine", _run("--np", "256"), "--oversubscribe", None),
+    ("density 1e-300", _case("particles: {density_kg_m3: 1.0e-300}\n"), "density_kg_m3", None),
+    ("check interval 1e-300", _case("run: {rest: {check_interval_s: 1.0e-300}}\n"),
+     "check_interval_s", None),
+    # silently misread before
+    ("count 010 is ten, not eight", _case("particles: {count: 010}\n"), "10 grains", None),
+    ("count 1:20 is no number", _case("particles: {count: 1:20}\n"), "particles.count", None),
+    ("count 1_000 is no number", _case("particles: {count: 1_000}\n"), "particles.count", None),
+    ("a flag 'yes' is no boolean", _case("run: {unsafe_time_step: yes}\n"),
+     "run.unsafe_time_step", None),
+    ("dump with infinite coordinates",
+     lambda t: ["measure", _dump(GOOD_DUMP.replace("0.0 0.02", "inf 0.02"))], "inf or nan",
+     None),
+    ("dump of another box", lambda t: ["measure", _dump(GOOD_DUMP.replace("0.01 0.005",
+     "0.9 0.005")), "--case", SMOKE], "outside this case's box", None),
+    # refused, and nothing written: no run folder, lock, journal or vtk/
+    ("missing liggghts",
+     _config(lambda t: (t / "c.toml").write_text('[profile]\nliggghts = ["no-such-lmp"]\n')),
+     "not found", {"DEMCAL_CONFIG": "c.toml"}),
+    ("$DEMCAL_CONFIG is a folder", _config(lambda t: (t / "conf").mkdir()), "a directory",
+     {"DEMCAL_CONFIG": "conf"}),
+    ("$DEMCAL_CONFIG is /dev/zero", _config(lambda t: None), "character device",
+     {"DEMCAL_CONFIG": "/dev/zero"}),
+    ("$DEMCAL_CONFIG is binary", _config(lambda t: (t / "c.toml").write_bytes(b"\x00\xff" * 9)),
+     "binary", {"DEMCAL_CONFIG": "c.toml"}),
+    ("calibrate --scheduler with the local executor",
+     lambda t: ["calibrate", SMOKE, "--target", "20", "--scheduler", "tcp://127.0.0.1:1",
+                "--out", "cal", "--runs", "runs"], "--scheduler is for --executor dask", None),
+    ("calibrate --executor dask without a scheduler",
+     lambda t: ["calibrate", SMOKE, "--target", "20", "--executor", "dask", "--out", "cal",
+                "--runs", "runs"], "needs --scheduler", None),
+    ("export of a run without a final dump",
+     lambda t: ["export", _fake_run_dir(t, dump=None)], "no such dump file", None),
+    # output paths, checked before anything is drawn or written
+    ("--plot without an extension", lambda t: ["measure", _dump(GOOD_DUMP), "--plot", "pic"],
+     "ending in .png", None),
+    ("--plot of an unknown kind", lambda t: ["measure", _dump(GOOD_DUMP), "--plot", "p.jpg"],
+     "ending in .png", None),
+    ("--plot empty", lambda t: ["measure", _dump(GOOD_DUMP), "--plot", ""], "empty", None),
+    ("--plot a folder",
+     lambda t: (Path("p.png").mkdir(), ["measure", _dump(GOOD_DUMP), "--plot", "p.png"])[1],
+     "is a directory", None),
+    ("--plot in a missing folder",
+     lambda t: ["measure", _dump(GOOD_DUMP), "--plot", "no/such/p.png"], "does not exist", None),
+    ("--plot under /proc", lambda t: ["measure", _dump(GOOD_DUMP), "--plot", "/proc/p.png"],
+     "/proc", None),
+    ("render --out a FIFO",
+     lambda t: ["render", _fake_run_dir(t), "--out", str(_fifo("h.png"))], "not a regular file",
+     None),
+    ("report --out without an extension",
+     lambda t: ["report", _fake_run_dir(t), "--out", "page"], "ending in .html", None),
+    ("report --out a folder", lambda t: (Path("r.html").mkdir(),
+     ["report", _fake_run_dir(t), "--out", "r.html"])[1], "is a directory", None),
+    ("export --out an existing file",
+     lambda t: (Path("v").write_text("x"), ["export", _fake_run_dir(t), "--out", "v"])[1],
+     "not a folder", None),
+    ("export --out under /sys", lambda t: ["export", _fake_run_dir(t), "--out", "/sys/vtk"],
+     "/sys", None),
+    # malformed folders handed to report, render or calibrate
+    ("a result whose beta is 'abc'",
+     lambda t: ["report", _fake_run_dir(t, result='{"schema_version": 1, "case": {},'
+                ' "beta": "abc"}')], "not a demcal run result", None),
+    ("a truncated result", lambda t: ["render", _fake_run_dir(t, result='{"beta": ')],
+     "unreadable or truncated", None),
+    ("a binary sweep.csv", _study(b"\x00\x01\x02"), "binary", None),
+    ("an empty sweep.csv", _study(b""), "not a table", None),
+    ("a calibration result of {}", _calibration("{}"), "not a calibration summary", None),
+    ("a binary journal", _calibration(CAL_SUMMARY, b"\x00\xff\x00"), "binary", None),
+    ("a journal that is a folder", _calibration(CAL_SUMMARY, journal_dir=True), "a directory",
+     None),
+    ("calibrate into a folder with a binary journal",
+     lambda t: (Path("cal").mkdir(), Path("cal/journal.jsonl").write_bytes(b"\x00\xff"),
+                ["calibrate", SMOKE, "--target", "20", "--out", "cal", "--runs", "runs"])[2],
+     "binary", None),
+    ("report of a folder that is none of them", lambda t: (Path("x").mkdir(), ["report", "x"])[1],
+     "neither a run directory", None),
+    # usage errors: demcal's one line, not Typer's box
+    ("calibrate --target 48.4 with no case", lambda t: ["calibrate", "--target", "48.4"],
+     "Missing argument 'CASE'", None),
+    ("--seed 0x10", _run("--seed", "0x10"), "--seed", None),
+    ("--jobs 0", lambda t: ["calibrate", SMOKE, "--target", "20", "--jobs", "0"], "--jobs", None),
+    ("--target abc", lambda t: ["calibrate", SMOKE, "--target", "abc"], "--target", None),
+    ("--target 95", lambda t: ["calibrate", SMOKE, "--target", "95", "--out", "cal"], "(0, 90)",
+     None),
+    ("an unknown command", lambda t: ["simulate", SMOKE], "No such command", None),
+    ("an unknown option", _run("--fast"), "No such option", None),
+    # messages that say what to do
+    ("a UTF-16 case", lambda t: (Path("c.yaml").write_text("name: x\n", encoding="utf-16"),
+     ["run", "c.yaml", "--out", "runs"])[1], "UTF-16", None),
+    ("a YAML merge key", _case("base: &b {pp: 0.5}\nmaterial: {restitution: {<<: *b}}\n"),
+     "merge keys (<<) are not supported", None),
+    ("two bad keys are both named",
+     _case("particles: {count: -1}\nmaterial: {restitution: {pp: 7}}\n"), "restitution.pp",
+     None),
+    ("a 10 000-sphere clump", _case(CLUMP_10000), "at most 50 items", None),
+    ("wall-clock limit 0", _run("--set", "run.wall_clock_limit_s=0"), "wall_clock_limit_s",
+     None),
+]  # fmt: skip
+
+
+def test_the_catalogue_has_over_100_entries():
+    assert len(CATALOGUE) + len(GENERAL) > 100
+    names = [name for name, *_ in CATALOGUE + GENERAL]
+    assert len(set(names)) == len(names)
+
+
+def _tree(folder: Path) -> dict[str, tuple[bool, int]]:
+    return {
+        str(p.relative_to(folder)): (p.is_dir(), 0 if p.is_dir() else p.lstat().st_size)
+        for p in folder.rglob("*")
+    }
+
+
+@pytest.mark.parametrize(
+    ("name", "setup", "hint", "env"), GENERAL, ids=[entry[0] for entry in GENERAL]
+)
+def test_hostile_input_ii_is_refused_in_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name, setup, hint, env
+):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("DASK_SCHEDULER_ADDRESS", raising=False)
+    for key, value in (env or {}).items():
+        monkeypatch.setenv(key, value)
+    argv = setup(tmp_path)
+    before = _tree(tmp_path)
+    result = runner.invoke(app, argv)
+    assert result.exit_code == 2, (name, result.output)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("demcal: error: ")
+    assert hint in lines[0], lines[0]
+    assert len(lines[0]) < 1000, len(lines[0])  # one line a person can read
+    assert "Traceback" not in result.output
+    assert _tree(tmp_path) == before  # nothing written, no lock, no folder
 
 
 if __name__ == "__main__":

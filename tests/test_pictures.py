@@ -1,6 +1,7 @@
 """Heap pictures (pyvista, off-screen), VTK export and the HTML report, on real runs."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +107,33 @@ def test_the_report_of_a_calibration(smoke_calibration):
     assert len(ladder) == len(ladder_rows)  # header + one row per rung
     assert len(page.png_images()) == 2  # the ladder plot and the heap at the answer
     assert any("Calibrated case" in h for h in page.headings)
+
+
+def test_a_calibration_report_writes_only_its_page(smoke_calibration, tmp_path: Path):
+    """The answer's heap picture is drawn for the page, not into the run directory a
+    journal line names (which is not the report's to write into)."""
+    folder = tmp_path / "cal"
+    shutil.copytree(smoke_calibration["request"].out_dir, folder)
+    (folder / "report.html").unlink(missing_ok=True)
+    runs = tmp_path / "elsewhere"
+    lines = []
+    for line in (folder / "journal.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        if record.get("run_dir"):
+            copy = runs / Path(record["run_dir"]).name
+            if not copy.exists():
+                shutil.copytree(record["run_dir"], copy)
+                for picture in ("heap.png", "profile.png"):
+                    (copy / picture).unlink(missing_ok=True)
+            record["run_dir"] = str(copy)
+        lines.append(json.dumps(record))
+    (folder / "journal.jsonl").write_text("\n".join(lines) + "\n")
+    before = sorted((p.relative_to(runs), p.stat().st_mtime_ns) for p in runs.rglob("*"))
+    page = Page(write_report(folder).read_text(encoding="utf-8"))
+    assert len(page.png_images()) == 2  # the ladder plot and the answer's heap, drawn now
+    assert sorted((p.relative_to(runs), p.stat().st_mtime_ns) for p in runs.rglob("*")) == before
+    fixture = {p.name for p in smoke_calibration["request"].out_dir.iterdir()}
+    assert {p.name for p in folder.iterdir()} == fixture | {"report.html"}
 
 
 def test_the_report_of_a_sweep(smoke_run, tmp_path: Path):

@@ -79,7 +79,8 @@ COST_KEYS = (
     "particles.density_kg_m3, material.elastic, run.time_step_fraction, run.max_time_s"
 )
 MAX_STEPS = 1e9
-MAX_CPU_HOURS = 100.0
+# about 200 reference runs (0.045 CPU-hours each), 25 of Forma 2, or MAX_GRAINS spheres
+MAX_CPU_HOURS = 10.0
 MAX_MEMORY_GB = 16.0
 
 

@@ -42,9 +42,11 @@ def calibrate_command(
     ] = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
-    fresh: Annotated[bool, typer.Option(help="Start over instead of resuming.")] = False,
+    fresh: Annotated[
+        bool, typer.Option(metavar="", help="Start over instead of resuming.")
+    ] = False,
     oversubscribe: Annotated[
-        bool, typer.Option(help="Allow jobs × MPI ranks above the core count.")
+        bool, typer.Option(metavar="", help="Allow jobs × MPI ranks above the core count.")
     ] = False,
     executor: ExecutorOption = "local",
     scheduler: SchedulerOption = None,

@@ -32,7 +32,9 @@ SetOption = Annotated[
     list[str] | None,
     typer.Option("--set", help="Override a case value: key.path=value (repeatable)."),
 ]
-JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout, nothing else.")]
+JsonOption = Annotated[
+    bool, typer.Option("--json", metavar="", help="Print JSON on stdout, nothing else.")
+]
 JobsOption = Annotated[int, typer.Option(help="Runs at once.", min=1)]
 RunsOption = Annotated[Path, typer.Option("--runs", help="Folder of run directories.")]
 ExecutorOption = Annotated[

@@ -31,13 +31,14 @@ def run(
     ),
     np: Annotated[int | None, typer.Option("--np", help="MPI ranks (mpi_ranks).")] = None,
     oversubscribe: Annotated[
-        bool, typer.Option(help="Allow more MPI ranks than this machine has cores.")
+        bool, typer.Option(metavar="", help="Allow more MPI ranks than this machine has cores.")
     ] = False,
     plot: Annotated[
-        bool, typer.Option(help="Draw the profiles and flank fits to RUN_DIR/profile.png.")
+        bool,
+        typer.Option(metavar="", help="Draw the profiles and flank fits to RUN_DIR/profile.png."),
     ] = True,
     render: Annotated[
-        bool, typer.Option(help="Draw the final heap (pyvista) to RUN_DIR/heap.png.")
+        bool, typer.Option(metavar="", help="Draw the final heap (pyvista) to RUN_DIR/heap.png.")
     ] = True,
     as_json: JsonOption = False,
 ) -> None:

@@ -1,0 +1,64 @@
+"""Progress a person can follow when stdout and stderr are a file (nohup, CI): a line
+at least every few seconds, for a run and for a calibration."""
+
+import itertools
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from demcal.calibration import CalibrationRequest, calibrate
+from demcal.case import load_case
+
+from .conftest import CASES, ROOT
+from .fake_calibration import fake_run
+
+MAX_GAP_S = 5.0
+
+
+def test_a_piped_run_writes_a_progress_line_every_few_seconds(tmp_path: Path):
+    log = tmp_path / "log.txt"
+    with open(log, "w") as handle:
+        started = time.monotonic()
+        subprocess.run(
+            [sys.executable, "-m", "demcal", "run", str(CASES / "smoke.yaml"), "--seed", "3",
+             "--out", str(tmp_path / "runs"), "--no-render", "--no-plot"],
+            cwd=ROOT, stdout=handle, stderr=subprocess.STDOUT, check=True, timeout=300,
+        )  # fmt: skip
+        wall = time.monotonic() - started
+    lines = [line for line in log.read_text().splitlines() if line.startswith("[")]
+    stamps = [datetime.strptime(line[1:9], "%H:%M:%S") for line in lines]
+    assert len(stamps) >= wall / MAX_GAP_S - 1  # steadily, not only at the end
+    gaps = [(b - a).total_seconds() % 86400 for a, b in itertools.pairwise(stamps)]
+    assert max(gaps) <= MAX_GAP_S, lines
+    stages = {line.split(": ", 1)[1].split(" · ")[0] for line in lines}
+    assert {"fill", "settle", "gates", "rest"} <= stages, stages  # every stage is seen
+    assert any("grains on the plate" in line for line in lines)
+    assert "status ok" in log.read_text()
+
+
+def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(tmp_path: Path):
+    said: list[tuple[float, str]] = []
+    calls = []
+
+    def slow(case):  # the first run takes 9 s: heartbeats must fill the silence
+        calls.append(case)
+        time.sleep(9.0 if len(calls) == 1 else 0.0)
+        return fake_run(case)
+
+    started = time.monotonic()
+    calibrate(
+        CalibrationRequest(
+            load_case(CASES / "glass_spheres.yaml", ["calibration.max_runs=4"]), 30.0,
+            out_dir=tmp_path / "cal",
+        ),
+        on_progress=lambda line: said.append((time.monotonic() - started, line)),
+        run_point=slow,
+    )  # fmt: skip
+    first = said[0][1]
+    assert first.startswith("calibrating glass_spheres to 30° in ") and str(tmp_path) in first
+    assert any(line.endswith("started · runs 1/4") for _, line in said)
+    times = [t for t, _ in said]
+    assert max(b - a for a, b in itertools.pairwise(times)) <= MAX_GAP_S
+    assert any("in flight" in line for _, line in said)  # the heartbeat spoke
