@@ -4,19 +4,23 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-
 .PHONY: setup liggghts render-libs browser venv test lint bench bench-executors bench-stability bench-shapes validate clean
 
 setup: liggghts render-libs browser venv
 
-# LIGGGHTS 3.8.0 from Debian (the `liggghts` binary; it pulls in Open MPI's mpirun).
-liggghts:
-	@if command -v liggghts >/dev/null 2>&1; then \
-		echo "liggghts found at $$(command -v liggghts)"; \
+# Install Debian package(s) $(2) unless the command $(1) is already on PATH.
+define apt_unless_found
+	@if command -v $(1) >/dev/null 2>&1; then \
+		echo "$(1) found at $$(command -v $(1))"; \
 	else \
 		$(SUDO) apt-get update && \
-		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends liggghts; \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(2); \
 	fi
+endef
+
+# LIGGGHTS 3.8.0 from Debian (the `liggghts` binary; it pulls in Open MPI's mpirun).
+liggghts:
+	$(call apt_unless_found,liggghts,liggghts)
 
 # Mesa's EGL and software OpenGL, for pictures without a display (pyvista/VTK).
 RENDER_PKGS := libegl1 libegl-mesa0 libgl1-mesa-dri
@@ -30,12 +34,7 @@ render-libs:
 
 # Debian's Chromium, headless, for the test that looks at the HTML reports as a reader would.
 browser:
-	@if command -v chromium >/dev/null 2>&1; then \
-		echo "chromium found at $$(command -v chromium)"; \
-	else \
-		$(SUDO) apt-get update && \
-		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium; \
-	fi
+	$(call apt_unless_found,chromium,chromium)
 
 venv:
 	$(PYTHON) -m venv $(VENV)

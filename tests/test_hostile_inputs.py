@@ -443,11 +443,32 @@ def test_hostile_input_ii_is_refused_in_one_line(
 
 
 if __name__ == "__main__":
+    # python -m tests.test_hostile_inputs [ii]: the catalogue's table from real calls
+    import sys
     import tempfile
     import time
 
     started = time.monotonic()
-    print("| # | input | message (exit 2) |\n|---|---|---|")
+    print("| # | input | message (exit) |\n|---|---|---|")
+    if sys.argv[1:] == ["ii"]:
+        for number, (name, setup, _hint, env) in enumerate(GENERAL, start=1):
+            with tempfile.TemporaryDirectory() as tmp:
+                here = os.getcwd()
+                os.chdir(tmp)
+                saved = {k: os.environ.get(k) for k in env or {}}
+                os.environ.update(env or {})
+                try:
+                    result = runner.invoke(app, setup(Path(tmp)))  # type: ignore[operator]
+                finally:
+                    os.chdir(here)
+                    for key, value in saved.items():
+                        os.environ.pop(key, None) if value is None else os.environ.update(
+                            {key: value}
+                        )
+                message = result.stderr.strip().replace(tmp, "TMP").replace("|", "\\|")
+                print(f"| {number} | {name} | `{message[:200]}` ({result.exit_code}) |")
+        print(f"\n{len(GENERAL)} entries in {time.monotonic() - started:.2f} s")
+        raise SystemExit(0)
     for number, (name, text, extra, _hint) in enumerate(CATALOGUE, start=1):
         with tempfile.TemporaryDirectory() as tmp:
             result, _ = run_entry(Path(tmp), write_entry(Path(tmp), text), extra)

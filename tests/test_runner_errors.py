@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import time
 from pathlib import Path
 
@@ -112,7 +113,15 @@ def test_config_file_profile(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
 def test_mpirun_command_line_as_root():
     command = Profile(liggghts=("true",), mpirun=("true",)).command("in.flowbox", 2)
     assert command[0] == "true"
-    assert command[-5:] == ["-np", "2", "true", "-in", "in.flowbox"]
+    # LIGGGHTS' screen line-buffered through coreutils' stdbuf, so progress arrives live
+    unbuffered = ["stdbuf", "-oL"] if shutil.which("stdbuf") else []
+    assert command[-5 - len(unbuffered) :] == ["-np", "2", *unbuffered, "true", "-in", "in.flowbox"]
+    assert Profile(liggghts=("true",)).command("in.flowbox", 1) == [
+        *unbuffered,
+        "true",
+        "-in",
+        "in.flowbox",
+    ]
     if os.geteuid() == 0:
         assert "--allow-run-as-root" in command
 
