@@ -22,6 +22,7 @@ class OneLineErrors(TyperGroup):
     line and exit code 2, instead of click's boxed help."""
 
     def main(self, *args: Any, standalone_mode: bool = True, **kwargs: Any) -> Any:
+        kwargs["prog_name"] = "demcal"  # also under a test runner, which would say "root"
         try:
             code = super().main(*args, standalone_mode=False, **kwargs)
         except click_errors.NoArgsIsHelpError as error:  # bare `demcal`: the help
