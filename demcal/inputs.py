@@ -56,10 +56,19 @@ def read_bytes(
     even if the file grows while it is read."""
     regular_file(path, what, max_bytes, error)
     try:
-        with open(path, "rb") as handle:
+        # O_NONBLOCK: were a FIFO swapped in after the check, opening it cannot hang
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as err:
+        raise error(f"{path}: cannot read {what} ({err.strerror})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise error(f"{path}: {what} must be a regular file")
+        with os.fdopen(fd, "rb", closefd=False) as handle:
             data = handle.read(max_bytes + 1)
     except OSError as err:
         raise error(f"{path}: cannot read {what} ({err.strerror})") from None
+    finally:
+        os.close(fd)
     if len(data) > max_bytes:
         raise error(f"{path}: {what} grew past {max_bytes} bytes while it was read")
     return data

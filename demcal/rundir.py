@@ -22,6 +22,7 @@ from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.case import Case
 from demcal.deck import RenderedRun, render_run
 from demcal.errors import ReadError, SetupError
+from demcal.inputs import read_text
 from demcal.launch import SCREEN_NAME
 from demcal.locks import folder_lock
 from demcal.result import RESULT_SCHEMA_VERSION, RunResult
@@ -176,13 +177,12 @@ class RunDir:
         """The run's result, re-validated (ReadError if it is missing, unreadable, of
         another schema version, or not a demcal run result)."""
         path = self.result_path
+        if not os.path.lexists(path):
+            raise ReadError(f"{self.path}: not a run directory (no {RESULT_NAME})")
+        text = read_text(path, "run result", MAX_RESULT_BYTES)
         try:
-            if not path.is_file():
-                raise ReadError(f"{self.path}: not a run directory (no {RESULT_NAME})")
-            if path.stat().st_size > MAX_RESULT_BYTES:
-                raise ReadError(f"{path}: too large to be a run result")
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError, UnicodeDecodeError) as err:
+            data = json.loads(text)
+        except ValueError as err:
             raise ReadError(f"{path}: unreadable or truncated ({err})") from None
         if not isinstance(data, dict) or "case" not in data:
             raise ReadError(f"{path}: not a demcal run result (no case in it)")
