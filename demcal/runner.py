@@ -42,8 +42,13 @@ def run_case(
     refuse_failing_checks(case, scene)
     rendered = render_run(scene)
     key = run_key(rendered)
-    command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
     folder = RunDir.of(rendered, out_dir)
+    if folder.path.is_dir():  # a finished run needs no LIGGGHTS (its result is written whole)
+        cached, _ = folder.cached(key)
+        if cached is not None:
+            return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+    # the launch profile is checked before anything is made: no folder, no lock
+    command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
     folder.create()
     with folder.lock(wait_s=case.run.wall_clock_limit_s):
         cached, rejected = folder.cached(key)

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from demcal.case import load_case
+from demcal.profile import Profile
 from demcal.rundir import FINAL_DUMP, RESULT_NAME, RunDir, run_key
 from demcal.runner import run_case
 
@@ -59,6 +60,9 @@ def test_finished_run_is_reused(smoke_run):
     out = Path(smoke_run.run_dir).parent
     again = run_case(load_case(CASES / "smoke.yaml"), out)
     assert again.cached is True
+    # a finished run needs no LIGGGHTS: reused even where the binary is missing
+    elsewhere = run_case(load_case(CASES / "smoke.yaml"), out, Profile(("no-such-liggghts",)))
+    assert elsewhere.cached is True and elsewhere.beta == smoke_run.beta
     assert again.beta == smoke_run.beta
     assert again.run_dir == smoke_run.run_dir
 
