@@ -15,7 +15,7 @@ from demcal.cli.common import err, say
 from demcal.launch import RunProgress
 
 # A plain progress line at least this often (wall seconds), LIGGGHTS' output or not.
-HEARTBEAT_S = 4.0
+HEARTBEAT_S = 3.5
 
 
 def _describe(state: RunProgress | None) -> str:
