@@ -26,7 +26,7 @@ from demcal.case import Case
 from demcal.errors import SetupError, UsageError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.executor import ExecutorKind, make_executor
-from demcal.journal import Journal
+from demcal.journal import Journal, RunRecord
 from demcal.locks import folder_lock
 from demcal.physics import flank_fit_points
 from demcal.profile import check_cores
@@ -108,13 +108,12 @@ def calibrate(
                     f"started · runs {executed}/{settings.max_runs}"
                 )
 
-            def report_run(point: Point, record: dict[str, Any], executed: int) -> None:
-                beta = record["beta"]
-                shown = f"{beta:.2f}°" if beta is not None else record["status"]
-                wall = "cached" if record["cached"] else f"{record['wall_time_s']:.0f} s"
+            def report_run(point: Point, record: RunRecord, executed: int) -> None:
+                shown = f"{record.beta:.2f}°" if record.beta is not None else record.status
+                wall = "cached" if record.cached else f"{record.simulated_wall_s:.0f} s"
                 say(
                     f"rung {rung()}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed "
-                    f"{record['seed']}: {shown} ({wall}) · runs {executed}/{settings.max_runs}"
+                    f"{record.seed}: {shown} ({wall}) · runs {executed}/{settings.max_runs}"
                 )
 
             def report_wait(in_flight: int) -> None:

@@ -13,13 +13,12 @@ import math
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
-from typing import Any
 
 from demcal.calibrate import BudgetExhausted, Point, Stats
 from demcal.case import Case
 from demcal.executor import Executor
 from demcal.grain import pp_rolling_in_convention
-from demcal.journal import Journal
+from demcal.journal import Journal, RunRecord
 from demcal.result import RunResult
 
 # A retry of seed s uses s + RETRY_SEED_OFFSET, far from the replicate seeds.
@@ -29,7 +28,7 @@ RETRY_SEED_OFFSET = 1000
 ZHOU_ROLLING_WALL_RATIO = 2.0
 
 RunPoint = Callable[[Case], RunResult]
-OnRun = Callable[[Point, dict[str, Any], int], None]
+OnRun = Callable[[Point, RunRecord, int], None]
 OnStart = Callable[[Point, int, int], None]
 OnWait = Callable[[int], None]
 # While runs are in flight, the evaluator says so at least this often (wall seconds).
@@ -96,6 +95,16 @@ class FrictionCase:
         return float(f"{pp_rolling_in_convention(self.base, value):.6g}")
 
 
+@dataclass(frozen=True)
+class Attempt:
+    """A replicate's outcome: its last run, the wall time its runs cost now, and how
+    many of its runs failed (a retried failure included)."""
+
+    record: RunRecord
+    wall_s: float
+    failed_runs: int
+
+
 class Evaluator:
     """``evaluate(point, n_seeds) -> Stats`` over the journal and an executor's slots."""
 
@@ -116,11 +125,10 @@ class Evaluator:
         self.on_run = on_run
         self.on_start = on_start
         self.on_wait = on_wait
-        _, records = journal.read()
-        self.known: dict[tuple[str, int], dict[str, Any]] = {
-            (r["point"], int(r["seed"])): r for r in records if r.get("kind") == "run"
+        self.known: dict[tuple[str, int], RunRecord] = {
+            (r.point, int(r.seed)): r for r in journal.runs()
         }
-        self.executed = sum(1 for r in self.known.values() if not r.get("cached", False))
+        self.executed = sum(1 for r in self.known.values() if not r.cached)
         self.executed_now = 0
 
     @property
@@ -129,7 +137,7 @@ class Evaluator:
 
     def __call__(self, point: Point, n_seeds: int) -> Stats:
         seeds = [self.first_seed + i for i in range(n_seeds)]
-        outcomes: dict[int, dict[str, Any]] = {}
+        outcomes: dict[int, Attempt] = {}
         pending = list(seeds)
         retried: set[int] = set()
         running: dict[Future[RunResult], int] = {}
@@ -167,15 +175,16 @@ class Evaluator:
                 future.cancel()
         betas, used, fits, failed, wall = [], [], [], 0, 0.0
         for seed in seeds:
-            record = outcomes.get(seed)
-            if record is None:
+            attempt = outcomes.get(seed)
+            if attempt is None:
                 raise BudgetExhausted
-            wall += record.get("attempt_wall_s", 0.0)
-            failed += record["failed_runs"]
-            if record["status"] == "ok" and record["beta"] is not None:
-                betas.append(float(record["beta"]))
-                used.append(int(record["seed"]))
-                fits.append(record.get("beta_fit_stderr"))
+            wall += attempt.wall_s
+            failed += attempt.failed_runs
+            record = attempt.record
+            if record.ok and record.beta is not None:
+                betas.append(float(record.beta))
+                used.append(int(record.seed))
+                fits.append(record.beta_fit_stderr)
         return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed,
                      wall_s=wall, fit_stderrs=tuple(fits))  # fmt: skip
 
@@ -195,28 +204,27 @@ class Evaluator:
         if record is None:
             return True
         retry = (point.key(), seed + RETRY_SEED_OFFSET)
-        return record["status"] != "ok" and retry not in self.known
+        return not record.ok and retry not in self.known
 
-    def _record(self, point: Point, seed: int, result: RunResult) -> dict[str, Any]:
+    def _record(self, point: Point, seed: int, result: RunResult) -> RunRecord:
         beta = result.beta
-        record = {
-            "kind": "run",
-            "point": point.key(),
-            "mu_s": point.mu_s,
-            "mu_r": point.mu_r,
-            "seed": seed,
-            "status": result.status,
-            "beta": beta if beta is not None and math.isfinite(beta) else None,
-            "beta_fit_stderr": result.beta_fit_stderr,
-            "message": result.message,
-            "wall_time_s": result.wall_time_s,
-            "run_dir": result.run_dir,
-            "mpi_ranks": result.mpi_ranks,
-            "cached": result.cached,
-        }
-        self.journal.append(record)
+        record = RunRecord(
+            point=point.key(),
+            mu_s=point.mu_s,
+            mu_r=point.mu_r,
+            seed=seed,
+            status=result.status,
+            beta=beta if beta is not None and math.isfinite(beta) else None,
+            beta_fit_stderr=result.beta_fit_stderr,
+            message=result.message,
+            wall_time_s=result.wall_time_s,
+            run_dir=result.run_dir,
+            mpi_ranks=result.mpi_ranks,
+            cached=result.cached,
+        )
+        self.journal.append(record.line())
         self.known[(point.key(), seed)] = record
-        if record["cached"]:
+        if record.cached:
             self.executed -= 1
             self.executed_now -= 1
         if self.on_run is not None:
@@ -227,8 +235,8 @@ class Evaluator:
         self,
         point: Point,
         seed: int,
-        record: dict[str, Any],
-        outcomes: dict[int, dict[str, Any]],
+        record: RunRecord,
+        outcomes: dict[int, Attempt],
         pending: list[int],
         retried: set[int],
         fresh: bool = False,
@@ -238,17 +246,17 @@ class Evaluator:
         A retry decided on a run that just finished (``fresh``, not a replay) is
         journaled as an action, with the failure that called for it."""
         base = seed - RETRY_SEED_OFFSET if seed in retried else seed
-        first_attempt = outcomes.get(base)
-        failed = int(record["status"] != "ok")
-        if record["status"] == "ok" or seed in retried:
-            if first_attempt is None or first_attempt["status"] != "ok":
-                outcomes[base] = {
-                    **record,
-                    "attempt_wall_s": _wall(first_attempt) + _wall(record),
-                    "failed_runs": (first_attempt or {}).get("failed_runs", 0) + failed,
-                }
+        first = outcomes.get(base)
+        failed = int(not record.ok)
+        if record.ok or seed in retried:
+            if first is None or not first.record.ok:
+                outcomes[base] = Attempt(
+                    record=record,
+                    wall_s=(first.wall_s if first else 0.0) + record.simulated_wall_s,
+                    failed_runs=(first.failed_runs if first else 0) + failed,
+                )
             return
-        outcomes[base] = {**record, "attempt_wall_s": _wall(record), "failed_runs": failed}
+        outcomes[base] = Attempt(record=record, wall_s=record.simulated_wall_s, failed_runs=failed)
         retry = seed + RETRY_SEED_OFFSET
         retried.add(retry)
         pending.append(retry)
@@ -259,13 +267,7 @@ class Evaluator:
                     "point": point.key(),
                     "seed": seed,
                     "action": f"retry with seed {retry}",
-                    "because": record["status"],
-                    "message": record["message"],
+                    "because": record.status,
+                    "message": record.message,
                 }
             )
-
-
-def _wall(record: dict[str, Any] | None) -> float:
-    if record is None or record.get("cached"):
-        return 0.0
-    return float(record.get("wall_time_s") or 0.0)

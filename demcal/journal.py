@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,44 @@ from demcal.inputs import read_text
 
 # A journal line is a few hundred bytes; a million of them is no calibration's.
 MAX_JOURNAL_BYTES = 500_000_000
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One finished run of a calibration, as its journal line holds it."""
+
+    point: str
+    mu_s: float
+    mu_r: float
+    seed: int
+    status: str
+    beta: float | None
+    beta_fit_stderr: float | None
+    message: str | None
+    wall_time_s: float | None
+    run_dir: str | None
+    mpi_ranks: int | None
+    cached: bool
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def simulated_wall_s(self) -> float:
+        """The wall time this run cost when it ran now (nothing if it came cached)."""
+        return 0.0 if self.cached else float(self.wall_time_s or 0.0)
+
+    def line(self) -> dict[str, Any]:
+        return {"kind": "run", **asdict(self)}
+
+    @classmethod
+    def of_line(cls, entry: dict[str, Any], where: Path) -> RunRecord:
+        names = [f.name for f in fields(cls)]
+        missing = [name for name in names if name not in entry]
+        if missing:
+            raise ReadError(f"{where}: a run line without {missing[0]}: not a demcal journal")
+        return cls(**{name: entry[name] for name in names})
 
 
 class Journal:
@@ -48,6 +87,11 @@ class Journal:
             else:
                 records.append(entry)
         return header, records
+
+    def runs(self) -> list[RunRecord]:
+        """The finished runs the journal holds, in the order they finished."""
+        _, records = self.read()
+        return [RunRecord.of_line(r, self.path) for r in records if r.get("kind") == "run"]
 
     def append(self, entry: dict[str, Any]) -> None:
         """Append one entry as one line, flushed to disk."""

@@ -262,3 +262,17 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
         lambda case: kept.append(case.mpi_ranks) or fake_run(case),
     )  # fmt: skip
     assert len(kept) == len(calls) and set(kept) == {1}  # the same ladder, on one rank
+
+
+def test_journal_run_lines_are_typed_records(tmp_path: Path):
+    from demcal.errors import ReadError
+
+    out = tmp_path / "cal"
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    records = Journal(out / "journal.jsonl").runs()
+    assert records and all(r.ok and isinstance(r.seed, int) for r in records)
+    assert [r.line() for r in records] == run_records(out)  # the line round trips
+    broken = Journal(tmp_path / "broken.jsonl")
+    broken.append({"kind": "run", "point": "0.4/5e-05"})  # no seed, no status
+    with pytest.raises(ReadError, match="a run line without mu_s"):
+        broken.runs()
