@@ -125,6 +125,13 @@ class DaskExecutor(Executor):
         self.client.close()
 
 
+def executor_kind(name: str) -> ExecutorKind:
+    """``--executor`` checked: local or dask (UsageError otherwise)."""
+    if name not in ("local", "dask"):
+        raise UsageError(f"--executor {name!r}: choose local or dask")
+    return name  # type: ignore[return-value]
+
+
 def make_executor(
     kind: ExecutorKind,
     runs_dir: str | Path,
@@ -133,15 +140,14 @@ def make_executor(
     run: RunFunction | None = None,
 ) -> Executor:
     """The executor the command line asked for (``--executor``, ``--scheduler``)."""
+    kind = executor_kind(kind)
     if kind == "local":
         if scheduler is not None:
             raise UsageError("--scheduler is for --executor dask")
         return LocalExecutor(run or (lambda case: run_case(case, runs_dir)), jobs)
-    if kind == "dask":
-        address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
-        if not address:
-            raise UsageError(
-                "--executor dask needs --scheduler tcp://HOST:PORT (or DASK_SCHEDULER_ADDRESS)"
-            )
-        return DaskExecutor(address, runs_dir, jobs if jobs > 1 else None)
-    raise UsageError(f"--executor {kind!r}: choose local or dask")
+    address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")  # kind is dask
+    if not address:
+        raise UsageError(
+            "--executor dask needs --scheduler tcp://HOST:PORT (or DASK_SCHEDULER_ADDRESS)"
+        )
+    return DaskExecutor(address, runs_dir, jobs if jobs > 1 else None)

@@ -81,18 +81,18 @@ def plan_grain(case: Case) -> Grain:
     )
 
 
-def rolling_radius_m(case: Case) -> float:
+def rolling_radius_m(grain: Grain) -> float:
     """The radius R_i of a grain's contacts in the rolling-friction conversion
     (`demcal.physics.liggghts_rolling_friction`, R* = R_i R_j / (R_i + R_j)): the
     sphere radius, the mean radius of a size distribution's classes, or for a clump
     its spheres' mean radius."""
-    return plan_grain(case).contact_radius_m
+    return grain.contact_radius_m
 
 
-def liggghts_rolling_coefficients(case: Case) -> tuple[float, float]:
-    """(pp, pw) as LIGGGHTS' ``coefficientRollingFriction``, from the case's convention;
-    a wall is a partner of infinite radius."""
-    rf, r = case.material.rolling_friction, rolling_radius_m(case)
+def liggghts_rolling_coefficients(case: Case, grain: Grain) -> tuple[float, float]:
+    """(pp, pw) as LIGGGHTS' ``coefficientRollingFriction``, from the case's convention
+    and its planned grain (`plan_grain`); a wall is a partner of infinite radius."""
+    rf, r = case.material.rolling_friction, rolling_radius_m(grain)
     return (
         liggghts_rolling_friction(rf.pp, rf.convention, r, r),
         liggghts_rolling_friction(rf.pw, rf.convention, r, math.inf),
@@ -102,6 +102,6 @@ def liggghts_rolling_coefficients(case: Case) -> tuple[float, float]:
 def pp_rolling_in_convention(case: Case, coefficient: float) -> float:
     """A LIGGGHTS particle–particle coefficient in the case's own convention (the
     inverse of `liggghts_rolling_coefficients`, same radius)."""
-    r = rolling_radius_m(case)
+    r = rolling_radius_m(plan_grain(case))
     convention = case.material.rolling_friction.convention
     return rolling_friction_in_convention(coefficient, convention, r, r)

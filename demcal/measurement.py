@@ -95,11 +95,9 @@ class Measurement:
 
 def measure_snapshot(snapshot: Snapshot, case: Case, scene: Scene) -> Measurement:
     """Measure a final state as ``case`` reads it (MeasureError if there is no heap)."""
-    frame = frame_of(scene)
-    heap = measure_heap(*spheres(snapshot), frame, reading_of(case), bodies(snapshot, scene))
-    others = compare_readings(
-        *spheres(snapshot), frame, comparison_readings(case), bodies(snapshot, scene)
-    )
+    frame, grains, body = frame_of(scene), spheres(snapshot), bodies(snapshot, scene)
+    heap = measure_heap(*grains, frame, reading_of(case), body)
+    others = compare_readings(*grains, frame, comparison_readings(case), body)
     return Measurement(snapshot=snapshot, heap=heap, readings=others)
 
 

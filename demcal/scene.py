@@ -264,7 +264,7 @@ def plan_scene(case: Case) -> Scene:
         max(impact, 0.1),
     )
 
-    rolling_pp, rolling_pw = liggghts_rolling_coefficients(case)
+    rolling_pp, rolling_pw = liggghts_rolling_coefficients(case, grain)
     contact = Contact(
         youngs_particle_pa=e.youngs_pa,
         poisson_particle=e.poisson_ratio,

@@ -88,13 +88,14 @@ def run_cost(case: Case) -> RunCost:
     """Steps, CPU-hours and memory of one run up to ``run.max_time_s``. The time step
     follows the smallest sphere (of a clump, or of the size distribution's ±3σ)."""
     p, e = case.particles, case.material.elastic
-    smallest = grain_shape(p).smallest_radius_m * (1.0 - 3.0 * p.size_sd_fraction)
+    shape = grain_shape(p)
+    smallest = shape.smallest_radius_m * (1.0 - 3.0 * p.size_sd_fraction)
     with np.errstate(all="ignore"):
         dt = case.run.time_step_fraction * rayleigh_time_step(
             smallest, p.density_kg_m3, e.shear_pa, e.poisson_ratio
         )
         steps = case.run.max_time_s / dt if dt > 0 else math.inf
-    spheres = p.count * len(grain_shape(p).spheres)
+    spheres = p.count * len(shape.spheres)
     cpu_hours = spheres * steps * CPU_S_PER_GRAIN_STEP / 3600.0
     memory_gb = (BASE_MEMORY_BYTES + spheres * BYTES_PER_GRAIN) / 1e9
     return RunCost(steps=steps, cpu_hours=cpu_hours, memory_gb=memory_gb)

@@ -19,11 +19,11 @@ from demcal.cli.common import (
     SchedulerOption,
     SetOption,
     cli_case,
-    executor_kind,
     out,
     say,
     user_errors,
 )
+from demcal.executor import executor_kind
 
 
 def calibrate_command(

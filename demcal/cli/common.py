@@ -13,8 +13,7 @@ import typer
 from rich.console import Console
 
 from demcal.case import Case, load_case
-from demcal.errors import DemcalError, RunInterrupted, UsageError
-from demcal.executor import ExecutorKind
+from demcal.errors import DemcalError, RunInterrupted
 from demcal.launch import stop_all_runs
 
 out = Console()
@@ -95,9 +94,3 @@ def cli_case(path: Path, sets: list[str] | None, values: Mapping[str, Any] | Non
     case = load_case(path, sets or [])
     given = {key: value for key, value in (values or {}).items() if value is not None}
     return case.with_values(given, str(path)) if given else case
-
-
-def executor_kind(name: str) -> ExecutorKind:
-    if name not in ("local", "dask"):
-        raise UsageError(f"--executor {name!r}: choose local or dask")
-    return name  # type: ignore[return-value]

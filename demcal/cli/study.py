@@ -20,12 +20,11 @@ from demcal.cli.common import (
     SchedulerOption,
     SetOption,
     cli_case,
-    executor_kind,
     out,
     say,
     user_errors,
 )
-from demcal.executor import make_executor
+from demcal.executor import executor_kind, make_executor
 from demcal.fidelity import FidelityRequest, run_fidelity
 from demcal.formatting import cell
 from demcal.study import StudyRuns
