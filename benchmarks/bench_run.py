@@ -1,64 +1,88 @@
-"""Benchmark `demcal run` on the reference case: serial against 2 MPI ranks, and overhead.
+"""`make bench`: demcal's reference run beside a plain hand-written deck of the same scene.
 
-Run by hand or with `make bench`. Both runs go to a fresh temporary folder (no cache),
-one after the other on the same machine, and the script prints the ratios it measured
-in this one session:
+Both run on this machine in one call, one after the other, each on the same number of
+MPI ranks (``--ranks``, default 2) and from an empty cache:
 
-- wall time of cases/glass_spheres.yaml, serial and with 2 ranks (goal: < 90 s);
-- demcal's overhead: (demcal wall time − LIGGGHTS process time) / demcal wall time
-  (goal: < 2 %).
+- ``benchmarks/plain/flowbox.in``: the deck a user would write without demcal (0.2
+  Rayleigh times, grains rained from the whole box and never deleted, the run ended by
+  the total kinetic energy); demcal measures its final dump in the case's reading;
+- ``demcal run`` of the reference case at demcal's defaults.
 
-Options: --case PATH, --seed N, --ranks 1,2
+It prints both wall times, both β, the ratio (goal ≥ 8×) and demcal's own overhead
+(wall time outside LIGGGHTS; goal < 2 %). Options: --case, --seed, --ranks, --skip-plain.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 from demcal.case import load_case
+from demcal.measurement import measure_dump
+from demcal.profile import load_profile
 from demcal.runner import run_case
+from demcal.scene import plan_scene
 
 ROOT = Path(__file__).resolve().parent.parent
+PLAIN = ROOT / "benchmarks" / "plain"
+RATIO_GOAL = 8.0
+
+
+def run_plain(ranks: int, folder: Path) -> tuple[float, Path]:
+    """Run the plain deck in ``folder``; its wall time and final dump."""
+    shutil.copytree(PLAIN, folder)
+    command = load_profile().command("flowbox.in", ranks)
+    started = time.monotonic()
+    with open(folder / "screen.txt", "w") as screen:
+        done = subprocess.run(command, cwd=folder, stdout=screen, stderr=subprocess.STDOUT)
+    wall = time.monotonic() - started
+    if done.returncode != 0 or not (folder / "final.dump").exists():
+        raise SystemExit(f"the plain deck failed (exit {done.returncode}); see {folder}")
+    return wall, folder / "final.dump"
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--case", type=Path, default=ROOT / "cases" / "glass_spheres.yaml")
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--ranks", default="1,2")
+    parser.add_argument("--ranks", type=int, default=2)
+    parser.add_argument("--skip-plain", action="store_true", help="only demcal's run")
     args = parser.parse_args()
-    rows = []
+    case = load_case(args.case, [f"run.seed={args.seed}", f"mpi_ranks={args.ranks}"])
     with tempfile.TemporaryDirectory(prefix="demcal-bench-") as out:
-        for ranks in (int(r) for r in args.ranks.split(",")):
-            case = load_case(args.case, [f"run.seed={args.seed}", f"mpi_ranks={ranks}"])
-            started = time.monotonic()
-            result = run_case(case, out)
-            outer = time.monotonic() - started
-            overhead = (outer - result.liggghts_wall_s) / outer
-            rows.append((ranks, result, outer, overhead))
-            beta = "—" if result.beta is None else f"{result.beta:.2f}"
-            print(
-                f"ranks {ranks}: status {result.status}, beta {beta} deg, "
-                f"simulated {result.simulated_time_s or 0:.2f} s, wall {outer:.1f} s, "
-                f"LIGGGHTS {result.liggghts_wall_s:.1f} s, overhead {100 * overhead:.2f} %",
-                flush=True,
+        rows = []
+        if not args.skip_plain:
+            print(f"plain deck on {args.ranks} rank(s) ...", flush=True)
+            plain_wall, dump = run_plain(args.ranks, Path(out) / "plain")
+            # the plain deck builds the reference scene; read it in the case's reading
+            plain_case = load_case(ROOT / "cases" / "glass_spheres.yaml")
+            heap = measure_dump(dump, plain_case, plan_scene(plain_case)).heap
+            rows.append(
+                ("plain deck (0.2 T_R, whole-box rain, no deletion)", plain_wall, heap.beta)
             )
-    serial = next((r for r in rows if r[0] == 1), None)
+        print(f"demcal run {args.case.name} on {args.ranks} rank(s) ...", flush=True)
+        started = time.monotonic()
+        result = run_case(case, Path(out) / "runs")
+        demcal_wall = time.monotonic() - started
+        rows.append((f"demcal {case.name} (defaults)", demcal_wall, result.beta))
     print()
-    print(f"case {args.case.name}, seed {args.seed}")
-    for ranks, _result, outer, overhead in rows:
-        met = "met" if outer < 90 else "MISSED"
-        line = f"  {ranks} rank(s): {outer:7.1f} s  (goal < 90 s: {met})"
-        if serial is not None and ranks != 1:
-            line += f"  speed-up vs serial {serial[2] / outer:.2f}x"
-        met = "met" if overhead < 0.02 else "MISSED"
-        line += f"  overhead {100 * overhead:.2f} % (goal < 2 %: {met})"
-        print(line)
-    return 0 if all(r[1].ok for r in rows) else 1
+    print(f"{args.ranks} MPI rank(s) each, seed {args.seed}, reading: {case.measure.method}")
+    print(f"{'run':<52} {'wall s':>8} {'beta deg':>9}")
+    for name, wall, beta in rows:
+        shown = "—" if beta is None else f"{beta:.2f}"
+        print(f"{name:<52} {wall:8.1f} {shown:>9}")
+    overhead = (demcal_wall - result.liggghts_wall_s) / demcal_wall
+    print(f"demcal status {result.status}; overhead {100 * overhead:.2f} % (goal < 2 %)")
+    if not args.skip_plain:
+        ratio = rows[0][1] / demcal_wall
+        met = "met" if ratio >= RATIO_GOAL else "MISSED"
+        print(f"ratio plain / demcal: {ratio:.1f}x (goal >= {RATIO_GOAL:g}x: {met})")
+    return 0 if result.ok else 1
 
 
 if __name__ == "__main__":

@@ -85,7 +85,8 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "solid fraction of the fill region",
             grains / fill_volume,
-            0.35,
+            # a packed bed is meant to be dense: its batches top the layer up as it settles
+            0.5 if scene.stages.packed_bed else 0.35,
             0.55,
             "grains inserted in batches into this region; above ~0.55 they cannot all find room",
         ),

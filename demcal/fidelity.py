@@ -36,9 +36,16 @@ from demcal.study import (
 # The rest checks are also the thermo output (`run.rest.check_interval_s`); a time series
 # dump (`run.snapshot_interval_s`) costs output only, its careful value is none.
 # A knob's values, the most careful first; None is "none" (no fixed end, no series).
+# The careful time step is 0.2 T_R, the default until 2026-12: 0.1 T_R gave the same β
+# (0.44° apart, within 1.1° of noise, 3 seeds each; docs/fidelity_glass_spheres.md of
+# that date) at twice the cost. The careful bed is rained and settled for a fixed time,
+# the careful rest rule waits for the last grain to stop (`kinetic`).
 Knobs = dict[str, tuple[list[Any], Any]]
 FIDELITY_KNOBS: Knobs = {
-    "run.time_step_fraction": ([0.1, 0.2, 0.3, 0.4, 0.5], 0.1),
+    "run.time_step_fraction": ([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 0.2),
+    "run.bed": (["rain", "pack"], "rain"),
+    "run.settle": (["fixed_time", "still"], "fixed_time"),
+    "run.rest.rule": (["kinetic", "heap"], "kinetic"),
     "run.rest.ke_ratio": ([1.0e-5, 1.0e-4, 1.0e-3], 1.0e-5),
     "run.rest.hold_time_s": ([0.25, 0.5, 1.0], 1.0),
     "fixed_end_s": ([None, 5, 7, 10], None),
@@ -102,7 +109,9 @@ def fidelity(
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Error of each cheaper setting against the most careful one (2× the seeds).
 
-    Returns the table and the reference row. Every setting is validated first.
+    The first row is the case as given (``default``, 2× the seeds too), the others
+    change one knob of it. Returns the table and the reference row. Every setting is
+    validated first.
     """
     knobs = knobs or FIDELITY_KNOBS
     if case.particles.is_clump:
@@ -111,7 +120,9 @@ def fidelity(
     for knob, (_, value) in knobs.items():
         careful = knob_case(careful, knob, value)
     reference = seeded_point(careful, "reference", "", 2 * seeds)
-    labelled = [
+    # the case as given (demcal's defaults) with as many seeds as the reference
+    default = seeded_point(case, "default", "as given", 2 * seeds)
+    labelled = [default] + [
         seeded_point(knob_case(case, knob, value), knob, _label(value), seeds)
         for knob, (values, _) in knobs.items()
         for value in values

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from demcal.case import Case
 from demcal.grain import Grain, liggghts_rolling_coefficients, plan_grain
+from demcal.mpi_grid import processor_grid
 from demcal.physics import (
     STANDARD_GRAVITY_M_S2,
     cohesion_energy_density,
@@ -38,6 +39,16 @@ GATE_DROP_D = DELETE_BELOW_PLATE_D + 1.5
 # most for the last grains to find room.
 FILL_BATCH_INTERVAL_S = 0.05
 FILL_TIME_ALLOWANCE = 3.0
+# A packed bed is inserted at random into a layer whose volume the grains' envelope
+# spheres fill to this fraction. Random insertion jams near 0.38 in bulk and lower in a
+# box four grains thick, so the first batch takes about two thirds of the grains and the
+# next ones top up the layer as it settles; it settles to about 0.6 within a few grain
+# heights of fall.
+PACK_FILL_FRACTION = 0.45
+# The settle rule `still` needs this many quiet checks in a row.
+STILL_CHECKS = 2
+# The heap rule watches at most this many columns (wider ones on a very long plate).
+MAX_HEAP_COLUMNS = 48
 
 
 @dataclass(frozen=True)
@@ -116,6 +127,12 @@ class Stages:
     thermo_steps: int
     fixed_end: bool
     snapshot_steps: int  # 0: no time series, only the final state
+    packed_bed: bool = False  # insert/pack near the bed height instead of rain
+    settle_still: bool = False  # end the settle once the bed is still
+    settle_ke_threshold_j: float = 0.0
+    still_checks: int = STILL_CHECKS
+    heap_rule: bool = False  # rest: the heap has stopped changing (plate and columns)
+    heap_tolerance_grains: int = 0
 
 
 @dataclass(frozen=True)
@@ -154,6 +171,7 @@ class Scene:
     class_seeds: tuple[int, ...]
     mpi_ranks: int
     processor_grid: tuple[int, int, int]
+    heap_columns: tuple[Region, ...] = ()  # the heap rule's columns across the plate
 
     @property
     def fall_energy_per_atom_j(self) -> float:
@@ -161,29 +179,6 @@ class Scene:
         cannot come from the fall (LIGGGHTS sums kinetic energy over spheres)."""
         drop = self.box.z_top - self.box.catch_z
         return self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
-
-
-# A subdomain no thinner than this across the box (in d), so that y is split only in
-# thick boxes.
-MIN_SUBDOMAIN_D = 4.0
-
-
-def processor_grid(
-    ranks: int, length_m: float, thickness_m: float, d: float
-) -> tuple[int, int, int]:
-    """The MPI grid (x, y, z) for ``ranks``: z is never split (the grains end at the
-    bottom, so ranks above would idle); x and y are split so the subdomains are as
-    square in plan as they can be, none thinner than MIN_SUBDOMAIN_D grains in y. The
-    reference box (40 d × 4 d) is split along x only."""
-    best = (ranks, 1, 1)
-    best_gap = math.inf
-    for py in range(1, ranks + 1):
-        if ranks % py or thickness_m / py < MIN_SUBDOMAIN_D * d:
-            continue
-        gap = abs(length_m / (ranks // py) - thickness_m / py)
-        if gap < best_gap:
-            best, best_gap = (ranks // py, py, 1), gap
-    return best
 
 
 def plan_scene(case: Case) -> Scene:
@@ -223,13 +218,17 @@ def plan_scene(case: Case) -> Scene:
         z_max=height + margin,
     )
     clearance = r + skin
+    fill_top = g.fill_height_d * d
+    if run.bed == "pack":
+        across = (length - 2.0 * clearance) * (thickness - 2.0 * clearance)
+        fill_top = min(fill_top, clearance + packed_layer_height(case, across))
     fill_region = Region(
         x_min=box.x_min + clearance,
         x_max=box.x_max - clearance,
         y_min=clearance,
         y_max=thickness - clearance,
         z_min=box.plate_z + clearance,
-        z_max=g.fill_height_d * d,
+        z_max=fill_top,
     )
     on_plate = Region(
         x_min=box.plate_x_min,
@@ -281,11 +280,14 @@ def plan_scene(case: Case) -> Scene:
     def steps(seconds: float) -> int:
         return max(1, math.ceil(seconds / dt - 1e-9))
 
+    # a packed bed asks for every grain in the first batch and tops up in the next ones
+    batch_s = min(FILL_BATCH_INTERVAL_S, run.fill_time_s)
+    fill_s = batch_s if run.bed == "pack" else run.fill_time_s
     gate_steps = steps(run.gate_open_time_s)
     check_steps = steps(run.rest.check_interval_s)
     stages = Stages(
-        fill_batch_steps=steps(min(FILL_BATCH_INTERVAL_S, run.fill_time_s)),
-        fill_rate_per_s=case.particles.count / run.fill_time_s,
+        fill_batch_steps=steps(batch_s),
+        fill_rate_per_s=case.particles.count / fill_s,
         fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
         settle_steps=steps(run.settle_time_s) if run.settle_time_s > 0 else 0,
         gate_steps=gate_steps,
@@ -296,6 +298,15 @@ def plan_scene(case: Case) -> Scene:
         thermo_steps=check_steps,
         fixed_end=run.rest.rule == "fixed_time",
         snapshot_steps=steps(run.snapshot_interval_s) if run.snapshot_interval_s else 0,
+        packed_bed=run.bed == "pack",
+        settle_still=run.settle == "still",
+        settle_ke_threshold_j=run.settle_ke_ratio
+        * grain.mass_kg
+        / grain.n_spheres
+        * STANDARD_GRAVITY_M_S2
+        * d,
+        heap_rule=run.rest.rule == "heap",
+        heap_tolerance_grains=run.rest.tolerance_grains,
     )
     mass = grain.mass_kg
     return Scene(
@@ -325,6 +336,29 @@ def plan_scene(case: Case) -> Scene:
         processor_grid=processor_grid(
             case.mpi_ranks, domain.x_max - domain.x_min, domain.y_max - domain.y_min, d
         ),
+        heap_columns=heap_columns(on_plate, run.rest.column_width_d * d)
+        if run.rest.rule == "heap"
+        else (),
+    )
+
+
+def packed_layer_height(case: Case, across_m2: float) -> float:
+    """Height (m) of the layer a packed bed is inserted into, over a cross-section of
+    ``across_m2``: the grains' envelope spheres fill PACK_FILL_FRACTION of it."""
+    d = case.particles.diameter_m
+    volume = case.particles.count * math.pi / 6.0 * d**3
+    return volume / (PACK_FILL_FRACTION * across_m2)
+
+
+def heap_columns(on_plate: Region, width_m: float) -> tuple[Region, ...]:
+    """Columns across the plate, about ``width_m`` wide (at most MAX_HEAP_COLUMNS): the
+    counts in them are the free-surface profile the heap rule watches."""
+    span = on_plate.x_max - on_plate.x_min
+    n = min(MAX_HEAP_COLUMNS, max(1, math.ceil(span / width_m - 1e-9)))
+    edges = [on_plate.x_min + span * i / n for i in range(n + 1)]
+    return tuple(
+        Region(lo, hi, on_plate.y_min, on_plate.y_max, on_plate.z_min, on_plate.z_max)
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True)
     )
 
 

@@ -5,9 +5,12 @@ from __future__ import annotations
 import os
 import stat
 import textwrap
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from filelock import FileLock
 
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
@@ -19,15 +22,67 @@ CASES = ROOT / "cases"
 REFERENCE = Path(__file__).resolve().parent / "data" / "reference"
 
 
+# Fixtures that run the real LIGGGHTS: a test that asks for one is marked `liggghts`.
+LIGGGHTS_FIXTURES = {"smoke_run", "smoke_calibration", "shared_runs"}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        if LIGGGHTS_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.liggghts)
+
+
+@pytest.fixture(autouse=True)
+def _liggghts_only_when_marked(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[None]:
+    """A test not marked `liggghts` finds a LIGGGHTS (and mpirun) on PATH that refuses
+    to run, so `make test-fast` (``-m "not liggghts"``) really runs no simulation."""
+    if request.node.get_closest_marker("liggghts"):
+        yield
+        return
+    guard = tmp_path_factory.getbasetemp() / "liggghts-guard"
+    if not guard.exists():
+        guard.mkdir(exist_ok=True)
+        for name in ("liggghts", "mpirun"):
+            script = guard / name
+            script.write_text(
+                "#!/bin/sh\necho 'ERROR: this test runs LIGGGHTS: mark it liggghts'\nexit 3\n"
+            )
+            script.chmod(0o755)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("PATH", f"{guard}{os.pathsep}{os.environ.get('PATH', '')}")
+        yield
+
+
 @pytest.fixture(scope="session")
-def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
+def shared_runs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One run cache for the whole test run, shared by the pytest-xdist workers: a run
+    one worker made is reused by the others (each result is checked as any cached one)."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the folder every worker's base folder lies in
+    folder = root / "shared-runs"
+    folder.mkdir(exist_ok=True)
+    return folder
+
+
+@contextmanager
+def one_worker_at_a_time(folder: Path, name: str) -> Iterator[None]:
+    """Let one xdist worker make a shared thing while the others wait for it."""
+    with FileLock(str(folder / f"{name}.lock")):
+        yield
+
+
+@pytest.fixture(scope="session")
+def smoke_run(shared_runs: Path) -> RunResult:
     """One real LIGGGHTS run of cases/smoke.yaml, shared by the tests that read it."""
-    out = tmp_path_factory.mktemp("runs")
-    return run_case(load_case(CASES / "smoke.yaml"), out)
+    with one_worker_at_a_time(shared_runs, "smoke"):
+        return run_case(load_case(CASES / "smoke.yaml"), shared_runs / "runs")
 
 
 @pytest.fixture(scope="session")
-def smoke_calibration(smoke_run: RunResult, tmp_path_factory: pytest.TempPathFactory) -> dict:
+def smoke_calibration(smoke_run: RunResult, shared_runs: Path) -> dict:
     """A real calibration of cases/smoke.yaml to 4° above its baseline (local executor).
 
     Every run keeps one rank (no spreading of lone runs), so the same calibration on
@@ -48,11 +103,13 @@ def smoke_calibration(smoke_run: RunResult, tmp_path_factory: pytest.TempPathFac
         case=case,
         target=target,
         source="cases/smoke.yaml",
-        out_dir=tmp_path_factory.mktemp("cal") / "smoke",
+        out_dir=shared_runs / "cal" / "smoke",
         runs_dir=Path(smoke_run.run_dir).parent,
         jobs=2,
     )
-    return {"request": request, "summary": calibrate(request)}
+    # a second worker resumes the finished calibration from its journal
+    with one_worker_at_a_time(shared_runs, "smoke-calibration"):
+        return {"request": request, "summary": calibrate(request)}
 
 
 @pytest.fixture

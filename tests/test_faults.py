@@ -50,6 +50,7 @@ def wait_for(predicate, timeout=60.0):
     return False
 
 
+@pytest.mark.liggghts
 def test_liggghts_killed_mid_run_fails_and_reruns_cleanly(tmp_path: Path):
     case = load_case(CASES / "smoke.yaml")
     killed = threading.Event()
@@ -74,6 +75,7 @@ def test_liggghts_killed_mid_run_fails_and_reruns_cleanly(tmp_path: Path):
     assert again.status == "ok" and again.cached is False
 
 
+@pytest.mark.liggghts
 def test_sigterm_during_a_run_leaves_no_liggghts_and_no_result(tmp_path: Path):
     out = tmp_path / "runs"
     process = subprocess.Popen(
@@ -96,6 +98,7 @@ def test_sigterm_during_a_run_leaves_no_liggghts_and_no_result(tmp_path: Path):
     assert list(out.glob(f"*/{RESULT_NAME}")) == []
 
 
+@pytest.mark.liggghts
 def test_sigint_during_a_calibration_keeps_the_journal_and_resumes(tmp_path: Path):
     out, runs = tmp_path / "cal", tmp_path / "runs"
     command = [

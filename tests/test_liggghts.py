@@ -14,6 +14,8 @@ from demcal.runner import run_case
 
 from .conftest import CASES
 
+pytestmark = pytest.mark.liggghts
+
 REQUIRED_FIELDS = {
     "status", "message", "beta", "beta_left", "beta_right", "beta_left_front",
     "beta_left_back", "beta_right_front", "beta_right_back", "n_particles", "n_on_plate",

@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import pytest
 import pyvista as pv
 import yaml
 from typer.testing import CliRunner
@@ -17,6 +18,8 @@ from demcal.runner import run_case
 
 from .conftest import CASES
 from .pictures import picture_stats
+
+pytestmark = pytest.mark.liggghts
 
 
 def write_case(path: Path, overrides: list[str]) -> Path:

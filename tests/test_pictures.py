@@ -56,6 +56,7 @@ def test_export_writes_what_paraview_reads(smoke_run, tmp_path: Path):
     assert {p.name for p in paths} >= {"grains_final.vtp", "plate.vtp", "wall_front.vtp"}
 
 
+@pytest.mark.liggghts
 def test_a_time_series_is_dumped_and_exported(tmp_path: Path):
     runner = CliRunner()
     result = runner.invoke(

@@ -8,6 +8,8 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+import pytest
+
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
 
@@ -17,6 +19,7 @@ from .fake_calibration import fake_run
 MAX_GAP_S = 5.0
 
 
+@pytest.mark.liggghts
 def test_a_piped_run_writes_a_progress_line_every_few_seconds(tmp_path: Path):
     log = tmp_path / "log.txt"
     with open(log, "w") as handle:

@@ -14,6 +14,8 @@ from demcal.runner import run_case
 from .conftest import CASES
 from .pictures import BACK_BLUE, FRONT_RED, count_near, picture_stats
 
+pytestmark = pytest.mark.liggghts
+
 STABILITY = CASES / "stability"
 REFUSED = {
     "bed_too_large.yaml": "particles.count",

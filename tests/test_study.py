@@ -80,12 +80,16 @@ def test_fidelity_arithmetic_and_the_cheapest_setting():
     from demcal.fidelity import cheapest_within_scatter, fidelity
 
     knobs = {"run.time_step_fraction": ([0.1, 0.2, 0.4], 0.1)}
+    # the case as given runs at 0.4: the default row is judged like any other
+    case = load_case(CASES / "smoke.yaml", ["run.time_step_fraction=0.4"])
     table, ref = fidelity(
-        load_case(CASES / "smoke.yaml"), 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})),
-        knobs=knobs,
+        case, 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})), knobs=knobs,
     )  # fmt: skip
     assert ref["n_seeds"] == 4 and ref["beta_mean"] == pytest.approx(30.0 + 0.5)
-    errors = dict(zip(table["value"], table["error_deg"], strict=True))
+    default = table.iloc[0]
+    assert (default["knob"], default["value"], default["n_seeds"]) == ("default", "as given", 4)
+    assert default["error_deg"] == pytest.approx(5.0)  # seeds 1-4 as the reference's
+    errors = dict(zip(table["value"][1:], table["error_deg"][1:], strict=True))
     # the reference has seeds 1-4 (mean offset +0.5), the others seeds 1-2 (offset 0)
     assert errors[0.2] == pytest.approx(0.3) and errors[0.4] == pytest.approx(4.5)
     best = cheapest_within_scatter(table, ref)
@@ -105,8 +109,8 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["reference"]["n_seeds"] == 2
-    assert [r["value"] for r in data["rows"]] == [0.15, 0.3]
-    slow, fast = data["rows"]
+    assert [r["value"] for r in data["rows"]] == ["as given", 0.15, 0.3]
+    _, slow, fast = data["rows"]
     assert fast["wall_time_s"] < slow["wall_time_s"]  # a longer time step runs faster
     for name in ("fidelity.csv", "fidelity.md", "fidelity.png", "study.json"):
         assert (tmp_path / "f" / name).stat().st_size > 0
@@ -114,5 +118,10 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
     assert page.title == "Fidelity study of smoke"
     assert len(page.png_images()) == 1
     knob = "run.time_step_fraction"
-    assert [row[:2] for row in page.tables[0][1:]] == [[knob, "0.15"], [knob, "0.3"]]
-    assert len(page.tables[1]) == 1 + 4  # every run: the reference's 2 seeds and 1 each
+    assert [row[:2] for row in page.tables[0][1:]] == [
+        ["default", "as given"],
+        [knob, "0.15"],
+        [knob, "0.3"],
+    ]
+    # every run: the reference's 2 seeds, the default's 2 and 1 each
+    assert len(page.tables[1]) == 1 + 6

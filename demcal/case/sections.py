@@ -246,21 +246,27 @@ class Geometry(_Strict):
 
 
 class Rest(_Strict):
-    """When the heap counts as at rest.
+    """When the heap counts as at rest (flowbox.md, 'Procedure').
 
-    The mean translational kinetic energy per grain, divided by m g d (the work to
-    lift a grain by one diameter), must stay below ``ke_ratio`` and the count of grains
-    on the plate must stay unchanged for ``hold_time_s``, checked every
-    ``check_interval_s``. ``rule: fixed_time`` ends every run at ``run.max_time_s``
-    instead, as the thesis did (7 s for spheres). Rotation is left out on purpose:
-    epsd2 resists no torsion, so a lone spinning grain could hold the total energy up
-    forever (flowbox.md).
+    ``heap`` (the default): the heap has stopped changing. The count of grains on the
+    plate and the counts in columns ``column_width_d`` wide across the plate (the
+    free-surface profile) stay within ``tolerance_grains`` (summed over the columns, 0
+    to 100) of their values at the start of a window of ``hold_time_s``, checked every
+    ``check_interval_s``; a grain still creeping inside its column does not hold the run
+    up. ``kinetic`` (the careful rule): the mean translational kinetic energy per grain,
+    divided by m g d (the work to lift a grain by one diameter), must stay below
+    ``ke_ratio`` and the count on the plate unchanged for ``hold_time_s``. Rotation is
+    left out on purpose: epsd2 resists no torsion, so a lone spinning grain could hold
+    the total energy up forever. ``fixed_time`` ends every run at ``run.max_time_s``
+    instead, as the thesis did (7 s for spheres).
     """
 
-    rule: Literal["kinetic", "fixed_time"] = "kinetic"
+    rule: Literal["heap", "kinetic", "fixed_time"] = "heap"
     ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-4
     hold_time_s: Positive = 0.5
     check_interval_s: Annotated[float, Field(ge=1e-3, allow_inf_nan=False)] = 0.05
+    tolerance_grains: Annotated[int, Field(ge=0, le=100)] = 2
+    column_width_d: Annotated[float, Field(ge=0.5, le=100, allow_inf_nan=False)] = 1.0
 
 
 class Run(_Strict):
@@ -268,10 +274,22 @@ class Run(_Strict):
 
     ``unsafe_time_step`` lets a stability check ask for a time step of one Rayleigh
     time or more; such a run is expected to end ``unstable``.
+
+    ``bed``: ``pack`` (the default) inserts every grain at once, at random, in a layer
+    just above the bed's final height, topped up each batch until all are in; ``rain``
+    (the careful way) rains them from ``geometry.fill_height_d`` at
+    ``particles.count`` / ``fill_time_s``. ``settle``: ``still`` (the default) ends
+    the settling once the translational kinetic energy per grain is below
+    ``settle_ke_ratio`` × m g d on two checks in a row, after ``settle_time_s`` at the
+    latest; ``fixed_time`` settles for ``settle_time_s``. The defaults were chosen by
+    the fidelity study (docs/fidelity_glass_spheres.md).
     """
 
-    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.2
+    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.5
     unsafe_time_step: bool = False
+    bed: Literal["pack", "rain"] = "pack"
+    settle: Literal["still", "fixed_time"] = "still"
+    settle_ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-3
     fill_time_s: Positive = 1.0
     settle_time_s: NonNegative = 1.0
     gate_open_time_s: Annotated[float, Field(ge=1e-4, allow_inf_nan=False)] = 0.01
