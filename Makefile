@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs browser venv test lint bench bench-executors bench-stability bench-shapes validate clean
+.PHONY: setup liggghts render-libs browser venv test test-fast lint bench bench-executors bench-stability bench-shapes validate clean
 
 setup: liggghts render-libs browser venv
 
@@ -41,8 +41,14 @@ venv:
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
 
+# Tests run in parallel (pytest-xdist), one worker per core; `make test-fast` leaves out
+# every test that runs LIGGGHTS (marker `liggghts`) and takes well under a minute.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: lint
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup --durations=10
+
+test-fast: lint
+	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup -m "not liggghts"
 
 lint:
 	$(VENV)/bin/ruff check demcal tests benchmarks

@@ -2,8 +2,9 @@
 
 Each check is a number with a warning and a failure limit (higher is worse) and a
 verdict; a run that fails a check reports no angle. The limits follow DEM practice:
-a time step of 10–40 % of the Rayleigh time and well under the Hertz contact time
-(O'Sullivan & Bray 2004; Li, Xu & Thornton 2005), travel per step below half the
+a time step of a fraction of the Rayleigh time (10–40 % in O'Sullivan & Bray 2004; Li,
+Xu & Thornton 2005; up to 70 % where demcal's fidelity study measured no change in β)
+and well under the Hertz contact time, travel per step below half the
 neighbour skin (LIGGGHTS rebuilds its lists at half-skin displacement), and overlaps
 of at most a percent or two of the radius for a soft-sphere heap at rest.
 """
@@ -23,6 +24,8 @@ Verdict = Literal["pass", "warn", "fail"]
 # Kinetic energy per sphere above this multiple of what the fall can give (m g over
 # box height + catch depth) means the integration is creating energy.
 ENERGY_BLOWUP_FACTOR = 2.0
+# Warn above this time step in Rayleigh times (see pre_run_checks).
+RAYLEIGH_WARN = 0.7
 
 
 @dataclass(frozen=True)
@@ -56,7 +59,9 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "time step / Rayleigh time",
             scene.time_step_s / scene.rayleigh_time_s,
-            0.4,
+            # the fidelity study (docs/fidelity_glass_spheres.md) found β within the seed
+            # scatter of 0.2 T_R up to 0.7 T_R; past that no measurement vouches for it
+            RAYLEIGH_WARN,
             0.8,
             f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
             "of the smallest sphere",
@@ -64,7 +69,8 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "time step / Hertz contact time",
             scene.time_step_s / scene.hertz_time_s,
-            0.1,
+            # at least five steps resolve the hardest impact of the fill
+            0.2,
             0.5,
             f"contact time {scene.hertz_time_s:.3g} s at the fill's impact speed {impact:.2f} m/s",
         ),

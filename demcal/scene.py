@@ -7,6 +7,7 @@ y = 0, back wall y = thickness), z up (plate top at z = 0).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -358,7 +359,7 @@ def heap_columns(on_plate: Region, width_m: float) -> tuple[Region, ...]:
     edges = [on_plate.x_min + span * i / n for i in range(n + 1)]
     return tuple(
         Region(lo, hi, on_plate.y_min, on_plate.y_max, on_plate.z_min, on_plate.z_max)
-        for lo, hi in zip(edges[:-1], edges[1:], strict=True)
+        for lo, hi in itertools.pairwise(edges)
     )
 
 

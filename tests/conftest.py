@@ -23,13 +23,23 @@ REFERENCE = Path(__file__).resolve().parent / "data" / "reference"
 
 
 # Fixtures that run the real LIGGGHTS: a test that asks for one is marked `liggghts`.
-LIGGGHTS_FIXTURES = {"smoke_run", "smoke_calibration", "shared_runs"}
+LIGGGHTS_FIXTURES = {"smoke_run", "smoke_calibration", "shared_runs", "tiny_results"}
+
+
+# Tests that share an expensive fixture run on one pytest-xdist worker (`--dist
+# loadgroup`), so that it is made once and no worker waits idle for another's.
+SHARED_FIXTURE_GROUPS = {"smoke_calibration": "smoke_calibration", "tiny_results": "stability"}
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
-        if LIGGGHTS_FIXTURES & set(getattr(item, "fixturenames", ())):
+        names = set(getattr(item, "fixturenames", ()))
+        if LIGGGHTS_FIXTURES & names:
             item.add_marker(pytest.mark.liggghts)
+        for fixture, group in SHARED_FIXTURE_GROUPS.items():
+            if fixture in names:
+                item.add_marker(pytest.mark.xdist_group(group))
+                break
 
 
 @pytest.fixture(autouse=True)
@@ -137,3 +147,7 @@ def write(path: Path, text: str) -> Path:
 
 
 os.environ.pop("DEMCAL_CONFIG", None)
+# Tests run beside each other (pytest-xdist): an MPI rank that waits for its partner
+# yields its core instead of spinning on it, so a 2-rank run beside another test is
+# slowed by its share of the machine, not by a tenfold busy-wait.
+os.environ.setdefault("OMPI_MCA_mpi_yield_when_idle", "1")

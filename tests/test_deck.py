@@ -1,3 +1,5 @@
+import itertools
+import math
 import os
 import re
 from dataclasses import fields, is_dataclass
@@ -6,12 +8,22 @@ import pytest
 
 from demcal.case import case_from_dict, load_case
 from demcal.deck import format_number, render_deck, render_run
+from demcal.physics import STANDARD_GRAVITY_M_S2
 from demcal.scene import Scene, plan_scene
 from demcal.seeds import liggghts_seeds
 
 from .conftest import CASES
 
 GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres.in.flowbox"
+# The careful setting renders, byte for byte, the deck every run had before the faster
+# defaults (pinned at 0d8fb84), so careful runs keep their run keys and cache.
+CAREFUL_GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres_careful.in.flowbox"
+CAREFUL = [
+    "run.time_step_fraction=0.2",
+    "run.bed=rain",
+    "run.settle=fixed_time",
+    "run.rest.rule=kinetic",
+]
 
 
 def deck_of(data: dict) -> str:
@@ -25,9 +37,36 @@ def test_reference_deck_matches_golden_file():
     assert deck == GOLDEN.read_text(), "set DEMCAL_UPDATE_GOLDEN=1 to accept a deliberate change"
 
 
+def test_careful_setting_renders_the_earlier_reference_deck():
+    deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml", CAREFUL)))
+    assert deck == CAREFUL_GOLDEN.read_text()
+
+
+def test_default_deck_packs_the_bed_settles_until_still_and_waits_for_the_heap():
+    deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
+    # every grain asked for in the first 0.05 s batch, into a layer below the rain's 36 d
+    assert "nparticles 2000 particlerate 40000 insert_every" in deck
+    fill_top = float(re.search(r"^region\s+fill block( \S+){5} (\S+) units box", deck, re.M)[2])
+    assert 0.15 < fill_top < 0.30
+    assert 'if              "${still} < 2 && $(step) < ${settle_until}"' in deck
+    # 30 columns of 1 d across the 30 d plate, each watched against its window's start
+    assert len(re.findall(r"^region\s+column\d+ block", deck, re.M)) == 30
+    assert "+abs(v_column30-v_ref30)" in deck and "${moved_now}>2" in deck
+    assert "calm equal" not in deck  # the kinetic rule's lines are left out
+    careful = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml", CAREFUL)))
+    assert "column1" not in careful and "settle_loop" not in careful
+
+
+def test_heap_columns_are_capped_on_a_long_plate():
+    deck = deck_of(
+        {"geometry": {"box_length_d": 200, "plate_width_d": 190}, "particles": {"count": 4000}}
+    )
+    assert len(re.findall(r"^region\s+column\d+ block", deck, re.M)) == 48
+
+
 def test_reference_deck_has_the_reference_numbers():
     deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
-    assert re.search(r"^timestep\s+1\.86\d*e-05$", deck, re.M)
+    assert re.search(r"^timestep\s+4\.65\d*e-05$", deck, re.M)
     assert "youngsModulus peratomtype 216060000 216060000" in deck
     assert "coefficientFriction peratomtypepair 2 0.4 0.6 0.6 0.6" in deck
     assert "coefficientRollingFriction peratomtypepair 2 0.02 0.02 0.02 0.02" in deck
@@ -116,3 +155,41 @@ def test_real_glass_stiffness_gets_hard_particles():
     assert re.search(r"^hard_particles\s+yes$", stiff, re.M)
     reference = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
     assert "hard_particles" not in reference
+
+
+def test_packed_layer_holds_the_grains_at_the_pack_fraction():
+    from demcal.scene import PACK_FILL_FRACTION
+
+    scene = plan_scene(load_case(CASES / "glass_spheres.yaml"))
+    f = scene.fill_region
+    region = (f.x_max - f.x_min) * (f.y_max - f.y_min) * (f.z_max - f.z_min)
+    grains = scene.count * math.pi / 6 * scene.diameter_m**3
+    assert grains / region == pytest.approx(PACK_FILL_FRACTION)
+    # a rained bed keeps the case's fill height
+    rained = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.bed=rain"]))
+    assert rained.fill_region.z_max == pytest.approx(36 * scene.diameter_m)
+    # never above the fill height either: a sparse bed packs no higher than it rains
+    sparse = plan_scene(
+        case_from_dict(
+            {
+                "particles": {"count": 3000},
+                "geometry": {"box_height_d": 60, "fill_height_d": 30, "bed_height_d": 20},
+            }
+        )
+    )
+    assert sparse.fill_region.z_max == pytest.approx(30 * scene.diameter_m)
+
+
+def test_heap_columns_tile_the_plate_and_the_thresholds_scale_with_the_grain():
+    scene = plan_scene(load_case(CASES / "glass_spheres.yaml"))
+    columns = scene.heap_columns
+    assert columns[0].x_min == pytest.approx(scene.box.plate_x_min)
+    assert columns[-1].x_max == pytest.approx(scene.box.plate_x_max)
+    assert all(a.x_max == pytest.approx(b.x_min) for a, b in itertools.pairwise(columns))
+    m_g_d = scene.grain.mass_kg * STANDARD_GRAVITY_M_S2 * scene.diameter_m
+    assert scene.stages.settle_ke_threshold_j == pytest.approx(1e-3 * m_g_d)
+    assert scene.stages.heap_tolerance_grains == 2
+    wide = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.rest.column_width_d=3"]))
+    assert len(wide.heap_columns) == 10
+    kinetic = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.rest.rule=kinetic"]))
+    assert kinetic.heap_columns == () and not kinetic.stages.heap_rule

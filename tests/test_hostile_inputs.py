@@ -292,7 +292,7 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
      None),
     # absurd but valid-looking runs: refused before LIGGGHTS starts, by one cost rule
     ("diameter 1e-6", _case("particles: {diameter_m: 1.0e-6}\n"), "particles.diameter_m", None),
-    ("diameter 3e-5: the cost", _case("particles: {diameter_m: 3.0e-5}\n"), "CPU-hours", None),
+    ("diameter 1.2e-5: the cost", _case("particles: {diameter_m: 1.2e-5}\n"), "CPU-hours", None),
     ("time step fraction 1e-300", _case("run: {time_step_fraction: 1.0e-300}\n"), "time steps",
      None),
     ("max_time_s 1e9 with a fixed end",

@@ -102,16 +102,16 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
         app,
         [
             "study", "fidelity", str(CASES / "smoke.yaml"), "--seeds", "1",
-            "--knob", "run.time_step_fraction=0.15,0.3", "--out", str(tmp_path / "f"),
+            "--knob", "run.time_step_fraction=0.3,0.5", "--out", str(tmp_path / "f"),
             "--runs", str(runs), "--json",
         ],
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["reference"]["n_seeds"] == 2
-    assert [r["value"] for r in data["rows"]] == ["as given", 0.15, 0.3]
+    assert [r["value"] for r in data["rows"]] == ["as given", 0.3, 0.5]
     _, slow, fast = data["rows"]
-    assert fast["wall_time_s"] < slow["wall_time_s"]  # a longer time step runs faster
+    assert fast["steps"] < slow["steps"]  # a longer time step takes fewer steps
     for name in ("fidelity.csv", "fidelity.md", "fidelity.png", "study.json"):
         assert (tmp_path / "f" / name).stat().st_size > 0
     page = Page(write_report(tmp_path / "f").read_text(encoding="utf-8"))
