@@ -60,10 +60,8 @@ class FrictionCase:
         return float(f"{point.mu_s * s_ratio:.6g}"), float(f"{point.mu_r * r_ratio:.6g}")
 
     def can_spread(self) -> bool:
-        """Whether a lone run may take more MPI ranks: the case allows it
-        (`calibration.spread_lone_runs`) and its grains are spheres (this LIGGGHTS runs
-        clumps serially)."""
-        return self.base.calibration.spread_lone_runs and not self.base.particles.is_clump
+        """Whether a lone run may take more MPI ranks (`calibration.spread_lone_runs`)."""
+        return self.base.calibration.spread_lone_runs
 
     def case_at(self, point: Point, seed: int | None = None, mpi_ranks: int | None = None) -> Case:
         """The case at a friction point (wall values by the wall rule), seed and ranks."""

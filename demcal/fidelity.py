@@ -106,22 +106,23 @@ def fidelity(
     executor: Executor,
     knobs: Knobs | None = None,
     on_result: OnResult | None = None,
+    reference_seeds: int | None = None,
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Error of each cheaper setting against the most careful one (2× the seeds).
+    """Error of each cheaper setting against the most careful one.
 
-    The first row is the case as given (``default``, 2× the seeds too), the others
-    change one knob of it. Returns the table and the reference row. Every setting is
-    validated first.
+    The first row is the case as given (``default``); the others change one knob of
+    it. The reference and the default get ``reference_seeds`` seeds (2× ``seeds``
+    unless given), every other row ``seeds``. Returns the table and the reference row.
+    Every setting is validated first.
     """
+    both = reference_seeds or 2 * seeds
     knobs = knobs or FIDELITY_KNOBS
-    if case.particles.is_clump:
-        knobs = {k: v for k, v in knobs.items() if k != "mpi_ranks"}  # clumps are serial
     careful = case
     for knob, (_, value) in knobs.items():
         careful = knob_case(careful, knob, value)
-    reference = seeded_point(careful, "reference", "", 2 * seeds)
+    reference = seeded_point(careful, "reference", "", both)
     # the case as given (demcal's defaults) with as many seeds as the reference
-    default = seeded_point(case, "default", "as given", 2 * seeds)
+    default = seeded_point(case, "default", "as given", both)
     labelled = [default] + [
         seeded_point(knob_case(case, knob, value), knob, _label(value), seeds)
         for knob, (values, _) in knobs.items()
@@ -243,6 +244,7 @@ class FidelityRequest(StudyRequest):
     """What `demcal study fidelity` was asked for: the knobs (default FIDELITY_KNOBS)."""
 
     knobs: Knobs | None = None
+    reference_seeds: int | None = None  # of the reference and the default; None: 2× seeds
 
 
 @dataclass(frozen=True)
@@ -264,7 +266,9 @@ def run_fidelity(
     folder = request.folder("fidelity")
     runs = StudyRuns(on_progress)
     with request.executor_pool() as pool:
-        table, reference = fidelity(case, request.seeds, pool, request.knobs, on_result=runs)
+        table, reference = fidelity(
+            case, request.seeds, pool, request.knobs, runs, request.reference_seeds
+        )
     with study_folder(folder):
         write_text_atomic(folder / "fidelity.csv", table.to_csv(index=False, float_format="%.6g"))
         plot_fidelity(table, reference, folder / "fidelity.png")

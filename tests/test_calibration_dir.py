@@ -253,7 +253,7 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
         None,
         lambda case: clumps.append(case.mpi_ranks) or fake_run(case),
     )
-    assert clumps and set(clumps) == {1}  # clumps run serially in this LIGGGHTS
+    assert set(clumps) == {1, 2}  # clumps spread over idle slots as spheres do
     kept = []
     calibrate(
         CalibrationRequest(CASE.with_values({"calibration.spread_lone_runs": False}), 40.0,

@@ -128,9 +128,12 @@ def test_bad_shapes(particles, hint):
         case_from_dict({"particles": particles})
 
 
-def test_clumps_refuse_mpi():
-    with pytest.raises(CaseError, match="serially only"):
-        case_from_dict({"particles": {"shape": "forma3", "count": 1000}, "mpi_ranks": 2})
+def test_clumps_split_over_mpi_ranks_like_spheres():
+    # fix multisphere keeps its bodies' data on every process (LIGGGHTS docs); the
+    # deck splits the box along x as for spheres
+    case = case_from_dict({"particles": {"shape": "forma3", "count": 1000}, "mpi_ranks": 2})
+    deck = render_deck(plan_scene(case))
+    assert "processors      2 1 1" in deck and "fix             integrate all multisphere" in deck
 
 
 def test_cohesion_needs_one_form():

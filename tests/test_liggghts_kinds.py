@@ -67,6 +67,18 @@ def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
     assert json.loads(bare.stdout)["n_on_plate"] <= len(set(bodies))
 
 
+def test_clumps_run_on_two_mpi_ranks(tmp_path: Path):
+    # a clump that straddles the two subdomains stays whole: LIGGGHTS would stop at a
+    # lost atom (thermo_modify lost error), and deletion takes whole clumps
+    clumps = ["particles.shape=forma2", "particles.count=500", "mpi_ranks=2"]  # smoke's plate
+    result = run_case(load_case(CASES / "smoke.yaml", clumps), tmp_path)
+    assert "processors      2 1 1" in (Path(result.run_dir) / "in.flowbox").read_text()
+    assert result.status == "ok", result.message
+    bodies = read_final_snapshot(RunDir(result.path).final_dump).column("mol")
+    assert len(bodies) == 2 * len(set(bodies))
+    assert 0 < result.n_on_plate <= len(set(bodies)) and 0.0 < result.beta < 60.0
+
+
 def test_cohesive_polydisperse_spheres_run(tmp_path: Path):
     result = run_case(load_case(CASES / "smoke.yaml", COHESIVE_SMOKE), tmp_path)
     assert result.status == "ok", result.message

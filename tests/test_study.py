@@ -94,6 +94,12 @@ def test_fidelity_arithmetic_and_the_cheapest_setting():
     assert errors[0.2] == pytest.approx(0.3) and errors[0.4] == pytest.approx(4.5)
     best = cheapest_within_scatter(table, ref)
     assert best["value"] == 0.2  # 0.4 is faster but 5° off; 0.2 is within the scatter
+    # more seeds for the two rows every other is judged against, the others keep theirs
+    table, ref = fidelity(
+        case, 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})), knobs=knobs,
+        reference_seeds=6,
+    )  # fmt: skip
+    assert ref["n_seeds"] == 6 and list(table["n_seeds"]) == [6, 2, 2, 2]
 
 
 def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):

@@ -74,15 +74,6 @@ class Case(_Strict):
         return self
 
     @model_validator(mode="after")
-    def _serial_clumps(self) -> Case:
-        if self.particles.is_clump and self.mpi_ranks > 1:
-            raise ValueError(
-                "mpi_ranks: this LIGGGHTS build runs multisphere clumps serially only; "
-                f"set mpi_ranks: 1 for shape {self.particles.shape}"
-            )
-        return self
-
-    @model_validator(mode="after")
     def _bed_fits(self) -> Case:
         # More grains than random close packing cannot lie in the bed, whatever the
         # insertion does.

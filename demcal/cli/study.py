@@ -83,12 +83,16 @@ def fidelity_command(
     seeds: Annotated[
         int, typer.Option(help="Seeds per setting (the reference gets 2×).", min=1)
     ] = 3,
+    reference_seeds: Annotated[
+        int | None,
+        typer.Option(help="Seeds of the reference and of the default (default 2× --seeds).", min=1),
+    ] = None,
     knob: Annotated[
         list[str] | None,
         typer.Option(
             help="KEY=V1,V2,... with the most careful value first (repeatable); default: time "
-            "step, rest threshold and hold, fixed end times, rest-check and dump intervals, "
-            "MPI ranks, and scale."
+            "step, bed, settle, rest rule, rest threshold and hold, fixed end times, "
+            "rest-check and dump intervals, MPI ranks, and scale."
         ),
     ] = None,
     jobs: JobsOption = 1,
@@ -103,7 +107,8 @@ def fidelity_command(
     with user_errors():
         knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob or [])}
         request = FidelityRequest(
-            case=cli_case(case_path, sets), seeds=seeds, knobs=knobs or None, out_dir=out_dir,
+            case=cli_case(case_path, sets), seeds=seeds, reference_seeds=reference_seeds,
+            knobs=knobs or None, out_dir=out_dir,
             runs_dir=runs_dir, jobs=jobs, executor=executor_kind(executor), scheduler=scheduler,
         )  # fmt: skip
         outcome = run_fidelity(request, on_progress=say)
