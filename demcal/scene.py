@@ -133,7 +133,7 @@ class Stages:
     settle_ke_threshold_j: float = 0.0
     still_checks: int = STILL_CHECKS
     heap_rule: bool = False  # rest: the heap has stopped changing (plate and columns)
-    heap_tolerance_grains: int = 0
+    heap_tolerance_spheres: int = 0  # rest.tolerance_grains × spheres per grain
 
 
 @dataclass(frozen=True)
@@ -307,7 +307,8 @@ def plan_scene(case: Case) -> Scene:
         * STANDARD_GRAVITY_M_S2
         * d,
         heap_rule=run.rest.rule == "heap",
-        heap_tolerance_grains=run.rest.tolerance_grains,
+        # LIGGGHTS counts spheres: a clump that moves counts once per sphere
+        heap_tolerance_spheres=run.rest.tolerance_grains * grain.n_spheres,
     )
     mass = grain.mass_kg
     return Scene(

@@ -188,7 +188,7 @@ def test_heap_columns_tile_the_plate_and_the_thresholds_scale_with_the_grain():
     assert all(a.x_max == pytest.approx(b.x_min) for a, b in itertools.pairwise(columns))
     m_g_d = scene.grain.mass_kg * STANDARD_GRAVITY_M_S2 * scene.diameter_m
     assert scene.stages.settle_ke_threshold_j == pytest.approx(1e-3 * m_g_d)
-    assert scene.stages.heap_tolerance_grains == 2
+    assert scene.stages.heap_tolerance_spheres == 2
     wide = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.rest.column_width_d=3"]))
     assert len(wide.heap_columns) == 10
     kinetic = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.rest.rule=kinetic"]))
