@@ -54,8 +54,10 @@ lint:
 	$(VENV)/bin/ruff check demcal tests benchmarks
 	$(VENV)/bin/ruff format --check demcal tests benchmarks
 
+# a plain hand-written deck of the reference scene beside demcal's careful and default
+# runs, each on 2 MPI ranks from an empty cache (about 10 min on 2 cores)
 bench:
-	$(PY) benchmarks/bench_run.py
+	$(PY) benchmarks/bench_run.py --ranks 2
 
 # docs/validation.md from full-size runs (about two hours on 2 cores from an empty cache)
 validate:

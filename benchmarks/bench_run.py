@@ -6,10 +6,15 @@ MPI ranks (``--ranks``, default 2) and from an empty cache:
 - ``benchmarks/plain/flowbox.in``: the deck a user would write without demcal (0.2
   Rayleigh times, grains rained from the whole box and never deleted, the run ended by
   the total kinetic energy); demcal measures its final dump in the case's reading;
+- ``demcal run`` of the reference case at its careful setting, demcal's defaults until
+  2026-12 (0.2 T_R, rained bed, fixed settle, kinetic rest; ``--skip-careful`` leaves
+  it out);
 - ``demcal run`` of the reference case at demcal's defaults.
 
-It prints both wall times, both β, the ratio (goal ≥ 8×) and demcal's own overhead
-(wall time outside LIGGGHTS; goal < 2 %). Options: --case, --seed, --ranks, --skip-plain.
+It prints the wall times, the β, the ratio plain / default (goal ≥ 8×) and demcal's
+own overhead (wall time outside LIGGGHTS; goal < 2 %). One seed each: β of one heap
+scatters by about 2° (docs/fidelity_glass_spheres.md has the means over seeds).
+Options: --case, --seed, --ranks, --skip-plain, --skip-careful.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import time
 from pathlib import Path
 
 from demcal.case import load_case
+from demcal.fidelity import CAREFUL_SETTING
 from demcal.measurement import measure_dump
 from demcal.profile import load_profile
 from demcal.runner import run_case
@@ -51,7 +57,8 @@ def main() -> int:
     parser.add_argument("--case", type=Path, default=ROOT / "cases" / "glass_spheres.yaml")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--ranks", type=int, default=2)
-    parser.add_argument("--skip-plain", action="store_true", help="only demcal's run")
+    parser.add_argument("--skip-plain", action="store_true", help="leave out the plain deck")
+    parser.add_argument("--skip-careful", action="store_true", help="leave out the careful run")
     args = parser.parse_args()
     case = load_case(args.case, [f"run.seed={args.seed}", f"mpi_ranks={args.ranks}"])
     with tempfile.TemporaryDirectory(prefix="demcal-bench-") as out:
@@ -65,6 +72,13 @@ def main() -> int:
             rows.append(
                 ("plain deck (0.2 T_R, whole-box rain, no deletion)", plain_wall, heap.beta)
             )
+        if not args.skip_careful:
+            print(f"demcal run {args.case.name}, careful setting ...", flush=True)
+            careful = case.with_values(CAREFUL_SETTING, f"{case.name} careful")
+            started = time.monotonic()
+            slow = run_case(careful, Path(out) / "runs")
+            name = "demcal careful (0.2 T_R, rain, fixed settle, kinetic)"
+            rows.append((name, time.monotonic() - started, slow.beta))
         print(f"demcal run {args.case.name} on {args.ranks} rank(s) ...", flush=True)
         started = time.monotonic()
         result = run_case(case, Path(out) / "runs")
@@ -78,6 +92,8 @@ def main() -> int:
         print(f"{name:<52} {wall:8.1f} {shown:>9}")
     overhead = (demcal_wall - result.liggghts_wall_s) / demcal_wall
     print(f"demcal status {result.status}; overhead {100 * overhead:.2f} % (goal < 2 %)")
+    if not args.skip_careful:
+        print(f"speed-up default / careful: {rows[-2][1] / demcal_wall:.1f}x")
     if not args.skip_plain:
         ratio = rows[0][1] / demcal_wall
         met = "met" if ratio >= RATIO_GOAL else "MISSED"

@@ -54,6 +54,12 @@ FIDELITY_KNOBS: Knobs = {
     "mpi_ranks": ([1, 2], 1),
     "scale": ([0.5, 0.75, 1.0], 1.0),
 }
+# The careful setting of the knobs the faster defaults changed: demcal's defaults until
+# 2026-12, the reference every fidelity study of them is judged against.
+CAREFUL_SETTING: dict[str, Any] = {
+    key: FIDELITY_KNOBS[key][1]
+    for key in ("run.time_step_fraction", "run.bed", "run.settle", "run.rest.rule")
+}
 # Santos (2013): ±1 pixel (1.31 %) and random packing (5 %) combined.
 THESIS_UNCERTAINTY = math.hypot(1.31, 5.0) / 100.0
 FIDELITY_COLUMNS = [

@@ -8,6 +8,7 @@ import pytest
 
 from demcal.case import case_from_dict, load_case
 from demcal.deck import format_number, render_deck, render_run
+from demcal.fidelity import CAREFUL_SETTING
 from demcal.physics import STANDARD_GRAVITY_M_S2
 from demcal.scene import Scene, plan_scene
 from demcal.seeds import liggghts_seeds
@@ -18,12 +19,7 @@ GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres.in.flowbox"
 # The careful setting renders, byte for byte, the deck every run had before the faster
 # defaults (pinned at 0d8fb84), so careful runs keep their run keys and cache.
 CAREFUL_GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres_careful.in.flowbox"
-CAREFUL = [
-    "run.time_step_fraction=0.2",
-    "run.bed=rain",
-    "run.settle=fixed_time",
-    "run.rest.rule=kinetic",
-]
+CAREFUL = [f"{key}={value}" for key, value in CAREFUL_SETTING.items()]
 
 
 def deck_of(data: dict) -> str:
