@@ -3,7 +3,7 @@
 Each check is a number with a warning and a failure limit (higher is worse) and a
 verdict; a run that fails a check reports no angle. The limits follow DEM practice:
 a time step of a fraction of the Rayleigh time (10–40 % in O'Sullivan & Bray 2004; Li,
-Xu & Thornton 2005; up to 70 % where demcal's fidelity study measured no change in β)
+Xu & Thornton 2005; up to 60 % where demcal's fidelity study measured no change in β)
 and well under the Hertz contact time, travel per step below half the
 neighbour skin (LIGGGHTS rebuilds its lists at half-skin displacement), and overlaps
 of at most a percent or two of the radius for a soft-sphere heap at rest.
@@ -25,7 +25,7 @@ Verdict = Literal["pass", "warn", "fail"]
 # box height + catch depth) means the integration is creating energy.
 ENERGY_BLOWUP_FACTOR = 2.0
 # Warn above this time step in Rayleigh times (see pre_run_checks).
-RAYLEIGH_WARN = 0.7
+RAYLEIGH_WARN = 0.6
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,8 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
             "time step / Rayleigh time",
             scene.time_step_s / scene.rayleigh_time_s,
             # the fidelity study (docs/fidelity_glass_spheres.md) found β within the seed
-            # scatter of 0.2 T_R up to 0.7 T_R; past that no measurement vouches for it
+            # scatter of 0.2 T_R up to 0.6 T_R (0.7 read 2.0 ± 0.4° low); past that no
+            # measurement vouches for it
             RAYLEIGH_WARN,
             0.8,
             f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
@@ -69,8 +70,9 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "time step / Hertz contact time",
             scene.time_step_s / scene.hertz_time_s,
-            # at least five steps resolve the hardest impact of the fill
-            0.2,
+            # four steps or more resolve the hardest impact of the fill: the fidelity
+            # study found β unchanged up to 0.6 T_R, 0.22 Hertz times here
+            0.25,
             0.5,
             f"contact time {scene.hertz_time_s:.3g} s at the fill's impact speed {impact:.2f} m/s",
         ),
