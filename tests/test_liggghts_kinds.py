@@ -30,12 +30,9 @@ def write_case(path: Path, overrides: list[str]) -> Path:
 
 
 # Clumps jam in the smoke box's 3 d gates; a 24 d box with a 14 d plate has 5 d gates.
-CLUMP_SMOKE = [
-    "particles.shape=forma2",
-    "particles.count=500",
-    "geometry.box_length_d=24",
-    "geometry.plate_width_d=14",
-]
+# Forma 2 clumps on the smoke scene (its 18 d plate: a shorter one leaves flanks too
+# short to fit at some seeds)
+CLUMP_SMOKE = ["particles.shape=forma2", "particles.count=500"]
 COHESIVE_SMOKE = [
     "material.cohesion.surface_energy_j_m2.pp=0.15",
     "material.cohesion.surface_energy_j_m2.pw=0.01",
@@ -70,8 +67,7 @@ def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
 def test_clumps_run_on_two_mpi_ranks(tmp_path: Path):
     # a clump that straddles the two subdomains stays whole: LIGGGHTS would stop at a
     # lost atom (thermo_modify lost error), and deletion takes whole clumps
-    clumps = ["particles.shape=forma2", "particles.count=500", "mpi_ranks=2"]  # smoke's plate
-    result = run_case(load_case(CASES / "smoke.yaml", clumps), tmp_path)
+    result = run_case(load_case(CASES / "smoke.yaml", [*CLUMP_SMOKE, "mpi_ranks=2"]), tmp_path)
     assert "processors      2 1 1" in (Path(result.run_dir) / "in.flowbox").read_text()
     assert result.status == "ok", result.message
     bodies = read_final_snapshot(RunDir(result.path).final_dump).column("mol")

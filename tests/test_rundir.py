@@ -23,7 +23,9 @@ def test_a_result_round_trips_through_result_json(smoke_run, tmp_path: Path):
     copy.create()
     written = copy.write(smoke_run)
     loaded = copy.load()
-    assert loaded == written
+    # `cached` is a fact of the call that made `written` (the smoke run may come from
+    # the shared cache), not of the run
+    assert loaded == written.model_copy(update={"cached": False})
     assert loaded.heap == smoke_run.heap  # the measured heap travels whole: profiles, fits
     assert loaded.heap is not None and loaded.heap.profiles["front"].x_m
     assert loaded.case == load_case(CASES / "smoke.yaml")

@@ -126,8 +126,8 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
     knob = "run.time_step_fraction"
     assert [row[:2] for row in page.tables[0][1:]] == [
         ["default", "as given"],
-        [knob, "0.15"],
         [knob, "0.3"],
+        [knob, "0.5"],
     ]
     # every run: the reference's 2 seeds, the default's 2 and 1 each
     assert len(page.tables[1]) == 1 + 6
