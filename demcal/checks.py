@@ -3,8 +3,8 @@
 Each check is a number with a warning and a failure limit (higher is worse) and a
 verdict; a run that fails a check reports no angle. The limits follow DEM practice:
 a time step of a fraction of the Rayleigh time (10–40 % in O'Sullivan & Bray 2004; Li,
-Xu & Thornton 2005; up to 50 % where demcal's fidelity study measured no change in β
-and high friction did not blow the run up)
+Xu & Thornton 2005; demcal warns above 40 %: at 50 % the highest friction a
+calibration reaches blew the run up)
 and well under the Hertz contact time, travel per step below half the
 neighbour skin (LIGGGHTS rebuilds its lists at half-skin displacement), and overlaps
 of at most a percent or two of the radius for a soft-sphere heap at rest.
@@ -26,7 +26,7 @@ Verdict = Literal["pass", "warn", "fail"]
 # box height + catch depth) means the integration is creating energy.
 ENERGY_BLOWUP_FACTOR = 2.0
 # Warn above this time step in Rayleigh times (see pre_run_checks).
-RAYLEIGH_WARN = 0.5
+RAYLEIGH_WARN = 0.4
 
 
 @dataclass(frozen=True)
@@ -61,8 +61,8 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
             "time step / Rayleigh time",
             scene.time_step_s / scene.rayleigh_time_s,
             # the fidelity study (docs/fidelity_glass_spheres.md) found β within two
-            # standard errors of 0.2 T_R up to 0.6 T_R, but 0.6 T_R blew up at μs_pw 1.35
-            # (lost atoms in the fill) where 0.5 T_R did not
+            # standard errors of 0.2 T_R up to 0.6 T_R, but at the calibration's bound
+            # (μs 1.35, μs_pw 2.03) 0.5 T_R lost atoms where 0.4 T_R ran
             RAYLEIGH_WARN,
             0.8,
             f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
@@ -71,7 +71,7 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "time step / Hertz contact time",
             scene.time_step_s / scene.hertz_time_s,
-            # five steps or more resolve the hardest impact of the fill (0.5 T_R is 0.18
+            # five steps or more resolve the hardest impact of the fill (0.4 T_R is 0.15
             # Hertz times here)
             0.2,
             0.5,

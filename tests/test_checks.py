@@ -29,7 +29,7 @@ def test_grading():
 def test_reference_case_passes_before_running():
     checks = pre({})
     assert all(c.verdict == "pass" for c in checks.values())
-    assert checks["time step / Rayleigh time"].value == pytest.approx(0.5)
+    assert checks["time step / Rayleigh time"].value == pytest.approx(0.4)
 
 
 def test_five_rayleigh_times_fail():

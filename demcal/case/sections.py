@@ -285,7 +285,7 @@ class Run(_Strict):
     the fidelity study (docs/fidelity_glass_spheres.md).
     """
 
-    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.5
+    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.4
     unsafe_time_step: bool = False
     bed: Literal["pack", "rain"] = "pack"
     settle: Literal["still", "fixed_time"] = "still"
