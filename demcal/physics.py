@@ -87,45 +87,56 @@ def sphere_mass(radius_m: float, density_kg_m3: float) -> float:
 
 # --- rolling friction --------------------------------------------------------------
 #
-# LIGGGHTS' epsd2 model caps the rolling torque at μr · R* · F_n with a dimensionless
-# coefficient μr (``coefficientRollingFriction``) and the effective radius R* of the
-# pair (R* = R for a sphere on a wall). Zhou et al. (2002) and the thesis tables
-# write rolling friction as a length λ (torque = λ · F_n); EDEM takes a dimensionless
-# coefficient with the particle's own radius (torque = μ_EDEM · R_i · F_n).
+# Every LIGGGHTS rolling model (cdt, epsd, epsd2, epsd3; src/rolling_model_*.h) caps
+# the rolling torque at μr · R* · F_n with a dimensionless ``coefficientRollingFriction``
+# μr and the pair's effective radius R* = R_i R_j / (R_i + R_j) (R* = R_i on a wall).
+# The sources write it three other ways (../shared/reference/flowbox.md, "Rolling
+# friction: which number reaches LIGGGHTS"):
+#   - Zhou et al. (2002): a rolling-resistance length λ, torque λ · F_n;
+#   - EDEM's Hertz-Mindlin with RVD rolling friction (Santos 2013, §3.5.2, eqs.
+#     3.34–3.37, the thesis's model): τ_i = −μ F_n R* ω̂_rel, the same magnitude as
+#     LIGGGHTS' cap, so the coefficient passes unchanged;
+#   - EDEM's standard rolling friction: τ_i = −μ F_n R_i ω̂_i, the grain's own radius.
 
-ROLLING_FRICTION_CONVENTIONS = ("length_m", "liggghts", "edem")
+ROLLING_FRICTION_CONVENTIONS = ("length_m", "liggghts", "edem_rvd", "edem_standard")
+
+
+def rolling_friction_factor(
+    convention: str, particle_radius_m: float, partner_radius_m: float
+) -> float:
+    """f with LIGGGHTS' ``coefficientRollingFriction`` = f × (the value in ``convention``).
+
+    - ``length_m`` (Zhou 2002): torque λ F_n = μr R* F_n, so f = 1 / R*;
+    - ``liggghts`` and ``edem_rvd`` (thesis eq. 3.36, torque μ R* F_n): f = 1;
+    - ``edem_standard`` (torque μ R_i F_n): f = R_i / R* (2 between equal grains, 1 on
+      a wall).
+
+    ``partner_radius_m`` is the other sphere's radius, or ``math.inf`` for a wall, so
+    Zhou's 0.05 mm (pp, R = 5 mm) gives 0.02 and his 0.1 mm (pw) gives 0.02.
+    """
+    r_eff = effective_radius(particle_radius_m, partner_radius_m)
+    if convention == "length_m":
+        return 1.0 / r_eff
+    if convention in ("liggghts", "edem_rvd"):
+        return 1.0
+    if convention == "edem_standard":
+        return particle_radius_m / r_eff
+    raise ValueError(f"unknown rolling-friction convention {convention!r}")
 
 
 def liggghts_rolling_friction(
     value: float, convention: str, particle_radius_m: float, partner_radius_m: float
 ) -> float:
-    """Convert a rolling-friction value to LIGGGHTS' ``coefficientRollingFriction``.
-
-    ``convention``:
-      - ``length_m``: a rolling-resistance length λ in metres (Zhou 2002): μr = λ / R*.
-      - ``liggghts``: already LIGGGHTS' dimensionless coefficient: returned as is.
-      - ``edem``: EDEM's coefficient, torque μ R_i F_n: μr = μ R_i / R*.
-
-    ``partner_radius_m`` is the other sphere's radius, or ``math.inf`` for a wall, so
-    the reference 0.05 mm (pp, R = 5 mm) gives 0.02 and 0.1 mm (pw) gives 0.02.
-    """
-    r_eff = effective_radius(particle_radius_m, partner_radius_m)
-    if convention == "length_m":
-        return value / r_eff
-    if convention == "liggghts":
-        return value
-    if convention == "edem":
-        return value * particle_radius_m / r_eff
-    raise ValueError(f"unknown rolling-friction convention {convention!r}")
+    """A rolling-friction value in ``convention`` as LIGGGHTS' ``coefficientRollingFriction``
+    (`rolling_friction_factor`)."""
+    return value * rolling_friction_factor(convention, particle_radius_m, partner_radius_m)
 
 
 def rolling_friction_in_convention(
     liggghts_value: float, convention: str, particle_radius_m: float, partner_radius_m: float
 ) -> float:
     """The inverse of `liggghts_rolling_friction`: a LIGGGHTS coefficient in ``convention``."""
-    return liggghts_value / liggghts_rolling_friction(
-        1.0, convention, particle_radius_m, partner_radius_m
-    )
+    return liggghts_value / rolling_friction_factor(convention, particle_radius_m, partner_radius_m)
 
 
 def jkr_pull_off_force(surface_energy_j_m2: float, effective_radius_m: float) -> float:

@@ -32,6 +32,14 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
+def stored_checksum(stored: dict[str, object]) -> str:
+    """sha256 of a stored result's canonical JSON, without its checksum field. A file is
+    checked on the JSON it holds, so a field a later demcal adds with a default does not
+    make an untouched result look edited."""
+    body = {k: v for k, v in stored.items() if k != "content_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
 class RollingFrictionValues(_Frozen):
     """Rolling friction as the case gave it and as it reached the deck."""
 
@@ -40,6 +48,7 @@ class RollingFrictionValues(_Frozen):
     pw: float
     liggghts_pp: float
     liggghts_pw: float
+    model: str = "epsd2"
 
 
 class Versions(_Frozen):
@@ -132,8 +141,7 @@ class RunResult(Angles):
 
     def checksum(self) -> str:
         """sha256 of the stored object's canonical JSON, without the checksum field."""
-        body = {k: v for k, v in self.stored().items() if k != "content_sha256"}
-        return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+        return stored_checksum(self.stored())
 
     def sealed(self) -> RunResult:
         """This result with its checksum filled in, ready to be written."""

@@ -25,7 +25,7 @@ from demcal.errors import ReadError, SetupError
 from demcal.inputs import read_text
 from demcal.launch import SCREEN_NAME
 from demcal.locks import folder_lock
-from demcal.result import RESULT_SCHEMA_VERSION, RunResult
+from demcal.result import RESULT_SCHEMA_VERSION, RunResult, stored_checksum
 from demcal.scene import plan_scene
 
 RESULT_NAME = "result.json"
@@ -129,12 +129,12 @@ class RunDir:
         if not self.result_path.exists():
             return None, None
         try:
-            result = self.load()
+            result, intact = self._load()
         except ReadError as err:
             return None, str(err)
         if result.status != "ok":
             return None, None
-        if result.content_sha256 != result.checksum():
+        if not intact:
             return None, f"{self.result_path} was edited (its checksum does not match)"
         if result.run_key != key or self._files_key(result.files) != key:
             return None, f"the deck or meshes in {self.path} were edited"
@@ -176,6 +176,10 @@ class RunDir:
     def load(self) -> RunResult:
         """The run's result, re-validated (ReadError if it is missing, unreadable, of
         another schema version, or not a demcal run result)."""
+        return self._load()[0]
+
+    def _load(self) -> tuple[RunResult, bool]:
+        """(the result, whether the file's checksum matches the JSON it holds)."""
         path = self.result_path
         if not os.path.lexists(path):
             raise ReadError(f"{self.path}: not a run directory (no {RESULT_NAME})")
@@ -192,11 +196,12 @@ class RunDir:
                 f"{data.get('schema_version')}, this demcal reads {RESULT_SCHEMA_VERSION})"
             )
         try:
-            return RunResult.model_validate(data)
+            result = RunResult.model_validate(data)
         except ValidationError as err:
             first = err.errors()[0]
             where = ".".join(str(part) for part in first["loc"])
             raise ReadError(f"{path}: not a demcal run result ({where}: {first['msg']})") from None
+        return result, data.get("content_sha256") == stored_checksum(data)
 
 
 def load_run(run_dir: str | Path) -> RunResult:

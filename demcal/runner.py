@@ -118,7 +118,6 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
                 fields |= _measured_fields(measured)
                 n_on_plate = measured.heap.n_on_plate
     ok = finding.status == "ok"
-    rf = case.material.rolling_friction
     return RunResult(
         status=finding.status,
         message=finding.message,
@@ -136,13 +135,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
         hertz_time_s=scene.hertz_time_s,
         seed=case.run.seed,
         mpi_ranks=scene.mpi_ranks,
-        rolling_friction=RollingFrictionValues(
-            convention=rf.convention,
-            pp=rf.pp,
-            pw=rf.pw,
-            liggghts_pp=scene.contact.rolling_pp,
-            liggghts_pw=scene.contact.rolling_pw,
-        ),
+        rolling_friction=rolling_values(case, scene),
         run_dir=str(folder.path),
         frame=frame_of(scene),
         exit_code=execution.exit_code,
@@ -166,16 +159,31 @@ def _measured_fields(measured: Measurement) -> dict[str, object]:
     }
 
 
+def rolling_values(case: Case, scene: Scene) -> RollingFrictionValues:
+    """Rolling friction as the case gives it (convention, model) and as the deck holds it."""
+    rf = case.material.rolling_friction
+    return RollingFrictionValues(
+        convention=rf.convention,
+        pp=rf.pp,
+        pw=rf.pw,
+        liggghts_pp=scene.contact.rolling_pp,
+        liggghts_pw=scene.contact.rolling_pw,
+        model=rf.model,
+    )
+
+
 def as_read_by(result: RunResult, case: Case, scene: Scene) -> RunResult:
-    """A cached ok result as ``case`` reads it. The reading is not part of the deck, so a
-    run directory is shared by cases that differ only in ``measure``: when the stored
-    reading is another one, or was made by older measurement rules (MEASURE_VERSION),
-    the stored final state is measured again (nothing is written; the stored result
-    stays as its run made it)."""
+    """A cached ok result as ``case`` reads and describes it. A run directory is shared by
+    every case with the same deck (a convention that gives the same coefficients, another
+    reading), so the result carries the caller's case and rolling-friction values; when
+    the stored reading is another one, or was made by older measurement rules
+    (MEASURE_VERSION), the stored final state is measured again (nothing is written;
+    the stored result stays as its run made it)."""
+    own = {"case": case, "rolling_friction": rolling_values(case, scene)}
     if result.reading == reading_of(case) and result.measure_version == MEASURE_VERSION:
-        return result
+        return result.model_copy(update=own)
     update: dict[str, object] = {
-        "case": case,
+        **own,
         "remeasured": True,
         "measure_version": MEASURE_VERSION,
     }

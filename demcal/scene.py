@@ -12,7 +12,8 @@ import math
 from dataclasses import dataclass
 
 from demcal.case import Case
-from demcal.grain import Grain, liggghts_rolling_coefficients, plan_grain
+from demcal.contact import Contact, plan_contact
+from demcal.grain import Grain, plan_grain
 from demcal.mpi_grid import processor_grid
 from demcal.physics import (
     STANDARD_GRAVITY_M_S2,
@@ -78,38 +79,6 @@ class Region:
     y_max: float
     z_min: float
     z_max: float
-
-
-# Above this (SI units) LIGGGHTS needs `hard_particles yes`.
-LIGGGHTS_MAX_YOUNGS_MODULUS_PA = 1.0e9
-
-
-@dataclass(frozen=True)
-class Contact:
-    """Contact coefficients as LIGGGHTS takes them (atom type 1 grains, type 2 walls)."""
-
-    youngs_particle_pa: float
-    poisson_particle: float
-    youngs_wall_pa: float
-    poisson_wall: float
-    restitution_pp: float
-    restitution_pw: float
-    friction_pp: float
-    friction_pw: float
-    rolling_pp: float
-    rolling_pw: float
-
-    @property
-    def rolling_friction(self) -> bool:
-        """Whether the deck needs the epsd2 rolling-friction model at all."""
-        return self.rolling_pp > 0.0 or self.rolling_pw > 0.0
-
-    @property
-    def hard(self) -> bool:
-        """Whether the deck needs ``hard_particles yes``: LIGGGHTS 3.8 refuses a Young's
-        modulus above 1e9 Pa in SI units without it (src/global_properties.cpp), and
-        real glass (63 GPa) is above."""
-        return max(self.youngs_particle_pa, self.youngs_wall_pa) > LIGGGHTS_MAX_YOUNGS_MODULUS_PA
 
 
 @dataclass(frozen=True)
@@ -264,19 +233,7 @@ def plan_scene(case: Case) -> Scene:
         max(impact, 0.1),
     )
 
-    rolling_pp, rolling_pw = liggghts_rolling_coefficients(case, grain)
-    contact = Contact(
-        youngs_particle_pa=e.youngs_pa,
-        poisson_particle=e.poisson_ratio,
-        youngs_wall_pa=case.wall.youngs_pa,
-        poisson_wall=case.wall.poisson_ratio,
-        restitution_pp=m.restitution.pp,
-        restitution_pw=m.restitution.pw,
-        friction_pp=m.static_friction.pp,
-        friction_pw=m.static_friction.pw,
-        rolling_pp=rolling_pp,
-        rolling_pw=rolling_pw,
-    )
+    contact = plan_contact(case, grain)
 
     def steps(seconds: float) -> int:
         return max(1, math.ceil(seconds / dt - 1e-9))

@@ -91,6 +91,44 @@ def test_invalid_values_name_the_key(data, key, hint):
     assert hint in message
 
 
+def _rolling(**values):
+    return {"material": {"rolling_friction": {"convention": "edem_rvd", "pp": 0.05, "pw": 0.1,
+                                              **values}}}  # fmt: skip
+
+
+def test_bare_edem_convention_is_refused_naming_both_edem_models():
+    message = error_of(_rolling(convention="edem"))
+    assert "material.rolling_friction.convention" in message
+    assert "edem_rvd" in message and "edem_standard" in message and "thesis" in message
+    assert message.count("\n") == 0
+
+
+@pytest.mark.parametrize(
+    ("values", "hint"),
+    [
+        ({"model": "epsd"}, "needs viscous_damping"),
+        ({"model": "epsd3"}, "needs viscous_damping"),
+        ({"model": "epsd2", "viscous_damping": {"pp": 0.3, "pw": 0.3}}, "only for the epsd"),
+        ({"model": "cdt", "viscous_damping": {"pp": 0.3, "pw": 0.3}}, "only for the epsd"),
+        ({"model": "epsd", "viscous_damping": {"pp": 0.3, "pw": 0.3}, "stiffness": 3},
+         "only for the epsd3"),
+        ({"model": "epsd3", "viscous_damping": {"pp": 0.3, "pw": 0.3}, "stiffness": 0.5}, "1"),
+        ({"model": "epsd3", "viscous_damping": {"pp": 1.3, "pw": 0.3}}, "1"),
+        ({"model": "luding"}, "epsd2"),
+    ],
+)  # fmt: skip
+def test_rolling_model_coefficients_are_required_and_refused_by_model(values, hint):
+    message = error_of(_rolling(**values))
+    assert "material.rolling_friction" in message
+    assert hint in message
+
+
+def test_rolling_model_defaults_to_epsd2_and_epsd3_stiffness_to_epsd_value():
+    assert case_from_dict(_rolling()).material.rolling_friction.model == "epsd2"
+    damped = _rolling(model="epsd3", viscous_damping={"pp": 0.3, "pw": 0.2})
+    assert case_from_dict(damped).material.rolling_friction.rolling_stiffness == 2.25
+
+
 def test_unsafe_time_step_is_opt_in():
     case = case_from_dict({"run": {"time_step_fraction": 5.0, "unsafe_time_step": True}})
     assert case.run.time_step_fraction == 5.0

@@ -33,6 +33,33 @@ def test_reference_deck_matches_golden_file():
     assert deck == GOLDEN.read_text(), "set DEMCAL_UPDATE_GOLDEN=1 to accept a deliberate change"
 
 
+DAMPING = ["material.rolling_friction.viscous_damping.pp=0.3",
+           "material.rolling_friction.viscous_damping.pw=0.2"]  # fmt: skip
+ROLLING_MODELS = {
+    "epsd2": [],
+    "cdt": [],
+    "epsd": DAMPING,
+    "epsd3": [*DAMPING, "material.rolling_friction.stiffness=3"],
+}
+
+
+@pytest.mark.parametrize("model", ROLLING_MODELS)
+def test_thesis_deck_under_each_rolling_model_matches_its_golden_file(model):
+    overrides = [f"material.rolling_friction.model={model}", *ROLLING_MODELS[model]]
+    deck = render_deck(plan_scene(load_case(CASES / "thesis_spheres.yaml", overrides)))
+    golden = GOLDEN.parent / f"thesis_spheres_{model}.in.flowbox"
+    if os.environ.get("DEMCAL_UPDATE_GOLDEN"):
+        golden.write_text(deck)
+    assert deck == golden.read_text(), "set DEMCAL_UPDATE_GOLDEN=1 to accept a deliberate change"
+    # the EDEM RVD coefficients pass unchanged; only the chosen model's lines are there
+    assert "coefficientRollingFriction peratomtypepair 2 0.05 0.1 0.1 0.1\n" in deck
+    assert deck.count(f"rolling_friction {model} ") + deck.count(f"rolling_friction {model}\n") > 1
+    assert ("coefficientRollingViscousDamping peratomtypepair 2 0.3 0.2 0.2 0.2" in deck) == (
+        model in ("epsd", "epsd3")
+    )
+    assert ("rollingStiffness scalar 3\n" in deck) == (model == "epsd3")
+
+
 def test_careful_setting_renders_the_earlier_reference_deck():
     deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml", CAREFUL)))
     assert deck == CAREFUL_GOLDEN.read_text()

@@ -105,3 +105,41 @@ def test_fixed_end_time_runs_to_its_end(tmp_path: Path):
     assert result.status == "ok", result.message
     assert "fixed time" in result.message
     assert abs(result.simulated_time_s - 2.5) < 0.06
+
+
+# A short fixed-time run is enough to show LIGGGHTS takes a rolling model's deck and
+# what it does to the heap.
+SHORT_RUN = ["run.rest.rule=fixed_time", "run.max_time_s=2.2"]
+DAMPED = [
+    "material.rolling_friction.viscous_damping.pp=0.3",
+    "material.rolling_friction.viscous_damping.pw=0.3",
+]
+
+
+def _short_run(model: str, extra: list[str], out: Path):
+    case = load_case(CASES / "smoke.yaml", [*SHORT_RUN, f"material.rolling_friction.model={model}",
+                                            *extra])  # fmt: skip
+    result = run_case(case, out)
+    assert result.status == "ok", result.message
+    return result
+
+
+def test_each_rolling_model_runs_in_liggghts(tmp_path: Path):
+    runs = {
+        "cdt": _short_run("cdt", [], tmp_path),
+        "epsd": _short_run("epsd", DAMPED, tmp_path),
+        "epsd3": _short_run("epsd3", DAMPED, tmp_path),
+    }
+    for model, result in runs.items():
+        deck = (result.path / "in.flowbox").read_text()
+        assert (
+            f"pair_style      gran model hertz tangential history rolling_friction {model}\n"
+            in deck
+        )
+        assert result.rolling_friction.model == model
+        assert result.n_on_plate > 0 and result.beta is not None and 0.0 < result.beta < 60.0
+    # epsd3 at its default stiffness prefactor (2.25) is epsd: LIGGGHTS read rollingStiffness
+    epsd, epsd3 = runs["epsd"], runs["epsd3"]
+    assert "rollingStiffness scalar 2.25" in (epsd3.path / "in.flowbox").read_text()
+    assert (epsd3.beta, epsd3.n_on_plate) == (epsd.beta, epsd.n_on_plate)
+    assert runs["cdt"].beta != epsd.beta

@@ -7,6 +7,7 @@ from demcal.physics import (
     hertz_contact_time,
     liggghts_rolling_friction,
     rayleigh_time_step,
+    rolling_friction_in_convention,
     shear_modulus_from_youngs,
     youngs_modulus_from_shear,
 )
@@ -42,12 +43,25 @@ def test_rolling_friction_length_to_liggghts_coefficient():
 
 def test_rolling_friction_edem_and_liggghts_conventions():
     r = 0.005
-    # EDEM 0.05 with the particle's own radius is the length 0.25 mm: 0.1 in LIGGGHTS.
-    assert liggghts_rolling_friction(0.05, "edem", r, r) == pytest.approx(0.1)
-    assert liggghts_rolling_friction(0.05, "edem", r, math.inf) == pytest.approx(0.05)
+    # EDEM's RVD torque μ R* F_n is LIGGGHTS' cap: the thesis's 0.05 / 0.1 pass unchanged.
+    assert liggghts_rolling_friction(0.05, "edem_rvd", r, r) == 0.05
+    assert liggghts_rolling_friction(0.1, "edem_rvd", r, math.inf) == 0.1
+    # EDEM standard 0.05 with the particle's own radius is the length 0.25 mm: 0.1.
+    assert liggghts_rolling_friction(0.05, "edem_standard", r, r) == pytest.approx(0.1)
+    assert liggghts_rolling_friction(0.05, "edem_standard", r, math.inf) == pytest.approx(0.05)
     assert liggghts_rolling_friction(0.07, "liggghts", r, r) == 0.07
-    with pytest.raises(ValueError):
-        liggghts_rolling_friction(0.1, "mm", r, r)
+    for bad in ("mm", "edem"):
+        with pytest.raises(ValueError):
+            liggghts_rolling_friction(0.1, bad, r, r)
+
+
+@pytest.mark.parametrize("convention", ["length_m", "liggghts", "edem_rvd", "edem_standard"])
+@pytest.mark.parametrize("partner", [0.005, 0.003, math.inf])
+def test_rolling_friction_conversion_round_trips(convention, partner):
+    coefficient = liggghts_rolling_friction(0.07, convention, 0.004, partner)
+    assert rolling_friction_in_convention(coefficient, convention, 0.004, partner) == (
+        pytest.approx(0.07)
+    )
 
 
 def test_effective_radius():

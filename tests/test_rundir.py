@@ -3,13 +3,14 @@ version, checksum; and the house rules that keep it the one owner."""
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 import pytest
 
 from demcal.case import load_case
 from demcal.errors import ReadError
-from demcal.result import RESULT_SCHEMA_VERSION
+from demcal.result import RESULT_SCHEMA_VERSION, stored_checksum
 from demcal.rundir import RunDir, finished_runs
 
 from .conftest import CASES, ROOT
@@ -47,6 +48,25 @@ def test_a_result_of_another_schema_is_not_reused(smoke_run, tmp_path: Path):
     result, why = folder.cached(smoke_run.run_key)
     assert result is None and "written by another demcal" in why
     assert finished_runs(tmp_path) == []
+
+
+def test_a_result_from_before_a_defaulted_field_is_still_reused(smoke_run, tmp_path: Path):
+    # A result written before `rolling_friction.model` existed: its file's checksum
+    # matches the JSON it holds, so the run is reused, not reported as edited.
+    copy = tmp_path / "older"
+    shutil.copytree(smoke_run.path, copy)
+    folder = RunDir(copy)
+    stored = json.loads(folder.result_path.read_text())
+    del stored["rolling_friction"]["model"]
+    del stored["case"]["material"]["rolling_friction"]["model"]
+    stored["content_sha256"] = stored_checksum(stored)
+    folder.result_path.write_text(json.dumps(stored))
+    result, why = folder.cached(smoke_run.run_key)
+    assert why is None and result is not None and result.rolling_friction.model == "epsd2"
+    stored["beta"] = 80.0  # an edit the checksum does not cover is still caught
+    folder.result_path.write_text(json.dumps(stored))
+    result, why = folder.cached(smoke_run.run_key)
+    assert result is None and "was edited" in why
 
 
 def test_a_result_that_is_no_run_result_is_refused(tmp_path: Path):

@@ -13,7 +13,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from demcal.physics import ROLLING_FRICTION_CONVENTIONS, youngs_modulus_from_shear
+from demcal.case.rolling import RollingFriction
+from demcal.physics import youngs_modulus_from_shear
 
 # LIGGGHTS 3.8 refuses a Young's modulus below 5e6 Pa in SI units (it would make
 # the soft-sphere overlap too large for its neighbour lists).
@@ -54,21 +55,6 @@ class StaticFriction(_Strict):
 
     pp: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] = 0.4
     pw: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] = 0.6
-
-
-class RollingFriction(_Strict):
-    """Rolling friction μr, in the stated convention (see physics.liggghts_rolling_friction).
-
-    ``length_m``: a length in metres (Zhou 2002, the thesis tables); ``liggghts``:
-    LIGGGHTS' dimensionless coefficient; ``edem``: EDEM's dimensionless coefficient.
-    """
-
-    convention: Literal["length_m", "liggghts", "edem"]
-    pp: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
-    pw: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
-
-
-assert set(ROLLING_FRICTION_CONVENTIONS) == {"length_m", "liggghts", "edem"}
 
 
 class Elastic(_Strict):

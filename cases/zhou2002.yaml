@@ -1,0 +1,28 @@
+# Zhou, Xu, Yu & Zulli (2002)'s base DEM case
+# (../shared/reference/zhou2002_dem_parameters.csv): 2000 spheres of 10 mm, box
+# 4 d thick, ρ 2500 kg/m³, ν 0.3, e 0.4, μs_pp 0.4 with μs_pw = 1.5 μs_pp, rolling
+# friction as his lengths, μr_pp 0.05 mm with μr_pw = 2 μr_pp (LIGGGHTS 0.02 and
+# 0.02 after ÷ R*).
+#
+# Compared with: Zhou's ≈ 28.1° for this base case and his trends over each
+# parameter's range (`make validate`), in the fit reading (the secondary
+# descriptions this project has do not say how Zhou read his angles).
+#
+# Young's modulus: Zhou's 2.16e6 Pa is below LIGGGHTS 3.8's SI floor of 5e6 Pa
+# (src/global_properties.cpp refuses it), so this case takes the floor, 5e6 Pa.
+# The cost: contacts 2.3 times stiffer than his (overlaps ~1.7 times smaller),
+# and a Rayleigh time step sqrt(2.3) = 1.5 times shorter than his material would
+# allow. Zhou himself found β insensitive to E over 1e5–1e8 Pa (27 ± 1°).
+name: zhou2002
+particles:
+  diameter_m: 0.010
+  count: 2000
+  density_kg_m3: 2500
+material:
+  elastic: {poisson_ratio: 0.3, youngs_modulus_pa: 5.0e6}
+  restitution: {pp: 0.4, pw: 0.4}
+  static_friction: {pp: 0.4, pw: 0.6}
+  rolling_friction: {convention: length_m, model: epsd2, pp: 0.05e-3, pw: 0.1e-3}
+wall: {poisson_ratio: 0.3, youngs_modulus_pa: 5.0e6}
+geometry: {box_thickness_d: 4}
+measure: {method: fit}
