@@ -59,9 +59,10 @@ lint:
 bench:
 	$(PY) benchmarks/bench_run.py --ranks 2
 
-# docs/validation.md from full-size runs (about two hours on 2 cores from an empty cache)
+# docs/validation.md from full-size runs of the thesis's and Zhou's cases, and the thesis
+# material calibrated to 28.9° (chord), all through runs/ (hours on 2 cores from empty)
 validate:
-	$(VENV)/bin/demcal study validate cases/glass_spheres.yaml --jobs 2 --docs docs \
+	$(VENV)/bin/demcal study validate --jobs 2 --docs docs \
 		--zhou tests/data/reference/zhou2002_dem_parameters.csv
 
 bench-executors:

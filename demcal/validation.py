@@ -1,214 +1,219 @@
-"""`demcal study validate` (`make validate`): demcal against the literature, written
-to docs/validation.md.
+"""`demcal study validate` (`make validate`): demcal against the thesis (Santos 2013)
+and Zhou et al. (2002), each compared in its own reading and with its coefficients
+converted by its own model's definition, written to docs/validation.md.
 
-From full-size runs of the reference case (cases/glass_spheres.yaml), all through the
-run cache, so a second call re-simulates nothing:
+All runs go through the run cache (a second call re-simulates nothing):
 
-- one-factor sweeps of μs_pp, μr_pp, restitution, density and box thickness (4 d to
-  24 d, the grain count growing with the thickness so the bed keeps its height), the
-  direction of each trend set beside Zhou et al. (2002)'s, with the sign agreement;
-- the reference material under each rolling-friction convention (a length, as Zhou
-  prints it; EDEM's dimensionless coefficient): which one reproduces the thesis's
-  28.9° within its ±5.16 %;
-- the readings side by side on the same heaps (two fit bands, the chord): how far the
-  reading alone moves β, against the seed scatter;
-- the μs–μr trade-off: every (μs_pp, μr_pp) pair of the reference material found in
-  the run cache (sweeps and calibration ladders) with its β, as an iso-β plot.
+- the thesis material (`cases/thesis_spheres.yaml`, EDEM RVD coefficients) under each
+  LIGGGHTS rolling model, read by chord and by fit, against 28.9° ± 1.49 and 602 of
+  2000 spheres retained;
+- Forma 1–4 under the thesis's conditions, by chord, against 28.9 / 48.4 / 46.2 /
+  51.3°: the order and the spread;
+- Zhou's trends in magnitude: β at both ends of each of his parameter ranges on
+  `cases/zhou2002.yaml`, the change against his, as a ratio;
+- the chains "why the numbers differ" for the thesis's 28.9° and Zhou's ≈ 28.1°;
+- the thesis in LIGGGHTS terms: `cases/thesis_spheres.yaml` calibrated to 28.9° (chord).
 """
 
 from __future__ import annotations
 
-import csv
-import math
-import re
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pandas as pd
-
 from demcal.atomic import write_text_atomic
-from demcal.case import Case
-from demcal.executor import Executor
-from demcal.result import RunResult
-from demcal.rundir import finished_runs
-from demcal.study import OnResult, StudyPoint, make_points, run_points, seeded_point, summarise
-from demcal.sweep import error_bars, plot_sweep
-from demcal.uncertainty import beta_error
-from demcal.validation_report import TREND_Z, ReportInputs, plot_iso_beta, report_lines
+from demcal.calibration import CalibrationRequest, calibrate, default_out_dir
+from demcal.case import Case, load_case
+from demcal.executor import RunFunction, make_executor
+from demcal.fidelity import CAREFUL_SETTING, THESIS_UNCERTAINTY
+from demcal.study import OnResult, StudyPoint, run_points, seeded_point
+from demcal.validation_report import ReportInputs, plot_validation, report_lines
+from demcal.validation_tables import (
+    CHORD,
+    FIT,
+    Magnitude,
+    Measured,
+    Step,
+    chain,
+    measured,
+    zhou_ranges,
+)
 
-# The sweeps: case key → values (the reference value among them), and the row of
-# zhou2002_dem_parameters.csv that gives Zhou's trend for it.
-SWEEPS: dict[str, tuple[list[float], str]] = {
-    "material.static_friction.pp": ([0.2, 0.4, 0.6], "mu_s_pp"),
-    "material.rolling_friction.pp": ([0.0, 0.05e-3, 0.1e-3], "mu_r_pp"),
-    "material.restitution.pp": ([0.2, 0.5, 0.8], "e"),
-    "particles.density_kg_m3": ([500.0, 2500.0, 5000.0], "rho"),
+THESIS_BETA_DEG = 28.9  # Santos (2013), Table 4.17 run 1 (Forma 1, spheres)
+THESIS_BAND_DEG = THESIS_UNCERTAINTY * THESIS_BETA_DEG  # ± 1.49°
+THESIS_RETAINED = 602  # of 2000 spheres left on the plate
+ZHOU_BETA_DEG = 28.1  # Zhou et al. (2002), base case, as the thesis quotes it
+# The shapes and the thesis's angles for them (Forma 1 is the sphere).
+FORMA_TARGETS = {"thesis_spheres": 28.9, "forma2": 48.4, "forma3": 46.2, "forma4": 51.3}
+# η_r of epsd and epsd3: Ai et al. (2011) recommend 0.3 for the viscous rolling damping.
+ROLLING_DAMPING = {"pp": 0.3, "pw": 0.3}
+MODELS: dict[str, dict[str, Any]] = {
+    "epsd2": {},
+    "cdt": {},
+    "epsd": {"viscous_damping": ROLLING_DAMPING},
+    "epsd3": {"viscous_damping": ROLLING_DAMPING},  # stiffness 2.25: epsd's own
 }
-THICKNESS_KEY = "geometry.box_thickness_d"
-THICKNESSES_D = [4, 8, 16, 24]
-CONVENTIONS = {
-    "length_m (Zhou: 0.05 mm, 0.1 mm)": {"convention": "length_m", "pp": 0.05e-3, "pw": 0.1e-3},
-    "edem (coefficient 0.05, 0.1)": {"convention": "edem", "pp": 0.05, "pw": 0.1},
-}
-# Zhou's angle range is a trend when its ends differ by more than this (degrees).
-ZHOU_FLAT_DEG = 2.0
+# What a chain's residual holds: the differences no LIGGGHTS run can switch off.
+THESIS_RESIDUAL = (
+    "not measurable in LIGGGHTS: EDEM RVD's torque direction (each grain's rotation, not the "
+    "relative one) and EDEM's contact code, the thesis's screenshot chord"
+)
+ZHOU_RESIDUAL = (
+    "not measurable here: his E = 2.16e6 Pa (below LIGGGHTS' floor), his rolling torque's "
+    "direction and code, his reading"
+)
+# Each of Zhou's ranges (zhou2002_dem_parameters.csv symbol): the case values at its
+# low and its high end, on top of cases/zhou2002.yaml ({} is the base case itself).
+# ν stops at 0.45: Zhou's 0.7 is above the 0.5 an isotropic solid allows.
+ZHOU_SWEEPS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
+    "d": ("2 → 10 mm", {"particles.diameter_m": 0.002}, {}),
+    "mu_r_pp": ("0 → 0.1 mm", {"material.rolling_friction.pp": 0.0},
+                {"material.rolling_friction.pp": 0.1e-3}),
+    "mu_r_pw": ("0 → 0.2 mm", {"material.rolling_friction.pw": 0.0},
+                {"material.rolling_friction.pw": 0.2e-3}),
+    "mu_s_pp": ("0 → 0.6", {"material.static_friction.pp": 0.0},
+                {"material.static_friction.pp": 0.6}),
+    "mu_s_pw": ("0 → 0.6", {"material.static_friction.pw": 0.0}, {}),
+    "w": ("4 d → 24 d", {}, {"geometry.box_thickness_d": 24, "particles.count": 12000}),
+    "rho": ("500 → 5000 kg/m³", {"particles.density_kg_m3": 500.0},
+            {"particles.density_kg_m3": 5000.0}),
+    "nu": ("0.1 → 0.45 (his 0.1 → 0.7)",
+           {"material.elastic.poisson_ratio": 0.1, "wall.poisson_ratio": 0.1},
+           {"material.elastic.poisson_ratio": 0.45, "wall.poisson_ratio": 0.45}),
+    "E": ("5e6 (LIGGGHTS' floor) → 1e8 Pa", {},
+          {"material.elastic.youngs_modulus_pa": 1e8, "wall.youngs_modulus_pa": 1e8}),
+    "e": ("0.1 → 0.8", {"material.restitution.pp": 0.1, "material.restitution.pw": 0.1},
+          {"material.restitution.pp": 0.8, "material.restitution.pw": 0.8}),
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
-class Trend:
-    sign: str  # "+", "−" or "flat"
-    slope: float  # degrees per unit of the key
-    slope_stderr: float
+class ValidationRequest:
+    zhou_csv: Path
+    docs: Path = Path("docs")
+    runs_dir: Path = Path("runs")
+    jobs: int = 2
+    seeds: int = 3
+    forma_seeds: int = 2
+    calibrate: bool = True
+    calibration_dir: Path | None = None
 
 
-def trend_of(values: list[float], means: list[float], errors: list[float]) -> Trend:
-    """The sign of β's trend over a sweep: a weighted least-squares line through the
-    means (weights 1/E², E floored at 0.1°); "flat" when the slope is within TREND_Z
-    standard errors of zero."""
-    x = np.asarray(values, dtype=float)
-    y = np.asarray(means, dtype=float)
-    e = np.maximum(np.nan_to_num(np.asarray(errors, dtype=float), nan=1.0), 0.1)
-    keep = np.isfinite(y)
-    x, y, e = x[keep], y[keep], e[keep]
-    if len(x) < 2 or np.ptp(x) == 0:
-        return Trend("flat", math.nan, math.nan)
-    w = 1.0 / e**2
-    xm, ym = np.average(x, weights=w), np.average(y, weights=w)
-    sxx = np.sum(w * (x - xm) ** 2)
-    slope = float(np.sum(w * (x - xm) * (y - ym)) / sxx)
-    stderr = float(math.sqrt(1.0 / sxx))
-    if abs(slope) < TREND_Z * stderr:
-        return Trend("flat", slope, stderr)
-    return Trend("+" if slope > 0 else "−", slope, stderr)
+@dataclass
+class Plan:
+    """Every point of the study by name, in the order they are run."""
+
+    points: dict[str, StudyPoint] = field(default_factory=dict)
+
+    def add(self, name: str, case: Case, seeds: int) -> None:
+        self.points[name] = seeded_point(case, "validation", name, seeds)
 
 
-def zhou_trends(path: Path) -> dict[str, str]:
-    """Zhou's trend sign per symbol from zhou2002_dem_parameters.csv: ``a to b`` in
-    degrees over the range (the sign of b − a, flat within ZHOU_FLAT_DEG), ``a +- b``
-    is flat."""
-    out = {}
-    with open(path, newline="", encoding="utf-8") as handle:
-        for row in csv.DictReader(handle):
-            text = (row.get("angle_range_deg") or "").strip()
-            ends = re.fullmatch(r"([\d.]+)\s*to\s*([\d.]+)", text)
-            if ends:
-                change = float(ends[2]) - float(ends[1])
-                out[row["symbol"]] = (
-                    "flat" if abs(change) <= ZHOU_FLAT_DEG else ("+" if change > 0 else "−")
-                )
-            elif "+-" in text:
-                out[row["symbol"]] = "flat"
+def with_model(case: Case, model: str) -> Case:
+    rolling = case.material.rolling_friction.model_dump(mode="json")
+    rolling.update({"model": model, "viscous_damping": None, **MODELS[model]})
+    return case.with_values({"material.rolling_friction": rolling}, f"{case.name} {model}")
+
+
+def careful(case: Case) -> Case:
+    """The case at the careful setting (demcal.fidelity: the old, slower defaults)."""
+    return case.with_values(dict(CAREFUL_SETTING), f"{case.name} careful")
+
+
+def plan(seeds: int, forma_seeds: int) -> Plan:
+    thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
+    out = Plan()
+    for model in MODELS:
+        out.add(f"thesis {model}", with_model(thesis, model), seeds)
+    out.add("glass_spheres", load_case("glass_spheres"), seeds)
+    out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
+    out.add("zhou", zhou, seeds)
+    out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
+    out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
+    for symbol, (_, low, high) in ZHOU_SWEEPS.items():
+        for end, values in (("low", low), ("high", high)):
+            if values:
+                out.add(f"zhou {symbol} {end}", zhou.with_values(values, f"zhou2002 {symbol}"),
+                        seeds)  # fmt: skip
+    for name in FORMA_TARGETS:
+        if name != "thesis_spheres":
+            out.add(name, load_case(name), forma_seeds)
     return out
 
 
-def thickness_points(case: Case, seeds: int) -> list[StudyPoint]:
-    """Box thickness 4 d … 24 d, the count scaled with it (the bed keeps its height)."""
-    points = []
-    for thickness in THICKNESSES_D:
-        count = round(case.particles.count * thickness / case.geometry.box_thickness_d)
-        scaled = case.with_values({THICKNESS_KEY: thickness, "particles.count": count})
-        points.append(seeded_point(scaled, THICKNESS_KEY, thickness, seeds))
-    return points
-
-
-def convention_points(case: Case, seeds: int) -> list[StudyPoint]:
-    """The case's material under each rolling-friction convention of CONVENTIONS."""
-    return [
-        seeded_point(
-            case.with_values({"material.rolling_friction": rolling}), "convention", label, seeds
-        )
-        for label, rolling in CONVENTIONS.items()
-    ]
-
-
-def readings_table(results: list[RunResult]) -> pd.DataFrame:
-    """β under each reading on the same heaps: mean, seed sd and n per reading."""
-    names = list(dict.fromkeys(n for r in results for n in (r.readings or {})))
-    rows = []
-    for name in names:
-        betas = [
-            angles.beta
-            for r in results
-            if (angles := (r.readings or {}).get(name)) is not None and angles.beta is not None
-        ]
-        error = beta_error(betas)
-        rows.append({"reading": name, "beta": error.mean, "sd": error.sd, "n": error.n})
-    return pd.DataFrame(rows, columns=["reading", "beta", "sd", "n"])
-
-
-def _without_friction(case: Case) -> dict[str, Any]:
-    data = case.model_dump(mode="json", exclude={"name", "calibration"})
-    for key in ("static_friction", "rolling_friction"):
-        data["material"].pop(key)
-    data["material"]["rolling_friction_convention"] = case.material.rolling_friction.convention
-    data["run"].pop("seed")
-    return data
-
-
-def friction_pairs(runs: list[RunResult], reference: Case) -> pd.DataFrame:
-    """Every ok run of the reference case but for its friction pair (its
-    rolling-friction convention the same): mean β per (μs_pp, μr_pp), with its seed
-    count and standard error."""
-    wanted = _without_friction(reference)
-    rows = [
-        {"mu_s_pp": m.static_friction.pp, "mu_r_pp": m.rolling_friction.pp, "beta": r.beta}
-        for r in runs
-        if r.beta is not None
-        and _without_friction(r.case) == wanted
-        and (m := r.case.material) is not None
-    ]
-    if not rows:
-        return pd.DataFrame(columns=["mu_s_pp", "mu_r_pp", "beta", "n", "stderr"])
-    frame = pd.DataFrame(rows)
-    grouped = frame.groupby(["mu_s_pp", "mu_r_pp"])["beta"]
-    table = grouped.agg(beta="mean", n="count", sd="std").reset_index()
-    table["stderr"] = table["sd"] / np.sqrt(table["n"])
-    return table.drop(columns="sd")
-
-
 def validate(
-    case: Case,
-    zhou_csv: Path,
-    docs: Path,
-    executor: Executor,
-    runs_dir: Path,
-    seeds: int = 3,
+    request: ValidationRequest,
     on_result: OnResult | None = None,
-    source: str = "",
+    run_point: RunFunction | None = None,
 ) -> Path:
-    """Run (or reuse) every point and write docs/validation.md and its figures."""
+    """Run (or reuse) every point, calibrate the thesis material to 28.9° (chord), and
+    write docs/validation.md with its figure. ``run_point`` replaces LIGGGHTS for the
+    report's own tests."""
     started = time.monotonic()
-    sweep_points = [
-        p for key, (values, _) in SWEEPS.items() for p in make_points(case, key, values, seeds)
-    ]
-    points = [*sweep_points, *thickness_points(case, seeds), *convention_points(case, seeds)]
-    grouped = run_points(points, executor, on_result)
-    table = pd.DataFrame([summarise(p, r) for p, r in zip(points, grouped, strict=True)])
-    sweeps = table[table["key"] != "convention"]
-    zhou = zhou_trends(zhou_csv)
-    symbols = {key: symbol for key, (_, symbol) in SWEEPS.items()} | {THICKNESS_KEY: "w"}
-    trend_rows = []
-    for key, part in sweeps.groupby("key", sort=False):
-        values = list(pd.to_numeric(part["value"]))
-        trend = trend_of(values, list(part["beta_mean"]), list(error_bars(part)))
-        theirs = zhou.get(symbols[key], "?")
-        trend_rows.append((key, trend, theirs, trend.sign == theirs))
-    reference_results = grouped[next(i for i, p in enumerate(points) if p.key == "convention")]
-    readings = readings_table(reference_results)
-    pairs = friction_pairs(finished_runs(runs_dir.resolve()), case)
-    docs.mkdir(parents=True, exist_ok=True)
-    plot_sweep(sweeps, docs / "validation_sweeps.png")
-    plot_iso_beta(pairs, docs / "validation_iso_beta.png")
-    simulated = sum(r.wall_time_s for results in grouped for r in results if not r.cached)
-    # every distinct run behind the report, cached or not: the cost of an empty cache
-    behind = {r.run_dir: r.wall_time_s for results in grouped for r in results}
-    lines = report_lines(
-        ReportInputs(source or case.name, seeds, points, table, trend_rows, readings, pairs,
-                     time.monotonic() - started, simulated, behind)
+    zhou = zhou_ranges(request.zhou_csv)
+    the_plan = plan(request.seeds, request.forma_seeds)
+    with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
+        grouped = run_points(list(the_plan.points.values()), executor, on_result)
+    results = dict(zip(the_plan.points, grouped, strict=True))
+
+    def beta(name: str, reading: str) -> Measured:
+        return measured(results[name], reading)
+
+    def end(symbol: str, which: str) -> Measured:
+        name = f"zhou {symbol} {which}"
+        return beta(name if name in results else "zhou", FIT)
+
+    magnitudes = [Magnitude(zhou[s], end(s, "low"), end(s, "high")) for s in ZHOU_SWEEPS]
+    thesis_chain = chain([
+        Step("start", "glass_spheres: Zhou's lengths (LIGGGHTS 0.02 / 0.02), fit, epsd2",
+             beta("glass_spheres", FIT)),
+        Step("convention", "EDEM RVD coefficients 0.05 / 0.1 passed unchanged",
+             beta("thesis epsd2", FIT)),
+        Step("reading", "fit → chord, the thesis's reading", beta("thesis epsd2", CHORD)),
+        Step("rolling model", "epsd2 → cdt, the LIGGGHTS model nearest EDEM RVD",
+             beta("thesis cdt", CHORD)),
+        Step("scene", "demcal's default run → the careful setting",
+             beta("thesis cdt careful", CHORD)),
+    ], THESIS_BETA_DEG)  # fmt: skip
+    zhou_chain = chain([
+        Step("start", "zhou2002: his lengths, fit, epsd2", beta("zhou", FIT)),
+        Step("convention", "none: his lengths are his own convention", beta("zhou", FIT),
+             changes=False),
+        Step("reading", "none: fit kept (his reading is not in the sources)", beta("zhou", FIT),
+             changes=False),
+        Step("rolling model", "epsd2 → cdt, the constant directional torque nearest his",
+             beta("zhou cdt", FIT)),
+        Step("scene", "demcal's default run → the careful setting",
+             beta("zhou cdt careful", FIT)),
+    ], ZHOU_BETA_DEG)  # fmt: skip
+    calibration = _calibrate_thesis(request) if request.calibrate else None
+    inputs = ReportInputs(
+        models={m: (beta(f"thesis {m}", CHORD), beta(f"thesis {m}", FIT)) for m in MODELS},
+        forma={n: beta("thesis epsd2" if n == "thesis_spheres" else n, CHORD)
+               for n in FORMA_TARGETS},
+        magnitudes=magnitudes,
+        chains={"thesis": (*thesis_chain, THESIS_RESIDUAL), "zhou": (*zhou_chain, ZHOU_RESIDUAL)},
+        calibration=calibration,
+        seeds=request.seeds,
+        forma_seeds=request.forma_seeds,
+        n_runs=sum(len(p.cases) for p in the_plan.points.values()),
+        simulated_wall_s=sum(r.wall_time_s for g in grouped for r in g if not r.cached),
+        behind_wall_s={r.run_dir: r.wall_time_s for g in grouped for r in g},
+        wall_s=time.monotonic() - started,
     )  # fmt: skip
-    path = docs / "validation.md"
-    write_text_atomic(path, "\n".join(lines) + "\n")
+    request.docs.mkdir(parents=True, exist_ok=True)
+    plot_validation(inputs, request.docs / "validation.png")
+    path = request.docs / "validation.md"
+    write_text_atomic(path, "\n".join(report_lines(inputs)) + "\n")
     return path
+
+
+def _calibrate_thesis(request: ValidationRequest) -> dict[str, Any]:
+    """`demcal calibrate thesis_spheres --target 28.9` through the same run cache."""
+    case = load_case("thesis_spheres")
+    out = request.calibration_dir or default_out_dir(case.name, THESIS_BETA_DEG)
+    return calibrate(
+        CalibrationRequest(case=case, target=THESIS_BETA_DEG, source="thesis_spheres",
+                           out_dir=out, runs_dir=request.runs_dir, jobs=request.jobs)
+    )  # fmt: skip

@@ -1,4 +1,4 @@
-"""docs/validation.md and its figures, from what `demcal.validation` measured."""
+"""docs/validation.md and its figure, from what `demcal.validation` measured."""
 
 from __future__ import annotations
 
@@ -7,200 +7,211 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pandas as pd
-
-from demcal.fidelity import THESIS_UNCERTAINTY
 from demcal.figures import pyplot, save_figure
 from demcal.formatting import cell
-from demcal.study import StudyPoint
-from demcal.sweep import error_bars
-
-THESIS_BETA_DEG = 28.9  # Santos (2013), reference glass spheres
-# A trend is a sign only when the fitted slope across the sweep is at least this many
-# standard errors from zero; less is "flat".
-TREND_Z = 2.0
-
-
-# Two friction pairs differ when μs differs by this much or μr by this factor.
-DIFFERENT_MU_S, DIFFERENT_MU_R_FACTOR = 0.2, 2.0
-
-
-def same_beta_pairs(pairs: pd.DataFrame) -> list[tuple[dict[str, Any], dict[str, Any]]]:
-    """Couples of measured friction pairs that differ (DIFFERENT_MU_S, or μr by
-    DIFFERENT_MU_R_FACTOR) yet whose β agree within two combined standard errors
-    (each floored at 0.5°, the noise of a single seed being unknown)."""
-    rows = pairs.to_dict("records")
-    found = []
-    for i, a in enumerate(rows):
-        for b in rows[i + 1 :]:
-            mu_r = sorted((a["mu_r_pp"], b["mu_r_pp"]))
-            apart = abs(a["mu_s_pp"] - b["mu_s_pp"]) >= DIFFERENT_MU_S or (
-                mu_r[1] > 0 and mu_r[0] * DIFFERENT_MU_R_FACTOR <= mu_r[1]
-            )
-            noise = 2.0 * math.hypot(*(max(np.nan_to_num(r["stderr"], nan=0.5), 0.5)
-                                       for r in (a, b)))  # fmt: skip
-            if apart and abs(a["beta"] - b["beta"]) <= noise:
-                found.append((a, b))
-    return found
-
-
-def plot_iso_beta(pairs: pd.DataFrame, path: Path) -> Path:
-    """β over the (μs_pp, μr_pp) plane: the measured points, coloured and labelled by β,
-    with iso-β lines where the points span an area."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4.2), dpi=100)
-    mu_r_mm = pairs["mu_r_pp"] * 1e3
-    points = ax.scatter(pairs["mu_s_pp"], mu_r_mm, c=pairs["beta"], cmap="viridis", s=40)
-    for _, row in pairs.iterrows():
-        ax.annotate(f"{row['beta']:.1f}", (row["mu_s_pp"], row["mu_r_pp"] * 1e3), fontsize=7,
-                    textcoords="offset points", xytext=(4, 3))  # fmt: skip
-    if len(pairs) >= 4 and pairs["mu_s_pp"].nunique() > 1 and pairs["mu_r_pp"].nunique() > 1:
-        try:
-            lines = ax.tricontour(pairs["mu_s_pp"], mu_r_mm, pairs["beta"], levels=6,
-                                  colors="0.4", linewidths=0.8)  # fmt: skip
-            ax.clabel(lines, fmt="%.0f°", fontsize=7)
-        except (ValueError, RuntimeError):
-            pass  # points on a line: no triangulation, the labelled points remain
-    fig.colorbar(points, ax=ax, label="β (°)")
-    # room for the points on the bounds and their labels
-    for set_limits, values in ((ax.set_xlim, pairs["mu_s_pp"]), (ax.set_ylim, mu_r_mm)):
-        if len(values):
-            pad = 0.1 * (float(values.max() - values.min()) or 1.0)
-            set_limits(float(values.min()) - pad, float(values.max()) + pad)
-    ax.set_xlabel("μs particle–particle")
-    ax.set_ylabel("μr particle–particle (mm)")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return save_figure(fig, path)
+from demcal.validation_tables import Link, Magnitude, Measured
 
 
 @dataclass(frozen=True)
 class ReportInputs:
     """Everything docs/validation.md is written from."""
 
-    source: str
+    models: dict[str, tuple[Measured, Measured]]  # model: (chord, fit)
+    forma: dict[str, Measured]  # case name: chord
+    magnitudes: list[Magnitude]
+    chains: dict[str, tuple[list[Link], float, str]]  # name: links, residual, its note
+    calibration: dict[str, Any] | None
     seeds: int
-    points: list[StudyPoint]
-    table: pd.DataFrame
-    trend_rows: list[tuple[str, Any, str, bool]]
-    readings: pd.DataFrame
-    pairs: pd.DataFrame
-    wall_s: float
+    forma_seeds: int
+    n_runs: int
     simulated_wall_s: float
-    runs_behind: dict[str, float]
+    behind_wall_s: dict[str, float]
+    wall_s: float
+
+
+def _beta(m: Measured) -> str:
+    return f"{cell(m.mean)} ± {cell(m.stderr)}"
+
+
+def plot_validation(inputs: ReportInputs, path: Path) -> Path:
+    """Two panels: Forma 1–4 by chord against the thesis, and β's change over each of
+    Zhou's ranges against his."""
+    from demcal.validation import FORMA_TARGETS
+
+    plt = pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4), dpi=100)
+    names = list(inputs.forma)
+    x = range(len(names))
+    left.errorbar(x, [inputs.forma[n].mean for n in names],
+                  yerr=[inputs.forma[n].stderr for n in names], fmt="o", capsize=3,
+                  label="demcal (chord, mean ± SE)")  # fmt: skip
+    left.plot(x, [FORMA_TARGETS[n] for n in names], "s", label="thesis (chord, EDEM)")
+    left.set_xticks(list(x), ["Forma 1" if n == "thesis_spheres" else n for n in names])
+    left.set_ylabel("β (°)")
+    left.legend(fontsize=8)
+    left.grid(alpha=0.3)
+    rows = inputs.magnitudes
+    y = range(len(rows))
+    right.barh([i + 0.2 for i in y], [m.zhou.change_deg for m in rows], height=0.4,
+               label="Zhou 2002")  # fmt: skip
+    right.barh([i - 0.2 for i in y], [m.change[0] for m in rows], height=0.4,
+               xerr=[m.change[1] for m in rows], label="demcal (fit)")  # fmt: skip
+    right.set_yticks(list(y), [m.zhou.symbol for m in rows])
+    right.set_xlabel("change of β over Zhou's range (°)")
+    right.axvline(0.0, color="0.3", linewidth=0.8)
+    right.legend(fontsize=8)
+    right.grid(alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, path)
 
 
 def report_lines(inputs: ReportInputs) -> list[str]:
     """docs/validation.md, line by line."""
-    from demcal.validation import THESIS_BETA_DEG, TREND_Z, same_beta_pairs
+    from demcal.validation import THESIS_BAND_DEG, THESIS_BETA_DEG, THESIS_RETAINED
 
-    (source, seeds, points, table, trend_rows, readings, pairs, wall_s, simulated_wall_s,
-     runs_behind) = (inputs.source, inputs.seeds, inputs.points, inputs.table,
-                     inputs.trend_rows, inputs.readings, inputs.pairs, inputs.wall_s,
-                     inputs.simulated_wall_s, inputs.runs_behind)  # fmt: skip
-    n_runs = sum(len(p.cases) for p in points)
-    agree = sum(1 for *_, same in trend_rows if same)
     lines = [
-        "# Validation against the literature",
+        "# Validation against the thesis and Zhou et al. (2002)",
         "",
-        "Written by `demcal study validate` (`make validate`) from runs of "
-        f"`{source}`: {len(points)} settings × {seeds} seeds = {n_runs} runs "
-        f"through the run cache. This call took {wall_s / 60:.1f} min of wall time, of which "
-        f"{simulated_wall_s / 60:.1f} min were runs not already in the cache (run wall times "
-        f"summed over the jobs). The {len(runs_behind)} distinct runs behind this report took "
-        f"{sum(runs_behind.values()) / 60:.1f} min of run wall time when they were made.",
+        "Written by `make validate` (`demcal study validate`, demcal.validation): "
+        f"{inputs.n_runs} runs through the run cache. This call took "
+        f"{inputs.wall_s / 60:.1f} min, of which {inputs.simulated_wall_s / 60:.1f} min of "
+        f"runs (summed over the jobs) were not in the cache; the {len(inputs.behind_wall_s)} "
+        f"distinct runs behind it took {sum(inputs.behind_wall_s.values()) / 60:.1f} min "
+        "of run wall time when they were made, on 2 cores with two serial runs at a time.",
         "",
-        "Every β below is a mean over seeds ± E = √(seed² + fit²) (demcal.uncertainty).",
+        "Every β is a mean over seeds ± its standard error over seeds (n seeds given), in "
+        "the reading named. A number from a paper is compared only in that paper's own "
+        "reading, with its coefficients converted by its own model's definition: the thesis "
+        "read a chord (crest height over half the plate) and ran EDEM RVD coefficients, "
+        "which pass to LIGGGHTS unchanged; Zhou's rolling friction is a length (÷ R*).",
         "",
-        "## Trends against Zhou et al. (2002)",
+        "## The thesis material under each rolling model",
         "",
-        f"Sign agreement: **{agree} of {len(trend_rows)}**. A trend is a sign when the "
-        f"weighted slope of β over the sweep is at least {TREND_Z:g} standard errors from zero.",
+        "`cases/thesis_spheres.yaml` (Table 4.13; μr 0.05 / 0.1 as EDEM RVD coefficients), "
+        f"{inputs.seeds} seeds per model; epsd and epsd3 with η_r = 0.3 (epsd3 at its "
+        f"default stiffness 2.25, which is epsd's). The thesis: {THESIS_BETA_DEG:g}° ± "
+        f"{THESIS_BAND_DEG:.2f} (chord), {THESIS_RETAINED} of 2000 spheres left on the plate.",
         "",
-        "| parameter | values → β (°) | slope (° per unit) | demcal | Zhou | agree |",
+        "| model | β chord (°) | β fit 0.15–0.85 (°) | n | on the plate | chord − thesis (°) |",
         "|---|---|---|---|---|---|",
     ]
-    for key, trend, theirs, same in trend_rows:
-        part = table[table["key"] == key]
-        cells = ", ".join(f"{v}: {cell(b, '.1f')} ± {cell(e, '.1f')}"
-                          for v, b, e in zip(part["value"], part["beta_mean"], error_bars(part),
-                                             strict=True))  # fmt: skip
-        lines.append(f"| `{key}` | {cells} | {trend.slope:.3g} ± {trend.slope_stderr:.2g} | "
-                     f"{trend.sign} | {theirs} | {'yes' if same else 'no'} |")  # fmt: skip
-    lines += ["", "![β against each parameter](validation_sweeps.png)", ""]
-    band = THESIS_UNCERTAINTY * THESIS_BETA_DEG
-    lines += [
-        "## Rolling-friction convention",
+    for model, (chord, fit) in inputs.models.items():
+        gap = cell(chord.mean - THESIS_BETA_DEG)
+        lines.append(f"| {model} | {_beta(chord)} | {_beta(fit)} | {chord.n} of {chord.asked} "
+                     f"| {cell(chord.on_plate, '.0f')} | {gap} |")  # fmt: skip
+    lines += _forma_lines(inputs) + _zhou_lines(inputs)
+    for name, published, title in (("thesis", THESIS_BETA_DEG, "the thesis's"),
+                                   ("zhou", 28.1, "Zhou's ≈")):  # fmt: skip
+        lines += _chain_lines(inputs.chains[name], published, title)
+    lines += _calibration_lines(inputs.calibration)
+    return lines
+
+
+def _forma_lines(inputs: ReportInputs) -> list[str]:
+    from demcal.validation import FORMA_TARGETS
+
+    lines = [
         "",
-        f"The thesis measured {THESIS_BETA_DEG:g}° ± {band:.2f}° (±5.16 %) for the reference "
-        "glass spheres. The same material with μr read each way:",
+        "## Forma 1–4 under the thesis's conditions",
         "",
-        "| convention | β (°) | seed ± | fit ± | E | n | within the thesis's band |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for _, r in table[table["key"] == "convention"].iterrows():
-        beta = r["beta_mean"]
-        within = abs(beta - THESIS_BETA_DEG) <= band if math.isfinite(beta) else False
-        lines.append(f"| {r['value']} | {cell(beta)} | {cell(r['beta_stderr'])} | "
-                     f"{cell(r['beta_fit_error'])} | {cell(r['beta_error'])} | {r['n_seeds']} | "
-                     f"{'yes' if within else 'no'} |")  # fmt: skip
-    spread = readings["beta"].max() - readings["beta"].min() if len(readings) else math.nan
-    scatter = readings["sd"].mean() if len(readings) else math.nan
-    lines += [
+        "Table 4.13's conditions (EDEM RVD coefficients 0.05 / 0.1, epsd2), read by chord; "
+        f"Forma 1 is the sphere ({inputs.seeds} seeds), Forma 2–4 the clumps "
+        f"({inputs.forma_seeds} seeds each) at the thesis's counts.",
         "",
-        "## Readings of the same heaps",
-        "",
-        f"The reference heaps (length convention, {seeds} seeds) read three ways. The reading "
-        f"alone moves β by {cell(spread)}°; the seed scatter (sd) is about {cell(scatter)}°.",
-        "",
-        "| reading | β (°) | sd over seeds | n |",
-        "|---|---|---|---|",
-    ]
-    for _, r in readings.iterrows():
-        lines.append(f"| {r['reading']} | {cell(r['beta'])} | {cell(r['sd'])} | {r['n']} |")
-    lines += [
-        "",
-        "## The μs–μr trade-off",
-        "",
-        f"{len(pairs)} friction pairs of the reference material are in the run cache (these "
-        "sweeps and any calibration ladders run into the same `runs/`).",
-        "",
-    ]
-    same = same_beta_pairs(pairs)
-    if same:
-        lines.append(
-            f"{len(same)} couples of different pairs give the same β within the noise "
-            "(two combined standard errors), so one measured angle does not fix one pair:"
-        )
-        lines.append("")
-        for a, b in same[:12]:
-            lines.append(
-                f"- μs {a['mu_s_pp']:g}, μr {a['mu_r_pp'] * 1e3:g} mm: {a['beta']:.1f}° and "
-                f"μs {b['mu_s_pp']:g}, μr {b['mu_r_pp'] * 1e3:g} mm: {b['beta']:.1f}°"
-            )
-    else:
-        lines.append("No two of them that differ give the same β within the noise.")
-    lines += [
-        "",
-        "![β over the friction plane](validation_iso_beta.png)",
-        "",
-        "| μs_pp | μr_pp (mm) | β (°) | ± stderr | n |",
+        "| shape | thesis (°) | demcal chord (°) | n | demcal − thesis (°) |",
         "|---|---|---|---|---|",
     ]
-    for _, r in pairs.sort_values("beta").iterrows():
-        lines.append(f"| {r['mu_s_pp']:g} | {r['mu_r_pp'] * 1e3:g} | {cell(r['beta'])} | "
-                     f"{cell(r['stderr'])} | {int(r['n'])} |")  # fmt: skip
+    for name, beta in inputs.forma.items():
+        shown = "Forma 1 (thesis_spheres)" if name == "thesis_spheres" else name
+        lines.append(f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
+                     f"{beta.asked} | {cell(beta.mean - FORMA_TARGETS[name])} |")  # fmt: skip
+    ours = sorted(inputs.forma, key=lambda n: inputs.forma[n].mean)
+    theirs = sorted(FORMA_TARGETS, key=lambda n: FORMA_TARGETS[n])
+    means = [b.mean for b in inputs.forma.values() if math.isfinite(b.mean)]
+    spread = max(means) - min(means) if means else math.nan
+    target_spread = max(FORMA_TARGETS.values()) - min(FORMA_TARGETS.values())
     lines += [
         "",
-        "## Every setting",
-        "",
-        "| key | value | β (°) | seed ± | fit ± | E | n | statuses | wall s a run |",
-        "|---|---|---|---|---|---|---|---|---|",
+        f"Order, lowest to highest: demcal {', '.join(ours)}; thesis {', '.join(theirs)} "
+        f"({'the same' if ours == theirs else 'not the same'}). Spread: demcal "
+        f"{cell(spread)}°, thesis {target_spread:.1f}°.",
     ]
-    for _, r in table.iterrows():
-        lines.append(f"| `{r['key']}` | {r['value']} | {cell(r['beta_mean'])} | "
-                     f"{cell(r['beta_stderr'])} | {cell(r['beta_fit_error'])} | "
-                     f"{cell(r['beta_error'])} | {r['n_seeds']} | {r['statuses']} | "
-                     f"{r['wall_time_s']:.0f} |")  # fmt: skip
     return lines
+
+
+def _zhou_lines(inputs: ReportInputs) -> list[str]:
+    lines = [
+        "",
+        "## Zhou's trends in magnitude",
+        "",
+        "`cases/zhou2002.yaml`, one parameter at a time from his base case to each end of "
+        f"his range, {inputs.seeds} seeds per end, fit reading. Ratio: demcal's change of β "
+        "over the range divided by his.",
+        "",
+        "![Forma 1–4 against the thesis; β's change over Zhou's ranges](validation.png)",
+        "",
+        "| parameter | range run | demcal β at the ends (°) | demcal change (°) | Zhou (°) "
+        "| ratio | verdict |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    from demcal.validation import ZHOU_SWEEPS
+
+    for m in inputs.magnitudes:
+        delta, error = m.change
+        z = m.zhou
+        theirs = (f"{z.low_deg:g} ± {z.flat_band_deg:g} (flat)" if z.flat_band_deg is not None
+                  else f"{z.low_deg:g} → {z.high_deg:g} ({z.change_deg:+g})")  # fmt: skip
+        lines.append(f"| {z.variable} | {ZHOU_SWEEPS[z.symbol][0]} | {_beta(m.low)} → "
+                     f"{_beta(m.high)} | {cell(delta)} ± {cell(error)} | {theirs} | "
+                     f"{cell(m.ratio)} | {m.verdict} |")  # fmt: skip
+    return lines
+
+
+def _chain_lines(found: tuple[list[Link], float, str], published: float, title: str) -> list[str]:
+    links, residual, note = found
+    lines = [
+        "",
+        f"## Why the numbers differ: {title} {published:g}°",
+        "",
+        "Each row changes one factor from the row above and gives β after it and the "
+        "measured change (± combined standard error); the residual is what no row "
+        "measured, so the rows add up to the gap.",
+        "",
+        "| factor | setting | β (°) | contribution (°) |",
+        "|---|---|---|---|",
+    ]
+    for link in links:
+        shown = (
+            "" if not math.isfinite(link.delta) else f"{link.delta:+.2f} ± {cell(link.delta_error)}"
+        )
+        lines.append(f"| {link.factor} | {link.setting} | {cell(link.beta)} | {shown} |")
+    gap = published - links[0].beta
+    lines += [
+        f"| residual | {note} | {published:g} | {cell(residual)} |",
+        "",
+        f"Gap from the first row to {published:g}°: {cell(gap)}° = "
+        + " + ".join(f"({link.delta:+.2f})" for link in links[1:] if math.isfinite(link.delta))
+        + f" + residual ({cell(residual)}).",
+    ]
+    return lines
+
+
+def _calibration_lines(summary: dict[str, Any] | None) -> list[str]:
+    from demcal.validation import THESIS_BETA_DEG
+
+    lines = ["", f"## The thesis in LIGGGHTS terms: calibrated to {THESIS_BETA_DEG:g}° (chord)", ""]
+    if summary is None:
+        return [*lines, "Not run in this call (`--no-calibration`)."]
+    return [
+        *lines,
+        f"`demcal calibrate thesis_spheres --target {THESIS_BETA_DEG:g}` "
+        f"({summary['directory']}): {summary['status']}, {summary['message']}",
+        "",
+        "| μs_pp | μr_pp | μs_pw | μr_pw | β chord (°) | ± SE | n | runs |",
+        "|---|---|---|---|---|---|---|---|",
+        f"| {summary['mu_s_pp']:g} | {summary['mu_r_pp']:g} | {summary['mu_s_pw']:g} | "
+        f"{summary['mu_r_pw']:g} | {cell(summary.get('beta'))} | "
+        f"{cell(summary.get('beta_stderr'))} | {summary.get('n_seeds')} | {summary['runs']} |",
+        "",
+        "Rolling friction in the case's convention (EDEM RVD = LIGGGHTS coefficients).",
+    ]

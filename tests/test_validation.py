@@ -1,93 +1,123 @@
-"""The validation report's own logic: trend signs, Zhou's trends, friction pairs."""
+"""The validation study's own logic: Zhou's ranges, β per reading, the magnitudes, the
+chains that must add up, the plan's cases, and the report written from given results."""
 
+import math
 from pathlib import Path
 
-import pandas as pd
 import pytest
 
 from demcal.case import Case, load_case
-from demcal.result import RunResult
-from demcal.rundir import RunDir, finished_runs
-from demcal.validation import THICKNESS_KEY, friction_pairs, thickness_points, trend_of, zhou_trends
-from demcal.validation_report import plot_iso_beta, same_beta_pairs
+from demcal.deck import render_deck
+from demcal.result import ReadingAngles, RunResult
+from demcal.scene import plan_scene
+from demcal.validation import MODELS, ZHOU_SWEEPS, ValidationRequest, plan, validate
+from demcal.validation_tables import (
+    CHORD,
+    FIT,
+    Magnitude,
+    Measured,
+    Step,
+    chain,
+    measured,
+    zhou_ranges,
+)
 
-from .conftest import CASES, REFERENCE
+from .conftest import REFERENCE
 from .fake_calibration import fake_result
 
-
-def test_trend_signs_need_a_slope_beyond_the_noise():
-    assert trend_of([0.2, 0.4, 0.6], [20.0, 24.0, 28.0], [0.5, 0.5, 0.5]).sign == "+"
-    assert trend_of([4, 8, 24], [28.0, 25.0, 19.0], [1.0, 1.0, 1.0]).sign == "−"
-    flat = trend_of([0.2, 0.5, 0.8], [28.0, 28.6, 27.9], [1.0, 1.0, 1.0])
-    assert flat.sign == "flat" and abs(flat.slope) < 2 * flat.slope_stderr
-    # the same rise is no trend when each mean is four times as unsure
-    assert trend_of([0.2, 0.4, 0.6], [20.0, 21.0, 22.0], [0.25] * 3).sign == "+"
-    assert trend_of([0.2, 0.4, 0.6], [20.0, 21.0, 22.0], [1.0] * 3).sign == "flat"
+ZHOU_CSV = REFERENCE / "zhou2002_dem_parameters.csv"
 
 
-def test_zhou_trends_from_the_reference_table():
-    trends = zhou_trends(REFERENCE / "zhou2002_dem_parameters.csv")
-    assert trends["mu_s_pp"] == "+" and trends["mu_r_pp"] == "+"
-    assert trends["w"] == "−"  # a thicker box, a lower heap
-    assert trends["rho"] == "+"
-    assert trends["e"] == "flat" and trends["E"] == "flat"  # "28 +- 1"
-    assert trends["d"] == "−"
-
-
-def test_thickness_points_keep_the_bed_height():
-    points = thickness_points(load_case(CASES / "glass_spheres.yaml"), 2)
-    counts = {p.value: p.cases[0].particles.count for p in points}
-    assert counts == {4: 2000, 8: 4000, 16: 8000, 24: 12000}
-    assert all(p.key == THICKNESS_KEY and len(p.cases) == 2 for p in points)
-
-
-def _result(case: Case, mu_s: float, mu_r: float, seed: int, beta: float) -> RunResult:
-    changed = case.with_values(
-        {
-            "material.static_friction.pp": mu_s,
-            "material.rolling_friction.pp": mu_r,
-            "run.seed": seed,
-        }
+def read_as(case: Case, fit: float, chord: float, on_plate: int = 600) -> RunResult:
+    """A result no simulator made, with a fit and a chord reading."""
+    readings = {FIT: ReadingAngles(beta=fit), CHORD: ReadingAngles(beta=chord)}
+    return fake_result(case, beta=fit).model_copy(
+        update={"readings": readings, "n_on_plate": on_plate}
     )
-    return fake_result(changed, beta=beta)
 
 
-def test_friction_pairs_are_gathered_from_the_run_cache(tmp_path: Path):
-    reference = load_case(CASES / "glass_spheres.yaml")
-    other = load_case(CASES / "glass_spheres.yaml", ["particles.density_kg_m3=5000"])
-    results = [
-        _result(reference, 0.4, 5e-05, 1, 20.0),
-        _result(reference, 0.4, 5e-05, 2, 22.0),
-        _result(reference, 1.35, 4e-04, 1, 43.0),
-        _result(other, 0.4, 5e-05, 1, 30.0),  # another material
-        _result(reference, 0.9, 5e-05, 1, 28.0).model_copy(update={"status": "failed"}),
-    ]
-    for i, result in enumerate(results):  # a run cache of these results, as rundir writes it
-        RunDir(tmp_path / str(i)).create()
-        RunDir(tmp_path / str(i)).write(result)
-    cached = finished_runs(tmp_path)
-    assert len(cached) == 4  # the failed run is no measurement
-    pairs = friction_pairs(cached, reference).sort_values("mu_s_pp").reset_index(drop=True)
-    assert list(pairs["mu_s_pp"]) == [0.4, 1.35]
-    assert pairs.loc[0, "beta"] == pytest.approx(21.0) and pairs.loc[0, "n"] == 2
-    assert pairs.loc[0, "stderr"] == pytest.approx(1.0)
-    path = plot_iso_beta(pd.concat([pairs, pairs.assign(mu_s_pp=[0.6, 0.9])]), tmp_path / "i.png")
-    assert path.stat().st_size > 10_000
-    # an empty cache has no pairs: the plane is drawn empty, not refused
-    empty = friction_pairs(finished_runs(tmp_path / "no_runs"), reference)
-    assert plot_iso_beta(empty, tmp_path / "empty.png").exists()
+def test_zhou_ranges_from_the_reference_table():
+    ranges = zhou_ranges(ZHOU_CSV)
+    assert (ranges["mu_s_pp"].low_deg, ranges["mu_s_pp"].high_deg) == (0.0, 33.0)
+    assert ranges["d"].change_deg == -10.0  # 38 → 28: larger grains, a lower heap
+    assert ranges["w"].change_deg == -9.0
+    assert ranges["E"].flat_band_deg == 1.0 and ranges["E"].change_deg == 0.0
+    assert "N" not in ranges  # no angle range
+    assert set(ZHOU_SWEEPS) <= set(ranges)
 
 
-def test_different_friction_pairs_with_the_same_angle_are_found():
-    pairs = pd.DataFrame(
-        [
-            {"mu_s_pp": 1.35, "mu_r_pp": 5e-05, "beta": 29.5, "n": 3, "stderr": 0.9},
-            {"mu_s_pp": 0.9, "mu_r_pp": 5e-05, "beta": 28.1, "n": 3, "stderr": 0.2},
-            {"mu_s_pp": 0.4, "mu_r_pp": 2e-04, "beta": 28.6, "n": 3, "stderr": 0.5},
-            {"mu_s_pp": 0.4, "mu_r_pp": 5e-05, "beta": 20.3, "n": 3, "stderr": 0.6},
-            {"mu_s_pp": 0.45, "mu_r_pp": 6e-05, "beta": 20.9, "n": 1, "stderr": float("nan")},
-        ]
-    )
-    found = {(a["mu_s_pp"], b["mu_s_pp"]) for a, b in same_beta_pairs(pairs)}
-    # 28–29.5° three ways; 20.3 and 20.9 agree but their friction barely differs
-    assert found == {(1.35, 0.9), (1.35, 0.4), (0.9, 0.4)}
+def test_beta_per_reading_leaves_out_failed_runs():
+    case = load_case("thesis_spheres")
+    runs = [read_as(case, 30.0, 34.0, 600), read_as(case, 32.0, 36.0, 620),
+            fake_result(case, status="failed")]  # fmt: skip
+    chord = measured(runs, CHORD)
+    assert (chord.mean, chord.n, chord.asked, chord.on_plate) == (35.0, 2, 3, 610.0)
+    assert chord.stderr == pytest.approx(1.0)  # sd √2 over √2 seeds
+    assert measured(runs, FIT).mean == 31.0
+    assert math.isnan(measured(runs[2:], FIT).mean)
+
+
+def _m(mean: float, stderr: float = 0.5) -> Measured:
+    return Measured("chord", mean, stderr, 3, 3, 600.0)
+
+
+def test_a_chain_adds_up_to_the_published_value():
+    steps = [Step("start", "a", _m(20.0)), Step("convention", "b", _m(31.0)),
+             Step("reading", "c", _m(35.0)), Step("model", "d", _m(33.5))]  # fmt: skip
+    links, residual = chain(steps, 28.9)
+    assert [link.delta for link in links[1:]] == [11.0, 4.0, -1.5]
+    assert residual == pytest.approx(28.9 - 33.5)
+    assert sum(link.delta for link in links[1:]) + residual == pytest.approx(28.9 - 20.0)
+    assert links[1].delta_error == pytest.approx(math.hypot(0.5, 0.5))
+    same = chain([Step("start", "a", _m(20.0)), Step("reading", "none", _m(20.0), False)], 28.1)
+    assert (same[0][1].delta, same[0][1].delta_error) == (0.0, 0.0)
+    apart = chain([Step("start", "a", _m(20.0)), Step("scene", "b", _m(20.0))], 28.1)
+    assert apart[0][1].delta_error == pytest.approx(math.hypot(0.5, 0.5))
+
+
+def test_magnitudes_give_the_ratio_for_trends_and_a_verdict_for_flat_rows():
+    ranges = zhou_ranges(ZHOU_CSV)
+    rising = Magnitude(ranges["mu_s_pp"], _m(5.0), _m(21.5))
+    assert rising.ratio == pytest.approx(16.5 / 33.0) and rising.verdict == "same sign"
+    assert Magnitude(ranges["w"], _m(30.0), _m(34.0)).verdict == "opposite sign"
+    flat = Magnitude(ranges["E"], _m(28.0), _m(29.0))
+    assert math.isnan(flat.ratio) and flat.verdict == "flat, as Zhou's"
+    assert Magnitude(ranges["E"], _m(28.0), _m(36.0)).verdict == "not flat"
+
+
+def test_the_plan_reuses_the_packaged_cases_and_sets_each_model():
+    points = plan(seeds=3, forma_seeds=2).points
+    thesis = render_deck(plan_scene(load_case("thesis_spheres")))
+    # the thesis under epsd2 is the packaged case itself: `demcal run` fills the same cache
+    assert render_deck(plan_scene(points["thesis epsd2"].cases[0])) == thesis
+    for model in MODELS:
+        case = points[f"thesis {model}"].cases[2]
+        assert case.material.rolling_friction.model == model and case.run.seed == 3
+        assert f"rolling_friction {model}" in render_deck(plan_scene(case))
+    assert points["zhou w high"].cases[0].particles.count == 12000  # the bed keeps its height
+    assert len(points["forma3"].cases) == 2
+    careful = points["thesis cdt careful"].cases[0]
+    assert careful.run.time_step_fraction == 0.2 and careful.run.rest.rule == "kinetic"
+
+
+def test_validation_report_from_given_results(tmp_path: Path):
+    # stands in for LIGGGHTS only to check the report's own arithmetic and layout
+    def run_point(case: Case) -> RunResult:
+        rolling = case.material.rolling_friction
+        fit = 20.0 + 0.2 * case.run.seed + 5.0 * (rolling.convention == "edem_rvd")
+        fit += 2.0 * (rolling.model == "cdt") + 0.5 * (case.run.time_step_fraction == 0.2)
+        return read_as(case, fit, fit + 4.0)
+
+    request = ValidationRequest(zhou_csv=ZHOU_CSV, docs=tmp_path / "docs",
+                                runs_dir=tmp_path / "runs", jobs=1, calibrate=False)  # fmt: skip
+    text = validate(request, run_point=run_point).read_text()
+    for title in ("each rolling model", "Forma 1–4", "Zhou's trends in magnitude",
+                  "Why the numbers differ: the thesis's 28.9°", "Why the numbers differ: Zhou's",
+                  "Not run in this call"):  # fmt: skip
+        assert title in text
+    assert "| epsd2 | 29.40 ± 0.12 | 25.40 ± 0.12 | 3 of 3 | 600 | 0.50 |" in text
+    assert "| cdt | 31.40 ± 0.12 | 27.40 ± 0.12 | 3 of 3 | 600 | 2.50 |" in text
+    # glass_spheres fit 20.4 → +5 (convention) → +4 (chord) → +2 (cdt) → +0.5 (careful)
+    assert "Gap from the first row to 28.9°: 8.50° = (+5.00) + (+4.00) + (+2.00) + (+0.50)" in text
+    assert "residual (-3.00)" in text
+    assert (tmp_path / "docs" / "validation.png").stat().st_size > 10_000

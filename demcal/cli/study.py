@@ -24,12 +24,12 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
-from demcal.executor import executor_kind, make_executor
+from demcal.executor import executor_kind
 from demcal.fidelity import FidelityRequest, run_fidelity
 from demcal.formatting import cell
 from demcal.study import StudyRuns
 from demcal.sweep import SweepRequest, run_sweep
-from demcal.validation import validate
+from demcal.validation import ValidationRequest, validate
 
 study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
 OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (default studies/…).")]
@@ -122,23 +122,28 @@ def fidelity_command(
 
 @study_app.command("validate")
 def validate_command(
-    case_path: CasePath,
     zhou: Annotated[
         Path,
         typer.Option(help="Zhou et al. (2002)'s parameter table, zhou2002_dem_parameters.csv."),
     ],
-    docs: Annotated[Path, typer.Option(help="Folder for validation.md and its figures.")] = Path(
+    docs: Annotated[Path, typer.Option(help="Folder for validation.md and its figure.")] = Path(
         "docs"
     ),
     seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
+    forma_seeds: Annotated[int, typer.Option(help="Seeds per clump shape.", min=1)] = 2,
+    calibration: Annotated[
+        bool, typer.Option(help="Calibrate the thesis material to 28.9° (chord).")
+    ] = True,
     jobs: JobsOption = 2,
     runs_dir: RunsOption = Path("runs"),
-    sets: SetOption = None,
 ) -> None:
-    """demcal against the literature: sweeps against Zhou's trends, the conventions, the
-    readings and the friction pairs of the cache, written to DOCS/validation.md."""
+    """demcal against the thesis and Zhou (2002), each in its own reading: the rolling
+    models, Forma 1-4, Zhou's trends in magnitude, why the numbers differ, and the
+    thesis calibrated in LIGGGHTS terms, written to DOCS/validation.md."""
     with user_errors():
-        case = cli_case(case_path, sets)
-        with make_executor("local", runs_dir, jobs) as pool:
-            path = validate(case, zhou, docs, pool, runs_dir, seeds, StudyRuns(say), case_path.name)
+        request = ValidationRequest(
+            zhou_csv=zhou, docs=docs, runs_dir=runs_dir, jobs=jobs, seeds=seeds,
+            forma_seeds=forma_seeds, calibrate=calibration,
+        )  # fmt: skip
+        path = validate(request, StudyRuns(say))
     out.print(str(path), markup=False)
