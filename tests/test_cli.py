@@ -121,3 +121,19 @@ def test_run_writes_its_profile_picture(smoke_run):
     result = runner.invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(out), "--json"])
     data = json.loads(result.stdout)
     assert Path(data["profile_png"]).stat().st_size > 20_000
+
+
+def test_commands_without_a_case_take_the_reference_case(tmp_path: Path):
+    runner = CliRunner()
+    given = runner.invoke(app, ["deck", "thesis_spheres"])
+    bare = runner.invoke(app, ["deck"])
+    assert bare.exit_code == 0 and bare.stdout == given.stdout
+    assert bare.stderr.startswith("no case given: the packaged reference case thesis_spheres")
+    # `demcal calibrate --target 48.4` starts the reference case (this LIGGGHTS refuses)
+    out = tmp_path / "cal"
+    done = runner.invoke(app, ["calibrate", "--target", "48.4", "--max-runs", "1",
+                               "--out", str(out), "--runs", str(tmp_path / "runs")])  # fmt: skip
+    lines = done.stderr.splitlines()
+    assert lines[0].startswith("no case given: the packaged reference case thesis_spheres")
+    assert lines[1].startswith(f"calibrating thesis_spheres to 48.4° in {out}")
+    assert "demcal calibrate thesis_spheres --target 48.4" in (out / "calibrated.yaml").read_text()

@@ -383,8 +383,8 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
     ("report of a folder that is none of them", lambda t: (Path("x").mkdir(), ["report", "x"])[1],
      "neither a run directory", None),
     # usage errors: demcal's one line, not Typer's box
-    ("calibrate --target 48.4 with no case", lambda t: ["calibrate", "--target", "48.4"],
-     "Missing argument 'CASE'", None),
+    ("calibrate with no --target", lambda t: ["calibrate", SMOKE], "Missing option '--target'",
+     None),
     ("--seed 0x10", _run("--seed", "0x10"), "--seed", None),
     ("--jobs 0", lambda t: ["calibrate", SMOKE, "--target", "20", "--jobs", "0"], "--jobs", None),
     ("--target abc", lambda t: ["calibrate", SMOKE, "--target", "abc"], "--target", None),

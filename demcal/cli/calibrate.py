@@ -18,6 +18,7 @@ from demcal.cli.common import (
     RunsOption,
     SchedulerOption,
     SetOption,
+    case_source,
     cli_case,
     out,
     say,
@@ -27,8 +28,8 @@ from demcal.executor import executor_kind
 
 
 def calibrate_command(
-    case_path: CasePath,
     target: Annotated[float, typer.Option(help="Measured angle of repose to match (°).")],
+    case_path: CasePath = None,
     tolerance: Annotated[
         float | None,
         typer.Option(help="Tolerance floor (°); the tolerance is max(this, 2 standard errors)."),
@@ -59,10 +60,11 @@ def calibrate_command(
             "calibration.replicates": replicates,
             "calibration.max_runs": max_runs,
         }
+        path = case_source(case_path)
         request = CalibrationRequest(
-            case=cli_case(case_path, sets, settings),
+            case=cli_case(path, sets, settings),
             target=target,
-            source=str(case_path),
+            source=str(path),
             out_dir=out_dir,
             runs_dir=runs_dir,
             jobs=jobs,

@@ -19,11 +19,14 @@ from demcal.launch import stop_all_runs
 out = Console()
 err = Console(stderr=True)
 
+# The packaged reference case: what a command without a case runs.
+REFERENCE_CASE = "thesis_spheres"
 CasePath = Annotated[
-    Path,
+    Path | None,
     typer.Argument(
         metavar="CASE",
-        help="Case file (YAML), or the name of a packaged case (`demcal cases`).",
+        help="Case file (YAML), or the name of a packaged case (`demcal cases`); left out, "
+        f"the reference case {REFERENCE_CASE}.",
         show_default=False,
     ),
 ]
@@ -88,9 +91,22 @@ def user_errors() -> Iterator[None]:
             signal.signal(sig, handler)
 
 
-def cli_case(path: Path, sets: list[str] | None, values: Mapping[str, Any] | None = None) -> Case:
-    """The case file with its ``--set`` overrides, then the command's own options
-    (``--seed``, ``--np``, …) as typed values; options left unset (None) change nothing."""
+def case_source(path: Path | None) -> Path:
+    """The case the command line names, or the reference case, said on stderr first."""
+    if path is not None:
+        return path
+    say(f"no case given: the packaged reference case {REFERENCE_CASE} "
+        "(the thesis's glass spheres, Table 4.13, read by chord)")  # fmt: skip
+    return Path(REFERENCE_CASE)
+
+
+def cli_case(
+    path: Path | None, sets: list[str] | None, values: Mapping[str, Any] | None = None
+) -> Case:
+    """The case file (or the reference case, `case_source`) with its ``--set``
+    overrides, then the command's own options (``--seed``, ``--np``, …) as typed values;
+    options left unset (None) change nothing."""
+    path = case_source(path)
     case = load_case(path, sets or [])
     given = {key: value for key, value in (values or {}).items() if value is not None}
     return case.with_values(given, str(path)) if given else case

@@ -66,7 +66,7 @@ def measure(
     out.print(f"  grains on plate {heap.n_on_plate}")
 
 
-def deck(case_path: CasePath, sets: SetOption = None) -> None:
+def deck(case_path: CasePath = None, sets: SetOption = None) -> None:
     """Print the rendered LIGGGHTS deck of a case (nothing is run)."""
     with user_errors():
         text = render_deck(plan_scene(cli_case(case_path, sets)))
@@ -74,7 +74,7 @@ def deck(case_path: CasePath, sets: SetOption = None) -> None:
 
 
 def check(
-    case_path: CasePath,
+    case_path: CasePath = None,
     sets: SetOption = None,
     out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(
         "runs"

@@ -23,7 +23,7 @@ from demcal.runner import run_case
 
 
 def run(
-    case_path: CasePath,
+    case_path: CasePath = None,
     seed: Annotated[int | None, typer.Option(help="Random seed (run.seed).")] = None,
     sets: SetOption = None,
     out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(

@@ -37,10 +37,10 @@ OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (def
 
 @study_app.command("sweep")
 def sweep_command(
-    case_path: CasePath,
     vary: Annotated[
         list[str], typer.Option(help="KEY=V1,V2,... : a case key and its values (repeatable).")
     ],
+    case_path: CasePath = None,
     seeds: Annotated[int, typer.Option(help="Seeds per value.", min=1)] = 3,
     jobs: JobsOption = 1,
     out_dir: OutOption = None,
@@ -79,7 +79,7 @@ def sweep_command(
 
 @study_app.command("fidelity")
 def fidelity_command(
-    case_path: CasePath,
+    case_path: CasePath = None,
     seeds: Annotated[
         int, typer.Option(help="Seeds per setting (the reference gets 2×).", min=1)
     ] = 3,
