@@ -216,3 +216,20 @@ def test_heap_columns_tile_the_plate_and_the_thresholds_scale_with_the_grain():
     assert len(wide.heap_columns) == 10
     kinetic = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.rest.rule=kinetic"]))
     assert kinetic.heap_columns == () and not kinetic.stages.heap_rule
+
+
+@pytest.mark.parametrize("shape", ["sphere", "forma2", "forma4"])
+@pytest.mark.parametrize("convention", ["length_m", "edem_standard", "edem_rvd"])
+def test_the_calibration_bound_reaches_the_deck_as_the_liggghts_bound(shape, convention):
+    # one radius converts both ways: the ladder's μr bound (LIGGGHTS 0.4, in the case's
+    # convention) renders as 0.4 in the deck, for spheres and clumps alike
+    from demcal.calibrate import Point
+    from demcal.evaluate import FrictionCase
+
+    rolling = {"convention": convention, "pp": 0.05 if convention != "length_m" else 0.05e-3,
+               "pw": 0.1 if convention != "length_m" else 0.1e-3}  # fmt: skip
+    data = {"particles": {"shape": shape, "count": 1000}, "material": {"rolling_friction": rolling}}
+    friction = FrictionCase(case_from_dict(data))
+    top = friction.mu_r_bounds()[1]
+    deck = render_deck(plan_scene(friction.case_at(Point.of(0.4, top))))
+    assert "coefficientRollingFriction peratomtypepair 2 0.4 " in deck
