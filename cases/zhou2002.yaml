@@ -26,3 +26,6 @@ material:
 wall: {poisson_ratio: 0.3, youngs_modulus_pa: 5.0e6}
 geometry: {box_thickness_d: 4}
 measure: {method: fit}
+# This soft material creeps: at the default 20 s two seeds of three were still
+# moving (the heap rule: no 1 d column changing by 2 grains for 0.5 s).
+run: {max_time_s: 40}

@@ -366,17 +366,26 @@ class Ladder:
         which = "upper" if direction > 0 else "lower"
         s = self.settings
         bounds = (
-            f"μs {s.mu_s_max:g}, μr {self.mu_r_bounds[1]:g}"
+            f"μs_max {s.mu_s_max:g}, μr_max {self.mu_r_bounds[1]:g}"
             if direction > 0
-            else f"μs {s.mu_s_min:g}, μr {self.mu_r_bounds[0]:g}"
+            else f"μs_min {s.mu_s_min:g}, μr_min {self.mu_r_bounds[0]:g}"
+        )
+        # what else the thesis moved when friction alone was not enough (Table 4.17)
+        others = (
+            "; the thesis also moved μr_pw (0.1 → 0.4) and the restitution (0.5 → 0.25) "
+            "to reach its steeper shapes; widen the bounds (calibration.mu_s_max, "
+            "calibration.mu_r_max) or change those in the case"
+            if direction > 0
+            else ""
         )
         return Outcome(
             "unreachable",
             best,
             self.rungs,
-            f"the {which} bounds ({bounds}) stop the ladder "
-            f"{'below' if direction > 0 else 'above'} {self.target:g}°; closest: "
-            + (self._describe(best) if best else "none"),
+            f"the {which} bounds ({bounds}) bind: the ladder stops "
+            f"{'below' if direction > 0 else 'above'} {self.target:g}°; reached there: "
+            + (self._describe(best) if best else "none")
+            + others,
         )
 
     def closest(self) -> Rung | None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from demcal.calibrate import BudgetExhausted, Point, Stats
 from demcal.case import Case
 from demcal.executor import Executor
-from demcal.grain import pp_rolling_in_convention
+from demcal.grain import liggghts_pp_rolling, pp_rolling_in_convention, wall_rolling_in_convention
 from demcal.journal import Journal, RunRecord
 from demcal.result import RunResult
 
@@ -47,17 +47,23 @@ class FrictionCase:
         return Point.of(m.static_friction.pp, m.rolling_friction.pp)
 
     def wall_values(self, point: Point) -> tuple[float, float]:
-        """(μs_pw, μr_pw) at a point, by the calibration's wall rule."""
-        m = self.base.material
-        if self.base.calibration.wall_rule == "fixed":
+        """(μs_pw, μr_pw) at a point, by the calibration's wall rule; a value the rule
+        moves stays within the particle–particle bounds (μs_max, and μr_max as the same
+        LIGGGHTS coefficient on a wall)."""
+        m, rule = self.base.material, self.base.calibration.wall_rule
+        if rule == "fixed":
             return m.static_friction.pw, m.rolling_friction.pw
-        s_ratio = m.static_friction.pw / m.static_friction.pp if m.static_friction.pp else 1.5
         r_ratio = (
             m.rolling_friction.pw / m.rolling_friction.pp
             if m.rolling_friction.pp
             else ZHOU_ROLLING_WALL_RATIO
         )
-        return float(f"{point.mu_s * s_ratio:.6g}"), float(f"{point.mu_r * r_ratio:.6g}")
+        mu_r_pw = float(f"{min(point.mu_r * r_ratio, self.mu_r_pw_max()):.6g}")
+        if rule == "thesis":
+            return m.static_friction.pw, mu_r_pw
+        s_ratio = m.static_friction.pw / m.static_friction.pp if m.static_friction.pp else 1.5
+        mu_s_pw = min(point.mu_s * s_ratio, self.base.calibration.mu_s_max)
+        return float(f"{mu_s_pw:.6g}"), mu_r_pw
 
     def can_spread(self) -> bool:
         """Whether a lone run may take more MPI ranks (`calibration.spread_lone_runs`)."""
@@ -88,6 +94,12 @@ class FrictionCase:
         """The first μr_pp when the ladder raises it from zero (default: LIGGGHTS 0.01)."""
         c = self.base.calibration
         return c.mu_r_first_step if c.mu_r_first_step is not None else self._from_liggghts(0.01)
+
+    def mu_r_pw_max(self) -> float:
+        """The wall's μr bound in the case's convention: the LIGGGHTS coefficient of the
+        particle–particle bound, converted for a wall contact."""
+        top = self.mu_r_bounds()[1]
+        return wall_rolling_in_convention(self.base, liggghts_pp_rolling(self.base, top))
 
     def _from_liggghts(self, value: float) -> float:
         return float(f"{pp_rolling_in_convention(self.base, value):.6g}")

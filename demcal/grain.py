@@ -105,3 +105,16 @@ def pp_rolling_in_convention(case: Case, coefficient: float) -> float:
     r = rolling_radius_m(plan_grain(case))
     convention = case.material.rolling_friction.convention
     return rolling_friction_in_convention(coefficient, convention, r, r)
+
+
+def wall_rolling_in_convention(case: Case, coefficient: float) -> float:
+    """A LIGGGHTS particle–wall coefficient in the case's own convention."""
+    r = rolling_radius_m(plan_grain(case))
+    convention = case.material.rolling_friction.convention
+    return rolling_friction_in_convention(coefficient, convention, r, math.inf)
+
+
+def liggghts_pp_rolling(case: Case, value: float) -> float:
+    """A particle–particle value in the case's convention as LIGGGHTS' coefficient."""
+    r = rolling_radius_m(plan_grain(case))
+    return liggghts_rolling_friction(value, case.material.rolling_friction.convention, r, r)

@@ -72,7 +72,7 @@ def test_monotone_converges_on_the_static_ladder():
 
 def test_a_fall_raises_rolling_friction_at_that_rung():
     bench = FakeBench(thesis_like)
-    run = ladder(bench, 38.0)
+    run = ladder(bench, 38.0, mu_s_max=1.35)
     outcome = run.run()
     assert outcome.status == "converged", outcome.message
     roles = [(r.role, r.stats.point) for r in run.rungs]
@@ -122,8 +122,9 @@ def test_unreachable_names_the_bound():
     bench = FakeBench(lambda p: 20.0 + 5.0 * p.mu_s + 2000.0 * p.mu_r, max_runs=200)
     outcome = ladder(bench, 60.0).run()
     assert outcome.status == "unreachable"
-    assert "upper bounds" in outcome.message
-    assert outcome.best.stats.point == Point(1.35, 1.0e-3)
+    assert "upper bounds (μs_max 1, μr_max 0.001) bind" in outcome.message
+    assert "reached there: rung" in outcome.message and "the thesis also moved" in outcome.message
+    assert outcome.best.stats.point == Point(1.0, 1.0e-3)  # friction ≤ 1 by default
 
 
 def test_budget_ends_the_calibration():

@@ -44,9 +44,34 @@ def test_outputs_of_a_calibration(tmp_path: Path):
     calibrated = load_case(out / "calibrated.yaml")
     assert calibrated.material.static_friction.pp == summary["mu_s_pp"]
     assert calibrated.material.rolling_friction.pp == summary["mu_r_pp"]
-    assert calibrated.material.static_friction.pw == pytest.approx(1.5 * summary["mu_s_pp"])
+    # the thesis's wall rule: μs_pw held, μr_pw following μr_pp (2 × for this case)
+    assert calibrated.material.static_friction.pw == 0.6
+    assert calibrated.material.rolling_friction.pw == pytest.approx(2 * summary["mu_r_pp"])
     assert "converged" in (out / "calibrated.yaml").read_text().splitlines()[0]
     assert summary["runs"] == len(run_records(out))
+
+
+@pytest.mark.parametrize(
+    ("rule", "point", "walls"),
+    [
+        ("thesis", (0.9, 0.2e-3), (0.6, 0.4e-3)),
+        ("ratios", (0.6, 0.2e-3), (0.9, 0.4e-3)),
+        ("ratios", (0.9, 0.2e-3), (1.0, 0.4e-3)),  # 1.5 × 0.9 capped at μs_max 1.0
+        ("fixed", (0.9, 0.2e-3), (0.6, 0.1e-3)),
+        # EDEM RVD coefficients (pw = 2 pp): 2 × 0.3 capped at LIGGGHTS' 0.4
+        ("thesis", (0.9, 0.3), (0.6, 0.4)),
+    ],
+)
+def test_wall_rules_never_push_a_wall_value_past_its_bound(rule, point, walls):
+    from demcal.calibrate import Point
+    from demcal.evaluate import FrictionCase
+
+    base = load_case("thesis_spheres") if point[1] > 0.01 else CASE
+    friction = FrictionCase(base.with_values({"calibration.wall_rule": rule}))
+    case = friction.base
+    assert friction.wall_values(Point(*point)) == pytest.approx(walls)
+    every = [case.calibration.mu_s_max, *friction.wall_values(Point(*point))[:1]]
+    assert max(every) <= 1.0
 
 
 def test_rerun_repeats_no_run(tmp_path: Path):

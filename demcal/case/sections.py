@@ -348,14 +348,18 @@ class Calibration(_Strict):
     Rolling-friction bounds and first step are in the case's own convention; left
     out, they come from LIGGGHTS coefficients 0.4 (max) and 0.01 (first step from
     zero), i.e. 1 mm and 0.025 mm as lengths for 10 mm spheres. Particle–wall values
-    follow particle–particle by the start case's ratios (``ratios``: Zhou's 1.5 and 2
-    for the reference) or stay as the case gives them (``fixed``).
+    follow the thesis's practice by default (``thesis``, its Table 4.17: μs_pw stays as
+    the case gives it, μr_pw follows μr_pp by the start case's ratio), follow both
+    particle–particle values by the start case's ratios (``ratios``: Zhou's 1.5 and
+    2), or both stay as the case gives them (``fixed``). A rule never moves a wall
+    value past its particle–particle bound. Friction above 1 is no glass, so μs_max
+    is 1.0 by default; widen it as a case key.
     """
 
     first: Literal["static", "rolling"] = "static"
-    wall_rule: Literal["ratios", "fixed"] = "ratios"
+    wall_rule: Literal["thesis", "ratios", "fixed"] = "thesis"
     mu_s_min: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] = 0.05
-    mu_s_max: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 1.35
+    mu_s_max: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 1.0
     mu_s_factor: Annotated[float, Field(gt=1, le=10, allow_inf_nan=False)] = 1.5
     mu_r_min: NonNegative = 0.0
     mu_r_max: Positive | None = None
