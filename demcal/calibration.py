@@ -28,6 +28,7 @@ from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.executor import ExecutorKind, make_executor
 from demcal.journal import Journal, RunRecord
 from demcal.locks import folder_lock
+from demcal.material_card import write_material_card
 from demcal.physics import flank_fit_points
 from demcal.profile import check_cores
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
@@ -278,5 +279,7 @@ def _write_outputs(
     write_text_atomic(
         out / "report.md", calibration_markdown(summary, table, outcome, "ladder.png")
     )
+    answer = [r for r in evaluator.journal.runs() if r.point == point.key()]
+    write_material_card(out, friction.case_at(point), summary, answer, str(calibrated))
     write_json_atomic(out / "result.json", summary)
     return summary

@@ -100,6 +100,12 @@ def render_deck(scene: Scene) -> str:
     return _environment().get_template("flowbox.in.j2").render(scene=scene)
 
 
+def render_materials(scene: Scene) -> str:
+    """The material lines of a scene's deck (``fix property/global`` and ``pair_style``),
+    the same template the deck includes."""
+    return _environment().get_template("materials.j2").render(scene=scene)
+
+
 def render_run(scene: Scene) -> RenderedRun:
     """Deck and meshes of one run."""
     return RenderedRun(files={DECK_NAME: render_deck(scene), **render_meshes(scene)})

@@ -49,6 +49,17 @@ def test_outputs_of_a_calibration(tmp_path: Path):
     assert calibrated.material.rolling_friction.pw == pytest.approx(2 * summary["mu_r_pp"])
     assert "converged" in (out / "calibrated.yaml").read_text().splitlines()[0]
     assert summary["runs"] == len(run_records(out))
+    # the material card: the case's convention and LIGGGHTS coefficients, β ± E, its runs
+    card = json.loads((out / "material.json").read_text())
+    assert card["material"]["static_friction"]["pp"] == summary["mu_s_pp"]
+    assert card["liggghts"]["coefficientFriction"] == [summary["mu_s_pp"], 0.6]
+    assert card["liggghts"]["coefficientRollingFriction"][0] == pytest.approx(
+        summary["mu_r_pp"] / 0.0025
+    )  # Zhou's length ÷ R* between 10 mm spheres
+    assert card["rolling_model"] == "epsd2" and card["reading"] == "fit 0.15-0.85"
+    assert card["beta_deg"] == pytest.approx(summary["beta"]) and len(card["seeds"]) >= 3
+    lines = (out / "material.liggghts").read_text()
+    assert "coefficientFriction peratomtypepair 2" in lines and "pair_style      gran" in lines
 
 
 @pytest.mark.parametrize(

@@ -1,6 +1,7 @@
 """Tiny real LIGGGHTS runs of each kind of deck: clumps, cohesion with a size distribution."""
 
 import json
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -143,3 +144,49 @@ def test_each_rolling_model_runs_in_liggghts(tmp_path: Path):
     assert "rollingStiffness scalar 2.25" in (epsd3.path / "in.flowbox").read_text()
     assert (epsd3.beta, epsd3.n_on_plate) == (epsd.beta, epsd.n_on_plate)
     assert runs["cdt"].beta != epsd.beta
+
+
+PLAIN_DECK = """atom_style      granular
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          domain block -0.05 0.05 -0.05 0.05 0.0 0.1 units box
+create_box      2 domain
+neighbor        0.002 bin
+neigh_modify    delay 0
+{material}
+timestep        1e-5
+fix             gravity all gravity 9.81 vector 0.0 0.0 -1.0
+fix             floor all wall/gran {wall} primitive type 2 zplane 0.0
+create_atoms    1 single 0.0 0.0 0.02
+create_atoms    1 single 0.001 0.0 0.04
+set             atom * diameter 0.01 density 2500
+fix             integrate all nve/sphere
+thermo          500
+run             3000
+"""
+
+
+def test_a_material_card_pastes_into_a_plain_deck(tmp_path: Path):
+    from demcal.calibration import CalibrationRequest, calibrate
+    from tests.fake_calibration import fake_run
+
+    # the calibration machinery writes the card (its measurements stand in: the card is
+    # made from the case); LIGGGHTS must take the card's lines in a deck of one's own
+    case = load_case("thesis_spheres", ["material.rolling_friction.model=epsd3",
+                                        *DAMPED])  # fmt: skip
+    out = tmp_path / "cal"
+    calibrate(CalibrationRequest(case, 30.0, out_dir=out, runs_dir=tmp_path / "runs"),
+              run_point=fake_run)  # fmt: skip
+    card = (out / "material.liggghts").read_text()
+    wall = card.splitlines()[2].split("wall/gran ")[1].removesuffix(" ...")
+    assert wall == "model hertz tangential history rolling_friction epsd3"
+    deck = tmp_path / "in.plain"
+    deck.write_text(PLAIN_DECK.format(material=card, wall=wall))
+    done = subprocess.run(["liggghts", "-in", deck.name], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)  # fmt: skip
+    assert done.returncode == 0, done.stdout[-2000:]
+    assert "ERROR" not in done.stdout and "Loop time" in done.stdout
+    assert "coefficientRollingViscousDamping" in card and "rollingStiffness" in card
