@@ -32,7 +32,15 @@ from demcal.material_card import write_material_card
 from demcal.physics import flank_fit_points
 from demcal.profile import check_cores
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
+from demcal.rundir import finished_runs
 from demcal.uncertainty import beta_error
+from demcal.valley_report import (
+    ValleyOutcome,
+    plot_valley,
+    row_record,
+    run_valley,
+    write_valley_csv,
+)
 
 JOURNAL = "journal.jsonl"
 OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.json")
@@ -136,7 +144,11 @@ def calibrate(
                 evaluate=evaluator,
             )
             outcome = ladder.run()
-            return _write_outputs(out, friction, outcome, request, evaluator, started, warnings)
+            say(f"the valley: pairs predicted to give {request.target:g}°, two of them run")
+            found = run_valley(friction, outcome, finished_runs(request.runs_dir), evaluator,
+                               request.target)  # fmt: skip
+            return _write_outputs(out, friction, outcome, request, evaluator, started, warnings,
+                                  found)  # fmt: skip
 
 
 def _make_folder(out: Path) -> None:
@@ -232,6 +244,7 @@ def _write_outputs(
     evaluator: Evaluator,
     started: float,
     warnings: list[str],
+    found: ValleyOutcome,
 ) -> dict[str, Any]:
     table = ladder_table(outcome.rungs, friction.wall_values)
     write_ladder_csv(out / "ladder.csv", table)
@@ -279,6 +292,9 @@ def _write_outputs(
     write_text_atomic(
         out / "report.md", calibration_markdown(summary, table, outcome, "ladder.png")
     )
+    summary["valley"] = [row_record(row) for row in found.rows]
+    write_valley_csv(out / "valley.csv", found.rows)
+    plot_valley(out / "valley.png", found.surrogate, found.samples, found.rows, request.target)
     answer = [r for r in evaluator.journal.runs() if r.point == point.key()]
     write_material_card(out, friction.case_at(point), summary, answer, str(calibrated))
     write_json_atomic(out / "result.json", summary)

@@ -129,4 +129,22 @@ def calibration_markdown(
             f"{cell(r['beta_error'])} | {r['n_seeds']} | "
             f"{r['failed_runs']} |"
         )
+    valley = [v for v in summary.get("valley") or [] if v["role"] == "valley"]
+    lines += [
+        "",
+        "## The valley",
+        "",
+        "One angle fixes a line in the (μs, μr) plane, not a point: every pair on the line "
+        "below is predicted to give the target as well (a Gaussian process fitted to every "
+        "run of this material in the run cache; `valley.csv`).",
+        "",
+        "![the valley](valley.png)",
+        "",
+        "| μs_pp | μr_pp | predicted sd (°) | check | β measured | n |",
+        "|---|---|---|---|---|---|",
+    ]
+    rows = [f"| {v['mu_s_pp']:.4g} | {v['mu_r_pp']:.4g} | {cell(v['predicted_beta_sd_deg'])} "
+            f"| {v['check']} | {cell(v['measured_beta_deg'])} | {v['seeds']} |"
+            for v in valley]  # fmt: skip
+    lines += rows or ["No valley: too few distinct pairs of this material yet."]
     return "\n".join(lines) + "\n"

@@ -1,0 +1,154 @@
+"""The valley of a calibration: every friction pair (μs_pp, μr_pp) that a surrogate of
+β predicts to give the target.
+
+One measured angle fixes a line in the (μs, μr) plane, not a point. The surrogate is a
+Gaussian process (scikit-learn's ``GaussianProcessRegressor``) fitted to every run of
+the same material in the run cache — the calibration's own runs and any earlier ones —
+with the measured seed scatter as its noise term. Along each μs of a grid over the
+calibration's μs bounds it finds the μr where the predicted β crosses the target, and
+the μr band where the target lies within two predicted standard deviations.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel
+
+from demcal.calibrate import Point
+from demcal.case import Case
+from demcal.evaluate import FrictionCase
+from demcal.measurement import reading_of
+from demcal.repose import reading_name
+from demcal.result import RunResult
+
+VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
+MU_R_GRID = 241  # the μr grid each valley point is searched on
+MIN_SAMPLES = 4  # fewer distinct pairs than this fit no surrogate
+DEFAULT_SCATTER_DEG = 1.0  # the seed scatter when no point has two seeds yet
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One finished run of the material: its friction pair and β in the case's reading."""
+
+    mu_s: float
+    mu_r: float
+    beta: float
+
+
+@dataclass(frozen=True)
+class ValleyPoint:
+    """A pair the surrogate predicts to give the target, with β's predicted standard
+    deviation there and the μr band where the target is within 2 of them."""
+
+    mu_s: float
+    mu_r: float
+    beta_sd: float
+    mu_r_low: float
+    mu_r_high: float
+
+
+def _material(case: Case) -> dict[str, Any]:
+    """A case without what a calibration varies (friction, seed) or what does not change
+    the material (name, ranks, the reading, the calibration's settings)."""
+    data = case.model_dump(mode="json", exclude={"name", "calibration", "mpi_ranks", "measure"})
+    for key in ("static_friction", "rolling_friction"):
+        data["material"].pop(key)
+    data["material"]["rolling"] = case.material.rolling_friction.model_dump(
+        mode="json", exclude={"pp", "pw"}
+    )
+    data["run"].pop("seed")
+    return data
+
+
+def cache_samples(friction: FrictionCase, runs: list[RunResult]) -> list[Sample]:
+    """The ok runs of ``friction``'s material whose wall values follow its wall rule, β
+    read as the calibration reads it."""
+    wanted, reading = _material(friction.base), reading_name(reading_of(friction.base))
+    out = []
+    for r in runs:
+        m = r.case.material
+        point = Point.of(m.static_friction.pp, m.rolling_friction.pp)
+        angles = (r.readings or {}).get(reading)
+        if (
+            angles is None
+            or angles.beta is None
+            or _material(r.case) != wanted
+            or friction.wall_values(point) != (m.static_friction.pw, m.rolling_friction.pw)
+        ):
+            continue  # fmt: skip
+        out.append(Sample(point.mu_s, point.mu_r, angles.beta))
+    return out
+
+
+class Surrogate:
+    """β(μs, μr) from samples: a Gaussian process on the pair scaled to the bounds, its
+    noise the seed scatter (``scatter_deg``, the sd of one run's β)."""
+
+    def __init__(
+        self,
+        samples: list[Sample],
+        mu_s_bounds: tuple[float, float],
+        mu_r_bounds: tuple[float, float],
+        scatter_deg: float,
+    ) -> None:
+        self.mu_s_bounds, self.mu_r_bounds = mu_s_bounds, mu_r_bounds
+        x = self._scaled(np.array([s.mu_s for s in samples]), np.array([s.mu_r for s in samples]))
+        y = np.array([s.beta for s in samples])
+        self.offset, self.scale = float(y.mean()), float(y.std()) or 1.0
+        kernel = ConstantKernel(1.0, (1e-2, 1e2)) * RBF([0.3, 0.3], (0.05, 10.0))
+        self.gp = GaussianProcessRegressor(
+            kernel, alpha=(scatter_deg / self.scale) ** 2, n_restarts_optimizer=3, random_state=0
+        )
+        with warnings.catch_warnings():
+            # a length scale at its bound means β hardly changes along that axis: an
+            # answer, not a fault, so it is not shown to the user
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            self.gp.fit(x, (y - self.offset) / self.scale)
+
+    def _scaled(self, mu_s: np.ndarray, mu_r: np.ndarray) -> np.ndarray:
+        (s0, s1), (r0, r1) = self.mu_s_bounds, self.mu_r_bounds
+        return np.column_stack([(mu_s - s0) / (s1 - s0), (mu_r - r0) / (r1 - r0)])
+
+    def predict(self, mu_s: np.ndarray, mu_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(mean β, its standard deviation) in degrees at each pair."""
+        mean, sd = self.gp.predict(self._scaled(mu_s, mu_r), return_std=True)
+        return self.offset + self.scale * mean, self.scale * sd
+
+
+def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:
+    """Along each μs of the grid, the lowest μr where the predicted β reaches the target
+    (none where it never does within the μr bounds)."""
+    r0, r1 = surrogate.mu_r_bounds
+    mu_r = np.linspace(r0, r1, MU_R_GRID)
+    points = []
+    for mu_s in np.linspace(*surrogate.mu_s_bounds, VALLEY_MU_S_POINTS):
+        mean, sd = surrogate.predict(np.full_like(mu_r, mu_s), mu_r)
+        above = np.nonzero(mean >= target)[0]
+        if not len(above) or (above[0] == 0 and mean[0] > target + 2.0 * sd[0]):
+            continue  # the target is out of reach (or below every μr) at this μs
+        i = max(int(above[0]), 1)
+        # linear interpolation of the crossing between grid points i − 1 and i
+        t = (target - mean[i - 1]) / (mean[i] - mean[i - 1]) if mean[i] != mean[i - 1] else 0.0
+        crossing = float(mu_r[i - 1] + min(max(t, 0.0), 1.0) * (mu_r[i] - mu_r[i - 1]))
+        near = np.nonzero(np.abs(mean - target) <= 2.0 * sd)[0]
+        band = (float(mu_r[near.min()]), float(mu_r[near.max()])) if len(near) else (
+            crossing, crossing)  # fmt: skip
+        points.append(ValleyPoint(float(mu_s), crossing, float(sd[i]), *band))
+    return points
+
+
+def seed_scatter(betas_by_point: list[tuple[float, ...]]) -> float:
+    """The pooled sd of one run's β over the points measured with two seeds or more."""
+    groups = [np.asarray(b) for b in betas_by_point if len(b) > 1]
+    dof = sum(len(g) - 1 for g in groups)
+    if not dof:
+        return DEFAULT_SCATTER_DEG
+    return math.sqrt(sum(float(((g - g.mean()) ** 2).sum()) for g in groups) / dof)
