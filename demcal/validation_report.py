@@ -30,6 +30,8 @@ class ReportInputs:
 
 
 def _beta(m: Measured) -> str:
+    if m.all_flat:
+        return f"no heap ({m.flat} of {m.asked}: 0)"
     return f"{cell(m.mean)} ± {cell(m.stderr)}"
 
 

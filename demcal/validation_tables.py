@@ -32,6 +32,16 @@ class Measured:
     n: int
     asked: int
     on_plate: float
+    flat: int = 0  # runs that left no heap to read (a free surface under 1.5 d)
+
+    @property
+    def all_flat(self) -> bool:
+        return self.n == 0 and self.asked > 0 and self.flat == self.asked
+
+    def level(self) -> tuple[float, float]:
+        """(β, its standard error), a group that left no heap at all counting as 0 ± 0:
+        the end of Zhou's ranges where his angle is 0°."""
+        return (0.0, 0.0) if self.all_flat else (self.mean, self.stderr)
 
     def minus(self, other: Measured) -> tuple[float, float]:
         """(Δβ, its standard error) of this group against ``other``."""
@@ -41,6 +51,7 @@ class Measured:
 def measured(results: list[RunResult], reading: str) -> Measured:
     """β of ``results`` in ``reading`` (a name from `demcal.repose.reading_name`)."""
     betas, plate = [], []
+    flat = sum(1 for r in results if r.status == "failed" and "no heap" in (r.message or ""))
     for r in results:
         angles = (r.readings or {}).get(reading) if r.ok else None
         if angles is not None and angles.beta is not None:
@@ -48,7 +59,7 @@ def measured(results: list[RunResult], reading: str) -> Measured:
             plate.append(r.n_on_plate or 0)
     error = beta_error(betas)
     return Measured(reading, error.mean, error.scatter, error.n, len(results),
-                    float(np.mean(plate)) if plate else math.nan)  # fmt: skip
+                    float(np.mean(plate)) if plate else math.nan, flat)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -94,7 +105,9 @@ class Magnitude:
 
     @property
     def change(self) -> tuple[float, float]:
-        return self.high.minus(self.low)
+        """demcal's change over the range (an end with no heap at all counts as 0°)."""
+        (high, e_high), (low, e_low) = self.high.level(), self.low.level()
+        return high - low, math.hypot(e_high, e_low)
 
     @property
     def ratio(self) -> float:

@@ -121,3 +121,16 @@ def test_validation_report_from_given_results(tmp_path: Path):
     assert "Gap from the first row to 28.9°: 8.50° = (+5.00) + (+4.00) + (+2.00) + (+0.50)" in text
     assert "residual (-3.00)" in text
     assert (tmp_path / "docs" / "validation.png").stat().st_size > 10_000
+
+
+def test_a_range_end_with_no_heap_counts_as_zero_degrees():
+    case = load_case("zhou2002")
+    flat = fake_result(case, status="failed").model_copy(
+        update={"message": "measurement: no heap at the front wall: the free surface is 10.0 mm"}
+    )
+    low = measured([flat, flat, flat], FIT)
+    assert low.all_flat and low.level() == (0.0, 0.0)
+    high = measured([read_as(case, 20.0, 24.0), read_as(case, 22.0, 26.0)], FIT)
+    change = Magnitude(zhou_ranges(ZHOU_CSV)["mu_s_pw"], low, high)
+    assert change.change[0] == 21.0 and change.ratio == pytest.approx(21.0 / 28.0)
+    assert not measured([flat, fake_result(case, status="failed")], FIT).all_flat
