@@ -34,8 +34,10 @@ from demcal.profile import check_cores
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
 from demcal.rundir import finished_runs
 from demcal.uncertainty import beta_error
+from demcal.valley import guess_start
 from demcal.valley_report import (
     ValleyOutcome,
+    material_samples,
     plot_valley,
     row_record,
     run_valley,
@@ -43,7 +45,8 @@ from demcal.valley_report import (
 )
 
 JOURNAL = "journal.jsonl"
-OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.json")
+OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", "result.json",
+           "valley.csv", "valley.png", "material.json", "material.liggghts")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -60,6 +63,11 @@ class CalibrationRequest:
     oversubscribe: bool = False
     executor: ExecutorKind = "local"
     scheduler: str | None = None
+    # where the target came from (`demcal.targets`), and the journals of the other
+    # targets of the same material (`demcal.calibrate_many`), whose runs the surrogate
+    # shares
+    target_source: str = "given"
+    shared_journals: tuple[Path, ...] = ()
 
 
 Progress = Callable[[str], None]
@@ -135,9 +143,12 @@ def calibrate(
                 friction, executor, journal, max_runs=settings.max_runs, on_run=report_run,
                 on_start=report_start, on_wait=report_wait,
             )  # fmt: skip
+            cache = finished_runs(request.runs_dir)
+            shared = [r for path in request.shared_journals for r in Journal(path).runs()]
+            start = _surrogate_start(friction, journal, shared, cache, request.target, say)
             ladder = Ladder(
                 target=request.target,
-                start=friction.start,
+                start=start,
                 settings=settings,
                 mu_r_bounds=friction.mu_r_bounds(),
                 mu_r_first_step=friction.mu_r_first_step(),
@@ -146,9 +157,38 @@ def calibrate(
             outcome = ladder.run()
             say(f"the valley: pairs predicted to give {request.target:g}°, two of them run")
             found = run_valley(friction, outcome, finished_runs(request.runs_dir), evaluator,
-                               request.target)  # fmt: skip
+                               request.target, shared)  # fmt: skip
             return _write_outputs(out, friction, outcome, request, evaluator, started, warnings,
                                   found)  # fmt: skip
+
+
+def _surrogate_start(
+    friction: FrictionCase,
+    journal: Journal,
+    shared: list[RunRecord],
+    cache: list[Any],
+    target: float,
+    say: Progress,
+) -> Point:
+    """The ladder's first point: the case's own pair, or, once the run cache knows the
+    material around the target, the surrogate's valley point nearest the case's μs. It
+    is chosen once and kept in the journal, so a resumed calibration starts where the
+    first call did."""
+    kept = [r for r in journal.read()[1] if r.get("kind") == "start"]
+    if kept:
+        return Point.of(float(kept[0]["mu_s"]), float(kept[0]["mu_r"]))
+    s = friction.base.calibration
+    samples = material_samples(friction, journal.runs() + shared, cache)
+    guess = guess_start(samples, (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds(), target,
+                        friction.start)  # fmt: skip
+    point = friction.start if guess is None else Point.of(guess.mu_s, guess.mu_r)
+    if guess is not None:
+        say(f"the run cache knows this material ({len(samples)} runs): the ladder starts at "
+            f"the surrogate's μs {point.mu_s:g}, μr {point.mu_r:g} "
+            f"(predicted ± {guess.beta_sd:.1f}°)")  # fmt: skip
+    journal.append({"kind": "start", "mu_s": point.mu_s, "mu_r": point.mu_r,
+                    "from": "case" if guess is None else "surrogate"})  # fmt: skip
+    return point
 
 
 def _make_folder(out: Path) -> None:
@@ -257,6 +297,7 @@ def _write_outputs(
     data = friction.case_at(point).model_dump(mode="json", exclude_defaults=True)
     comment = (
         f"# demcal calibrate {request.source} --target {request.target:g}: {outcome.status}\n"
+        f"# target from: {request.target_source}\n"
         f"# {outcome.message}\n"
     )
     write_text_atomic(
@@ -269,6 +310,7 @@ def _write_outputs(
         "message": outcome.message,
         "case": friction.base.name,
         "target": request.target,
+        "target_source": request.target_source,
         "tolerance_deg": outcome.tolerance_deg if math.isfinite(outcome.tolerance_deg) else None,
         **{key: None if math.isnan(value) else value for key, value in error.items()},
         "mu_s_pp": point.mu_s,

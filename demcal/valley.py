@@ -152,3 +152,26 @@ def seed_scatter(betas_by_point: list[tuple[float, ...]]) -> float:
     if not dof:
         return DEFAULT_SCATTER_DEG
     return math.sqrt(sum(float(((g - g.mean()) ** 2).sum()) for g in groups) / dof)
+
+
+# The surrogate proposes the ladder's first point only where it is this sure (°).
+GUESS_MAX_SD_DEG = 3.0
+
+
+def guess_start(
+    samples: list[Sample],
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+    target: float,
+    start: Point,
+) -> ValleyPoint | None:
+    """Where the ladder should start for ``target`` when the cache already knows the
+    material: the valley point nearest the case's own μs, if the samples bracket the
+    target (no extrapolation) and the surrogate is sure there; else None."""
+    if len({(s.mu_s, s.mu_r) for s in samples}) < MIN_SAMPLES:
+        return None
+    if not min(s.beta for s in samples) < target < max(s.beta for s in samples):
+        return None
+    surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, DEFAULT_SCATTER_DEG)
+    sure = [p for p in valley(surrogate, target) if p.beta_sd <= GUESS_MAX_SD_DEG]
+    return min(sure, key=lambda p: abs(p.mu_s - start.mu_s), default=None)

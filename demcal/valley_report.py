@@ -4,7 +4,7 @@ confirmed or refuted, ``valley.csv`` and ``valley.png`` (see `demcal.valley`).""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -14,6 +14,7 @@ import pandas as pd
 from demcal.calibrate import BudgetExhausted, Outcome, Point, Stats
 from demcal.evaluate import Evaluator, FrictionCase
 from demcal.figures import pyplot, save_figure
+from demcal.journal import RunRecord
 from demcal.result import RunResult
 from demcal.valley import (
     MIN_SAMPLES,
@@ -173,6 +174,17 @@ def plot_valley(
     return save_figure(fig, path)
 
 
+def material_samples(
+    friction: FrictionCase, own: list[RunRecord], runs: list[RunResult]
+) -> list[Sample]:
+    """The calibration's own runs (its journal) and every other run of the material in
+    the run cache, as surrogate samples."""
+    ok = [r for r in own if r.ok and r.beta is not None]
+    seen = {r.run_dir for r in ok if r.run_dir}
+    samples = [Sample(r.mu_s, r.mu_r, float(r.beta)) for r in ok if r.beta is not None]
+    return samples + cache_samples(friction, [r for r in runs if r.run_dir not in seen])
+
+
 @dataclass(frozen=True)
 class ValleyOutcome:
     rows: list[ValleyRow]
@@ -186,15 +198,13 @@ def run_valley(
     runs: list[RunResult],
     evaluator: Evaluator,
     target: float,
+    shared: Sequence[RunRecord] = (),
 ) -> ValleyOutcome:
     """Fit the surrogate to the calibration's own runs (its journal) and every other run
     of the material in the cache, trace the valley, and run VALLEY_CHECKS of its points
     with the calibration's replicates (beyond the ladder's budget)."""
     settings = friction.base.calibration
-    own = [r for r in evaluator.journal.runs() if r.ok and r.beta is not None]
-    seen = {r.run_dir for r in own if r.run_dir}
-    samples = [Sample(r.mu_s, r.mu_r, float(r.beta)) for r in own if r.beta is not None]
-    samples += cache_samples(friction, [r for r in runs if r.run_dir not in seen])
+    samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     best = outcome.best.stats if outcome.best is not None else None
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):

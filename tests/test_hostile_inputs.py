@@ -214,6 +214,17 @@ def _fake_run_dir(tmp: Path, *, dump: str | None = "link", result: str | None = 
     return "run"
 
 
+def _failed_run(tmp: Path) -> None:
+    from demcal.case import load_case
+    from demcal.rundir import RunDir
+
+    from .fake_calibration import fake_result
+
+    folder = RunDir(tmp / "run")
+    folder.create()
+    folder.write(fake_result(load_case(SMOKE), status="failed"))
+
+
 def _study(csv: bytes):
     def setup(tmp: Path) -> list[str]:
         (tmp / "study").mkdir()
@@ -383,8 +394,21 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
     ("report of a folder that is none of them", lambda t: (Path("x").mkdir(), ["report", "x"])[1],
      "neither a run directory", None),
     # usage errors: demcal's one line, not Typer's box
-    ("calibrate with no --target", lambda t: ["calibrate", SMOKE], "Missing option '--target'",
-     None),
+    ("calibrate with no --target", lambda t: ["calibrate", SMOKE], "give --target", None),
+    ("an empty --target list", lambda t: ["calibrate", SMOKE, "--target", ",", "--out", "cal"],
+     "comma-separated", None),
+    ("a duplicated --target", lambda t: ["calibrate", SMOKE, "--target", "35,42,35.0", "--out",
+     "cal"], "each target once", None),
+    ("--target 35,95", lambda t: ["calibrate", SMOKE, "--target", "35,95", "--out", "cal"],
+     "(0, 90)", None),
+    ("--target and --target-from", lambda t: ["calibrate", SMOKE, "--target", "35",
+     "--target-from", "smoke", "--out", "cal"], "give --target", None),
+    ("--target-from a failed run", lambda t: (_failed_run(t), ["calibrate", SMOKE,
+     "--target-from", "run", "--out", "cal"])[1], "not ok with an angle", None),
+    ("--target-from a folder that is no run", lambda t: (Path("x").mkdir(), ["calibrate", SMOKE,
+     "--target-from", "x", "--out", "cal"])[1], "not a finished run", None),
+    ("calibration bounds min >= max", lambda t: ["calibrate", SMOKE, "--target", "30", "--set",
+     "calibration.mu_s_min=1.0", "--out", "cal"], "mu_s_min must be below mu_s_max", None),
     ("--seed 0x10", _run("--seed", "0x10"), "--seed", None),
     ("--jobs 0", lambda t: ["calibrate", SMOKE, "--target", "20", "--jobs", "0"], "--jobs", None),
     ("--target abc", lambda t: ["calibrate", SMOKE, "--target", "abc"], "--target", None),

@@ -67,3 +67,46 @@ def test_checked_valley_points_spread_along_mu_s():
     picked = pick_checks(points, Point(1.0, 1e-4))
     assert [p.mu_s for p in picked] == pytest.approx([0.05, 0.525])
     assert pick_checks(points[-1:], Point(1.0, 1e-4)) == []  # none far enough from it
+
+
+def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrogate(
+    tmp_path: Path,
+):
+    from demcal.calibrate_many import calibrate_targets
+    from demcal.journal import Journal
+
+    out = tmp_path / "cal"
+    request = CalibrationRequest(load_case("glass_spheres"), 36.0, out_dir=out,
+                                 runs_dir=tmp_path / "r")  # fmt: skip
+    total = calibrate_targets(request, [36.0, 35.0], run_point=fake_run)
+    assert [r["target"] for r in total["rows"]] == [36.0, 35.0]
+    assert all(r["status"] == "converged" for r in total["rows"])
+    assert total["runs"] == sum(r["runs"] for r in total["rows"])
+    starts = [next(e for e in Journal(out / f"target_{t}deg" / "journal.jsonl").read()[1]
+               if e.get("kind") == "start") for t in ("36", "35")]  # fmt: skip
+    assert starts[0]["from"] == "case" and starts[1]["from"] == "surrogate"
+    first, second = total["rows"]
+    assert second["runs"] < first["runs"]
+    table = list(csv.DictReader((out / "targets.csv").open()))
+    assert [float(r["target"]) for r in table] == [36.0, 35.0]
+    assert "| [35](target_35deg/report.md) | converged |" in (out / "report.md").read_text()
+
+
+def test_a_target_from_a_finished_run_is_read_in_the_calibrations_reading(tmp_path: Path):
+    from demcal.executor import LocalExecutor
+    from demcal.rundir import RunDir
+    from demcal.targets import resolve_targets, target_from_case
+
+    from .test_validation import read_as
+
+    spheres = load_case("thesis_spheres")  # read by chord
+    folder = RunDir(tmp_path / "run")
+    folder.create()
+    folder.write(read_as(load_case("forma2"), fit=44.0, chord=48.0))
+    targets, source = resolve_targets(None, str(tmp_path / "run"), spheres, tmp_path, 1)
+    assert targets == [48.0] and "forma2" in source and "chord" in source
+    # a case as the source: its mean over the calibration's seeds (fake runs: the mean's
+    # arithmetic is under test, not LIGGGHTS)
+    with LocalExecutor(lambda c: read_as(c, 40.0 + c.run.seed, 44.0 + c.run.seed)) as pool:
+        found = target_from_case(load_case("forma2"), spheres, pool)
+    assert found.beta_deg == 46.0 and "3 of 3 seeds 1–3" in found.source

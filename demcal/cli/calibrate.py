@@ -9,6 +9,7 @@ from typing import Annotated
 
 import typer
 
+from demcal.calibrate_many import calibrate_targets
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.cli.common import (
     CasePath,
@@ -25,10 +26,21 @@ from demcal.cli.common import (
     user_errors,
 )
 from demcal.executor import executor_kind
+from demcal.targets import resolve_targets
 
 
 def calibrate_command(
-    target: Annotated[float, typer.Option(help="Measured angle of repose to match (°).")],
+    target: Annotated[
+        str | None,
+        typer.Option(help="Angle(s) of repose to match (°): 35, or 35,42,48.4 in one folder."),
+    ] = None,
+    target_from: Annotated[
+        str | None,
+        typer.Option(
+            help="Take the target from a finished run (RUN_DIR) or run a case "
+            "first (CASE, with the calibration's seeds) and take its mean β."
+        ),
+    ] = None,
     case_path: CasePath = None,
     tolerance: Annotated[
         float | None,
@@ -61,9 +73,11 @@ def calibrate_command(
             "calibration.max_runs": max_runs,
         }
         path = case_source(case_path)
+        case = cli_case(path, sets, settings)
+        targets, source = resolve_targets(target, target_from, case, runs_dir, jobs)
         request = CalibrationRequest(
-            case=cli_case(path, sets, settings),
-            target=target,
+            case=case,
+            target=targets[0],
             source=str(path),
             out_dir=out_dir,
             runs_dir=runs_dir,
@@ -72,7 +86,12 @@ def calibrate_command(
             oversubscribe=oversubscribe,
             executor=executor_kind(executor),
             scheduler=scheduler,
+            target_source=source,
         )
+        if len(targets) > 1:
+            total = calibrate_targets(request, targets, on_progress=say)
+            _print_targets(total, as_json)
+            return
         summary = calibrate(request, on_progress=say)
     if as_json:
         sys.stdout.write(json.dumps(summary, indent=2) + "\n")
@@ -91,4 +110,16 @@ def calibrate_command(
         for warning in summary["warnings"]:
             out.print(f"  warning: {warning}", markup=False)
     if summary["status"] != "converged":
+        raise typer.Exit(1)
+
+
+def _print_targets(total: dict, as_json: bool) -> None:
+    if as_json:
+        sys.stdout.write(json.dumps(total, indent=2) + "\n")
+        return
+    for r in total["rows"]:
+        out.print(f"{r['target']:g}°: [bold]{r['status']}[/] μs_pp {r['mu_s_pp']:g} "
+                  f"μr_pp {r['mu_r_pp']:g} · {r['runs']} runs")  # fmt: skip
+    out.print(f"  {total['runs']} runs together · folder {total['directory']}", markup=False)
+    if any(r["status"] != "converged" for r in total["rows"]):
         raise typer.Exit(1)
