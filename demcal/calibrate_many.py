@@ -62,7 +62,7 @@ def calibrate_targets(
         "rows": rows,
         "directory": str(out),
     }
-    write_json_atomic(out / "result.json", total)
+    write_json_atomic(out / "targets.json", total)
     write_text_atomic(out / "report.md", _report(total))
     return total
 
