@@ -75,7 +75,11 @@ ZHOU_SWEEPS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "mu_s_pp": ("0 → 0.6", {"material.static_friction.pp": 0.0},
                 {"material.static_friction.pp": 0.6}),
     "mu_s_pw": ("0 → 0.6", {"material.static_friction.pw": 0.0}, {}),
-    "w": ("4 d → 24 d", {}, {"geometry.box_thickness_d": 24, "particles.count": 12000}),
+    # the heap rule's tolerance counts grains moving between the 1 d columns across the
+    # box: six times the thickness moves six times the grains for the same profile
+    # change (at 2 grains none of 3 seeds of the 24 d box came to rest within 40 s)
+    "w": ("4 d → 24 d", {}, {"geometry.box_thickness_d": 24, "particles.count": 12000,
+                             "run.rest.tolerance_grains": 12}),
     "rho": ("500 → 5000 kg/m³", {"particles.density_kg_m3": 500.0},
             {"particles.density_kg_m3": 5000.0}),
     "nu": ("0.1 → 0.45 (his 0.1 → 0.7)",

@@ -122,7 +122,8 @@ class Magnitude:
         trend, whether the sign agrees (the ratio says by how much)."""
         delta, error = self.change
         if not math.isfinite(delta):
-            return "no heap to read at an end"
+            end = self.low if not math.isfinite(self.low.level()[0]) else self.high
+            return f"no angle at an end: {end.asked - end.n} of {end.asked} runs failed"
         if self.zhou.flat_band_deg is not None:
             flat = abs(delta) <= 2.0 * self.zhou.flat_band_deg + 2.0 * error
             return "flat, as Zhou's" if flat else "not flat"
