@@ -94,6 +94,11 @@ def report_lines(inputs: ReportInputs) -> list[str]:
         f"default stiffness 2.25, which is epsd's). The thesis: {THESIS_BETA_DEG:g}° ± "
         f"{THESIS_BAND_DEG:.2f} (chord), {THESIS_RETAINED} of 2000 spheres left on the plate.",
         "",
+        "Made by: `demcal run thesis_spheres --seed S --set material.rolling_friction.model=M` "
+        "(S = 1, 2, 3; for epsd and epsd3 also `--set "
+        "material.rolling_friction.viscous_damping.pp=0.3 --set "
+        "material.rolling_friction.viscous_damping.pw=0.3`).",
+        "",
         "| model | β chord (°) | β fit 0.15–0.85 (°) | n | on the plate | chord − thesis (°) |",
         "|---|---|---|---|---|---|",
     ]
@@ -118,7 +123,8 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
         "",
         "Table 4.13's conditions (EDEM RVD coefficients 0.05 / 0.1, epsd2), read by chord; "
         f"Forma 1 is the sphere ({inputs.seeds} seeds), Forma 2–4 the clumps "
-        f"({inputs.forma_seeds} seeds each) at the thesis's counts.",
+        f"({inputs.forma_seeds} seeds each) at the thesis's counts. Made by: `demcal run "
+        "formaN --seed S` (one serial run each, two at a time).",
         "",
         "| shape | thesis (°) | demcal chord (°) | n | demcal − thesis (°) |",
         "|---|---|---|---|---|",
@@ -148,7 +154,8 @@ def _zhou_lines(inputs: ReportInputs) -> list[str]:
         "",
         "`cases/zhou2002.yaml`, one parameter at a time from his base case to each end of "
         f"his range, {inputs.seeds} seeds per end, fit reading. Ratio: demcal's change of β "
-        "over the range divided by his.",
+        "over the range divided by his. Made by: `demcal run zhou2002 --seed S --set KEY=VALUE` "
+        "for each end (the keys and values in demcal.validation.ZHOU_SWEEPS).",
         "",
         "![Forma 1–4 against the thesis; β's change over Zhou's ranges](validation.png)",
         "",
@@ -177,7 +184,9 @@ def _chain_lines(found: tuple[list[Link], float, str], published: float, title: 
         "",
         "Each row changes one factor from the row above and gives β after it and the "
         "measured change (± combined standard error); the residual is what no row "
-        "measured, so the rows add up to the gap.",
+        "measured, so the rows add up to the gap. The runs are those of the tables above; "
+        "the careful setting adds `--set run.time_step_fraction=0.2 --set run.bed=rain --set "
+        "run.settle=fixed_time --set run.rest.rule=kinetic` (demcal.fidelity.CAREFUL_SETTING).",
         "",
         "| factor | setting | β (°) | contribution (°) |",
         "|---|---|---|---|",
