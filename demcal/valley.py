@@ -30,7 +30,7 @@ from demcal.result import RunResult
 
 VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
 MU_R_GRID = 241  # the μr grid each valley point is searched on
-MIN_SAMPLES = 4  # fewer distinct pairs than this fit no surrogate
+MIN_SAMPLES = 3  # fewer distinct pairs than this fit no surrogate
 DEFAULT_SCATTER_DEG = 1.0  # the seed scatter when no point has two seeds yet
 
 
@@ -89,8 +89,12 @@ def cache_samples(friction: FrictionCase, runs: list[RunResult]) -> list[Sample]
 
 
 class Surrogate:
-    """β(μs, μr) from samples: a Gaussian process on the pair scaled to the bounds, its
-    noise the seed scatter (``scatter_deg``, the sd of one run's β)."""
+    """β(μs, μr) from samples: a plane (weighted least squares) with a Gaussian process
+    on what the plane leaves, the pair scaled to the bounds. The runs of each pair are
+    averaged and their noise is the seed scatter over √n (``scatter_deg``, the sd of one
+    run's β). The plane carries the trend where the runs are few or far (a ladder gives
+    only a handful of pairs, and β rises with both frictions); the process adds the
+    curvature the runs show and the uncertainty away from them."""
 
     def __init__(
         self,
@@ -100,18 +104,29 @@ class Surrogate:
         scatter_deg: float,
     ) -> None:
         self.mu_s_bounds, self.mu_r_bounds = mu_s_bounds, mu_r_bounds
-        x = self._scaled(np.array([s.mu_s for s in samples]), np.array([s.mu_r for s in samples]))
-        y = np.array([s.beta for s in samples])
-        self.offset, self.scale = float(y.mean()), float(y.std()) or 1.0
-        kernel = ConstantKernel(1.0, (1e-2, 1e2)) * RBF([0.3, 0.3], (0.05, 10.0))
+        by_pair: dict[tuple[float, float], list[float]] = {}
+        for sample in samples:
+            by_pair.setdefault((sample.mu_s, sample.mu_r), []).append(sample.beta)
+        pairs = np.array(list(by_pair))
+        x = self._scaled(pairs[:, 0], pairs[:, 1])
+        y = np.array([np.mean(b) for b in by_pair.values()])
+        n = np.array([len(b) for b in by_pair.values()], dtype=float)
+        design = np.column_stack([np.ones(len(x)), x])
+        weights = np.sqrt(n)
+        self.plane = np.linalg.lstsq(design * weights[:, None], y * weights, rcond=None)[0]
+        residual = y - design @ self.plane
+        self.scale = max(float(np.std(y)), scatter_deg, 1e-6)
+        # the residual variance is floored so that the uncertainty grows away from the runs
+        kernel = ConstantKernel(0.3, (0.1, 1e2)) * RBF([0.3, 0.3], (0.05, 10.0))
         self.gp = GaussianProcessRegressor(
-            kernel, alpha=(scatter_deg / self.scale) ** 2, n_restarts_optimizer=3, random_state=0
-        )
+            kernel, alpha=(scatter_deg / self.scale) ** 2 / n, n_restarts_optimizer=3,
+            random_state=0,
+        )  # fmt: skip
         with warnings.catch_warnings():
             # a length scale at its bound means β hardly changes along that axis: an
             # answer, not a fault, so it is not shown to the user
             warnings.simplefilter("ignore", ConvergenceWarning)
-            self.gp.fit(x, (y - self.offset) / self.scale)
+            self.gp.fit(x, residual / self.scale)
 
     def _scaled(self, mu_s: np.ndarray, mu_r: np.ndarray) -> np.ndarray:
         (s0, s1), (r0, r1) = self.mu_s_bounds, self.mu_r_bounds
@@ -119,8 +134,10 @@ class Surrogate:
 
     def predict(self, mu_s: np.ndarray, mu_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(mean β, its standard deviation) in degrees at each pair."""
-        mean, sd = self.gp.predict(self._scaled(mu_s, mu_r), return_std=True)
-        return self.offset + self.scale * mean, self.scale * sd
+        x = self._scaled(mu_s, mu_r)
+        mean, sd = self.gp.predict(x, return_std=True)
+        plane = self.plane[0] + x @ self.plane[1:]
+        return plane + self.scale * mean, self.scale * sd
 
 
 def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:

@@ -3,6 +3,7 @@ confirmed or refuted, ``valley.csv`` and ``valley.png`` (see `demcal.valley`).""
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
@@ -185,6 +186,22 @@ def material_samples(
     return samples + cache_samples(friction, [r for r in runs if r.run_dir not in seen])
 
 
+def _spans_the_plane(samples: list[Sample]) -> bool:
+    """Enough distinct pairs, and more than one value of each friction, for a surface."""
+    pairs = {(s.mu_s, s.mu_r) for s in samples}
+    return (len(pairs) >= MIN_SAMPLES and len({p[0] for p in pairs}) > 1
+            and len({p[1] for p in pairs}) > 1)  # fmt: skip
+
+
+def _probe(answer: Point, friction: FrictionCase) -> Point:
+    """A point across the valley from the answer: μs one ladder step down, μr one step up
+    (from its first step when it is zero), within the bounds."""
+    s = friction.base.calibration
+    lo, hi = friction.mu_r_bounds()
+    mu_r = answer.mu_r * s.mu_r_factor if answer.mu_r > 0 else friction.mu_r_first_step()
+    return Point.of(max(answer.mu_s / s.mu_s_factor, s.mu_s_min), min(max(mu_r, lo), hi))
+
+
 @dataclass(frozen=True)
 class ValleyOutcome:
     rows: list[ValleyRow]
@@ -204,19 +221,26 @@ def run_valley(
     of the material in the cache, trace the valley, and run VALLEY_CHECKS of its points
     with the calibration's replicates (beyond the ladder's budget)."""
     settings = friction.base.calibration
-    samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     best = outcome.best.stats if outcome.best is not None else None
+    evaluator.max_runs += (VALLEY_CHECKS + 1) * settings.replicates
+    samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
+    if best is not None and not _spans_the_plane(samples):
+        # a ladder that moved one variable only says nothing of the other: one probe
+        # across the valley, less static and more rolling friction than the answer
+        probe = _probe(best.point, friction)
+        with contextlib.suppress(BudgetExhausted):  # then the valley is left empty
+            evaluator(probe, settings.replicates)
+        samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):
         tolerance = settings.tolerance_deg
     surrogate = None
     points: list[ValleyPoint] = []
-    if len({(s.mu_s, s.mu_r) for s in samples}) >= MIN_SAMPLES:
+    if _spans_the_plane(samples):
         scatter = seed_scatter([r.stats.betas for r in outcome.rungs])
         surrogate = Surrogate(samples, (settings.mu_s_min, settings.mu_s_max),
                               friction.mu_r_bounds(), scatter)  # fmt: skip
         points = valley(surrogate, target)
-    evaluator.max_runs += VALLEY_CHECKS * settings.replicates
     rows = check_valley(points, best, target, tolerance, evaluator, friction.wall_values,
                         settings.replicates)  # fmt: skip
     return ValleyOutcome(rows, surrogate, samples)

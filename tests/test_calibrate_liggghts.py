@@ -1,5 +1,7 @@
 """A real calibration with LIGGGHTS: cases/smoke.yaml to a few degrees above its baseline."""
 
+import csv
+import json
 from pathlib import Path
 
 from demcal.journal import Journal
@@ -13,5 +15,21 @@ def test_smoke_calibration_reaches_its_target(smoke_calibration):
     assert summary["mu_s_pp"] > 0.4 or summary["mu_r_pp"] > 0.05e-3  # friction was raised
     assert 0 < summary["runs"] <= 24
     _, records = Journal(request.out_dir / "journal.jsonl").read()
-    assert records[0]["cached"] is True  # the start point's first seed came from the cache
-    assert all(Path(r["run_dir"]).is_dir() for r in records)  # the shared run directories
+    runs = [r for r in records if r.get("kind") == "run"]
+    assert runs[0]["cached"] is True  # the start point's first seed came from the cache
+    assert all(Path(r["run_dir"]).is_dir() for r in runs)  # the shared run directories
+
+
+def test_smoke_calibration_is_bounded_and_writes_its_valley_and_card(smoke_calibration):
+    request, summary = smoke_calibration["request"], smoke_calibration["summary"]
+    out = request.out_dir
+    card = json.loads((out / "material.json").read_text())
+    liggghts = card["liggghts"]
+    frictions = [*liggghts["coefficientFriction"], *liggghts["coefficientRollingFriction"]]
+    assert max(frictions) <= 1.0 and summary["mu_s_pw"] == 0.6  # the thesis's wall rule
+    assert card["versions"]["liggghts"] and card["seeds"]
+    rows = list(csv.DictReader((out / "valley.csv").open()))
+    assert len(rows) >= 3
+    checked = [r for r in rows if r["role"] == "valley" and r["check"] != "not run"]
+    assert len(checked) == 2 and all(int(r["seeds"]) == 2 for r in checked)  # real runs
+    assert "pair_style      gran" in (out / "material.liggghts").read_text()
