@@ -241,6 +241,13 @@ def run_valley(
         surrogate = Surrogate(samples, (settings.mu_s_min, settings.mu_s_max),
                               friction.mu_r_bounds(), scatter)  # fmt: skip
         points = valley(surrogate, target)
+    # the valley as first traced is kept in the journal: a rerun, whose surrogate also
+    # sees the checks' runs, checks the same points and so repeats no run
+    kept = [e for e in evaluator.journal.read()[1] if e.get("kind") == "valley"]
+    if kept:
+        points = [ValleyPoint(**p) for p in kept[0]["points"]]
+    else:
+        evaluator.journal.append({"kind": "valley", "points": [asdict(p) for p in points]})
     rows = check_valley(points, best, target, tolerance, evaluator, friction.wall_values,
                         settings.replicates)  # fmt: skip
     return ValleyOutcome(rows, surrogate, samples)
