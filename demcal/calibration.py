@@ -174,9 +174,12 @@ def _surrogate_start(
     material around the target, the surrogate's valley point nearest the case's μs. It
     is chosen once and kept in the journal, so a resumed calibration starts where the
     first call did."""
-    kept = [r for r in journal.read()[1] if r.get("kind") == "start"]
+    records = journal.read()[1]
+    kept = [r for r in records if r.get("kind") == "start"]
     if kept:
         return Point.of(float(kept[0]["mu_s"]), float(kept[0]["mu_r"]))
+    if any(r.get("kind") == "run" for r in records):
+        return friction.start  # a journal from before starts were kept began at the case
     s = friction.base.calibration
     samples = material_samples(friction, journal.runs() + shared, cache)
     guess = guess_start(samples, (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds(), target,
