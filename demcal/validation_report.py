@@ -30,8 +30,9 @@ class ReportInputs:
 
 
 def _beta(m: Measured) -> str:
-    if m.all_flat:
-        return f"no heap ({m.flat} of {m.asked}: 0)"
+    if m.flat:
+        level, error = m.level()
+        return f"{cell(level)} ± {cell(error)} ({m.flat} of {m.asked} left no heap: 0°)"
     return f"{cell(m.mean)} ± {cell(m.stderr)}"
 
 

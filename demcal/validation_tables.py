@@ -33,15 +33,21 @@ class Measured:
     asked: int
     on_plate: float
     flat: int = 0  # runs that left no heap to read (a free surface under 1.5 d)
+    betas: tuple[float, ...] = ()
 
     @property
     def all_flat(self) -> bool:
         return self.n == 0 and self.asked > 0 and self.flat == self.asked
 
     def level(self) -> tuple[float, float]:
-        """(β, its standard error), a group that left no heap at all counting as 0 ± 0:
-        the end of Zhou's ranges where his angle is 0°."""
-        return (0.0, 0.0) if self.all_flat else (self.mean, self.stderr)
+        """(β, its standard error) with each run that left no heap counted as 0°: the
+        ends of Zhou's ranges where his angle is 0° (0 ± 0 when none left a heap)."""
+        if not self.flat:
+            return self.mean, self.stderr
+        if self.all_flat:
+            return 0.0, 0.0
+        error = beta_error([*self.betas, *([0.0] * self.flat)])
+        return error.mean, error.scatter
 
     def minus(self, other: Measured) -> tuple[float, float]:
         """(Δβ, its standard error) of this group against ``other``."""
@@ -59,7 +65,7 @@ def measured(results: list[RunResult], reading: str) -> Measured:
             plate.append(r.n_on_plate or 0)
     error = beta_error(betas)
     return Measured(reading, error.mean, error.scatter, error.n, len(results),
-                    float(np.mean(plate)) if plate else math.nan, flat)  # fmt: skip
+                    float(np.mean(plate)) if plate else math.nan, flat, tuple(betas))  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -134,3 +134,5 @@ def test_a_range_end_with_no_heap_counts_as_zero_degrees():
     change = Magnitude(zhou_ranges(ZHOU_CSV)["mu_s_pw"], low, high)
     assert change.change[0] == 21.0 and change.ratio == pytest.approx(21.0 / 28.0)
     assert not measured([flat, fake_result(case, status="failed")], FIT).all_flat
+    partly = measured([flat, flat, read_as(case, 6.0, 9.0)], FIT)
+    assert partly.level()[0] == pytest.approx(2.0)  # 0, 0 and 6: the flat runs count
