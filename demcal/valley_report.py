@@ -43,7 +43,7 @@ class ValleyRow:
     mu_r_pp_low: float
     mu_r_pp_high: float
     role: str  # "answer" (the ladder's) or "valley"
-    check: str  # "confirmed", "refuted" or "not run"
+    check: str  # "confirmed", "refuted", "no angle" (its runs failed) or "not run"
     measured_beta_deg: float | None = None
     measured_stderr_deg: float | None = None
     seeds: int = 0
@@ -109,6 +109,8 @@ def _row(
 ) -> ValleyRow:
     mu_s_pw, mu_r_pw = wall_values(point)
     check, beta, stderr, n = "not run", None, None, 0
+    if stats is not None and not stats.n:
+        check = "no angle"  # run, but no run ended ok (not settled, failed)
     if stats is not None and stats.n:
         error = stats.error
         beta, n = error.mean, error.n
