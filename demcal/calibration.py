@@ -178,7 +178,10 @@ def _surrogate_start(
     kept = [r for r in records if r.get("kind") == "start"]
     if kept:
         return Point.of(float(kept[0]["mu_s"]), float(kept[0]["mu_r"]))
-    if any(r.get("kind") == "run" for r in records):
+    if (
+        any(r.get("kind") == "run" for r in records)
+        or not friction.base.calibration.surrogate_start
+    ):
         return friction.start  # a journal from before starts were kept began at the case
     s = friction.base.calibration
     samples = material_samples(friction, journal.runs() + shared, cache)

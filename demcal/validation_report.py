@@ -225,5 +225,16 @@ def _calibration_lines(summary: dict[str, Any] | None) -> list[str]:
         f"{summary['mu_r_pw']:g} | {cell(summary.get('beta'))} | "
         f"{cell(summary.get('beta_stderr'))} | {summary.get('n_seeds')} | {summary['runs']} |",
         "",
-        "Rolling friction in the case's convention (EDEM RVD = LIGGGHTS coefficients).",
+        "Rolling friction in the case's convention (EDEM RVD = LIGGGHTS coefficients). One "
+        "angle fixes a line, not a pair: the valley the calibration traced (its "
+        "`valley.csv`), with the points run for real:",
+        "",
+        "| μs_pp | μr_pp | check | β measured (°) | n |",
+        "|---|---|---|---|---|",
+        *(
+            f"| {v['mu_s_pp']:.4g} | {v['mu_r_pp']:.4g} | {v['check']} | "
+            f"{cell(v['measured_beta_deg'])} | {v['seeds']} |"
+            for v in summary.get("valley") or []
+            if v["role"] == "valley"
+        ),
     ]

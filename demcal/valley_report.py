@@ -224,9 +224,13 @@ def run_valley(
     with the calibration's replicates (beyond the ladder's budget)."""
     settings = friction.base.calibration
     best = outcome.best.stats if outcome.best is not None else None
-    evaluator.max_runs += (VALLEY_CHECKS + 1) * settings.replicates
+    # real runs beyond the ladder's budget only for an answer worth checking: a spent
+    # budget stays spent (the valley is then predicted, not run)
+    checked = outcome.status in ("converged", "unreachable")
+    if checked:
+        evaluator.max_runs += (VALLEY_CHECKS + 1) * settings.replicates
     samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
-    if best is not None and not _spans_the_plane(samples):
+    if checked and best is not None and not _spans_the_plane(samples):
         # a ladder that moved one variable only says nothing of the other: one probe
         # across the valley, less static and more rolling friction than the answer
         probe = _probe(best.point, friction)
@@ -250,6 +254,9 @@ def run_valley(
         points = [ValleyPoint(**p) for p in kept[0]["points"]]
     else:
         evaluator.journal.append({"kind": "valley", "points": [asdict(p) for p in points]})
-    rows = check_valley(points, best, target, tolerance, evaluator, friction.wall_values,
-                        settings.replicates)  # fmt: skip
+    rows = check_valley(points if checked else [], best, target, tolerance, evaluator,
+                        friction.wall_values, settings.replicates)  # fmt: skip
+    if not checked:
+        rows += [_row(Point.of(p.mu_s, p.mu_r), p.beta_sd, (p.mu_r_low, p.mu_r_high), "valley",
+                      None, target, tolerance, friction.wall_values) for p in points]  # fmt: skip
     return ValleyOutcome(rows, surrogate, samples)

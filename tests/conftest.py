@@ -107,6 +107,8 @@ def smoke_calibration(smoke_run: RunResult, shared_runs: Path) -> dict:
             "calibration.confirm_seeds=3",
             "calibration.max_runs=24",
             "calibration.spread_lone_runs=false",
+            # the start must not depend on what other tests put in the shared cache
+            "calibration.surrogate_start=false",
         ],
     )
     request = CalibrationRequest(

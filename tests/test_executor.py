@@ -1,5 +1,6 @@
 """Executors: the local pool and Dask workers (a LocalCluster of two) give the same runs."""
 
+import csv
 import dataclasses
 import json
 import threading
@@ -120,7 +121,13 @@ def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, clu
     summary = calibrate(request)
     for key in ("status", "beta", "beta_stderr", "mu_s_pp", "mu_r_pp", "n_seeds", "rungs"):
         assert summary[key] == local[key], key
-    _, records = Journal(tmp_path / "cal" / "journal.jsonl").read()
-    assert records and all(r["cached"] for r in records)
-    assert {r["mpi_ranks"] for r in records} == {1}
-    assert summary["runs"] == 0
+    runs = [r for r in Journal(tmp_path / "cal" / "journal.jsonl").read()[1]
+            if r.get("kind") == "run"]  # fmt: skip
+    ladder = {f"{r['mu_s_pp']:.6g}/{r['mu_r_pp']:.6g}" for r in csv.DictReader(
+        (tmp_path / "cal" / "ladder.csv").open())}  # fmt: skip
+    on_ladder = [r for r in runs if r["point"] in ladder]
+    # every ladder run came from the cache; the valley, fitted to a cache that now also
+    # holds the first calibration's valley runs, may check other points
+    assert on_ladder and all(r["cached"] for r in on_ladder)
+    assert {r["mpi_ranks"] for r in runs} == {1}
+    assert summary["runs"] == sum(1 for r in runs if not r["cached"])

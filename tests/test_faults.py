@@ -114,7 +114,7 @@ def test_sigint_during_a_calibration_keeps_the_journal_and_resumes(tmp_path: Pat
     assert process.returncode == 130
     time.sleep(0.2)
     assert liggghts_under(runs) == []
-    _, records = journal.read()
+    records = [r for r in journal.read()[1] if r.get("kind") == "run"]
     assert journal.skipped == 0
     for record in records:
         stored = json.loads((Path(record["run_dir"]) / RESULT_NAME).read_text())

@@ -378,6 +378,10 @@ class Calibration(_Strict):
     # change a run's trajectory, so false keeps every run on mpi_ranks: the same
     # answer whatever --jobs or the executor.
     spread_lone_runs: bool = True
+    # Once the run cache knows the material, start the ladder at the surrogate's valley
+    # point (demcal.valley.guess_start); false starts at the case's own pair, so the
+    # answer does not depend on what else the cache holds.
+    surrogate_start: bool = True
 
     @model_validator(mode="after")
     def _ordered(self) -> Calibration:
