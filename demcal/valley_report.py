@@ -27,7 +27,6 @@ from demcal.valley import (
     valley,
 )
 
-VALLEY_CHECKS = 2  # valley points run for real besides the answer
 MIN_CHECK_DISTANCE_MU_S = 0.1  # …at least this far in μs from the answer and each other
 
 
@@ -49,13 +48,15 @@ class ValleyRow:
     seeds: int = 0
 
 
-def pick_checks(points: list[ValleyPoint], answer: Point | None) -> list[ValleyPoint]:
-    """Up to VALLEY_CHECKS valley points spread along μs away from the answer: each the
+def pick_checks(
+    points: list[ValleyPoint], answer: Point | None, how_many: int = 2
+) -> list[ValleyPoint]:
+    """Up to ``how_many`` valley points spread along μs away from the answer: each the
     one farthest from the answer and the points already taken (farthest-point
     sampling), at least MIN_CHECK_DISTANCE_MU_S from all of them."""
     taken: list[float] = [answer.mu_s] if answer is not None else []
     chosen: list[ValleyPoint] = []
-    for _ in range(VALLEY_CHECKS):
+    for _ in range(how_many):
         left = [p for p in points if p not in chosen]
         if not left:
             break
@@ -75,11 +76,12 @@ def check_valley(
     evaluate: Callable[[Point, int], Stats],
     wall_values: Callable[[Point], tuple[float, float]],
     seeds: int,
+    how_many: int = 2,
 ) -> list[ValleyRow]:
     """The answer and the valley as rows; the picked points run with ``seeds`` seeds and
     marked confirmed when β is within max(tolerance, 2 standard errors) of the target."""
     answer_point = answer.point if answer is not None else None
-    checks = {id(p) for p in pick_checks(points, answer_point)}
+    checks = {id(p) for p in pick_checks(points, answer_point, how_many)}
     rows = []
     if answer is not None:
         rows.append(_row(answer.point, math.nan, (math.nan, math.nan), "answer", answer,
@@ -220,15 +222,15 @@ def run_valley(
     shared: Sequence[RunRecord] = (),
 ) -> ValleyOutcome:
     """Fit the surrogate to the calibration's own runs (its journal) and every other run
-    of the material in the cache, trace the valley, and run VALLEY_CHECKS of its points
-    with the calibration's replicates (beyond the ladder's budget)."""
+    of the material in the cache, trace the valley, and run ``calibration.valley_checks``
+    of its points with the calibration's replicates (beyond the ladder's budget)."""
     settings = friction.base.calibration
     best = outcome.best.stats if outcome.best is not None else None
     # real runs beyond the ladder's budget only for an answer worth checking: a spent
     # budget stays spent (the valley is then predicted, not run)
-    checked = outcome.status in ("converged", "unreachable")
+    checked = outcome.status in ("converged", "unreachable") and settings.valley_checks > 0
     if checked:
-        evaluator.max_runs += (VALLEY_CHECKS + 1) * settings.replicates
+        evaluator.max_runs += (settings.valley_checks + 1) * settings.replicates
     samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     if checked and best is not None and not _spans_the_plane(samples):
         # a ladder that moved one variable only says nothing of the other: one probe
@@ -255,7 +257,8 @@ def run_valley(
     else:
         evaluator.journal.append({"kind": "valley", "points": [asdict(p) for p in points]})
     rows = check_valley(points if checked else [], best, target, tolerance, evaluator,
-                        friction.wall_values, settings.replicates)  # fmt: skip
+                        friction.wall_values, settings.replicates,
+                        settings.valley_checks)  # fmt: skip
     if not checked:
         rows += [_row(Point.of(p.mu_s, p.mu_r), p.beta_sd, (p.mu_r_low, p.mu_r_high), "valley",
                       None, target, tolerance, friction.wall_values) for p in points]  # fmt: skip

@@ -114,8 +114,11 @@ def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, clu
     in the cache by the worker, and the answer is the local executor's (the fixture
     keeps every run on one rank, as Dask does)."""
     local = smoke_calibration["summary"]
+    local_request = smoke_calibration["request"]
+    # the ladder is under test here, not the valley (traced only: no runs of its own)
+    case = local_request.case.with_values({"calibration.valley_checks": 0})
     request = dataclasses.replace(
-        smoke_calibration["request"], out_dir=tmp_path / "cal", executor="dask",
+        local_request, case=case, out_dir=tmp_path / "cal", executor="dask",
         scheduler=cluster.scheduler_address,
     )  # fmt: skip
     summary = calibrate(request)
@@ -125,9 +128,7 @@ def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, clu
             if r.get("kind") == "run"]  # fmt: skip
     ladder = {f"{r['mu_s_pp']:.6g}/{r['mu_r_pp']:.6g}" for r in csv.DictReader(
         (tmp_path / "cal" / "ladder.csv").open())}  # fmt: skip
-    on_ladder = [r for r in runs if r["point"] in ladder]
-    # every ladder run came from the cache; the valley, fitted to a cache that now also
-    # holds the first calibration's valley runs, may check other points
-    assert on_ladder and all(r["cached"] for r in on_ladder)
+    assert {r["point"] for r in runs} <= ladder  # no valley runs
+    assert runs and all(r["cached"] for r in runs)
     assert {r["mpi_ranks"] for r in runs} == {1}
-    assert summary["runs"] == sum(1 for r in runs if not r["cached"])
+    assert summary["runs"] == 0

@@ -382,6 +382,8 @@ class Calibration(_Strict):
     # point (demcal.valley.guess_start); false starts at the case's own pair, so the
     # answer does not depend on what else the cache holds.
     surrogate_start: bool = True
+    # Valley points run for real after the answer (replicates seeds each); 0 only traces.
+    valley_checks: Annotated[int, Field(ge=0, le=5)] = 2
 
     @model_validator(mode="after")
     def _ordered(self) -> Calibration:
