@@ -234,10 +234,11 @@ def run_valley(
     samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     if checked and best is not None and not _spans_the_plane(samples):
         # a ladder that moved one variable only says nothing of the other: one probe
-        # across the valley, less static and more rolling friction than the answer
+        # across the valley, less static and more rolling friction than the answer, with
+        # the scouts' seeds (it feeds the surrogate; it claims nothing itself)
         probe = _probe(best.point, friction)
         with contextlib.suppress(BudgetExhausted):  # then the valley is left empty
-            evaluator(probe, settings.replicates)
+            evaluator(probe, settings.scout_seeds)
         samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):

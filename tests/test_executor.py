@@ -126,7 +126,7 @@ def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, clu
         assert summary[key] == local[key], key
     runs = [r for r in Journal(tmp_path / "cal" / "journal.jsonl").read()[1]
             if r.get("kind") == "run"]  # fmt: skip
-    ladder = {f"{r['mu_s_pp']:.6g}/{r['mu_r_pp']:.6g}" for r in csv.DictReader(
+    ladder = {f"{float(r['mu_s_pp']):.6g}/{float(r['mu_r_pp']):.6g}" for r in csv.DictReader(
         (tmp_path / "cal" / "ladder.csv").open())}  # fmt: skip
     assert {r["point"] for r in runs} <= ladder  # no valley runs
     assert runs and all(r["cached"] for r in runs)

@@ -110,7 +110,7 @@ def test_fixed_end_time_runs_to_its_end(tmp_path: Path):
 
 # A short fixed-time run is enough to show LIGGGHTS takes a rolling model's deck and
 # what it does to the heap.
-SHORT_RUN = ["run.rest.rule=fixed_time", "run.max_time_s=2.2"]
+SHORT_RUN = ["run.rest.rule=fixed_time", "run.max_time_s=1.8"]
 DAMPED = [
     "material.rolling_friction.viscous_damping.pp=0.3",
     "material.rolling_friction.viscous_damping.pw=0.3",
