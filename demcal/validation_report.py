@@ -229,6 +229,8 @@ def _calibration_lines(summary: dict[str, Any] | None) -> list[str]:
         "angle fixes a line, not a pair: the valley the calibration traced (its "
         "`valley.csv`), with the points run for real:",
         "",
+        "![the valley of the 28.9° calibration](valley_thesis_spheres_28.9deg.png)",
+        "",
         "| μs_pp | μr_pp | check | β measured (°) | n |",
         "|---|---|---|---|---|",
         *(
