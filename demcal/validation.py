@@ -17,6 +17,7 @@ All runs go through the run cache (a second call re-simulates nothing):
 
 from __future__ import annotations
 
+import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -208,6 +209,9 @@ def validate(
     )  # fmt: skip
     request.docs.mkdir(parents=True, exist_ok=True)
     plot_validation(inputs, request.docs / "validation.png")
+    if calibration is not None and (Path(calibration["directory"]) / "valley.png").exists():
+        shutil.copyfile(Path(calibration["directory"]) / "valley.png",
+                        request.docs / "valley_thesis_spheres_28.9deg.png")  # fmt: skip
     path = request.docs / "validation.md"
     write_text_atomic(path, "\n".join(report_lines(inputs)) + "\n")
     return path
