@@ -72,14 +72,16 @@ def _liggghts_version(record: RunRecord) -> str | None:
 def material_lines(case: Case, source: str) -> str:
     """material.liggghts: atom type 1 the grains, type 2 the walls, as in demcal's decks."""
     scene = plan_scene(case)
-    model = scene.contact.rolling_model.value if scene.contact.rolling_friction else None
-    wall = "model hertz tangential history" + (f" rolling_friction {model}" if model else "")
+    materials = render_materials(scene)
+    # the walls take the pair style's own contact model (cohesion and rolling included)
+    pair = next(line for line in materials.splitlines() if line.startswith("pair_style"))
+    wall = pair.split("gran", 1)[1].strip()
     return (
         f"# {source}: the calibrated material, as LIGGGHTS coefficients (demcal {__version__})\n"
         "# atom type 1: grains, type 2: walls; use the same contact model on your walls:\n"
         f"#   fix ID all wall/gran {wall} ...\n"
         + ("hard_particles  yes\n" if scene.contact.hard else "")
-        + render_materials(scene)
+        + materials
     )
 
 
