@@ -155,7 +155,10 @@ def calibrate(
                 evaluate=evaluator,
             )
             outcome = ladder.run()
-            say(f"the valley: pairs predicted to give {request.target:g}°, two of them run")
+            say(
+                f"the valley: pairs predicted to give {request.target:g}°, "
+                f"{settings.valley_checks} of them run"
+            )
             found = run_valley(friction, outcome, finished_runs(request.runs_dir), evaluator,
                                request.target, shared)  # fmt: skip
             return _write_outputs(out, friction, outcome, request, evaluator, started, warnings,
@@ -182,7 +185,8 @@ def _surrogate_start(
         any(r.get("kind") == "run" for r in records)
         or not friction.base.calibration.surrogate_start
     ):
-        return friction.start  # a journal from before starts were kept began at the case
+        # a journal from before starts were kept began at the case; or the user asked so
+        return friction.start
     s = friction.base.calibration
     samples = material_samples(friction, journal.runs() + shared, cache)
     guess = guess_start(samples, (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds(), target,
@@ -337,10 +341,10 @@ def _write_outputs(
         tolerance = friction.base.calibration.tolerance_deg
     if len(table):
         plot_ladder(out / "ladder.png", table, request.target, tolerance)
+    summary["valley"] = [row_record(row) for row in found.rows]
     write_text_atomic(
         out / "report.md", calibration_markdown(summary, table, outcome, "ladder.png")
     )
-    summary["valley"] = [row_record(row) for row in found.rows]
     write_valley_csv(out / "valley.csv", found.rows)
     plot_valley(out / "valley.png", found.surrogate, found.samples, found.rows, request.target)
     answer = [r for r in evaluator.journal.runs() if r.point == point.key()]

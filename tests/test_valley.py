@@ -55,6 +55,10 @@ def test_a_calibration_writes_its_valley_with_two_points_run(tmp_path: Path):
     assert len(checked) >= 3 and int(checked[-1]["seeds"]) == 3
     assert all(float(r["mu_s_pp"]) <= 1.0 and float(r["mu_s_pw"]) <= 1.0 for r in rows)
     assert (out / "valley.png").stat().st_size > 10_000
+    report = (out / "report.md").read_text()
+    assert "One angle fixes a line" in report
+    assert "| refuted |" in report or "| confirmed |" in report  # the checked points
+    assert "No valley" not in report
     assert json.loads((out / "material.json").read_text())["valley"][1]["role"] == "valley"
 
 
