@@ -159,8 +159,9 @@ def calibrate(
                 f"the valley: pairs predicted to give {request.target:g}°, "
                 f"{settings.valley_checks} of them run"
             )
-            found = run_valley(friction, outcome, finished_runs(request.runs_dir), evaluator,
-                               request.target, shared)  # fmt: skip
+            # the runs made since `cache` was read are this calibration's, in its journal
+            found = run_valley(friction, outcome, cache, evaluator, request.target,
+                               shared)  # fmt: skip
             return _write_outputs(out, friction, outcome, request, evaluator, started, warnings,
                                   found)  # fmt: skip
 
