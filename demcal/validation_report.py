@@ -154,7 +154,8 @@ def _zhou_lines(inputs: ReportInputs) -> list[str]:
         "## Zhou's trends in magnitude",
         "",
         "`cases/zhou2002.yaml`, one parameter at a time from his base case to each end of "
-        f"his range, {inputs.seeds} seeds per end, fit reading. Ratio: demcal's change of β "
+        f"his range, {inputs.seeds} seeds per end, fit reading, his lengths (convention "
+        "`length_m`), epsd2. Ratio: demcal's change of β "
         "over the range divided by his. Made by: `demcal run zhou2002 --seed S --set KEY=VALUE` "
         "for each end (the keys and values in demcal.validation.ZHOU_SWEEPS).",
         "",
