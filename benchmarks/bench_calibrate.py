@@ -1,75 +1,83 @@
-"""Calibrate cases/glass_spheres.yaml to several targets; print runs, wall time, result.
+"""Calibrate the reference case to several targets in one folder; print, per target, the
+runs, wall time, friction pair and binding bound, and the multi-target total.
 
-Each target gets its own fresh run folder (no cache shared with anything), so the runs
-and wall time are what one calibration costs from nothing. Goal (issue 4): each target
-within tolerance in at most 30 LIGGGHTS runs and 30 minutes on a 2-core machine.
+The targets run one after the other through one run cache that starts empty, as
+`demcal calibrate CASE --target 35,42,48.4` runs them: the first target is what one
+calibration costs from nothing, each later one what a further target costs from the
+cache of the ones before (its surrogate start and aimed rungs). Goals (issue 15, on a
+2-core machine): one target ≤ 12 runs and ≤ 10 min from an empty cache, a further one
+≤ 6 runs, all three ≤ 30 runs. "Runs" counts the runs that find the answer; each
+target's valley checks (2 points × replicates, plus a probe when the ladder moved one
+friction) are shown beside them.
 
     python benchmarks/bench_calibrate.py --targets 35,42,48.4 --jobs 2 --keep DIR
 
-``--set TARGET:key=value`` overrides a case value for one target (say, a taller bed:
-demcal warns when a target's flanks would be too short to fit on the case's bed; see
-`demcal.calibration.scene_warnings`).
+``--separate`` calibrates each target from its own empty cache instead.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
-from demcal.calibration import CalibrationRequest, calibrate
+from demcal.calibrate_many import calibrate_targets
+from demcal.calibration import CalibrationRequest
 from demcal.case import load_case
+from demcal.formatting import cell
 
 ROOT = Path(__file__).resolve().parent.parent
+FIRST_RUNS, FIRST_WALL_S, LATER_RUNS, TOTAL_RUNS = 12, 600.0, 6, 30
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--case", type=Path, default=ROOT / "cases" / "glass_spheres.yaml")
+    parser.add_argument("--case", type=Path, default=ROOT / "cases" / "thesis_spheres.yaml")
     parser.add_argument("--targets", default="35,42,48.4")
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--keep", type=Path, help="keep calibration folders under this folder")
-    parser.add_argument("--set", action="append", default=[], dest="sets",
-                        help="TARGET:key=value, a case override for one target")  # fmt: skip
+    parser.add_argument("--separate", action="store_true",
+                        help="each target from its own empty cache")  # fmt: skip
+    parser.add_argument("--keep", type=Path, help="keep the calibration folders here")
     args = parser.parse_args()
-    overrides: dict[float, list[str]] = {}
-    for item in args.sets:
-        target_text, _, assignment = item.partition(":")
-        overrides.setdefault(float(target_text), []).append(assignment)
+    targets = [float(t) for t in args.targets.split(",")]
     keep = args.keep or Path(tempfile.mkdtemp(prefix="demcal-bench-cal-"))
-    rows = []
-    for target in (float(t) for t in args.targets.split(",")):
-        out = keep / f"target_{target:g}"
-        summary = calibrate(
-            CalibrationRequest(
-                case=load_case(args.case, overrides.get(target, [])),
-                target=target,
-                source=str(args.case),
-                out_dir=out / "calibration",
-                runs_dir=out / "runs",
-                jobs=args.jobs,
-                fresh=True,
-            ),
-            on_progress=lambda line: print("  " + line, flush=True),
-        )
-        rows.append(summary)
-        print(
-            f"target {target:g}: {summary['status']} β {summary['beta']} ± {summary['beta_stderr']}"
-            f" runs {summary['runs']} wall {summary['wall_time_s']:.0f} s",
-            flush=True,
-        )
-    print()
-    print("| target | status | β ± se (°) | μs_pp | μr_pp | runs | wall (min) | goals met |")
-    print("|---|---|---|---|---|---|---|---|")
-    for s in rows:
-        beta = "—" if s["beta"] is None else f"{s['beta']:.2f} ± {s['beta_stderr']:.2f}"
-        met = s["status"] == "converged" and s["runs"] <= 30 and s["wall_time_s"] <= 1800
-        print(
-            f"| {s['target']:g} | {s['status']} | {beta} | {s['mu_s_pp']:g} | {s['mu_r_pp']:g} "
-            f"| {s['runs']} | {s['wall_time_s'] / 60:.1f} | {'yes' if met else 'no'} |"
-        )
-    print(f"\ncalibration folders: {keep}")
+    case = load_case(args.case)
+    groups = [[t] for t in targets] if args.separate else [targets]
+    rows: list[dict[str, Any]] = []
+    for group in groups:
+        out = keep / ("targets_" + "_".join(f"{t:g}" for t in group))
+        request = CalibrationRequest(case=case, target=group[0], source=str(args.case),
+                                     out_dir=out / "calibration", runs_dir=out / "runs",
+                                     jobs=args.jobs, fresh=True)  # fmt: skip
+        total = calibrate_targets(request, group, lambda line: print("  " + line, flush=True))
+        rows += total["rows"]
+    print(f"\n{case.name} ({case.material.rolling_friction.convention}, "
+          f"{case.material.rolling_friction.model}, β by {case.measure.reading}); "
+          f"{'each target from an empty cache' if args.separate else 'one cache, in order'}; "
+          f"--jobs {args.jobs}, load average at the end {os.getloadavg()[0]:.2f}\n")  # fmt: skip
+    print("| target (°) | status | β ± E (°), n | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer) "
+          "| valley runs | wall (min) | bound | goal |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for i, r in enumerate(rows):
+        first = i == 0 or args.separate
+        goal = (r["ladder_runs"] <= FIRST_RUNS and r["wall_time_s"] <= FIRST_WALL_S) if first \
+            else r["ladder_runs"] <= LATER_RUNS  # fmt: skip
+        limit = f"≤ {FIRST_RUNS} runs, ≤ 10 min" if first else f"≤ {LATER_RUNS} runs"
+        print(f"| {r['target']:g} | {r['status']} | {cell(r['beta'])} ± {cell(r['beta_error'])}, "
+              f"{r['n_seeds']} | {r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | "
+              f"{r['mu_r_pw']:.4g} | {r['ladder_runs']} | {r['valley_runs']} | "
+              f"{r['wall_time_s'] / 60:.1f} | {r['bound'] or '—'} | "
+              f"{limit}: {'met' if goal else 'missed'} |")  # fmt: skip
+    answer = sum(r["ladder_runs"] for r in rows)
+    every = sum(r["runs"] for r in rows)
+    wall = sum(r["wall_time_s"] for r in rows) / 60
+    print(f"\ntotal: {answer} runs for the answers (goal ≤ {TOTAL_RUNS}: "
+          f"{'met' if answer <= TOTAL_RUNS else 'missed'}), {every} with the valleys, "
+          f"{wall:.1f} min")  # fmt: skip
+    print(f"calibration folders: {keep}")
     return 0
 
 

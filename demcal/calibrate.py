@@ -16,6 +16,12 @@ margin (3σ, at least 2°) from the target is first scouted with fewer seeds (on
 default; its noise taken as σ/√n), and topped up to R seeds once it lands within the
 margin. Far from the target one seed tells "climb on" as well as three.
 
+With a ``propose`` function (a surrogate of every run so far, `demcal.valley`), the
+ladder's moves are aimed: a rung whose step would pass the predicted target is placed
+where the surrogate predicts it, and a refinement goes where the surrogate predicts the
+target between the bracketing rungs instead of where the straight line through the two
+does. Where the surrogate cannot say (too few runs, too unsure), the blind moves stay.
+
 The logic here is pure: it calls an ``evaluate(point, n_seeds)`` function and knows
 nothing of how a run is executed.
 """
@@ -23,99 +29,20 @@ nothing of how a run is executed.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
 from demcal.case import Calibration
-from demcal.uncertainty import BetaError, beta_error
+from demcal.rungs import BudgetExhausted, Evaluate, Outcome, Point, Proposer, Rung, Stats
 
 Variable = Literal["static", "rolling"]
 
-
-def _round(value: float) -> float:
-    """Six significant digits, so that a replayed point is the same deck to the letter."""
-    return float(f"{value:.6g}")
-
-
-@dataclass(frozen=True)
-class Point:
-    """A particle–particle friction pair (μr in the case's own convention)."""
-
-    mu_s: float
-    mu_r: float
-
-    @classmethod
-    def of(cls, mu_s: float, mu_r: float) -> Point:
-        return cls(_round(mu_s), _round(mu_r))
-
-    def key(self) -> str:
-        return f"{self.mu_s:.6g}/{self.mu_r:.6g}"
-
-
-@dataclass(frozen=True)
-class Stats:
-    """β of a point over its successful seeds (degrees)."""
-
-    point: Point
-    betas: tuple[float, ...]
-    seeds: tuple[int, ...]
-    failed: int = 0  # failed runs at this point, retried ones included
-    wall_s: float = 0.0
-    fit_stderrs: tuple[float | None, ...] = ()
-
-    @property
-    def error(self) -> BetaError:
-        """Seed scatter, flank-fit error and the two combined (demcal.uncertainty)."""
-        return beta_error(self.betas, self.fit_stderrs)
-
-    @property
-    def n(self) -> int:
-        return len(self.betas)
-
-    @property
-    def beta(self) -> float:
-        return self.error.mean
-
-    @property
-    def sd(self) -> float:
-        return self.error.sd
-
-    @property
-    def stderr(self) -> float:
-        return self.error.scatter
-
-
-Evaluate = Callable[[Point, int], Stats]
 # The scatter of one seed's β before the start rung has measured it, and the least
 # distance from the target at which ladder rungs are scouted (degrees).
 DEFAULT_SEED_SD_DEG = 1.0
 MIN_SCOUT_MARGIN_DEG = 2.0
-
-
-class BudgetExhausted(Exception):
-    """Raised by an evaluator when the run budget is spent."""
-
-
-@dataclass
-class Rung:
-    """One measured point of the calibration, in the order it was measured."""
-
-    index: int
-    stats: Stats
-    role: Literal["start", "ladder", "raise", "refine", "confirm"]
-    accepted: bool = False
-
-
-@dataclass
-class Outcome:
-    """How a calibration ended."""
-
-    status: Literal["converged", "unreachable", "budget_exhausted", "failed"]
-    best: Rung | None
-    rungs: list[Rung]
-    message: str
-    tolerance_deg: float = math.nan
+# An aimed rung lies between these fractions of the way to the ladder's own step.
+AIM_MIN, AIM_MAX = 0.35, 0.95
 
 
 @dataclass
@@ -129,17 +56,20 @@ class Ladder:
     mu_r_first_step: float
     evaluate: Evaluate
     noise_z: float = 1.0
+    propose: Proposer | None = None
     rungs: list[Rung] = field(default_factory=list)
 
     # --- measuring -----------------------------------------------------------------
 
-    def _measure(self, point: Point, role: str, seeds: int | None = None) -> Rung:
+    def _measure(
+        self, point: Point, role: str, seeds: int | None = None, surrogate: bool = False
+    ) -> Rung:
         # Points already measured cost no run, so the budget alone cannot end a loop
         # over them: cap the number of rungs too.
         if len(self.rungs) >= 3 * self.settings.max_runs + 10:
             raise BudgetExhausted
         stats = self.evaluate(point, seeds or self.settings.replicates)
-        rung = Rung(index=len(self.rungs) + 1, stats=stats, role=role)  # type: ignore[arg-type]
+        rung = Rung(len(self.rungs) + 1, stats, role, surrogate=surrogate)  # type: ignore[arg-type]
         self.rungs.append(rung)
         return rung
 
@@ -159,17 +89,32 @@ class Ladder:
             return stats.stderr
         return self.seed_sd / math.sqrt(stats.n) if stats.n else 0.0
 
-    def _ladder_rung(self, point: Point, role: str, good: Rung) -> Rung:
+    def _ladder_rung(self, point: Point, role: str, good: Rung, aimed: bool = False) -> Rung:
         """A ladder rung: scouted with few seeds while the last accepted rung is far
         from the target, topped up to the full replicates when it lands near it."""
         scout = abs(good.stats.beta - self.target) > self.scout_margin()
         if not scout or self.settings.scout_seeds >= self.settings.replicates:
-            return self._measure(point, role)
-        rung = self._measure(point, role, self.settings.scout_seeds)
+            return self._measure(point, role, surrogate=aimed)
+        rung = self._measure(point, role, self.settings.scout_seeds, aimed)
         if abs(rung.stats.beta - self.target) <= self.scout_margin() or rung.stats.n == 0:
             self.rungs.pop()  # measured again with every seed (the scout seed reused)
-            rung = self._measure(point, role)
+            rung = self._measure(point, role, surrogate=aimed)
         return rung
+
+    def _proposed(self, a: Point, b: Point) -> float | None:
+        return self.propose(a, b) if self.propose is not None else None
+
+    def _aimed(self, here: Point, step: Point) -> tuple[Point, bool]:
+        """The next rung on the way from ``here`` to the ladder's ``step``: where the
+        surrogate predicts the target when that lies on the way (a rung that lands on
+        the target instead of overshooting it), else the step itself. Never less than
+        AIM_MIN of the way, so that the ladder still climbs geometrically."""
+        t = self._proposed(here, step)
+        if t is None or t >= AIM_MAX:
+            return step, False
+        t = max(t, AIM_MIN)
+        return Point.of(here.mu_s + t * (step.mu_s - here.mu_s),
+                        here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
 
     def tolerance(self, stats: Stats) -> float:
         """max(tolerance_deg, 2 standard errors)."""
@@ -248,7 +193,8 @@ class Ladder:
                 candidate = self.step(good.stats.point, primary, direction)
                 if candidate is None:
                     return self._unreachable(direction)
-            rung = self._ladder_rung(candidate, "ladder", good)
+            point, aimed = self._aimed(good.stats.point, candidate)
+            rung = self._ladder_rung(point, "ladder", good, aimed)
             while not self._climbs(good, rung, direction):
                 # a fall larger than the noise: the primary has saturated here, so move
                 # the secondary at this rung (the thesis doubled μr) and measure again
@@ -301,13 +247,14 @@ class Ladder:
                 return self._confirm(b)
             if self._within(a.stats):
                 return self._confirm(a)
-            t = fa / (fa - fb) if fa != fb else 0.5
-            t = min(max(t, 0.1), 0.9)
             pa, pb = a.stats.point, b.stats.point
+            proposed = self._proposed(pa, pb)
+            t = proposed if proposed is not None else fa / (fa - fb) if fa != fb else 0.5
+            t = min(max(t, 0.1), 0.9)
             point = Point.of(pa.mu_s + t * (pb.mu_s - pa.mu_s), pa.mu_r + t * (pb.mu_r - pa.mu_r))
             if point in (pa, pb):
                 break
-            rung = self._measure(point, "refine")
+            rung = self._measure(point, "refine", surrogate=proposed is not None)
             if rung.stats.n == 0:
                 break
             f = rung.stats.beta - self.target
@@ -386,6 +333,7 @@ class Ladder:
             f"{'below' if direction > 0 else 'above'} {self.target:g}°; reached there: "
             + (self._describe(best) if best else "none")
             + others,
+            bound=bounds,
         )
 
     def closest(self) -> Rung | None:

@@ -18,19 +18,12 @@ from demcal.formatting import cell
 from demcal.targets import multi_target_dir
 
 COLUMNS = ["target", "status", "beta", "beta_error", "n_seeds", "mu_s_pp", "mu_r_pp",
-           "mu_s_pw", "mu_r_pw", "runs", "wall_time_s", "bound", "directory"]  # fmt: skip
+           "mu_s_pw", "mu_r_pw", "runs", "ladder_runs", "valley_runs", "wall_time_s", "bound",
+           "directory"]  # fmt: skip
 
 
 def target_dir(out: Path, target: float) -> Path:
     return out / f"target_{target:g}deg"
-
-
-def bound_of(summary: dict[str, Any]) -> str:
-    """The bounds that stopped an unreachable calibration (from its message), else ''."""
-    message = summary.get("message") or ""
-    if summary["status"] != "unreachable" or "(" not in message:
-        return ""
-    return message.split("(", 1)[1].split(")", 1)[0]
 
 
 def calibrate_targets(
@@ -50,7 +43,7 @@ def calibrate_targets(
             on_progress, run_point,
         )  # fmt: skip
         journals.append(sub / JOURNAL)
-        rows.append({**{k: summary.get(k) for k in COLUMNS}, "bound": bound_of(summary)})
+        rows.append({k: summary.get(k) for k in COLUMNS})
     table = pd.DataFrame(rows, columns=COLUMNS)
     write_text_atomic(out / "targets.csv", table.to_csv(index=False, float_format="%.6g"))
     total = {
@@ -75,7 +68,8 @@ def _report(total: dict[str, Any]) -> str:
         f"together, {total['wall_time_s'] / 60:.1f} min. Each target's folder holds its "
         "ladder, valley and material card.",
         "",
-        "| target (°) | status | β (°) | E | n | μs_pp | μr_pp | μs_pw | μr_pw | runs | bound |",
+        "| target (°) | status | β (°) | E | n | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer + "
+        "valley) | bound |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in total["rows"]:
@@ -83,6 +77,6 @@ def _report(total: dict[str, Any]) -> str:
             f"| [{r['target']:g}]({Path(r['directory']).name}/report.md) | {r['status']} | "
             f"{cell(r['beta'])} | {cell(r['beta_error'])} | {r['n_seeds']} | "
             f"{r['mu_s_pp']:g} | {r['mu_r_pp']:g} | {r['mu_s_pw']:g} | {r['mu_r_pw']:g} | "
-            f"{r['runs']} | {r['bound'] or '—'} |"
+            f"{r['runs']} ({r['ladder_runs']} + {r['valley_runs']}) | {r['bound'] or '—'} |"
         )
     return "\n".join(lines) + "\n"

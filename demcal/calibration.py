@@ -21,7 +21,7 @@ from typing import Any
 import yaml
 
 from demcal.atomic import write_json_atomic, write_text_atomic
-from demcal.calibrate import Ladder, Outcome, Point, Rung
+from demcal.calibrate import Ladder
 from demcal.case import Case
 from demcal.errors import SetupError, UsageError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
@@ -33,8 +33,9 @@ from demcal.physics import flank_fit_points
 from demcal.profile import check_cores
 from demcal.report import calibration_markdown, ladder_table, plot_ladder, write_ladder_csv
 from demcal.rundir import finished_runs
+from demcal.rungs import Outcome, Point, Proposer, Rung
 from demcal.uncertainty import beta_error
-from demcal.valley import guess_start
+from demcal.valley import crossing, guess_start
 from demcal.valley_report import (
     ValleyOutcome,
     material_samples,
@@ -153,6 +154,7 @@ def calibrate(
                 mu_r_bounds=friction.mu_r_bounds(),
                 mu_r_first_step=friction.mu_r_first_step(),
                 evaluate=evaluator,
+                propose=_proposer(friction, evaluator, shared, cache, request.target),
             )
             outcome = ladder.run()
             say(
@@ -182,10 +184,7 @@ def _surrogate_start(
     kept = [r for r in records if r.get("kind") == "start"]
     if kept:
         return Point.of(float(kept[0]["mu_s"]), float(kept[0]["mu_r"]))
-    if (
-        any(r.get("kind") == "run" for r in records)
-        or not friction.base.calibration.surrogate_start
-    ):
+    if any(r.get("kind") == "run" for r in records) or not friction.base.calibration.surrogate:
         # a journal from before starts were kept began at the case; or the user asked so
         return friction.start
     s = friction.base.calibration
@@ -200,6 +199,35 @@ def _surrogate_start(
     journal.append({"kind": "start", "mu_s": point.mu_s, "mu_r": point.mu_r,
                     "from": "case" if guess is None else "surrogate"})  # fmt: skip
     return point
+
+
+def _proposer(
+    friction: FrictionCase,
+    evaluator: Evaluator,
+    shared: list[RunRecord],
+    cache: list[Any],
+    target: float,
+) -> Proposer | None:
+    """The surrogate's proposals for the ladder's moves, fitted afresh to the
+    calibration's runs so far (its journal), the other targets' and the cache's. Each
+    is kept in the journal, so a resumed calibration, whose surrogate would also see
+    later runs, takes the same path and repeats no run."""
+    s = friction.base.calibration
+    if not s.surrogate:
+        return None
+    journal = evaluator.journal
+    kept = {(e["a"], e["b"]): e["t"] for e in journal.read()[1] if e.get("kind") == "proposal"}
+
+    def propose(a: Point, b: Point) -> float | None:
+        key = (a.key(), b.key())
+        if key not in kept:
+            samples = material_samples(friction, journal.runs() + shared, cache)
+            bounds = (s.mu_s_min, s.mu_s_max)
+            kept[key] = crossing(samples, bounds, friction.mu_r_bounds(), target, a, b)
+            journal.append({"kind": "proposal", "a": key[0], "b": key[1], "t": kept[key]})
+        return kept[key]
+
+    return propose
 
 
 def _make_folder(out: Path) -> None:
@@ -330,12 +358,15 @@ def _write_outputs(
         "mu_r_pw": mu_r_pw,
         "rolling_friction_convention": friction.base.material.rolling_friction.convention,
         "runs": evaluator.executed,
+        "ladder_runs": evaluator.executed - found.runs,
+        "valley_runs": found.runs,
         "runs_this_session": evaluator.executed_now,
         "rungs": len(outcome.rungs),
         "wall_time_s": time.monotonic() - started,
         "calibrated_case": str(calibrated),
         "directory": str(out),
         "warnings": warnings,
+        "bound": outcome.bound,
     }
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):

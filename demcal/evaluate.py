@@ -14,12 +14,12 @@ from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 
-from demcal.calibrate import BudgetExhausted, Point, Stats
 from demcal.case import Case
 from demcal.executor import Executor
 from demcal.grain import liggghts_pp_rolling, pp_rolling_in_convention, wall_rolling_in_convention
 from demcal.journal import Journal, RunRecord
 from demcal.result import RunResult
+from demcal.rungs import BudgetExhausted, Point, Stats
 
 # A retry of seed s uses s + RETRY_SEED_OFFSET, far from the replicate seeds.
 RETRY_SEED_OFFSET = 1000

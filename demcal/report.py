@@ -9,13 +9,14 @@ from typing import Any
 import pandas as pd
 
 from demcal.atomic import write_text_atomic
-from demcal.calibrate import Outcome, Rung
 from demcal.figures import pyplot, save_figure
 from demcal.formatting import cell
+from demcal.rungs import Outcome, Rung
 
 LADDER_COLUMNS = [
     "rung",
     "role",
+    "placed_by",
     "accepted",
     "mu_s_pp",
     "mu_r_pp",
@@ -42,6 +43,7 @@ def ladder_table(rungs: list[Rung], wall_values: Any) -> pd.DataFrame:
             {
                 "rung": rung.index,
                 "role": rung.role,
+                "placed_by": "surrogate" if rung.surrogate else "ladder",
                 "accepted": rung.accepted,
                 "mu_s_pp": s.point.mu_s,
                 "mu_r_pp": s.point.mu_r,
@@ -53,6 +55,10 @@ def ladder_table(rungs: list[Rung], wall_values: Any) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows, columns=LADDER_COLUMNS)
+
+
+def _by_surrogate(row: pd.Series) -> str:
+    return " (surrogate)" if row.get("placed_by") == "surrogate" else ""
 
 
 def write_ladder_csv(path: Path, table: pd.DataFrame) -> None:
@@ -111,7 +117,10 @@ def calibration_markdown(
         f"- β = {cell(summary['beta'])} ± {cell(summary['beta_error'])}° (E = √(seed² + fit²);"
         f" seed scatter ± {cell(summary['beta_stderr'])}, flank fits ±"
         f" {cell(summary['beta_fit_error'])})",
-        f"- LIGGGHTS runs executed: {summary['runs']}; wall time {summary['wall_time_s']:.0f} s",
+        f"- LIGGGHTS runs executed: {summary['runs']} ({summary.get('ladder_runs')} for the "
+        f"answer, {summary.get('valley_runs')} checking the valley); wall time "
+        f"{summary['wall_time_s']:.0f} s; a role marked (surrogate) is a rung the surrogate "
+        "placed where it predicted the target",
         f"- calibrated case: `{summary['calibrated_case']}`",
         *(f"- warning: {w}" for w in summary.get("warnings", [])),
         "",
@@ -123,7 +132,7 @@ def calibration_markdown(
     ]
     for _, r in table.iterrows():
         lines.append(
-            f"| {r['rung']} | {r['role']} | {'yes' if r['accepted'] else ''} | "
+            f"| {r['rung']} | {r['role']}{_by_surrogate(r)} | {'yes' if r['accepted'] else ''} | "
             f"{r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | {r['mu_r_pw']:.4g} | "
             f"{cell(r['beta_mean'])} | {cell(r['beta_stderr'])} | {cell(r['beta_fit_error'])} | "
             f"{cell(r['beta_error'])} | {r['n_seeds']} | "

@@ -21,12 +21,12 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel
 
-from demcal.calibrate import Point
 from demcal.case import Case
 from demcal.evaluate import FrictionCase
 from demcal.measurement import reading_of
 from demcal.repose import reading_name
 from demcal.result import RunResult
+from demcal.rungs import Point
 
 VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
 MU_R_GRID = 241  # the μr grid each valley point is searched on
@@ -192,3 +192,47 @@ def guess_start(
     surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, DEFAULT_SCATTER_DEG)
     sure = [p for p in valley(surrogate, target) if p.beta_sd <= GUESS_MAX_SD_DEG]
     return min(sure, key=lambda p: abs(p.mu_s - start.mu_s), default=None)
+
+
+SEGMENT_POINTS = 101  # the points a proposal searches between two pairs
+
+
+def crossing(
+    samples: list[Sample],
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+    target: float,
+    a: Point,
+    b: Point,
+) -> float | None:
+    """Where on the segment a → b the surrogate of ``samples`` predicts β = target: the
+    fraction t of the way (0 < t < 1) of the first crossing, if the surrogate is sure
+    there (predicted sd ≤ GUESS_MAX_SD_DEG); None with fewer than MIN_SAMPLES pairs,
+    without a crossing, or where it is unsure."""
+    pairs = {(s.mu_s, s.mu_r) for s in samples}
+    if len(pairs) < MIN_SAMPLES or (len({p[0] for p in pairs}) < 2 and a.mu_s != b.mu_s):
+        return None  # a surface along μs needs more than one μs
+    if len({p[1] for p in pairs}) < 2 and a.mu_r != b.mu_r:
+        return None
+    betas = [s.beta for s in samples]
+    scatter = seed_scatter(_by_pair(samples))
+    surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, scatter)
+    t = np.linspace(0.0, 1.0, SEGMENT_POINTS)
+    mean, sd = surrogate.predict(a.mu_s + t * (b.mu_s - a.mu_s), a.mu_r + t * (b.mu_r - a.mu_r))
+    side = np.sign(mean - target)
+    changed = np.nonzero(side != side[0])[0]
+    if not len(changed) or not min(betas) - 2 * scatter < target < max(betas) + 2 * scatter:
+        return None  # no crossing, or one the runs lie too far from to say
+    i = int(changed[0])
+    f0, f1 = mean[i - 1] - target, mean[i] - target
+    found = float(t[i - 1] + (t[i] - t[i - 1]) * f0 / (f0 - f1))
+    if sd[i] > GUESS_MAX_SD_DEG or not 0.0 < found < 1.0:
+        return None
+    return found
+
+
+def _by_pair(samples: list[Sample]) -> list[tuple[float, ...]]:
+    groups: dict[tuple[float, float], list[float]] = {}
+    for s in samples:
+        groups.setdefault((s.mu_s, s.mu_r), []).append(s.beta)
+    return [tuple(g) for g in groups.values()]

@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from demcal.calibrate import BudgetExhausted, Outcome, Point, Stats
 from demcal.evaluate import Evaluator, FrictionCase
 from demcal.figures import pyplot, save_figure
 from demcal.journal import RunRecord
 from demcal.result import RunResult
+from demcal.rungs import BudgetExhausted, Outcome, Point, Stats
 from demcal.valley import (
     MIN_SAMPLES,
     Sample,
@@ -211,6 +211,7 @@ class ValleyOutcome:
     rows: list[ValleyRow]
     surrogate: Surrogate | None
     samples: list[Sample]
+    runs: int = 0  # LIGGGHTS runs executed for the valley (its probe and checks)
 
 
 def run_valley(
@@ -225,6 +226,7 @@ def run_valley(
     of the material in the cache, trace the valley, and run ``calibration.valley_checks``
     of its points with the calibration's replicates (beyond the ladder's budget)."""
     settings = friction.base.calibration
+    executed_before = evaluator.executed
     best = outcome.best.stats if outcome.best is not None else None
     # real runs beyond the ladder's budget only for an answer worth checking: a spent
     # budget stays spent (the valley is then predicted, not run)
@@ -263,4 +265,4 @@ def run_valley(
     if not checked:
         rows += [_row(Point.of(p.mu_s, p.mu_r), p.beta_sd, (p.mu_r_low, p.mu_r_high), "valley",
                       None, target, tolerance, friction.wall_values) for p in points]  # fmt: skip
-    return ValleyOutcome(rows, surrogate, samples)
+    return ValleyOutcome(rows, surrogate, samples, evaluator.executed - executed_before)

@@ -108,7 +108,7 @@ def smoke_calibration(smoke_run: RunResult, shared_runs: Path) -> dict:
             "calibration.max_runs=24",
             "calibration.spread_lone_runs=false",
             # the start must not depend on what other tests put in the shared cache
-            "calibration.surrogate_start=false",
+            "calibration.surrogate=false",
         ],
     )
     request = CalibrationRequest(

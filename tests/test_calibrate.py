@@ -6,8 +6,9 @@ import zlib
 import numpy as np
 import pytest
 
-from demcal.calibrate import BudgetExhausted, Ladder, Point, Stats
+from demcal.calibrate import Ladder
 from demcal.case import Calibration
+from demcal.rungs import BudgetExhausted, Point, Stats
 
 
 class FakeBench:
@@ -180,3 +181,43 @@ def test_scouted_rungs_are_topped_up_near_the_target():
         if rung.role in ("ladder", "raise") and near:
             assert rung.stats.n == 3, rung  # topped up
     assert any(r.stats.n == 1 for r in lad.rungs)  # and far rungs were scouted
+
+
+def test_the_ladder_places_a_rung_where_the_proposer_predicts_the_target():
+    # a proposer interpolating the true surface between a and b: the first rung whose step
+    # would pass 31° is placed on the target, and is then within tolerance
+    def exact(a: Point, b: Point) -> float | None:
+        fa, fb = monotone(a) - 31.0, monotone(b) - 31.0
+        return fa / (fa - fb) if fa * fb < 0 else None
+
+    bench = FakeBench(monotone)
+    run = ladder(bench, 31.0)
+    run.propose = exact
+    outcome = run.run()
+    assert outcome.status == "converged", outcome.message
+    aimed = [r for r in run.rungs if r.surrogate]
+    assert len(aimed) == 1 and aimed[0].role == "ladder"
+    assert monotone(aimed[0].stats.point) == pytest.approx(31.0, abs=0.5)  # the tolerance
+    assert [r.role for r in run.rungs][-1] == "confirm" and run.rungs[-1].stats.point == (
+        aimed[0].stats.point
+    )
+    blind = FakeBench(monotone)
+    ladder(blind, 31.0).run()
+    assert len(bench.runs) < len(blind.runs)  # the aimed rung saved the bracket's refinement
+
+
+def test_an_aimed_rung_goes_at_least_part_of_the_way_and_refinements_follow_the_proposer():
+    calls = []
+
+    def near(a: Point, b: Point) -> float:
+        calls.append((a, b))
+        return 0.01  # "the target is right here": still AIM_MIN of the way
+
+    bench = FakeBench(monotone)
+    run = ladder(bench, 31.5)
+    run.propose = near
+    run.run()
+    first = run.rungs[1]
+    assert first.surrogate and first.stats.point.mu_s == pytest.approx(0.4 + 0.35 * 0.2)
+    refined = [r for r in run.rungs if r.role == "refine"]
+    assert all(r.surrogate for r in refined)  # placed by the proposer (t clamped to 0.1)

@@ -74,8 +74,8 @@ def test_outputs_of_a_calibration(tmp_path: Path):
     ],
 )
 def test_wall_rules_never_push_a_wall_value_past_its_bound(rule, point, walls):
-    from demcal.calibrate import Point
     from demcal.evaluate import FrictionCase
+    from demcal.rungs import Point
 
     base = load_case("thesis_spheres") if point[1] > 0.01 else CASE
     friction = FrictionCase(base.with_values({"calibration.wall_rule": rule}))

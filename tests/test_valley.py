@@ -63,7 +63,7 @@ def test_a_calibration_writes_its_valley_with_two_points_run(tmp_path: Path):
 
 
 def test_checked_valley_points_spread_along_mu_s():
-    from demcal.calibrate import Point
+    from demcal.rungs import Point
     from demcal.valley import ValleyPoint
     from demcal.valley_report import pick_checks
 
@@ -114,3 +114,41 @@ def test_a_target_from_a_finished_run_is_read_in_the_calibrations_reading(tmp_pa
     with LocalExecutor(lambda c: read_as(c, 40.0 + c.run.seed, 44.0 + c.run.seed)) as pool:
         found = target_from_case(load_case("forma2"), spheres, pool)
     assert found.beta_deg == 46.0 and "3 of 3 seeds 1–3" in found.source
+
+
+def test_a_proposal_finds_where_the_known_surface_crosses_the_target_on_a_segment():
+    from demcal.rungs import Point
+    from demcal.valley import crossing
+
+    rng = np.random.default_rng(2)
+    grid = [(s, r) for s in np.linspace(0.05, 1.0, 4) for r in np.linspace(0.0, 1e-3, 4)]
+    # two seeds a pair, as a calibration's rungs have: the seed scatter is measured
+    samples = [Sample(s, r, plane(s, r) + rng.normal(0, 0.3)) for s, r in grid + grid]
+    a, b = Point(0.5, 0.0), Point(0.5, 1e-3)  # along μr at μs 0.5
+    t = crossing(samples, (0.05, 1.0), (0.0, 1e-3), 35.0, a, b)
+    exact = (35.0 - 20.0 - 12.0 * np.tanh(0.5 / 0.6)) / 15000.0 / 1e-3
+    assert t == pytest.approx(exact, abs=0.05)
+    assert crossing(samples, (0.05, 1.0), (0.0, 1e-3), 60.0, a, b) is None  # beyond b
+    assert (
+        crossing(samples[:2] + samples[16:18], (0.05, 1.0), (0.0, 1e-3), 35.0, a, b) is None
+    )  # too few
+
+
+def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tmp_path: Path):
+    from demcal.journal import Journal
+
+    runs = {}
+    for surrogate in ("true", "false"):
+        case = load_case("glass_spheres", [f"calibration.surrogate={surrogate}"])
+        out = tmp_path / surrogate
+        summary = calibrate(CalibrationRequest(case, 36.0, out_dir=out, runs_dir=tmp_path / "r"
+                                               / surrogate), run_point=fake_run)  # fmt: skip
+        assert summary["status"] == "converged"
+        assert summary["runs"] == summary["ladder_runs"] + summary["valley_runs"]
+        runs[surrogate] = summary["ladder_runs"]
+        proposals = [e for e in Journal(out / "journal.jsonl").read()[1]
+                     if e.get("kind") == "proposal"]  # fmt: skip
+        assert bool(proposals) == (surrogate == "true")
+        placed = [r["placed_by"] for r in csv.DictReader((out / "ladder.csv").open())]
+        assert ("surrogate" in placed) == (surrogate == "true")
+    assert runs["true"] < runs["false"]

@@ -378,10 +378,10 @@ class Calibration(_Strict):
     # change a run's trajectory, so false keeps every run on mpi_ranks: the same
     # answer whatever --jobs or the executor.
     spread_lone_runs: bool = True
-    # Once the run cache knows the material, start the ladder at the surrogate's valley
-    # point (demcal.valley.guess_start); false starts at the case's own pair, so the
-    # answer does not depend on what else the cache holds.
-    surrogate_start: bool = True
+    # Once the run cache knows the material, the surrogate (demcal.valley) places the
+    # ladder's start and aims its rungs and refinements; false: the blind ladder from
+    # the case's own pair, whose answer does not depend on what else the cache holds.
+    surrogate: bool = True
     # Valley points run for real after the answer (replicates seeds each); 0 only traces.
     valley_checks: Annotated[int, Field(ge=0, le=5)] = 2
 
