@@ -189,7 +189,7 @@ def guess_start(
         return None
     if not min(s.beta for s in samples) < target < max(s.beta for s in samples):
         return None
-    surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, DEFAULT_SCATTER_DEG)
+    surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, seed_scatter(_by_pair(samples)))
     sure = [p for p in valley(surrogate, target) if p.beta_sd <= GUESS_MAX_SD_DEG]
     return min(sure, key=lambda p: abs(p.mu_s - start.mu_s), default=None)
 
