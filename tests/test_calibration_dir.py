@@ -123,7 +123,9 @@ def test_resume_after_kill_9(tmp_path: Path):
     process.wait()
     done_before = len(run_records(out))
     assert 5 <= done_before < reference["runs"]
-    resumed = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, check=True)
+    # the rest without the delay, which was there only to kill the first process mid-way
+    resumed = subprocess.run([*command[:-1], "0"], cwd=ROOT, capture_output=True, text=True,
+                             check=True)  # fmt: skip
     status, mu_s, mu_r, runs = resumed.stdout.split()
     assert status == reference["status"] == "converged"
     assert float(mu_s) == reference["mu_s_pp"] and float(mu_r) == reference["mu_r_pp"]
