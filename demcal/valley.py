@@ -94,7 +94,9 @@ class Surrogate:
     averaged and their noise is the seed scatter over √n (``scatter_deg``, the sd of one
     run's β). The plane carries the trend where the runs are few or far (a ladder gives
     only a handful of pairs, and β rises with both frictions); the process adds the
-    curvature the runs show and the uncertainty away from them."""
+    curvature the runs show. The predicted sd is the process's and the plane's own
+    (its coefficients' covariance from the seed scatter), so it grows where the plane
+    is extrapolated beyond the runs."""
 
     def __init__(
         self,
@@ -114,6 +116,9 @@ class Surrogate:
         design = np.column_stack([np.ones(len(x)), x])
         weights = np.sqrt(n)
         self.plane = np.linalg.lstsq(design * weights[:, None], y * weights, rcond=None)[0]
+        # the plane's own uncertainty: a pair's mean has variance scatter² / n, so the
+        # weighted least-squares coefficients have covariance scatter² (Xᵀ N X)⁻¹
+        self.plane_cov = scatter_deg**2 * np.linalg.pinv(design.T @ (design * n[:, None]))
         residual = y - design @ self.plane
         self.scale = max(float(np.std(y)), scatter_deg, 1e-6)
         # the residual variance is floored so that the uncertainty grows away from the runs
@@ -136,8 +141,9 @@ class Surrogate:
         """(mean β, its standard deviation) in degrees at each pair."""
         x = self._scaled(mu_s, mu_r)
         mean, sd = self.gp.predict(x, return_std=True)
-        plane = self.plane[0] + x @ self.plane[1:]
-        return plane + self.scale * mean, self.scale * sd
+        design = np.column_stack([np.ones(len(x)), x])
+        plane_var = np.einsum("ij,jk,ik->i", design, self.plane_cov, design)
+        return design @ self.plane + self.scale * mean, np.sqrt((self.scale * sd) ** 2 + plane_var)
 
 
 def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:

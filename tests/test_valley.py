@@ -152,3 +152,15 @@ def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tm
         placed = [r["placed_by"] for r in csv.DictReader((out / "ladder.csv").open())]
         assert ("surrogate" in placed) == (surrogate == "true")
     assert runs["true"] < runs["false"]
+
+
+def test_the_predicted_sd_grows_where_the_plane_is_extrapolated():
+    # a ladder's runs: three rungs along μs at one μr, one rung up in μr; far along the
+    # valley from them the plane is extrapolated, and the band must say so
+    rng = np.random.default_rng(4)
+    pairs = [(0.27, 1e-4), (0.36, 1e-4), (0.4, 1e-4), (0.24, 2e-4)]
+    samples = [Sample(s, r, plane(s, r) + rng.normal(0, 0.8)) for s, r in pairs for _ in range(3)]
+    surrogate = Surrogate(samples, (0.05, 1.0), (0.0, 1e-3), 0.8)
+    _, near = surrogate.predict(np.array([0.36]), np.array([1e-4]))
+    _, far = surrogate.predict(np.array([1.0]), np.array([0.9e-3]))
+    assert near[0] < 0.8 < 2.0 < far[0]
