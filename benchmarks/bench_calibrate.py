@@ -26,7 +26,7 @@ from typing import Any
 
 from demcal.calibrate_many import calibrate_targets
 from demcal.calibration import CalibrationRequest
-from demcal.case import load_case
+from demcal.case import Case, load_case
 from demcal.formatting import cell
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -54,15 +54,22 @@ def main() -> int:
                                      jobs=args.jobs, fresh=True)  # fmt: skip
         total = calibrate_targets(request, group, lambda line: print("  " + line, flush=True))
         rows += total["rows"]
+    print_table(rows, case, args.separate, args.jobs)
+    print(f"calibration folders: {keep}")
+    return 0
+
+
+def print_table(rows: list[dict[str, Any]], case: Case, separate: bool, jobs: int) -> None:
+    """The benchmark's table: a row per target, then the total."""
     print(f"\n{case.name} ({case.material.rolling_friction.convention}, "
-          f"{case.material.rolling_friction.model}, β by {case.measure.reading}); "
-          f"{'each target from an empty cache' if args.separate else 'one cache, in order'}; "
-          f"--jobs {args.jobs}, load average at the end {os.getloadavg()[0]:.2f}\n")  # fmt: skip
+          f"{case.material.rolling_friction.model}, β by {case.measure.method}); "
+          f"{'each target from an empty cache' if separate else 'one cache, in order'}; "
+          f"--jobs {jobs}, load average at the end {os.getloadavg()[0]:.2f}\n")  # fmt: skip
     print("| target (°) | status | β ± E (°), n | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer) "
           "| valley runs | wall (min) | bound | goal |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for i, r in enumerate(rows):
-        first = i == 0 or args.separate
+        first = i == 0 or separate
         goal = (r["ladder_runs"] <= FIRST_RUNS and r["wall_time_s"] <= FIRST_WALL_S) if first \
             else r["ladder_runs"] <= LATER_RUNS  # fmt: skip
         limit = f"≤ {FIRST_RUNS} runs, ≤ 10 min" if first else f"≤ {LATER_RUNS} runs"
@@ -77,8 +84,6 @@ def main() -> int:
     print(f"\ntotal: {answer} runs for the answers (goal ≤ {TOTAL_RUNS}: "
           f"{'met' if answer <= TOTAL_RUNS else 'missed'}), {every} with the valleys, "
           f"{wall:.1f} min")  # fmt: skip
-    print(f"calibration folders: {keep}")
-    return 0
 
 
 if __name__ == "__main__":
