@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,19 +65,27 @@ def target_from_run(path: Path, case: Case) -> Target:
     return Target(result.beta, f"run {path} ({result.case.name}, seed {result.seed}, {own})")
 
 
-def target_from_case(shape: Case, case: Case, executor: Executor) -> Target:
+def target_from_case(
+    shape: Case, case: Case, executor: Executor, on_progress: Callable[[str], None] | None = None
+) -> Target:
     """The mean β of ``shape`` over the calibration's replicates (its seeds from
     ``shape``'s own, through the run cache), read as the calibration reads."""
+    say = on_progress or (lambda _line: None)
     n = case.calibration.replicates
     seeds = [shape.run.seed + i for i in range(n)]
-    futures = [executor.submit(shape.with_values({"run.seed": s})) for s in seeds]
     wanted = reading_name(reading_of(case))
+    say(f"the target: {shape.name}, seeds {seeds[0]}–{seeds[-1]}, read by {wanted}, through "
+        "the run cache (a shape's run can take many minutes)")  # fmt: skip
+    futures = [executor.submit(shape.with_values({"run.seed": s})) for s in seeds]
     betas = []
-    for future in futures:
+    for seed, future in zip(seeds, futures, strict=True):
         result = future.result()
         angles = (result.readings or {}).get(wanted) if result.ok else None
         if angles is not None and angles.beta is not None:
             betas.append(angles.beta)
+        shown = f"{angles.beta:.2f}°" if angles is not None and angles.beta is not None else (
+            result.status)  # fmt: skip
+        say(f"the target: {shape.name} seed {seed}: {shown} ({result.wall_time_s:.0f} s)")
     if not betas:
         raise UsageError(f"--target-from {shape.name}: no run of it ended ok with a heap")
     error = beta_error(betas)
@@ -101,7 +110,12 @@ def multi_target_dir(name: str, targets: list[float]) -> Path:
 
 
 def resolve_targets(
-    target: str | None, target_from: str | None, case: Case, runs_dir: Path, jobs: int
+    target: str | None,
+    target_from: str | None,
+    case: Case,
+    runs_dir: Path,
+    jobs: int,
+    on_progress: Callable[[str], None] | None = None,
 ) -> tuple[list[float], str]:
     """(the targets, where they came from) from ``--target`` or ``--target-from``,
     exactly one of them; checked before anything is written or run."""
@@ -119,5 +133,5 @@ def resolve_targets(
         found = target_from_run(Path(target_from), case)
     else:
         with make_executor("local", runs_dir, jobs) as executor:
-            found = target_from_case(shape, case, executor)
+            found = target_from_case(shape, case, executor, on_progress)
     return [round(found.beta_deg, 2)], found.source

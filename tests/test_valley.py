@@ -112,8 +112,13 @@ def test_a_target_from_a_finished_run_is_read_in_the_calibrations_reading(tmp_pa
     # a case as the source: its mean over the calibration's seeds (fake runs: the mean's
     # arithmetic is under test, not LIGGGHTS)
     with LocalExecutor(lambda c: read_as(c, 40.0 + c.run.seed, 44.0 + c.run.seed)) as pool:
-        found = target_from_case(load_case("forma2"), spheres, pool)
+        lines: list[str] = []
+        found = target_from_case(load_case("forma2"), spheres, pool, lines.append)
     assert found.beta_deg == 46.0 and "3 of 3 seeds 1–3" in found.source
+    # the shape's runs can take many minutes: the user sees each one as it ends
+    assert "forma2, seeds 1–3, read by chord" in lines[0]
+    assert [line.split(": ")[-1].split(" (")[0] for line in lines[1:]] == ["45.00°", "46.00°",
+                                                                          "47.00°"]  # fmt: skip
 
 
 def test_a_proposal_finds_where_the_known_surface_crosses_the_target_on_a_segment():

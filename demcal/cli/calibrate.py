@@ -74,7 +74,7 @@ def calibrate_command(
         }
         path = case_source(case_path)
         case = cli_case(path, sets, settings)
-        targets, source = resolve_targets(target, target_from, case, runs_dir, jobs)
+        targets, source = resolve_targets(target, target_from, case, runs_dir, jobs, say)
         request = CalibrationRequest(
             case=case,
             target=targets[0],
