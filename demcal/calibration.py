@@ -159,7 +159,7 @@ def calibrate(
             outcome = ladder.run()
             say(
                 f"the valley: pairs predicted to give {request.target:g}°, "
-                f"{settings.valley_checks} of them run"
+                f"up to {settings.valley_checks} of them run for real"
             )
             # the runs made since `cache` was read are this calibration's, in its journal
             found = run_valley(friction, outcome, cache, evaluator, request.target,

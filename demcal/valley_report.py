@@ -197,13 +197,17 @@ def _spans_the_plane(samples: list[Sample]) -> bool:
             and len({p[1] for p in pairs}) > 1)  # fmt: skip
 
 
-def _probe(answer: Point, friction: FrictionCase) -> Point:
-    """A point across the valley from the answer: μs one ladder step down, μr one step up
-    (from its first step when it is zero), within the bounds."""
+def _probes(answer: Point, friction: FrictionCase) -> list[Point]:
+    """Points across the valley from the answer, within the bounds: μs one ladder step
+    down with μr one step up (from its first step when it is zero), then μs one step up
+    with μr one step down (a calibration that ended at its start has only the answer)."""
     s = friction.base.calibration
     lo, hi = friction.mu_r_bounds()
-    mu_r = answer.mu_r * s.mu_r_factor if answer.mu_r > 0 else friction.mu_r_first_step()
-    return Point.of(max(answer.mu_s / s.mu_s_factor, s.mu_s_min), min(max(mu_r, lo), hi))
+    mu_r_up = answer.mu_r * s.mu_r_factor if answer.mu_r > 0 else friction.mu_r_first_step()
+    across = Point.of(max(answer.mu_s / s.mu_s_factor, s.mu_s_min), min(max(mu_r_up, lo), hi))
+    mu_r_down = max(answer.mu_r / s.mu_r_factor, lo)
+    back = Point.of(min(answer.mu_s * s.mu_s_factor, s.mu_s_max), mu_r_down)
+    return [p for p in (across, back) if p != answer]
 
 
 @dataclass(frozen=True)
@@ -232,13 +236,15 @@ def run_valley(
     # budget stays spent (the valley is then predicted, not run)
     checked = outcome.status in ("converged", "unreachable") and settings.valley_checks > 0
     if checked:
-        evaluator.max_runs += (settings.valley_checks + 1) * settings.replicates
+        # the checks, and up to two probes
+        s = settings
+        evaluator.max_runs += (s.valley_checks + 1) * s.replicates + s.scout_seeds
     samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
-    if checked and best is not None and not _spans_the_plane(samples):
-        # a ladder that moved one variable only says nothing of the other: one probe
-        # across the valley, less static and more rolling friction than the answer, with
-        # the scouts' seeds (it feeds the surrogate; it claims nothing itself)
-        probe = _probe(best.point, friction)
+    for probe in _probes(best.point, friction) if checked and best is not None else []:
+        if _spans_the_plane(samples):
+            break
+        # a ladder that moved one variable only says nothing of the other: probes across
+        # the valley, with the scouts' seeds (they feed the surrogate; they claim nothing)
         with contextlib.suppress(BudgetExhausted):  # then the valley is left empty
             evaluator(probe, settings.scout_seeds)
         samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)

@@ -169,3 +169,17 @@ def test_the_predicted_sd_grows_where_the_plane_is_extrapolated():
     _, near = surrogate.predict(np.array([0.36]), np.array([1e-4]))
     _, far = surrogate.predict(np.array([1.0]), np.array([0.9e-3]))
     assert near[0] < 0.8 < 2.0 < far[0]
+
+
+def test_a_calibration_that_ends_at_its_start_probes_twice_for_a_valley(tmp_path: Path):
+    # the target is the start's own β: the ladder moves nothing, so the valley needs
+    # two probes across it (fake measurements: the probing is under test)
+    out = tmp_path / "cal"
+    case = load_case("glass_spheres", ["calibration.surrogate=false"])
+    summary = calibrate(CalibrationRequest(case, 28.4, out_dir=out, runs_dir=tmp_path / "r"),
+                        run_point=fake_run)  # fmt: skip
+    assert summary["status"] == "converged" and summary["mu_s_pp"] == 0.4
+    rows = list(csv.DictReader((out / "valley.csv").open()))
+    assert len(rows) >= 3
+    assert len([r for r in rows if r["check"] in ("confirmed", "refuted")]) >= 3
+    assert summary["valley_runs"] == 2 + 2 * 3  # two one-seed probes, two checks
