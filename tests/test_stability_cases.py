@@ -85,6 +85,8 @@ def tiny_case(path: Path) -> Case:
     values = {key: value_at(smoke, key) for key in SMOKE_SCENE_KEYS}
     if path.name == "glass_stiff.yaml":  # a time step 17× smaller: fewer grains, shorter
         values |= {"run.max_time_s": 1.2, "particles.count": 200}
+    if path.name == "mu_r_zero.yaml":  # expected not to come to rest: half the time says so
+        values |= {"run.max_time_s": 3.0}
     return load_case(path).with_values(values, f"tiny {path.name}")
 
 
