@@ -45,9 +45,9 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(tmp_path: 
     said: list[tuple[float, str]] = []
     calls = []
 
-    def slow(case):  # the first run takes 9 s: heartbeats must fill the silence
+    def slow(case):  # the first run takes 6 s, past MAX_GAP_S: a heartbeat must speak
         calls.append(case)
-        time.sleep(9.0 if len(calls) == 1 else 0.0)
+        time.sleep(6.0 if len(calls) == 1 else 0.0)
         return fake_run(case)
 
     started = time.monotonic()
