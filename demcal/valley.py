@@ -214,7 +214,8 @@ def crossing(
     """Where on the segment a → b the surrogate of ``samples`` predicts β = target: the
     fraction t of the way (0 < t < 1) of the first crossing, if the surrogate is sure
     there (predicted sd ≤ GUESS_MAX_SD_DEG); None with fewer than MIN_SAMPLES pairs,
-    without a crossing, or where it is unsure."""
+    without a crossing, where it is unsure, or when the target lies more than two seed
+    sd beyond every run's β (no proposal rests on an extrapolated plane)."""
     pairs = {(s.mu_s, s.mu_r) for s in samples}
     if len(pairs) < MIN_SAMPLES or (len({p[0] for p in pairs}) < 2 and a.mu_s != b.mu_s):
         return None  # a surface along μs needs more than one μs
