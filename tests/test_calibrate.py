@@ -221,3 +221,4 @@ def test_an_aimed_rung_goes_at_least_part_of_the_way_and_refinements_follow_the_
     assert first.surrogate and first.stats.point.mu_s == pytest.approx(0.4 + 0.35 * 0.2)
     refined = [r for r in run.rungs if r.role == "refine"]
     assert all(r.surrogate for r in refined)  # placed by the proposer (t clamped to 0.1)
+    assert (START, Point.of(0.6, START.mu_r)) == calls[0]  # asked about the first step
