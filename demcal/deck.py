@@ -106,6 +106,13 @@ def render_materials(scene: Scene) -> str:
     return _environment().get_template("materials.j2").render(scene=scene)
 
 
+def render_contact_model(scene: Scene) -> str:
+    """The contact model words the pair style and every wall share (``model hertz ...``),
+    from the deck's own macro."""
+    module = _environment().get_template("contact.j2").make_module({"scene": scene})
+    return str(module.model()).strip()  # type: ignore[attr-defined]
+
+
 def render_run(scene: Scene) -> RenderedRun:
     """Deck and meshes of one run."""
     return RenderedRun(files={DECK_NAME: render_deck(scene), **render_meshes(scene)})

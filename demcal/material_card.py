@@ -10,7 +10,7 @@ from typing import Any
 from demcal import __version__
 from demcal.atomic import write_json_atomic, write_text_atomic
 from demcal.case import Case
-from demcal.deck import render_materials
+from demcal.deck import render_contact_model, render_materials
 from demcal.errors import ReadError
 from demcal.journal import RunRecord
 from demcal.measurement import reading_of
@@ -72,16 +72,14 @@ def _liggghts_version(record: RunRecord) -> str | None:
 def material_lines(case: Case, source: str) -> str:
     """material.liggghts: atom type 1 the grains, type 2 the walls, as in demcal's decks."""
     scene = plan_scene(case)
-    materials = render_materials(scene)
     # the walls take the pair style's own contact model (cohesion and rolling included)
-    pair = next(line for line in materials.splitlines() if line.startswith("pair_style"))
-    wall = pair.split("gran", 1)[1].strip()
+    wall = render_contact_model(scene)
     return (
         f"# {source}: the calibrated material, as LIGGGHTS coefficients (demcal {__version__})\n"
         "# atom type 1: grains, type 2: walls; use the same contact model on your walls:\n"
         f"#   fix ID all wall/gran {wall} ...\n"
         + ("hard_particles  yes\n" if scene.contact.hard else "")
-        + materials
+        + render_materials(scene)
     )
 
 

@@ -235,10 +235,9 @@ def run_valley(
     # real runs beyond the ladder's budget only for an answer worth checking: a spent
     # budget stays spent (the valley is then predicted, not run)
     checked = outcome.status in ("converged", "unreachable") and settings.valley_checks > 0
-    if checked:
-        # the checks, and up to two probes
-        s = settings
-        evaluator.max_runs += (s.valley_checks + 1) * s.replicates + s.scout_seeds
+    if checked:  # the checks, and up to two probes
+        evaluator.max_runs += ((settings.valley_checks + 1) * settings.replicates
+                               + settings.scout_seeds)  # fmt: skip
     samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     for probe in _probes(best.point, friction) if checked and best is not None else []:
         if _spans_the_plane(samples):
@@ -265,10 +264,7 @@ def run_valley(
         points = [ValleyPoint(**p) for p in kept[0]["points"]]
     else:
         evaluator.journal.append({"kind": "valley", "points": [asdict(p) for p in points]})
-    rows = check_valley(points if checked else [], best, target, tolerance, evaluator,
-                        friction.wall_values, settings.replicates,
-                        settings.valley_checks)  # fmt: skip
-    if not checked:
-        rows += [_row(Point.of(p.mu_s, p.mu_r), p.beta_sd, (p.mu_r_low, p.mu_r_high), "valley",
-                      None, target, tolerance, friction.wall_values) for p in points]  # fmt: skip
+    # unchecked (a spent budget), every point is a row marked "not run"
+    rows = check_valley(points, best, target, tolerance, evaluator, friction.wall_values,
+                        settings.replicates, settings.valley_checks if checked else 0)  # fmt: skip
     return ValleyOutcome(rows, surrogate, samples, evaluator.executed - executed_before)
