@@ -117,6 +117,10 @@ class RunResult(Angles):
     run_key: str
     files: tuple[str, ...]
     rerun_because: str | None = None
+    # LIGGGHTS ran the deck to its end (exit 0, final state written): the same deck and
+    # seed give the same outcome, so the cache reuses even a failure of such a run (no
+    # heap, not at rest, unstable). A crash, a kill or a time-out is run again.
+    reproducible: bool = False
     final_dump_sha256: str | None = None
     content_sha256: str = ""
     cached: bool = Field(default=False, exclude=True)

@@ -119,9 +119,10 @@ class RunDir:
         return run_key(RenderedRun(files=files))
 
     def cached(self, key: str) -> tuple[RunResult | None, str | None]:
-        """(result, None) for a finished ``ok`` run whose files all check out, else
-        (None, why it cannot be reused) — None as the reason when there is simply no
-        result, or a failure (a failure is never reused: it is run again).
+        """(result, None) for a finished run whose files all check out and that is
+        ``ok`` or ``reproducible`` (a failure of a run that went to its end), else (None,
+        why it cannot be reused) — None as the reason when there is simply no result, or
+        a crash, kill or time-out (run again).
 
         Re-checked on every load: the schema version, the result's own checksum, the
         rendered files against the run key, and the final dump against its checksum.
@@ -132,13 +133,14 @@ class RunDir:
             result, intact = self._load()
         except ReadError as err:
             return None, str(err)
-        if result.status != "ok":
+        if not (result.ok or result.reproducible):
             return None, None
         if not intact:
             return None, f"{self.result_path} was edited (its checksum does not match)"
         if result.run_key != key or self._files_key(result.files) != key:
             return None, f"the deck or meshes in {self.path} were edited"
-        if file_sha256(self.final_dump) != result.final_dump_sha256:
+        kept_dump = result.ok or result.final_dump_sha256 is not None
+        if kept_dump and file_sha256(self.final_dump) != result.final_dump_sha256:
             return None, f"{self.final_dump} is missing or was changed"
         return result, None
 

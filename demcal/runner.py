@@ -3,7 +3,7 @@
 Three verbs over one directory (after ASE's calculators): write the input
 (`rundir.RunDir.prepare`), execute it under the launch profile (`launch.execute`),
 read the results (`status.decide_status`, the measurement, the checks) into a frozen
-`RunResult`. A finished ``ok`` run is reused instead of rerun.
+`RunResult`. A finished run is reused instead of rerun (`demcal.reuse`).
 """
 
 from __future__ import annotations
@@ -17,10 +17,11 @@ from demcal.checks import post_run_checks, pre_run_checks
 from demcal.deck import DECK_NAME, render_run
 from demcal.errors import CaseError, DumpError, MeasureError
 from demcal.launch import Execution, Progress, execute
-from demcal.measurement import Measurement, bodies, frame_of, measure_dump, reading_of, spheres
+from demcal.measurement import bodies, frame_of, measure_dump, spheres
 from demcal.profile import Profile, load_profile
-from demcal.repose import ANGLE_KEYS, MEASURE_VERSION
-from demcal.result import ReadingAngles, RollingFrictionValues, RunResult, Versions
+from demcal.repose import MEASURE_VERSION
+from demcal.result import RunResult, Versions
+from demcal.reuse import as_read_by, measured_fields, reusable_for, rolling_values
 from demcal.rundir import RunDir, file_sha256, run_key
 from demcal.scene import Scene, plan_scene
 from demcal.status import Finding, decide_status, failed_checks, peak_ke_per_atom
@@ -45,7 +46,7 @@ def run_case(
     folder = RunDir.of(rendered, out_dir)
     if folder.path.is_dir():  # a finished run needs no LIGGGHTS (its result is written whole)
         cached, _ = folder.cached(key)
-        if cached is not None:
+        if cached is not None and reusable_for(cached, case):
             return as_read_by(cached, case, scene).model_copy(update={"cached": True})
     # the launch profile is checked before anything is made: no folder, no lock
     command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
@@ -53,7 +54,9 @@ def run_case(
     with folder.lock(wait_s=case.run.wall_clock_limit_s):
         cached, rejected = folder.cached(key)
         if cached is not None:
-            return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+            if reusable_for(cached, case):
+                return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+            rejected = "its failure was judged in another reading or by older measurement rules"
         folder.prepare(rendered)
         execution = execute(
             command,
@@ -115,9 +118,10 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
             fields = {"checks_before": tuple(before), "checks": tuple(after)}
             finding = failed_checks(before + after) or finding
             if finding.status == "ok":
-                fields |= _measured_fields(measured)
+                fields |= measured_fields(measured)
                 n_on_plate = measured.heap.n_on_plate
     ok = finding.status == "ok"
+    ran_to_end = execution.exit_code == 0 and scan.done and not execution.timed_out
     return RunResult(
         status=finding.status,
         message=finding.message,
@@ -144,55 +148,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
         versions=Versions(demcal=__version__, liggghts=scan.liggghts_version),
         run_key="",
         files=(),
-        final_dump_sha256=file_sha256(folder.final_dump) if ok else None,
+        reproducible=ran_to_end,
+        final_dump_sha256=file_sha256(folder.final_dump) if ok or ran_to_end else None,
         **fields,
     )
-
-
-def _measured_fields(measured: Measurement) -> dict[str, object]:
-    heap = measured.heap
-    return {
-        **{key: getattr(heap, key) for key in ANGLE_KEYS},
-        "beta_fit_stderr": heap.beta_fit_stderr,
-        "heap": heap,
-        "readings": {name: ReadingAngles(**v) for name, v in measured.readings.items()},
-    }
-
-
-def rolling_values(case: Case, scene: Scene) -> RollingFrictionValues:
-    """Rolling friction as the case gives it (convention, model) and as the deck holds it."""
-    rf = case.material.rolling_friction
-    return RollingFrictionValues(
-        convention=rf.convention,
-        pp=rf.pp,
-        pw=rf.pw,
-        liggghts_pp=scene.contact.rolling_pp,
-        liggghts_pw=scene.contact.rolling_pw,
-        model=rf.model,
-    )
-
-
-def as_read_by(result: RunResult, case: Case, scene: Scene) -> RunResult:
-    """A cached ok result as ``case`` reads and describes it. A run directory is shared by
-    every case with the same deck (a convention that gives the same coefficients, another
-    reading), so the result carries the caller's case and rolling-friction values; when
-    the stored reading is another one, or was made by older measurement rules
-    (MEASURE_VERSION), the stored final state is measured again (nothing is written;
-    the stored result stays as its run made it)."""
-    own = {"case": case, "rolling_friction": rolling_values(case, scene)}
-    if result.reading == reading_of(case) and result.measure_version == MEASURE_VERSION:
-        return result.model_copy(update=own)
-    update: dict[str, object] = {
-        **own,
-        "remeasured": True,
-        "measure_version": MEASURE_VERSION,
-    }
-    try:
-        measured = measure_dump(RunDir(result.path).final_dump, case, scene)
-    except (MeasureError, DumpError) as err:
-        update |= dict.fromkeys((*ANGLE_KEYS, "beta_fit_stderr", "heap", "readings"))
-        update |= {"status": "failed", "message": f"measurement: {err}"}
-        return result.model_copy(update=update)
-    update |= _measured_fields(measured)
-    update["n_on_plate"] = measured.heap.n_on_plate
-    return result.model_copy(update=update)

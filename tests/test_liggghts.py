@@ -103,6 +103,16 @@ def test_too_short_a_run_is_not_settled(tmp_path: Path):
     assert result.status == "not_settled", result.message
     assert result.beta is None
     assert math.isclose(result.simulated_time_s, 1.4, abs_tol=0.06)
+    # the run went to its end, so the same deck and seed would fail the same way: the
+    # cache reuses the failure, as it judged it, instead of running LIGGGHTS again
+    assert result.reproducible and result.final_dump_sha256
+    again = run_case(case, tmp_path)
+    assert again.cached and again.status == "not_settled"
+    assert again.message == result.message
+    chord = load_case(CASES / "smoke.yaml", ["run.max_time_s=1.4", "measure.method=chord"])
+    other = run_case(chord, tmp_path)  # the same deck, judged in another reading: run again
+    assert not other.cached and other.status == "not_settled"
+    assert "another reading" in other.rerun_because
 
 
 def test_two_mpi_ranks(tmp_path: Path):

@@ -38,8 +38,9 @@ def test_crash_is_failed_and_not_reused(tmp_path: Path, fake_liggghts):
     assert result.beta is None and result.heap is None and result.final_dump_sha256 is None
     stored = json.loads((Path(result.run_dir) / RESULT_NAME).read_text())
     assert stored["status"] == "failed"
+    assert stored["reproducible"] is False  # it did not run the deck to its end
     again = run_case(smoke(), tmp_path)
-    assert again.cached is False  # a failure is never reused
+    assert again.cached is False  # a crash is run again
 
 
 def test_hang_is_killed_with_its_process_group(tmp_path: Path, fake_liggghts):

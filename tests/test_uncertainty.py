@@ -10,7 +10,8 @@ from demcal import measurement
 from demcal.case import load_case
 from demcal.errors import MeasureError
 from demcal.repose import MEASURE_VERSION, Reading, compare_readings, measure_heap
-from demcal.runner import as_read_by, run_case
+from demcal.reuse import as_read_by
+from demcal.runner import run_case
 from demcal.scene import plan_scene
 from demcal.uncertainty import beta_error
 
