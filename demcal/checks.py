@@ -3,8 +3,8 @@
 Each check is a number with a warning and a failure limit (higher is worse) and a
 verdict; a run that fails a check reports no angle. The limits follow DEM practice:
 a time step of a fraction of the Rayleigh time (10–40 % in O'Sullivan & Bray 2004; Li,
-Xu & Thornton 2005; demcal warns above 40 %: at 50 % the highest friction a
-calibration reaches blew the run up)
+Xu & Thornton 2005; demcal warns above 50 %, and above 40 % for a static friction over
+1, where 50 % blew a run up)
 and well under the Hertz contact time, travel per step below half the
 neighbour skin (LIGGGHTS rebuilds its lists at half-skin displacement), and overlaps
 of at most a percent or two of the radius for a soft-sphere heap at rest.
@@ -25,8 +25,11 @@ Verdict = Literal["pass", "warn", "fail"]
 # Kinetic energy per sphere above this multiple of what the fall can give (m g over
 # box height + catch depth) means the integration is creating energy.
 ENERGY_BLOWUP_FACTOR = 2.0
-# Warn above this time step in Rayleigh times (see pre_run_checks).
-RAYLEIGH_WARN = 0.4
+# Warn above this time step in Rayleigh times (see rayleigh_warn).
+RAYLEIGH_WARN = 0.5
+# ... and above this one when a static friction exceeds HIGH_FRICTION.
+RAYLEIGH_WARN_HIGH_FRICTION = 0.4
+HIGH_FRICTION = 1.0
 
 
 @dataclass(frozen=True)
@@ -50,6 +53,20 @@ def check(name: str, value: float, warn_above: float, fail_above: float, detail:
     return Check(name, float(value), warn_above, fail_above, verdict, detail)
 
 
+def rayleigh_warn(scene: Scene) -> float:
+    """The time step, in Rayleigh times, above which a case is warned. The fidelity
+    studies found β within the seed scatter of 0.2 T_R up to 0.6 T_R
+    (docs/fidelity_glass_spheres.md, docs/fidelity_thesis_spheres.md); 0.5 T_R ran every
+    run within the default bounds (μs ≤ 1), their corner included, but lost atoms at
+    μs 1.35 / μs_pw 2.03, where 0.4 T_R ran: a stuck tangential spring coupled to the
+    grain's rotation oscillates faster than the normal contact, and high friction keeps
+    more contacts stuck."""
+    contact = scene.contact
+    if max(contact.friction_pp, contact.friction_pw) > HIGH_FRICTION:
+        return RAYLEIGH_WARN_HIGH_FRICTION
+    return RAYLEIGH_WARN
+
+
 def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
     """Checks of a planned run: time step, travel per step, how full the bed will be."""
     impact = free_fall_speed(scene.fill_region.z_max - scene.box.plate_z)
@@ -60,10 +77,7 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "time step / Rayleigh time",
             scene.time_step_s / scene.rayleigh_time_s,
-            # the fidelity study (docs/fidelity_glass_spheres.md) found β within two
-            # standard errors of 0.2 T_R up to 0.6 T_R, but at the calibration's bound
-            # (μs 1.35, μs_pw 2.03) 0.5 T_R lost atoms where 0.4 T_R ran
-            RAYLEIGH_WARN,
+            rayleigh_warn(scene),
             0.8,
             f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
             "of the smallest sphere",
@@ -71,8 +85,8 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
         check(
             "time step / Hertz contact time",
             scene.time_step_s / scene.hertz_time_s,
-            # five steps or more resolve the hardest impact of the fill (0.4 T_R is 0.15
-            # Hertz times here)
+            # five steps or more resolve the hardest impact of the fill (0.5 T_R is 0.19
+            # Hertz times on the reference case)
             0.2,
             0.5,
             f"contact time {scene.hertz_time_s:.3g} s at the fill's impact speed {impact:.2f} m/s",

@@ -268,10 +268,11 @@ class Run(_Strict):
     the settling once the translational kinetic energy per grain is below
     ``settle_ke_ratio`` × m g d on two checks in a row, after ``settle_time_s`` at the
     latest; ``fixed_time`` settles for ``settle_time_s``. The defaults were chosen by
-    the fidelity study (docs/fidelity_glass_spheres.md).
+    the fidelity studies (docs/fidelity_glass_spheres.md, docs/fidelity_thesis_spheres.md);
+    above a static friction of 1, give 0.4 Rayleigh times (`demcal check` warns).
     """
 
-    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.4
+    time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.5
     unsafe_time_step: bool = False
     bed: Literal["pack", "rain"] = "pack"
     settle: Literal["still", "fixed_time"] = "still"
