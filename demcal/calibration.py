@@ -69,6 +69,7 @@ class CalibrationRequest:
     # shares
     target_source: str = "given"
     shared_journals: tuple[Path, ...] = ()
+    pictures: bool = True  # ladder.png and valley.png (tests of the logic go without)
 
 
 Progress = Callable[[str], None]
@@ -371,14 +372,15 @@ def _write_outputs(
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):
         tolerance = friction.base.calibration.tolerance_deg
-    if len(table):
+    if len(table) and request.pictures:
         plot_ladder(out / "ladder.png", table, request.target, tolerance)
     summary["valley"] = [row_record(row) for row in found.rows]
     write_text_atomic(
         out / "report.md", calibration_markdown(summary, table, outcome, "ladder.png")
     )
     write_valley_csv(out / "valley.csv", found.rows)
-    plot_valley(out / "valley.png", found.surrogate, found.samples, found.rows, request.target)
+    if request.pictures:
+        plot_valley(out / "valley.png", found.surrogate, found.samples, found.rows, request.target)
     answer = [r for r in evaluator.journal.runs() if r.point == point.key()]
     write_material_card(out, friction.case_at(point), summary, answer, str(calibrated))
     write_json_atomic(out / "result.json", summary)

@@ -52,6 +52,8 @@ def fake_run(case: Case, delay_s: float = 0.0) -> RunResult:
 if __name__ == "__main__":
     # python -m tests.fake_calibration CASE OUT TARGET DELAY
     case_path, out, target, delay = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
-    request = CalibrationRequest(case=load_case(case_path), target=target, out_dir=Path(out))
+    request = CalibrationRequest(
+        case=load_case(case_path), target=target, out_dir=Path(out), pictures=False
+    )
     summary = calibrate(request, run_point=lambda case: fake_run(case, delay))
     print(summary["status"], summary["mu_s_pp"], summary["mu_r_pp"], summary["runs"])

@@ -87,21 +87,27 @@ def test_wall_rules_never_push_a_wall_value_past_its_bound(rule, point, walls):
 
 def test_rerun_repeats_no_run(tmp_path: Path):
     out = tmp_path / "cal"
-    first = calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    first = calibrate(
+        CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run
+    )
     calls = []
 
     def counting(case):
         calls.append(case)
         return fake_run(case)
 
-    again = calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=counting)
+    again = calibrate(
+        CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=counting
+    )
     assert calls == []
     assert again["mu_s_pp"] == first["mu_s_pp"] and again["beta"] == first["beta"]
+    assert (out / "ladder.csv").exists() and not (out / "ladder.png").exists()  # no pictures
 
 
 def test_resume_after_kill_9(tmp_path: Path):
     reference = calibrate(
-        CalibrationRequest(CASE, 33.0, out_dir=tmp_path / "whole"), run_point=fake_run
+        CalibrationRequest(CASE, 33.0, out_dir=tmp_path / "whole", pictures=False),
+        run_point=fake_run,
     )
     out = tmp_path / "killed"
     command = [
@@ -149,10 +155,12 @@ def test_torn_journal_line_is_skipped_and_sealed(tmp_path: Path):
 
 def test_journal_of_another_target_is_refused(tmp_path: Path):
     out = tmp_path / "cal"
-    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run)
     with pytest.raises(DemcalError, match="another calibration"):
-        calibrate(CalibrationRequest(CASE, 31.0, out_dir=out), run_point=fake_run)
-    fresh = calibrate(CalibrationRequest(CASE, 31.0, out_dir=out, fresh=True), run_point=fake_run)
+        calibrate(CalibrationRequest(CASE, 31.0, out_dir=out, pictures=False), run_point=fake_run)
+    fresh = calibrate(
+        CalibrationRequest(CASE, 31.0, out_dir=out, fresh=True, pictures=False), run_point=fake_run
+    )
     assert fresh["target"] == 31.0
 
 
@@ -163,7 +171,7 @@ def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
         return fake_run(case)
 
     out = tmp_path / "cal"
-    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=flaky)
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=flaky)
     records = run_records(out)
     seeds = {r["seed"] for r in records}
     assert 2 in seeds and 1002 in seeds  # the retry used a new seed
@@ -186,7 +194,7 @@ def test_a_replicate_whose_retry_fails_too_is_lost_and_counted_twice(tmp_path: P
         return fake_run(case)
 
     out = tmp_path / "cal"
-    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=broken)
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=broken)
     start = next(csv.DictReader((out / "ladder.csv").open()))
     assert (int(start["n_seeds"]), int(start["failed_runs"])) == (2, 2)
     result = json.loads((out / "result.json").read_text())
@@ -204,7 +212,7 @@ def test_jobs_beyond_cores_are_refused(tmp_path: Path):
 
 def test_calibrated_yaml_is_plain_yaml(tmp_path: Path):
     out = tmp_path / "cal"
-    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run)
     data = yaml.safe_load((out / "calibrated.yaml").read_text())
     assert data["name"] == "glass_spheres"
 
@@ -222,14 +230,16 @@ def test_a_second_calibration_of_the_same_folder_is_refused(tmp_path: Path):
 
     first = threading.Thread(
         target=calibrate,
-        args=(CalibrationRequest(CASE, 30.0, out_dir=out),),
+        args=(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False),),
         kwargs={"run_point": slow},
     )
     first.start()
     assert started.wait(10)
     try:
         with pytest.raises(DemcalError, match="another demcal is running this calibration"):
-            calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+            calibrate(
+                CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run
+            )
     finally:
         release.set()
         first.join()
@@ -251,7 +261,9 @@ def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
     assert "bed_height_d to at least 16 d" in warning  # 8 × 0.5 d × tan 70° / 0.7 = 15.7
     lines = []
     summary = calibrate(
-        CalibrationRequest(CASE, 70.0, out_dir=tmp_path / "cal"), lines.append, fake_run
+        CalibrationRequest(CASE, 70.0, out_dir=tmp_path / "cal", pictures=False),
+        lines.append,
+        fake_run,
     )
     assert summary["warnings"] == [warning]
     assert f"warning: {warning}" in lines
@@ -271,7 +283,8 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
         calls.append(((m.static_friction.pp, m.rolling_friction.pp), case.mpi_ranks))
         return fake_run(case)
 
-    summary = calibrate(CalibrationRequest(CASE, 40.0, out_dir=tmp_path / "cal", jobs=2), None,
+    summary = calibrate(CalibrationRequest(CASE, 40.0, out_dir=tmp_path / "cal", jobs=2,
+                                           pictures=False), None,
                         recording)  # fmt: skip
     assert summary["status"] == "converged"
     runs_at = Counter(point for point, _ in calls)
@@ -286,7 +299,11 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
     clumps = []
     calibrate(
         CalibrationRequest(
-            load_case(CASES / "forma3.yaml"), 40.0, out_dir=tmp_path / "clumps", jobs=2
+            load_case(CASES / "forma3.yaml"),
+            40.0,
+            out_dir=tmp_path / "clumps",
+            jobs=2,
+            pictures=False,
         ),
         None,
         lambda case: clumps.append(case.mpi_ranks) or fake_run(case),
@@ -295,7 +312,7 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
     kept = []
     calibrate(
         CalibrationRequest(CASE.with_values({"calibration.spread_lone_runs": False}), 40.0,
-                           out_dir=tmp_path / "kept", jobs=2),
+                           out_dir=tmp_path / "kept", jobs=2, pictures=False),
         None,
         lambda case: kept.append(case.mpi_ranks) or fake_run(case),
     )  # fmt: skip
@@ -306,7 +323,7 @@ def test_journal_run_lines_are_typed_records(tmp_path: Path):
     from demcal.errors import ReadError
 
     out = tmp_path / "cal"
-    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
+    calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run)
     records = Journal(out / "journal.jsonl").runs()
     assert records and all(r.ok and isinstance(r.seed, int) for r in records)
     assert [r.line() for r in records] == run_records(out)  # the line round trips

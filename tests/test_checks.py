@@ -29,7 +29,18 @@ def test_grading():
 def test_reference_case_passes_before_running():
     checks = pre({})
     assert all(c.verdict == "pass" for c in checks.values())
-    assert checks["time step / Rayleigh time"].value == pytest.approx(0.4)
+    assert checks["time step / Rayleigh time"].value == pytest.approx(0.5)
+
+
+def test_a_static_friction_above_one_is_warned_at_the_default_step():
+    """0.5 T_R ran within the default bounds (μs ≤ 1) but lost atoms at μs 1.35 / 2.03."""
+    high = {"material": {"static_friction": {"pp": 1.35, "pw": 2.025}}}
+    assert pre(high)["time step / Rayleigh time"].verdict == "warn"
+    assert pre(high)["time step / Rayleigh time"].warn_above == 0.4
+    at_bound = {"material": {"static_friction": {"pp": 1.0, "pw": 1.0}}}
+    assert pre(at_bound)["time step / Rayleigh time"].verdict == "pass"
+    careful = {**high, "run": {"time_step_fraction": 0.4}}
+    assert pre(careful)["time step / Rayleigh time"].verdict == "pass"
 
 
 def test_five_rayleigh_times_fail():

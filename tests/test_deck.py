@@ -89,7 +89,7 @@ def test_heap_columns_are_capped_on_a_long_plate():
 
 def test_reference_deck_has_the_reference_numbers():
     deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
-    assert re.search(r"^timestep\s+3\.72\d*e-05$", deck, re.M)
+    assert re.search(r"^timestep\s+4\.65\d*e-05$", deck, re.M)  # 0.5 × T_R 9.31e-5 s
     assert "youngsModulus peratomtype 216060000 216060000" in deck
     assert "coefficientFriction peratomtypepair 2 0.4 0.6 0.6 0.6" in deck
     assert "coefficientRollingFriction peratomtypepair 2 0.02 0.02 0.02 0.02" in deck

@@ -54,7 +54,7 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(tmp_path: 
     calibrate(
         CalibrationRequest(
             load_case(CASES / "glass_spheres.yaml", ["calibration.max_runs=4"]), 30.0,
-            out_dir=tmp_path / "cal",
+            out_dir=tmp_path / "cal", pictures=False,
         ),
         on_progress=lambda line: said.append((time.monotonic() - started, line)),
         run_point=slow,

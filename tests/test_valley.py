@@ -81,7 +81,7 @@ def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrog
 
     out = tmp_path / "cal"
     request = CalibrationRequest(load_case("glass_spheres"), 36.0, out_dir=out,
-                                 runs_dir=tmp_path / "r")  # fmt: skip
+                                 runs_dir=tmp_path / "r", pictures=False)  # fmt: skip
     total = calibrate_targets(request, [36.0, 35.0], run_point=fake_run)
     assert [r["target"] for r in total["rows"]] == [36.0, 35.0]
     assert all(r["status"] == "converged" for r in total["rows"])
@@ -147,7 +147,8 @@ def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tm
         case = load_case("glass_spheres", [f"calibration.surrogate={surrogate}"])
         out = tmp_path / surrogate
         summary = calibrate(CalibrationRequest(case, 36.0, out_dir=out, runs_dir=tmp_path / "r"
-                                               / surrogate), run_point=fake_run)  # fmt: skip
+                                               / surrogate, pictures=False),
+                            run_point=fake_run)  # fmt: skip
         assert summary["status"] == "converged"
         assert summary["runs"] == summary["ladder_runs"] + summary["valley_runs"]
         runs[surrogate] = summary["ladder_runs"]
@@ -176,8 +177,8 @@ def test_a_calibration_that_ends_at_its_start_probes_twice_for_a_valley(tmp_path
     # two probes across it (fake measurements: the probing is under test)
     out = tmp_path / "cal"
     case = load_case("glass_spheres", ["calibration.surrogate=false"])
-    summary = calibrate(CalibrationRequest(case, 28.4, out_dir=out, runs_dir=tmp_path / "r"),
-                        run_point=fake_run)  # fmt: skip
+    summary = calibrate(CalibrationRequest(case, 28.4, out_dir=out, runs_dir=tmp_path / "r",
+                                           pictures=False), run_point=fake_run)  # fmt: skip
     assert summary["status"] == "converged" and summary["mu_s_pp"] == 0.4
     rows = list(csv.DictReader((out / "valley.csv").open()))
     assert len(rows) >= 3
