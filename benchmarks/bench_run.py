@@ -3,9 +3,10 @@
 Both run on this machine in one call, one after the other, each on the same number of
 MPI ranks (``--ranks``, default 2) and from an empty cache:
 
-- ``benchmarks/plain/flowbox.in``: the deck a user would write without demcal (0.2
-  Rayleigh times, grains rained from the whole box and never deleted, the run ended by
-  the total kinetic energy); demcal measures its final dump in the case's reading;
+- ``benchmarks/plain/<case name>.in``: the deck a user would write without demcal
+  (0.2 Rayleigh times, grains rained from the whole box and never deleted, the run
+  ended by the total kinetic energy), for the reference case ``thesis_spheres`` (the
+  default) and ``glass_spheres``; demcal measures its final dump in the case's reading;
 - ``demcal run`` of the reference case at its careful setting, demcal's defaults until
   2026-12 (0.2 T_R, rained bed, fixed settle, kinetic rest; ``--skip-careful`` leaves
   it out);
@@ -13,7 +14,7 @@ MPI ranks (``--ranks``, default 2) and from an empty cache:
 
 It prints the wall times, the β, the ratio plain / default (goal ≥ 8×) and demcal's
 own overhead (wall time outside LIGGGHTS; goal < 2 %). One seed each: β of one heap
-scatters by about 2° (docs/fidelity_glass_spheres.md has the means over seeds).
+scatters by a degree or two (docs/fidelity_*.md have the means over seeds).
 Options: --case, --seed, --ranks, --skip-plain, --skip-careful.
 """
 
@@ -39,10 +40,10 @@ PLAIN = ROOT / "benchmarks" / "plain"
 RATIO_GOAL = 8.0
 
 
-def run_plain(ranks: int, folder: Path) -> tuple[float, Path]:
-    """Run the plain deck in ``folder``; its wall time and final dump."""
+def run_plain(deck: str, ranks: int, folder: Path) -> tuple[float, Path]:
+    """Run the plain deck ``deck`` in ``folder``; its wall time and final dump."""
     shutil.copytree(PLAIN, folder)
-    command = load_profile().command("flowbox.in", ranks)
+    command = load_profile().command(deck, ranks)
     started = time.monotonic()
     with open(folder / "screen.txt", "w") as screen:
         done = subprocess.run(command, cwd=folder, stdout=screen, stderr=subprocess.STDOUT)
@@ -54,20 +55,23 @@ def run_plain(ranks: int, folder: Path) -> tuple[float, Path]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--case", type=Path, default=ROOT / "cases" / "glass_spheres.yaml")
+    parser.add_argument("--case", type=Path, default=ROOT / "cases" / "thesis_spheres.yaml")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--ranks", type=int, default=2)
     parser.add_argument("--skip-plain", action="store_true", help="leave out the plain deck")
     parser.add_argument("--skip-careful", action="store_true", help="leave out the careful run")
     args = parser.parse_args()
     case = load_case(args.case, [f"run.seed={args.seed}", f"mpi_ranks={args.ranks}"])
+    deck = f"{args.case.stem}.in"
+    if not args.skip_plain and not (PLAIN / deck).exists():
+        raise SystemExit(f"no plain deck {PLAIN / deck} for {args.case}: use --skip-plain")
     with tempfile.TemporaryDirectory(prefix="demcal-bench-") as out:
         rows = []
         if not args.skip_plain:
-            print(f"plain deck on {args.ranks} rank(s) ...", flush=True)
-            plain_wall, dump = run_plain(args.ranks, Path(out) / "plain")
-            # the plain deck builds the reference scene; read it in the case's reading
-            plain_case = load_case(ROOT / "cases" / "glass_spheres.yaml")
+            print(f"plain deck {deck} on {args.ranks} rank(s) ...", flush=True)
+            plain_wall, dump = run_plain(deck, args.ranks, Path(out) / "plain")
+            # the plain deck builds the case's scene; read it in the case's reading
+            plain_case = load_case(args.case)
             heap = measure_dump(dump, plain_case, plan_scene(plain_case)).heap
             rows.append(
                 ("plain deck (0.2 T_R, whole-box rain, no deletion)", plain_wall, heap.beta)

@@ -233,3 +233,17 @@ def test_the_calibration_bound_reaches_the_deck_as_the_liggghts_bound(shape, con
     top = friction.mu_r_bounds()[1]
     deck = render_deck(plan_scene(friction.case_at(Point.of(0.4, top))))
     assert "coefficientRollingFriction peratomtypepair 2 0.4 " in deck
+
+
+@pytest.mark.parametrize("name", ["thesis_spheres", "glass_spheres"])
+def test_each_plain_benchmark_deck_holds_its_cases_material(name):
+    """`make bench` compares demcal with a hand-written deck of the same scene: the same
+    materials, contact model, walls and grain (benchmarks/plain/<case>.in)."""
+    plain = (CASES.parent / "benchmarks" / "plain" / f"{name}.in").read_text().splitlines()
+    ours = render_deck(plan_scene(load_case(CASES / f"{name}.yaml"))).splitlines()
+
+    def lines(deck, *words):
+        return [" ".join(line.split()) for line in deck if any(w in line for w in words)]
+
+    same = ("property/global", "pair_style", "particletemplate", "xplane", "yplane")
+    assert lines(plain, *same) == lines(ours, *same)
