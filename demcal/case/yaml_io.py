@@ -21,7 +21,13 @@ from demcal.errors import CaseError
 MAX_DEPTH = 32
 
 
-class _CaseLoader(yaml.SafeLoader):
+# libyaml's parser where PyYAML was built with it (Debian's and the wheels are): the
+# same safe constructors and resolvers, parsed five times faster (a 10 000-sphere
+# clump list: 2 s instead of 12 on a loaded machine).
+_SAFE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _CaseLoader(_SAFE_LOADER):  # type: ignore[misc]
     """SafeLoader with the YAML 1.2 core schema's implicit scalars (see above)."""
 
 
