@@ -30,7 +30,7 @@ def test_defaults_are_the_reference_scene():
     assert case.geometry.plate_width_d == 30
     # the fast defaults the fidelity studies chose (docs/fidelity_*.md)
     assert case.run.time_step_fraction == 0.5
-    assert (case.run.bed, case.run.settle, case.run.rest.rule) == ("pack", "still", "heap")
+    assert (case.run.bed, case.run.settle, case.run.rest.rule) == ("rain", "still", "heap")
     assert case.run.settle_time_s == 1.0
 
 

@@ -65,12 +65,17 @@ def test_careful_setting_renders_the_earlier_reference_deck():
     assert deck == CAREFUL_GOLDEN.read_text()
 
 
-def test_default_deck_packs_the_bed_settles_until_still_and_waits_for_the_heap():
+def test_default_deck_rains_the_bed_settles_until_still_and_waits_for_the_heap():
     deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
-    # every grain asked for in the first 0.05 s batch, into a layer below the rain's 36 d
-    assert "nparticles 2000 particlerate 40000 insert_every" in deck
+    # rained from 36 d at 2000 grains per second (the packed bed read 1.3° low)
+    assert "nparticles 2000 particlerate 2000 insert_every" in deck
     fill_top = float(re.search(r"^region\s+fill block( \S+){5} (\S+) units box", deck, re.M)[2])
-    assert 0.15 < fill_top < 0.30
+    assert fill_top == pytest.approx(0.36)  # the case's fill height, 36 d
+    packed = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.bed=pack"])))
+    # a packed bed: every grain asked for in the first 0.05 s batch, into a low layer
+    assert "nparticles 2000 particlerate 40000 insert_every" in packed
+    top = float(re.search(r"^region\s+fill block( \S+){5} (\S+) units box", packed, re.M)[2])
+    assert 0.15 < top < 0.30
     assert 'if              "${still} < 2 && $(step) < ${settle_until}"' in deck
     # 30 columns of 1 d across the 30 d plate, each watched against its window's start
     assert len(re.findall(r"^region\s+column\d+ block", deck, re.M)) == 30
@@ -183,13 +188,13 @@ def test_real_glass_stiffness_gets_hard_particles():
 def test_packed_layer_holds_the_grains_at_the_pack_fraction():
     from demcal.scene import PACK_FILL_FRACTION
 
-    scene = plan_scene(load_case(CASES / "glass_spheres.yaml"))
+    scene = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.bed=pack"]))
     f = scene.fill_region
     region = (f.x_max - f.x_min) * (f.y_max - f.y_min) * (f.z_max - f.z_min)
     grains = scene.count * math.pi / 6 * scene.diameter_m**3
     assert grains / region == pytest.approx(PACK_FILL_FRACTION)
     # a rained bed keeps the case's fill height
-    rained = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.bed=rain"]))
+    rained = plan_scene(load_case(CASES / "glass_spheres.yaml"))
     assert rained.fill_region.z_max == pytest.approx(36 * scene.diameter_m)
     # never above the fill height either: a sparse bed packs no higher than it rains
     sparse = plan_scene(
@@ -197,6 +202,7 @@ def test_packed_layer_holds_the_grains_at_the_pack_fraction():
             {
                 "particles": {"count": 3000},
                 "geometry": {"box_height_d": 60, "fill_height_d": 30, "bed_height_d": 20},
+                "run": {"bed": "pack"},
             }
         )
     )

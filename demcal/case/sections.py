@@ -261,10 +261,11 @@ class Run(_Strict):
     ``unsafe_time_step`` lets a stability check ask for a time step of one Rayleigh
     time or more; such a run is expected to end ``unstable``.
 
-    ``bed``: ``pack`` (the default) inserts every grain at once, at random, in a layer
-    just above the bed's final height, topped up each batch until all are in; ``rain``
-    (the careful way) rains them from ``geometry.fill_height_d`` at
-    ``particles.count`` / ``fill_time_s``. ``settle``: ``still`` (the default) ends
+    ``bed``: ``rain`` (the default, and the careful way) rains the grains from
+    ``geometry.fill_height_d`` at ``particles.count`` / ``fill_time_s``; ``pack``
+    inserts every grain at once, at random, in a layer just above the bed's final
+    height, topped up each batch until all are in (20 % fewer steps, but a looser bed:
+    1.3° lower by chord on thesis_spheres). ``settle``: ``still`` (the default) ends
     the settling once the translational kinetic energy per grain is below
     ``settle_ke_ratio`` × m g d on two checks in a row, after ``settle_time_s`` at the
     latest; ``fixed_time`` settles for ``settle_time_s``. The defaults were chosen by
@@ -274,7 +275,7 @@ class Run(_Strict):
 
     time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.5
     unsafe_time_step: bool = False
-    bed: Literal["pack", "rain"] = "pack"
+    bed: Literal["pack", "rain"] = "rain"
     settle: Literal["still", "fixed_time"] = "still"
     settle_ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-3
     fill_time_s: Positive = 1.0
