@@ -223,13 +223,15 @@ def crossing(
         return None
     betas = [s.beta for s in samples]
     scatter = seed_scatter(_by_pair(samples))
+    if not min(betas) - 2 * scatter < target < max(betas) + 2 * scatter:
+        return None  # a crossing the runs lie too far from to say (checked before the fit)
     surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, scatter)
     t = np.linspace(0.0, 1.0, SEGMENT_POINTS)
     mean, sd = surrogate.predict(a.mu_s + t * (b.mu_s - a.mu_s), a.mu_r + t * (b.mu_r - a.mu_r))
     side = np.sign(mean - target)
     changed = np.nonzero(side != side[0])[0]
-    if not len(changed) or not min(betas) - 2 * scatter < target < max(betas) + 2 * scatter:
-        return None  # no crossing, or one the runs lie too far from to say
+    if not len(changed):
+        return None  # no crossing
     i = int(changed[0])
     f0, f1 = mean[i - 1] - target, mean[i] - target
     found = float(t[i - 1] + (t[i] - t[i - 1]) * f0 / (f0 - f1))
