@@ -15,6 +15,9 @@ geometry:
   fill_height_d: 14
   catch_depth_d: 5
 run:
+  # the tiny CI case packs its bed (a fifth fewer steps); full-size cases rain it,
+  # which the packed bed's flatter heap showed to matter (docs/fidelity_thesis_spheres.md)
+  bed: pack
   fill_time_s: 0.4
   settle_time_s: 0.3
   max_time_s: 6.0

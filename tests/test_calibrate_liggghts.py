@@ -31,5 +31,8 @@ def test_smoke_calibration_is_bounded_and_writes_its_valley_and_card(smoke_calib
     rows = list(csv.DictReader((out / "valley.csv").open()))
     assert len(rows) >= 3
     checked = [r for r in rows if r["role"] == "valley" and r["check"] != "not run"]
-    assert len(checked) == 2 and all(int(r["seeds"]) == 2 for r in checked)  # real runs
+    # two points checked by real runs: each confirmed or refuted by the angles of the
+    # seeds that left a heap (a seed whose bed left none, and its retry, give no angle)
+    assert len(checked) == 2
+    assert all(r["check"] in ("confirmed", "refuted") and int(r["seeds"]) >= 1 for r in checked)
     assert "pair_style      gran" in (out / "material.liggghts").read_text()

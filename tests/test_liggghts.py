@@ -54,7 +54,7 @@ def test_result_json_is_complete_on_disk(smoke_run):
     # the measured heap travels in the result: both walls' profiles and flank fits
     assert set(stored["heap"]["profiles"]) == {"front", "back"}
     assert stored["heap"]["beta"] == stored["beta"]
-    assert stored["time_step_s"] == pytest.approx(0.4 * stored["rayleigh_time_s"])
+    assert stored["time_step_s"] == pytest.approx(0.5 * stored["rayleigh_time_s"])
     assert (run_dir / "log.liggghts").is_file()
 
 

@@ -80,7 +80,8 @@ RUNNABLE = sorted(p for p in STABILITY.glob("*.yaml") if p.name not in REFUSED)
 
 
 def tiny_case(path: Path) -> Case:
-    """The stability case on the smoke scene: smoke's box, count and stage times."""
+    """The stability case on the smoke scene: smoke's box, count and stage times, but
+    the default (rained) bed, which smoke itself packs."""
     smoke = load_case(CASES / "smoke.yaml")
     values = {key: value_at(smoke, key) for key in SMOKE_SCENE_KEYS}
     if path.name == "glass_stiff.yaml":  # a time step 17× smaller: fewer grains, shorter
