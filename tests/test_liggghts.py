@@ -9,6 +9,7 @@ import pytest
 
 from demcal.case import load_case
 from demcal.profile import Profile
+from demcal.reuse import reusable_for
 from demcal.rundir import FINAL_DUMP, RESULT_NAME, RunDir, run_key
 from demcal.runner import run_case
 
@@ -109,10 +110,10 @@ def test_too_short_a_run_is_not_settled(tmp_path: Path):
     again = run_case(case, tmp_path)
     assert again.cached and again.status == "not_settled"
     assert again.message == result.message
+    # the same deck asked for in another reading is run again: a failure is reused only
+    # as it was judged (demcal.reuse)
     chord = load_case(CASES / "smoke.yaml", ["run.max_time_s=1.4", "measure.method=chord"])
-    other = run_case(chord, tmp_path)  # the same deck, judged in another reading: run again
-    assert not other.cached and other.status == "not_settled"
-    assert "another reading" in other.rerun_because
+    assert reusable_for(result, case) and not reusable_for(result, chord)
 
 
 def test_two_mpi_ranks(tmp_path: Path):
