@@ -129,13 +129,16 @@ def test_resume_after_kill_9(tmp_path: Path):
     process.wait()
     done_before = len(run_records(out))
     assert 5 <= done_before < reference["runs"]
-    # the rest without the delay, which was there only to kill the first process mid-way
-    resumed = subprocess.run([*command[:-1], "0"], cwd=ROOT, capture_output=True, text=True,
-                             check=True)  # fmt: skip
-    status, mu_s, mu_r, runs = resumed.stdout.split()
-    assert status == reference["status"] == "converged"
-    assert float(mu_s) == reference["mu_s_pp"] and float(mu_r) == reference["mu_r_pp"]
-    assert int(runs) == reference["runs"]
+    # the rest here, without the delay that was there only to kill the first process
+    # mid-way: what resumes is the killed process's journal on disk
+    resumed = calibrate(
+        CalibrationRequest(CASE, 33.0, out_dir=out, pictures=False), run_point=fake_run
+    )
+    assert resumed["status"] == reference["status"] == "converged"
+    assert resumed["mu_s_pp"] == reference["mu_s_pp"]
+    assert resumed["mu_r_pp"] == reference["mu_r_pp"]
+    assert resumed["runs"] == reference["runs"]
+    assert resumed["runs_this_session"] == reference["runs"] - done_before
     counts = Counter((r["point"], r["seed"]) for r in run_records(out))
     assert max(counts.values()) == 1  # no finished run was repeated
 
