@@ -110,8 +110,8 @@ def test_too_short_a_run_is_not_settled(tmp_path: Path):
     again = run_case(case, tmp_path)
     assert again.cached and again.status == "not_settled"
     assert again.message == result.message
-    # the same deck asked for in another reading is run again: a failure is reused only
-    # as it was judged (demcal.reuse)
+    # asked for in another reading, the same deck's failure is not reused (run_case runs
+    # it again): a failure answers only the reading it was judged in (demcal.reuse)
     chord = load_case(CASES / "smoke.yaml", ["run.max_time_s=1.4", "measure.method=chord"])
     assert reusable_for(result, case) and not reusable_for(result, chord)
 
