@@ -67,7 +67,7 @@ def test_careful_setting_renders_the_earlier_reference_deck():
 
 def test_default_deck_rains_the_bed_settles_until_still_and_waits_for_the_heap():
     deck = render_deck(plan_scene(load_case(CASES / "glass_spheres.yaml")))
-    # rained from 36 d at 2000 grains per second (the packed bed read 1.3° low)
+    # rained from 36 d at 2000 grains per second (the packed bed read 1.6° low)
     assert "nparticles 2000 particlerate 2000 insert_every" in deck
     fill_top = float(re.search(r"^region\s+fill block( \S+){5} (\S+) units box", deck, re.M)[2])
     assert fill_top == pytest.approx(0.36)  # the case's fill height, 36 d

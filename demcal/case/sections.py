@@ -265,7 +265,7 @@ class Run(_Strict):
     ``geometry.fill_height_d`` at ``particles.count`` / ``fill_time_s``; ``pack``
     inserts every grain at once, at random, in a layer just above the bed's final
     height, topped up each batch until all are in (20 % fewer steps, but a looser bed:
-    1.3° lower by chord on thesis_spheres). ``settle``: ``still`` (the default) ends
+    1.6° lower by chord on thesis_spheres). ``settle``: ``still`` (the default) ends
     the settling once the translational kinetic energy per grain is below
     ``settle_ke_ratio`` × m g d on two checks in a row, after ``settle_time_s`` at the
     latest; ``fixed_time`` settles for ``settle_time_s``. The defaults were chosen by
