@@ -71,8 +71,7 @@ def main() -> int:
             print(f"plain deck {deck} on {args.ranks} rank(s) ...", flush=True)
             plain_wall, dump = run_plain(deck, args.ranks, Path(out) / "plain")
             # the plain deck builds the case's scene; read it in the case's reading
-            plain_case = load_case(args.case)
-            heap = measure_dump(dump, plain_case, plan_scene(plain_case)).heap
+            heap = measure_dump(dump, case, plan_scene(case)).heap
             rows.append(
                 ("plain deck (0.2 T_R, whole-box rain, no deletion)", plain_wall, heap.beta)
             )

@@ -56,9 +56,10 @@ def check(name: str, value: float, warn_above: float, fail_above: float, detail:
 def rayleigh_warn(scene: Scene) -> float:
     """The time step, in Rayleigh times, above which a case is warned. The fidelity
     studies found β within the seed scatter of 0.2 T_R up to 0.6 T_R
-    (docs/fidelity_glass_spheres.md, docs/fidelity_thesis_spheres.md); 0.5 T_R ran every
-    run within the default bounds (μs ≤ 1), their corner included, but lost atoms at
-    μs 1.35 / μs_pw 2.03, where 0.4 T_R ran: a stuck tangential spring coupled to the
+    (docs/fidelity_glass_spheres.md, docs/fidelity_thesis_spheres.md); 0.5 T_R ran to
+    rest at the corner of the default bounds (μs 1 / 1, μr 0.4 / 0.4, 2 seeds) and at a
+    48.4° answer (3 seeds), but lost atoms at μs 1.35 / μs_pw 2.03, where 0.4 T_R ran
+    (2 of 2 seeds each): a stuck tangential spring coupled to the
     grain's rotation oscillates faster than the normal contact, and high friction keeps
     more contacts stuck."""
     contact = scene.contact
