@@ -16,7 +16,6 @@ from dataclasses import asdict, dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from demcal.physics import free_fall_speed
 from demcal.scene import Scene
@@ -190,6 +189,8 @@ def max_overlap(
     if len(x) < 2:
         return 0.0
     points = np.column_stack([x, y, z])
+    from scipy.spatial import cKDTree  # here, not at the top: only a finished run needs it
+
     pairs = cKDTree(points).query_pairs(2.0 * float(radius.max()), output_type="ndarray")
     if body is not None and len(pairs):
         pairs = pairs[body[pairs[:, 0]] != body[pairs[:, 1]]]

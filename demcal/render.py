@@ -9,10 +9,11 @@ import numpy as np
 
 from demcal.atomic import write_through_temporary
 from demcal.dump import Snapshot, read_final_snapshot
-from demcal.errors import ReadError
+from demcal.errors import DemcalError, ReadError
 from demcal.figures import pyplot, save_figure
 from demcal.output_paths import output_file
 from demcal.repose import ReposeResult, WallProfile
+from demcal.result import RunResult
 from demcal.rundir import FINAL_DUMP, RunDir
 from demcal.scene import plan_scene
 from demcal.scene3d import grains_mesh, pyvista, sphere_glyphs
@@ -169,3 +170,29 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
         return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
     finally:
         plotter.close()
+
+
+def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) -> dict[str, str]:
+    """Draw a finished run's RUN_DIR/profile.png and heap.png; returns their paths under
+    ``profile_png`` and ``heap_png``, or ``heap_png_error`` when the heap cannot be drawn
+    (the run stands; only its picture is missing). A picture drawn after the run's
+    result was written is kept as it is, so a cached run is not drawn again."""
+    folder = RunDir(result.path)
+    written = folder.result_path.stat().st_mtime if folder.result_path.exists() else None
+
+    def up_to_date(path: Path) -> bool:
+        return written is not None and path.exists() and path.stat().st_mtime >= written
+
+    pictures: dict[str, str] = {}
+    if profile and result.heap is not None:
+        path = result.path / "profile.png"
+        if not up_to_date(path):
+            plot_profiles(result.heap, path, result.case.name)
+        pictures["profile_png"] = str(path)
+    if heap and folder.final_dump.exists():
+        path = result.path / "heap.png"
+        try:
+            pictures["heap_png"] = str(path if up_to_date(path) else render_heap(result.path))
+        except DemcalError as error:
+            pictures["heap_png_error"] = str(error)
+    return pictures

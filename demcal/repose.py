@@ -18,7 +18,6 @@ from dataclasses import asdict, dataclass, field
 from typing import Literal
 
 import numpy as np
-from scipy import stats
 
 from demcal.errors import MeasureError
 
@@ -207,6 +206,8 @@ def _fit_flank(
             f"{side} flank at the {wall} wall has {len(xs)} profile points in the height band "
             f"{band[0]:g}–{band[1]:g} of the heap: too few to fit a slope"
         )
+    from scipy import stats  # here: a cached run is shown without loading scipy.stats
+
     fit = stats.linregress(xs, hs)
     slope = fit.slope if rising else -fit.slope
     angle = math.degrees(math.atan(slope))

@@ -142,7 +142,8 @@ class RunDir:
         kept_dump = result.ok or result.final_dump_sha256 is not None
         if kept_dump and file_sha256(self.final_dump) != result.final_dump_sha256:
             return None, f"{self.final_dump} is missing or was changed"
-        return result, None
+        # where the run is now: a runs folder copied or moved keeps its results usable
+        return result.model_copy(update={"run_dir": str(self.path)}), None
 
     def prepare(self, rendered: RenderedRun) -> None:
         """Clear what an earlier attempt left (its log, screen, dumps, restart files)

@@ -44,3 +44,16 @@ def test_installed_layout_renders_the_reference_deck(tmp_path: Path):
     assert (
         done.stdout == (ROOT / "tests" / "golden" / "glass_spheres.in.flowbox").read_text() + "\n"
     )
+
+
+def test_the_command_line_starts_without_the_heavy_libraries():
+    # `demcal --help` and a bad argument answer at once: pandas, scipy, scikit-learn,
+    # matplotlib, pyvista and Dask are imported by the commands that use them
+    heavy = ("pandas", "scipy", "sklearn", "matplotlib", "pyvista", "vtk", "dask", "jinja2")
+    code = (
+        "import sys\nimport demcal.cli\n"
+        f"print(','.join(m for m in {heavy!r} if m in sys.modules))\n"
+    )
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True).stdout.strip()  # fmt: skip
+    assert loaded == ""

@@ -1,6 +1,7 @@
 """Heap pictures (pyvista, off-screen), VTK export and the HTML report, on real runs."""
 
 import json
+import os
 import shutil
 from pathlib import Path
 
@@ -164,19 +165,54 @@ def test_report_refuses_a_folder_it_does_not_know(tmp_path: Path):
 
 
 def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(
-    smoke_run, monkeypatch: pytest.MonkeyPatch
+    smoke_run, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ):
-    import demcal.cli.run
+    import demcal.render
 
     def broken(*_args, **_kwargs):
         raise DemcalError("pictures and VTK export need pyvista (no module named 'vtk')")
 
-    monkeypatch.setattr(demcal.cli.run, "render_heap", broken)
-    runs = str(Path(smoke_run.run_dir).parent)
-    result = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", runs])
+    monkeypatch.setattr(demcal.render, "render_heap", broken)
+    # a copy of the finished run with no heap picture yet, so that one must be drawn
+    runs = tmp_path / "runs"
+    copy = shutil.copytree(smoke_run.run_dir, runs / Path(smoke_run.run_dir).name)
+    (copy / "heap.png").unlink(missing_ok=True)
+    result = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(runs)])
     assert result.exit_code == 0, result.output
+    assert "(cached)" in result.stdout
+    assert f"run directory {copy}" in result.stdout  # where the copy is, not the original
     assert "no heap picture: pictures and VTK export need pyvista" in result.stdout
     assert f"β = {smoke_run.beta:.1f}°" in result.stdout
+    assert not (copy / "heap.png").exists()
+
+
+def test_a_cached_run_keeps_the_pictures_drawn_after_its_result(
+    smoke_run, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    import demcal.render
+
+    runs = tmp_path / "runs"
+    copy = shutil.copytree(smoke_run.run_dir, runs / Path(smoke_run.run_dir).name)
+    first = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(runs)])
+    assert first.exit_code == 0, first.output
+    assert (copy / "profile.png").exists() and (copy / "heap.png").exists()
+
+    def must_not_draw(*_args, **_kwargs):
+        raise AssertionError("a picture newer than the result was drawn again")
+
+    monkeypatch.setattr(demcal.render, "render_heap", must_not_draw)
+    monkeypatch.setattr(demcal.render, "plot_profiles", must_not_draw)
+    again = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(runs)])
+    assert again.exit_code == 0, again.output
+    assert f"heap picture {copy / 'heap.png'}" in again.stdout
+    # a result written after the pictures (a re-measured run, say) has them drawn anew
+    drawn_at = (copy / "heap.png").stat().st_mtime_ns
+    later = (copy / "heap.png").stat().st_mtime + 60
+    os.utime(copy / "result.json", (later, later))
+    monkeypatch.undo()
+    drawn = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(runs)])
+    assert drawn.exit_code == 0, drawn.output
+    assert (copy / "heap.png").stat().st_mtime_ns > drawn_at
 
 
 def test_a_pile_with_no_heap_is_framed_by_its_highest_grain():

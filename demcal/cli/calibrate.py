@@ -9,8 +9,6 @@ from typing import Annotated
 
 import typer
 
-from demcal.calibrate_many import calibrate_targets
-from demcal.calibration import CalibrationRequest, calibrate
 from demcal.cli.common import (
     CasePath,
     ExecutorOption,
@@ -25,8 +23,6 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
-from demcal.executor import executor_kind
-from demcal.targets import resolve_targets
 
 
 def calibrate_command(
@@ -66,6 +62,11 @@ def calibrate_command(
     as_json: JsonOption = False,
 ) -> None:
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
+    from demcal.calibrate_many import calibrate_targets
+    from demcal.calibration import CalibrationRequest, calibrate
+    from demcal.executor import executor_kind
+    from demcal.targets import resolve_targets
+
     with user_errors():
         settings = {
             "calibration.tolerance_deg": tolerance,

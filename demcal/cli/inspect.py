@@ -5,24 +5,16 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from demcal.case import load_case
-from demcal.checks import Check, worst
 from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
-from demcal.cli.show import print_angles
-from demcal.deck import render_deck
-from demcal.diagnose import diagnose
-from demcal.dump import read_final_snapshot
 from demcal.errors import SetupError
-from demcal.measurement import bodies, check_fits, frame_of, reading_of, spheres
-from demcal.output_paths import output_file
-from demcal.render import plot_profiles
-from demcal.repose import ANGLE_KEYS, Frame, measure_heap
-from demcal.scene import plan_scene
+
+if TYPE_CHECKING:
+    from demcal.checks import Check
 
 
 def measure(
@@ -39,6 +31,15 @@ def measure(
     as_json: JsonOption = False,
 ) -> None:
     """Measure the four-sided angle of repose of a dumped heap."""
+    from demcal.case import load_case
+    from demcal.cli.show import print_angles
+    from demcal.dump import read_final_snapshot
+    from demcal.measurement import bodies, check_fits, frame_of, reading_of, spheres
+    from demcal.output_paths import output_file
+    from demcal.render import plot_profiles
+    from demcal.repose import ANGLE_KEYS, Frame, measure_heap
+    from demcal.scene import plan_scene
+
     with user_errors():
         if plot is not None:
             output_file(plot, (".png",))
@@ -68,6 +69,9 @@ def measure(
 
 def deck(case_path: CasePath = None, sets: SetOption = None) -> None:
     """Print the rendered LIGGGHTS deck of a case (nothing is run)."""
+    from demcal.deck import render_deck
+    from demcal.scene import plan_scene
+
     with user_errors():
         text = render_deck(plan_scene(cli_case(case_path, sets)))
     sys.stdout.write(text)
@@ -82,6 +86,9 @@ def check(
     as_json: JsonOption = False,
 ) -> None:
     """Numerical checks of a case, and of its finished run if it has one; exit 1 on a fail."""
+    from demcal.checks import worst
+    from demcal.diagnose import diagnose
+
     with user_errors():
         diagnosis = diagnose(cli_case(case_path, sets), out_dir)
     if as_json:

@@ -10,12 +10,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from demcal.case.loading import case_summary, packaged_cases
 from demcal.cli.common import JsonOption, RunDirArgument, out, user_errors
-from demcal.export import export_run
-from demcal.render import render_heap
-from demcal.report_html import write_report
-from demcal.shapes import shape_table
 
 
 def render(
@@ -25,6 +20,8 @@ def render(
     ] = None,
 ) -> None:
     """Draw a run's final heap with its fitted flanks and four angles (off-screen)."""
+    from demcal.render import render_heap
+
     with user_errors():
         path = render_heap(run_dir, out_png)
     out.print(str(path), markup=False)
@@ -37,6 +34,8 @@ def export(
     ] = None,
 ) -> None:
     """Write a run's grains (final state and any time series) and box as VTK for ParaView."""
+    from demcal.export import export_run
+
     with user_errors():
         paths = export_run(run_dir, out_dir)
     out.print(f"{len(paths)} files in {paths[0].parent}", markup=False)
@@ -54,6 +53,8 @@ def report(
     ] = None,
 ) -> None:
     """One self-contained HTML page of a run, a calibration or a study."""
+    from demcal.report_html import write_report
+
     with user_errors():
         path = write_report(folder, out_html)
     out.print(str(path), markup=False)
@@ -61,6 +62,8 @@ def report(
 
 def shapes(as_json: JsonOption = False) -> None:
     """List the particle-shape library against the thesis's Tables 4.14–4.16."""
+    from demcal.shapes import shape_table
+
     rows = shape_table()
     if as_json:
         sys.stdout.write(json.dumps(rows, indent=2) + "\n")
@@ -89,6 +92,8 @@ def shapes(as_json: JsonOption = False) -> None:
 def cases(as_json: JsonOption = False) -> None:
     """List the case files shipped with demcal; each runs by its name from any folder
     (`demcal run glass_spheres`)."""
+    from demcal.case.loading import case_summary, packaged_cases
+
     with user_errors():
         rows = [
             {"name": name, "path": str(path), "about": case_summary(path)}

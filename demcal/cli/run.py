@@ -6,20 +6,15 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from demcal.case import Case
 from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
-from demcal.cli.progress import run_progress
-from demcal.cli.show import print_angles
-from demcal.errors import DemcalError
-from demcal.profile import check_cores
-from demcal.render import plot_profiles, render_heap
-from demcal.result import RunResult
-from demcal.rundir import RunDir
-from demcal.runner import run_case
+
+if TYPE_CHECKING:
+    from demcal.case import Case
+    from demcal.result import RunResult
 
 
 def run(
@@ -43,7 +38,13 @@ def run(
     as_json: JsonOption = False,
 ) -> None:
     """Run one flow-box simulation and measure the four-sided angle of repose."""
-    pictures: dict[str, str] = {}
+    # the library is imported here, not at the top, so that `demcal --help` and the other
+    # commands do not wait for what only a run needs
+    from demcal.cli.progress import run_progress
+    from demcal.profile import check_cores
+    from demcal.render import run_pictures
+    from demcal.runner import run_case
+
     with user_errors():
         case = cli_case(case_path, sets, {"run.seed": seed, "mpi_ranks": np})
         check_cores(case.mpi_ranks, oversubscribe, "mpi_ranks")
@@ -52,14 +53,7 @@ def run(
         with run_progress(label) as on_progress:
             result = run_case(case, out_dir, on_progress=on_progress)
         call_s = time.monotonic() - called
-        if plot and result.heap is not None:
-            path = plot_profiles(result.heap, result.path / "profile.png", case.name)
-            pictures["profile_png"] = str(path)
-        if render and RunDir(result.path).final_dump.exists():
-            try:
-                pictures["heap_png"] = str(render_heap(result.path))
-            except DemcalError as error:  # the run stands; only its picture is missing
-                pictures["heap_png_error"] = str(error)
+        pictures = run_pictures(result, profile=plot, heap=render)
     if as_json:
         shown = {**result.stored(), "cached": result.cached, **pictures}
         sys.stdout.write(json.dumps(shown, indent=2) + "\n")
@@ -70,6 +64,8 @@ def run(
 
 
 def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: float) -> None:
+    from demcal.cli.show import print_angles
+
     cached = " (cached)" if result.cached else ""
     out.print(f"{case.name}  seed {result.seed}  status [bold]{result.status}[/]{cached}")
     out.print(f"  {result.message}", markup=False)

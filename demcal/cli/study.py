@@ -24,12 +24,7 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
-from demcal.executor import executor_kind
-from demcal.fidelity import FidelityRequest, run_fidelity
 from demcal.formatting import cell
-from demcal.study import StudyRuns
-from demcal.sweep import SweepRequest, run_sweep
-from demcal.validation import ValidationRequest, validate
 
 study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
 OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (default studies/…).")]
@@ -51,6 +46,9 @@ def sweep_command(
     as_json: JsonOption = False,
 ) -> None:
     """One-factor sweeps: β (mean ± stderr over seeds) for each value of each key."""
+    from demcal.executor import executor_kind
+    from demcal.sweep import SweepRequest, run_sweep
+
     with user_errors():
         request = SweepRequest(
             case=cli_case(case_path, sets),
@@ -80,9 +78,7 @@ def sweep_command(
 @study_app.command("fidelity")
 def fidelity_command(
     case_path: CasePath = None,
-    seeds: Annotated[
-        int, typer.Option(help="Seeds per setting (the reference gets 2×).", min=1)
-    ] = 3,
+    seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
     reference_seeds: Annotated[
         int | None,
         typer.Option(help="Seeds of the reference and of the default (default 2× --seeds).", min=1),
@@ -104,6 +100,9 @@ def fidelity_command(
     as_json: JsonOption = False,
 ) -> None:
     """Error in β against run time for each knob, around the most careful setting."""
+    from demcal.executor import executor_kind
+    from demcal.fidelity import FidelityRequest, run_fidelity
+
     with user_errors():
         knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob or [])}
         request = FidelityRequest(
@@ -126,9 +125,7 @@ def validate_command(
         Path,
         typer.Option(help="Zhou et al. (2002)'s parameter table, zhou2002_dem_parameters.csv."),
     ],
-    docs: Annotated[Path, typer.Option(help="Folder for validation.md and its figure.")] = Path(
-        "docs"
-    ),
+    docs: Annotated[Path, typer.Option(help="Folder of validation.md and its PNG.")] = Path("docs"),
     seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
     forma_seeds: Annotated[int, typer.Option(help="Seeds per clump shape.", min=1)] = 2,
     calibration: Annotated[
@@ -140,6 +137,9 @@ def validate_command(
     """demcal against the thesis and Zhou (2002), each in its own reading: the rolling
     models, Forma 1-4, Zhou's trends in magnitude, why the numbers differ, and the
     thesis calibrated in LIGGGHTS terms, written to DOCS/validation.md."""
+    from demcal.study import StudyRuns
+    from demcal.validation import ValidationRequest, validate
+
     with user_errors():
         request = ValidationRequest(
             zhou_csv=zhou, docs=docs, runs_dir=runs_dir, jobs=jobs, seeds=seeds,
