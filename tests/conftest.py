@@ -32,14 +32,19 @@ SHARED_FIXTURE_GROUPS = {"smoke_calibration": "smoke_calibration", "tiny_results
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    first: dict[int, int] = {}
     for item in items:
         names = set(getattr(item, "fixturenames", ()))
         if LIGGGHTS_FIXTURES & names:
             item.add_marker(pytest.mark.liggghts)
-        for fixture, group in SHARED_FIXTURE_GROUPS.items():
+        for rank, (fixture, group) in enumerate(SHARED_FIXTURE_GROUPS.items()):
             if fixture in names:
                 item.add_marker(pytest.mark.xdist_group(group))
+                first[id(item)] = rank
                 break
+    # the groups of the two longest fixtures first: xdist hands the first work units out
+    # one to each worker, so each starts one of them and the short tests fill in around
+    items.sort(key=lambda item: first.get(id(item), len(SHARED_FIXTURE_GROUPS)))
 
 
 @pytest.fixture(autouse=True)

@@ -41,8 +41,12 @@ COHESIVE_SMOKE = [
 ]
 
 
-def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
-    result = run_case(load_case(CASES / "smoke.yaml", CLUMP_SMOKE), tmp_path)
+def test_multisphere_clumps_run_on_two_mpi_ranks_and_are_measured(tmp_path: Path):
+    # one clump run serves both: a clump that straddles the two subdomains stays whole
+    # (LIGGGHTS would stop at a lost atom, thermo_modify lost error; deletion takes
+    # whole clumps), and the clumps are measured, drawn and exported as grains
+    result = run_case(load_case(CASES / "smoke.yaml", [*CLUMP_SMOKE, "mpi_ranks=2"]), tmp_path)
+    assert "processors      2 1 1" in (Path(result.run_dir) / "in.flowbox").read_text()
     assert result.status == "ok", result.message
     assert result.n_particles == 500 and result.spheres_per_grain == 2
     snapshot = read_final_snapshot(RunDir(result.path).final_dump)
@@ -56,24 +60,13 @@ def test_multisphere_clumps_run_and_are_measured(tmp_path: Path):
     assert sorted(set(exported.point_data["body"])) == sorted(set(bodies.astype(int)))
     # `demcal measure` of the same dump counts grains on the plate (clumps), not spheres
     dump = str(RunDir(result.path).final_dump)
-    case_file = write_case(tmp_path / "c.yaml", CLUMP_SMOKE)
+    case_file = write_case(tmp_path / "c.yaml", [*CLUMP_SMOKE, "mpi_ranks=2"])
     measured = CliRunner().invoke(app, ["measure", dump, "--case", str(case_file), "--json"])
     assert measured.exit_code == 0, measured.output
     assert json.loads(measured.stdout)["n_on_plate"] == result.n_on_plate
     bare = CliRunner().invoke(app, ["measure", dump, "--json"])
     assert bare.exit_code == 0, bare.output  # no case: the body ids still tell the clumps
     assert json.loads(bare.stdout)["n_on_plate"] <= len(set(bodies))
-
-
-def test_clumps_run_on_two_mpi_ranks(tmp_path: Path):
-    # a clump that straddles the two subdomains stays whole: LIGGGHTS would stop at a
-    # lost atom (thermo_modify lost error), and deletion takes whole clumps
-    result = run_case(load_case(CASES / "smoke.yaml", [*CLUMP_SMOKE, "mpi_ranks=2"]), tmp_path)
-    assert "processors      2 1 1" in (Path(result.run_dir) / "in.flowbox").read_text()
-    assert result.status == "ok", result.message
-    bodies = read_final_snapshot(RunDir(result.path).final_dump).column("mol")
-    assert len(bodies) == 2 * len(set(bodies))
-    assert 0 < result.n_on_plate <= len(set(bodies)) and 0.0 < result.beta < 60.0
 
 
 def test_cohesive_polydisperse_spheres_run(tmp_path: Path):
