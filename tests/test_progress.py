@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import demcal.evaluate
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
 
@@ -41,13 +42,18 @@ def test_a_piped_run_writes_a_progress_line_every_few_seconds(tmp_path: Path):
     assert "status ok" in log.read_text()
 
 
-def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(tmp_path: Path):
+def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
     said: list[tuple[float, str]] = []
     calls = []
+    # a heartbeat every 1 s instead of 4 s, and half the gap allowed (2.5 s)
+    monkeypatch.setattr(demcal.evaluate, "HEARTBEAT_S", demcal.evaluate.HEARTBEAT_S / 4)
+    max_gap_s = MAX_GAP_S / 2
 
-    def slow(case):  # the first run takes 6 s, past MAX_GAP_S: a heartbeat must speak
+    def slow(case):  # the first run takes 3 s, past the gap: a heartbeat must speak
         calls.append(case)
-        time.sleep(6.0 if len(calls) == 1 else 0.0)
+        time.sleep(1.2 * max_gap_s if len(calls) == 1 else 0.0)
         return fake_run(case)
 
     started = time.monotonic()
@@ -63,5 +69,5 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(tmp_path: 
     assert first.startswith("calibrating glass_spheres to 30° in ") and str(tmp_path) in first
     assert any(line.endswith("started · runs 1/4") for _, line in said)
     times = [t for t, _ in said]
-    assert max(b - a for a, b in itertools.pairwise(times)) <= MAX_GAP_S
+    assert max(b - a for a, b in itertools.pairwise(times)) <= max_gap_s
     assert any("in flight" in line for _, line in said)  # the heartbeat spoke
