@@ -28,6 +28,15 @@ from demcal.valley import (
 )
 
 MIN_CHECK_DISTANCE_MU_S = 0.1  # …at least this far in μs from the answer and each other
+# valley.png draws the predicted β only where the surrogate's sd is at most this (°): far
+# from every run its plane is extrapolated (it has predicted angles over 90° there)
+SHOWN_SD_DEG = 3.0
+
+
+def shown_surface(mean: np.ndarray, sd: np.ndarray) -> np.ma.MaskedArray:
+    """The predicted β valley.png draws: clipped to 0–90° (an angle of repose), and
+    masked where the predicted sd exceeds SHOWN_SD_DEG."""
+    return np.ma.masked_where(sd > SHOWN_SD_DEG, np.clip(mean, 0.0, 90.0))
 
 
 @dataclass(frozen=True)
@@ -149,10 +158,14 @@ def plot_valley(
         s = np.linspace(*surrogate.mu_s_bounds, 60)
         r = np.linspace(*surrogate.mu_r_bounds, 60)
         grid_s, grid_r = np.meshgrid(s, r)
-        mean, _ = surrogate.predict(grid_s.ravel(), grid_r.ravel())
-        shown = ax.contourf(grid_s, grid_r, mean.reshape(grid_s.shape), levels=14, cmap="viridis",
-                            alpha=0.8)  # fmt: skip
-        fig.colorbar(shown, ax=ax, label="predicted β (°)")
+        mean, sd = surrogate.predict(grid_s.ravel(), grid_r.ravel())
+        surface = shown_surface(mean, sd).reshape(grid_s.shape)
+        if surface.count():
+            shown = ax.contourf(grid_s, grid_r, surface, levels=14, cmap="viridis", alpha=0.8)
+            fig.colorbar(shown, ax=ax, label="predicted β (°)")
+        ax.set_facecolor("0.85")  # what is left bare: too far from the runs to predict
+        ax.text(0.01, 0.99, f"grey: predicted sd over {SHOWN_SD_DEG:g}° (far from the runs)",
+                transform=ax.transAxes, fontsize=7, va="top")  # fmt: skip
     valley = [r for r in rows if r.role == "valley"]
     if valley:
         ax.plot([r.mu_s_pp for r in valley], [r.mu_r_pp for r in valley], "w-", lw=2,

@@ -184,3 +184,13 @@ def test_a_calibration_that_ends_at_its_start_probes_twice_for_a_valley(tmp_path
     assert len(rows) >= 3
     assert len([r for r in rows if r["check"] in ("confirmed", "refuted")]) >= 3
     assert summary["valley_runs"] == 2 + 2 * 3  # two one-seed probes, two checks
+
+
+def test_the_valley_picture_shows_no_angle_over_90_and_nothing_far_from_the_runs():
+    from demcal.valley_report import SHOWN_SD_DEG, shown_surface
+
+    mean = np.array([30.0, 95.0, 50.0, -3.0])
+    sd = np.array([0.5, 1.0, SHOWN_SD_DEG + 0.1, 1.0])
+    surface = shown_surface(mean, sd)
+    assert surface.mask.tolist() == [False, False, True, False]  # the far pair is left out
+    assert surface.compressed().tolist() == [30.0, 90.0, 0.0]  # an angle of repose: 0–90°
