@@ -176,7 +176,9 @@ def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) 
     """Draw a finished run's RUN_DIR/profile.png and heap.png; returns their paths under
     ``profile_png`` and ``heap_png``, or ``heap_png_error`` when the heap cannot be drawn
     (the run stands; only its picture is missing). A picture drawn after the run's
-    result was written is kept as it is, so a cached run is not drawn again."""
+    result was written is kept as it is, so a cached run is not drawn again; the
+    profiles of a result read again in another reading (``remeasured``, not written
+    back) are drawn anew, while the heap picture shows the stored reading's lines."""
     folder = RunDir(result.path)
     written = folder.result_path.stat().st_mtime if folder.result_path.exists() else None
 
@@ -186,7 +188,7 @@ def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) 
     pictures: dict[str, str] = {}
     if profile and result.heap is not None:
         path = result.path / "profile.png"
-        if not up_to_date(path):
+        if result.remeasured or not up_to_date(path):
             plot_profiles(result.heap, path, result.case.name)
         pictures["profile_png"] = str(path)
     if heap and folder.final_dump.exists():

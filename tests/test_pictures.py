@@ -205,7 +205,14 @@ def test_a_cached_run_keeps_the_pictures_drawn_after_its_result(
     again = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(runs)])
     assert again.exit_code == 0, again.output
     assert f"heap picture {copy / 'heap.png'}" in again.stdout
-    # a result written after the pictures (a re-measured run, say) has them drawn anew
+    # read in another reading (not written back), the profiles are drawn for it
+    drawn: list[str] = []
+    monkeypatch.setattr(demcal.render, "plot_profiles",
+                        lambda heap, path, title: drawn.append(heap.reading.method))  # fmt: skip
+    chord = ["run", str(CASES / "smoke.yaml"), "--out", str(runs), "--set", "measure.method=chord"]
+    assert CliRunner().invoke(app, chord).exit_code == 0
+    assert drawn == ["chord"]
+    # a result written after the pictures has them drawn anew
     drawn_at = (copy / "heap.png").stat().st_mtime_ns
     later = (copy / "heap.png").stat().st_mtime + 60
     os.utime(copy / "result.json", (later, later))
