@@ -108,14 +108,14 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
         app,
         [
             "study", "fidelity", str(CASES / "smoke.yaml"), "--seeds", "1",
-            "--knob", "run.time_step_fraction=0.3,0.5", "--out", str(tmp_path / "f"),
+            "--knob", "run.time_step_fraction=0.4,0.5", "--out", str(tmp_path / "f"),
             "--runs", str(runs), "--json",
         ],
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["reference"]["n_seeds"] == 2
-    assert [r["value"] for r in data["rows"]] == ["as given", 0.3, 0.5]
+    assert [r["value"] for r in data["rows"]] == ["as given", 0.4, 0.5]
     _, slow, fast = data["rows"]
     assert fast["steps"] < slow["steps"]  # a longer time step takes fewer steps
     for name in ("fidelity.csv", "fidelity.md", "fidelity.png", "study.json"):
@@ -126,7 +126,7 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
     knob = "run.time_step_fraction"
     assert [row[:2] for row in page.tables[0][1:]] == [
         ["default", "as given"],
-        [knob, "0.3"],
+        [knob, "0.4"],
         [knob, "0.5"],
     ]
     # every run: the reference's 2 seeds, the default's 2 and 1 each
