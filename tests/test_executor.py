@@ -82,31 +82,30 @@ def test_cli_names_a_bad_executor(tmp_path: Path):
 
 def test_dask_runs_equal_local_runs_for_the_same_seeds(smoke_run, cluster, tmp_path: Path):
     """A sweep through Dask workers into a fresh run folder simulates again (nothing is
-    cached there) and gives the local executor's angles, seed for seed."""
+    cached there) and gives the local executor's angle for the same seed: seed 2, not
+    the case's own, so a worker that dropped the seed would run another heap."""
     local_runs = Path(smoke_run.run_dir).parent
     seed2 = run_case(load_case(CASES / "smoke.yaml", ["run.seed=2"]), local_runs)
+    assert seed2.beta != smoke_run.beta  # the two seeds make different heaps
     dask_runs = tmp_path / "shared_runs"
     result = CliRunner().invoke(
         app,
         [
             "study", "sweep", str(CASES / "smoke.yaml"),
-            "--vary", "material.static_friction.pp=0.4",
-            "--seeds", "2", "--executor", "dask", "--scheduler", cluster.scheduler_address,
+            "--vary", "run.seed=2", "--seeds", "1",
+            "--executor", "dask", "--scheduler", cluster.scheduler_address,
             "--runs", str(dask_runs), "--out", str(tmp_path / "s"), "--json",
         ],
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     (row,) = json.loads(result.stdout)
-    assert json.loads(row["statuses"]) == {"ok": 2}
-    assert row["beta_mean"] == pytest.approx((smoke_run.beta + seed2.beta) / 2, abs=1e-9)
-    results = [json.loads(p.read_text()) for p in dask_runs.glob("*/result.json")]
-    assert sorted(r["seed"] for r in results) == [1, 2]
-    by_seed = {r["seed"]: r for r in results}
-    for local in (smoke_run, seed2):
-        remote = by_seed[local.seed]
-        assert remote["beta"] == pytest.approx(local.beta, abs=1e-9)
-        assert remote["n_on_plate"] == local.n_on_plate
-        assert Path(remote["run_dir"]).name == local.path.name  # the same deck
+    assert json.loads(row["statuses"]) == {"ok": 1}
+    assert row["beta_mean"] == pytest.approx(seed2.beta, abs=1e-9)
+    (remote,) = [json.loads(p.read_text()) for p in dask_runs.glob("*/result.json")]
+    assert remote["seed"] == 2
+    assert remote["beta"] == pytest.approx(seed2.beta, abs=1e-9)
+    assert remote["n_on_plate"] == seed2.n_on_plate
+    assert Path(remote["run_dir"]).name == seed2.path.name  # the same deck
 
 
 def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, cluster, tmp_path):
