@@ -93,14 +93,6 @@ def test_strong_cohesion_ends_with_a_clear_status(tmp_path: Path):
         assert result.beta is None and result.message
 
 
-def test_fixed_end_time_runs_to_its_end(tmp_path: Path):
-    case = load_case(CASES / "smoke.yaml", ["run.rest.rule=fixed_time", "run.max_time_s=2.5"])
-    result = run_case(case, tmp_path)
-    assert result.status == "ok", result.message
-    assert "fixed time" in result.message
-    assert abs(result.simulated_time_s - 2.5) < 0.06
-
-
 # A short fixed-time run is enough to show LIGGGHTS takes a rolling model's deck and
 # what it does to the heap.
 SHORT_RUN = ["run.rest.rule=fixed_time", "run.max_time_s=1.8"]

@@ -58,17 +58,23 @@ def test_export_writes_what_paraview_reads(smoke_run, tmp_path: Path):
 
 
 @pytest.mark.liggghts
-def test_a_time_series_is_dumped_and_exported(tmp_path: Path):
+def test_a_fixed_end_run_dumps_a_time_series_that_is_exported(tmp_path: Path):
+    # one run for two things: a fixed end time (the thesis's way) runs to its end, and
+    # the time series it dumps is exported
     runner = CliRunner()
     result = runner.invoke(
         app,
         [
             "run", str(CASES / "smoke.yaml"), "--set", "run.snapshot_interval_s=1.0",
+            "--set", "run.rest.rule=fixed_time", "--set", "run.max_time_s=2.5",
             "--out", str(tmp_path / "runs"), "--no-render", "--json",
         ],
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     run = json.loads(result.stdout)
+    assert run["status"] == "ok", run["message"]
+    assert "fixed time" in run["message"]
+    assert abs(run["simulated_time_s"] - 2.5) < 0.06
     assert "heap_png" not in run  # --no-render
     series = sorted(
         Path(run["run_dir"]).glob("dump/series.*.dump"), key=lambda p: int(p.name.split(".")[1])
