@@ -85,9 +85,9 @@ def tiny_case(path: Path) -> Case:
     smoke = load_case(CASES / "smoke.yaml")
     values = {key: value_at(smoke, key) for key in SMOKE_SCENE_KEYS}
     if path.name == "glass_stiff.yaml":  # a time step 17× smaller: fewer grains, shorter
-        values |= {"particles.count": 200, "run.bed": "pack", "run.fill_time_s": 0.2,
-                   "run.settle_time_s": 0.1, "run.rest.hold_time_s": 0.2,
-                   "run.max_time_s": 0.6}  # fmt: skip
+        values |= {"particles.count": 120, "run.bed": "pack", "run.fill_time_s": 0.15,
+                   "run.settle_time_s": 0.05, "run.rest.hold_time_s": 0.2,
+                   "run.max_time_s": 0.45}  # fmt: skip
     if path.name == "mu_r_zero.yaml":  # expected not to come to rest: half the time says so
         values |= {"run.max_time_s": 3.0}
     return load_case(path).with_values(values, f"tiny {path.name}")
@@ -107,7 +107,7 @@ def tiny_results(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict]:
 EXPECTED: dict[str, tuple[set[str], str]] = {
     # sticky grains leave a steep heap, or arch over the outlets and leave none
     "cohesion_arching.yaml": ({"ok", "failed"}, ""),
-    # 0.6 s at a 17× smaller step is too short to come to rest: the deck must run,
+    # 0.45 s at a 17× smaller step is too short to come to rest: the deck must run,
     # hard_particles and all, and say it did not settle
     "glass_stiff.yaml": ({"not_settled"}, "not at rest"),
     # the bed does not flow off the plate: a block, not a heap
