@@ -9,12 +9,17 @@ between them (regula falsi, Illinois variant) until a measurement lies within th
 tolerance, which is then confirmed with more seeds. ``first: rolling`` swaps the
 roles. A target below the start case descends the same way, lowering instead.
 
-Each rung's β is a mean over R seeds with its standard error; the tolerance is
-max(tolerance_deg, 2 standard errors). The start is measured with R seeds, which also
-gives the seed scatter σ; a ladder rung whose predecessor lies further than the scout
-margin (3σ, at least 2°) from the target is first scouted with fewer seeds (one by
-default; its noise taken as σ/√n), and topped up to R seeds once it lands within the
-margin. Far from the target one seed tells "climb on" as well as three.
+Each rung's β is a mean over R seeds. The seed scatter σ (the sd of one seed's β) is
+pooled over every pair measured with two seeds or more — the ladder's own and the other
+targets' of the same calibration folder — since a pair's own few seeds tell it poorly
+(the sd of 5 seeds is uncertain by about a third). The tolerance is max(tolerance_deg,
+2σ/√n); a rung is confirmed with more seeds only when it lies within the tolerance that
+its confirmation will be held to (n = confirm_seeds), so that a 3-seed rung whose wider
+tolerance happens to hold it costs no doomed confirmation. A ladder rung whose
+predecessor lies further than the scout margin (3σ, at least 2°) from the target is
+first scouted with fewer seeds (one by default; its noise taken as σ/√n), and topped up
+to R seeds once it lands within the margin. Far from the target one seed tells "climb
+on" as well as three.
 
 With a ``propose`` function (a surrogate of every run so far, `demcal.valley`), the
 ladder's moves are aimed: a rung whose step would pass the predicted target is placed
@@ -33,13 +38,21 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from demcal.case import Calibration
-from demcal.rungs import BudgetExhausted, Evaluate, Outcome, Point, Proposer, Rung, Stats
+from demcal.rungs import (
+    BudgetExhausted,
+    Evaluate,
+    Outcome,
+    Point,
+    Proposer,
+    Rung,
+    Stats,
+    betas_by_point,
+)
+from demcal.uncertainty import seed_scatter
 
 Variable = Literal["static", "rolling"]
 
-# The scatter of one seed's β before the start rung has measured it, and the least
-# distance from the target at which ladder rungs are scouted (degrees).
-DEFAULT_SEED_SD_DEG = 1.0
+# The least distance from the target at which ladder rungs are scouted (degrees).
 MIN_SCOUT_MARGIN_DEG = 2.0
 # An aimed rung lies between these fractions of the way to the ladder's own step.
 AIM_MIN, AIM_MAX = 0.35, 0.95
@@ -57,6 +70,9 @@ class Ladder:
     evaluate: Evaluate
     noise_z: float = 1.0
     propose: Proposer | None = None
+    # β over the seeds of each pair measured before this ladder (the other targets of
+    # the folder), pooled into the seed scatter
+    scatter_prior: dict[Point, tuple[float, ...]] = field(default_factory=dict)
     rungs: list[Rung] = field(default_factory=list)
 
     # --- measuring -----------------------------------------------------------------
@@ -75,9 +91,14 @@ class Ladder:
 
     @property
     def seed_sd(self) -> float:
-        """The scatter of one seed's β: the start rung's sd (1° until it is known)."""
-        sd = self.rungs[0].stats.sd if self.rungs else math.nan
-        return sd if math.isfinite(sd) else DEFAULT_SEED_SD_DEG
+        """σ, the scatter of one seed's β pooled over every pair with two seeds or more,
+        this ladder's and ``scatter_prior``'s (`demcal.uncertainty.seed_scatter`; 1°
+        until one is known)."""
+        groups = {**self.scatter_prior}
+        for point, betas in betas_by_point(self.rungs).items():
+            if len(betas) >= len(groups.get(point, ())):
+                groups[point] = betas
+        return seed_scatter(list(groups.values()))
 
     def scout_margin(self) -> float:
         margin = self.settings.scout_margin_deg
@@ -116,16 +137,21 @@ class Ladder:
         return Point.of(here.mu_s + t * (step.mu_s - here.mu_s),
                         here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
 
-    def tolerance(self, stats: Stats) -> float:
-        """max(tolerance_deg, 2 standard errors)."""
-        se = stats.stderr if math.isfinite(stats.stderr) else 0.0
-        return max(self.settings.tolerance_deg, 2.0 * se)
+    def tolerance(self, stats: Stats, seeds: int | None = None) -> float:
+        """max(tolerance_deg, 2σ/√n), n the rung's seeds (or ``seeds``), σ pooled."""
+        n = seeds or stats.n
+        return max(self.settings.tolerance_deg, 2.0 * self.seed_sd / math.sqrt(n) if n else 0.0)
 
     def _noise(self, a: Stats, b: Stats) -> float:
         return self.noise_z * math.hypot(self._stderr(a), self._stderr(b))
 
     def _within(self, stats: Stats) -> bool:
         return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
+
+    def _worth_confirming(self, stats: Stats) -> bool:
+        """Within the tolerance its confirmation (confirm_seeds seeds) will be held to."""
+        seeds = max(self.settings.confirm_seeds, stats.n)
+        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats, seeds)
 
     # --- moves ---------------------------------------------------------------------
 
@@ -178,7 +204,7 @@ class Ladder:
 
     def _climb(self, good: Rung) -> Outcome:
         """Rungs from an accepted one until two of them bracket the target."""
-        if self._within(good.stats):
+        if self._worth_confirming(good.stats):
             return self._confirm(good)
         direction = 1 if good.stats.beta < self.target else -1
         primary: Variable = self.settings.first
@@ -210,7 +236,7 @@ class Ladder:
                     return self._unreachable(direction)
                 continue
             rung.accepted = True
-            if self._within(rung.stats):
+            if self._worth_confirming(rung.stats):
                 return self._confirm(rung)
             previous, good = good, rung
         return self._refine(previous, good, direction)
@@ -243,9 +269,9 @@ class Ladder:
         fb = b.stats.beta - self.target
         side = 0
         for _ in range(self.settings.max_refinements):
-            if self._within(b.stats):
+            if self._worth_confirming(b.stats):
                 return self._confirm(b)
-            if self._within(a.stats):
+            if self._worth_confirming(a.stats):
                 return self._confirm(a)
             pa, pb = a.stats.point, b.stats.point
             proposed = self._proposed(pa, pb)
@@ -258,7 +284,7 @@ class Ladder:
             if rung.stats.n == 0:
                 break
             f = rung.stats.beta - self.target
-            if self._within(rung.stats):
+            if self._worth_confirming(rung.stats):
                 return self._confirm(rung)
             if (f < 0) == (fa < 0):
                 a, fa = rung, f
@@ -290,14 +316,17 @@ class Ladder:
                 confirmed,
                 self.rungs,
                 f"β = {confirmed.stats.beta:.2f} ± {confirmed.stats.stderr:.2f}° over "
-                f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}°",
+                f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}° "
+                f"(the floor or 2σ/√n, σ = {self.seed_sd:.2f}° pooled over the seeds)",
                 tolerance,
             )
         # The extra seeds moved the mean out: go on refining around this point.
         direction = 1 if confirmed.stats.beta < self.target else -1
+        # each other pair at its largest measurement, on the far side of the target
+        largest = {r.stats.point: r for r in sorted(self.rungs, key=lambda r: r.stats.n)}
         others = [
             r
-            for r in self.rungs
+            for r in largest.values()
             if r.stats.n
             and r.stats.point != confirmed.stats.point
             and direction * (r.stats.beta - self.target) > 0

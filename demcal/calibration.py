@@ -26,7 +26,7 @@ from demcal.case import Case
 from demcal.errors import SetupError, UsageError
 from demcal.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.executor import ExecutorKind, make_executor
-from demcal.journal import Journal, RunRecord
+from demcal.journal import Journal, RunRecord, betas_by_pair
 from demcal.locks import folder_lock
 from demcal.material_card import write_material_card
 from demcal.physics import flank_fit_points
@@ -156,7 +156,9 @@ def calibrate(
                 mu_r_first_step=friction.mu_r_first_step(),
                 evaluate=evaluator,
                 propose=_proposer(friction, evaluator, shared, cache, request.target),
-            )
+                scatter_prior={Point.of(*pair): betas
+                               for pair, betas in betas_by_pair(shared).items()},
+            )  # fmt: skip
             outcome = ladder.run()
             say(
                 f"the valley: pairs predicted to give {request.target:g}°, "

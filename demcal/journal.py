@@ -58,6 +58,16 @@ class RunRecord:
         return cls(**{name: entry[name] for name in names})
 
 
+def betas_by_pair(records: list[RunRecord]) -> dict[tuple[float, float], tuple[float, ...]]:
+    """β over the seeds of each friction pair of these runs (the ok ones), each run once
+    (a seed run again, cached or on other ranks, is the same packing)."""
+    seen: dict[tuple[float, float], dict[int, float]] = {}
+    for r in records:
+        if r.ok and r.beta is not None:
+            seen.setdefault((r.mu_s, r.mu_r), {}).setdefault(r.seed, float(r.beta))
+    return {pair: tuple(by_seed.values()) for pair, by_seed in seen.items()}
+
+
 class Journal:
     """The journal of one calibration (or study) directory."""
 

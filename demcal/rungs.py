@@ -86,6 +86,17 @@ class Rung:
     surrogate: bool = False  # placed where the surrogate predicted the target
 
 
+def betas_by_point(rungs: list[Rung]) -> dict[Point, tuple[float, ...]]:
+    """Each measured pair's β over its seeds, from its largest measurement (a
+    confirmation holds the seeds of the rung it confirms, so they count once)."""
+    out: dict[Point, tuple[float, ...]] = {}
+    for rung in rungs:
+        point, betas = rung.stats.point, rung.stats.betas
+        if len(betas) >= len(out.get(point, ())):
+            out[point] = betas
+    return out
+
+
 @dataclass
 class Outcome:
     """How a calibration ended."""

@@ -62,3 +62,16 @@ def beta_error(betas: Sequence[float], fit_stderrs: Sequence[float | None] = ())
         fit=fit,
         sd=sd,
     )
+
+
+DEFAULT_SCATTER_DEG = 1.0  # the seed scatter when no point has two seeds yet
+
+
+def seed_scatter(betas_by_point: Sequence[Sequence[float]]) -> float:
+    """The pooled sd of one run's β, √(Σ (n_i − 1) s_i² / Σ (n_i − 1)), over the points
+    measured with two seeds or more; DEFAULT_SCATTER_DEG when there are none."""
+    groups = [np.asarray(b, dtype=float) for b in betas_by_point if len(b) > 1]
+    dof = sum(len(g) - 1 for g in groups)
+    if not dof:
+        return DEFAULT_SCATTER_DEG
+    return math.sqrt(sum(float(((g - g.mean()) ** 2).sum()) for g in groups) / dof)

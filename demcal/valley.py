@@ -11,7 +11,6 @@ the μr band where the target lies within two predicted standard deviations.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass
 from typing import Any
@@ -27,11 +26,11 @@ from demcal.measurement import reading_of
 from demcal.repose import reading_name
 from demcal.result import RunResult
 from demcal.rungs import Point
+from demcal.uncertainty import seed_scatter
 
 VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
 MU_R_GRID = 241  # the μr grid each valley point is searched on
 MIN_SAMPLES = 3  # fewer distinct pairs than this fit no surrogate
-DEFAULT_SCATTER_DEG = 1.0  # the seed scatter when no point has two seeds yet
 
 
 @dataclass(frozen=True)
@@ -166,15 +165,6 @@ def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:
             crossing, crossing)  # fmt: skip
         points.append(ValleyPoint(float(mu_s), crossing, float(sd[i]), *band))
     return points
-
-
-def seed_scatter(betas_by_point: list[tuple[float, ...]]) -> float:
-    """The pooled sd of one run's β over the points measured with two seeds or more."""
-    groups = [np.asarray(b) for b in betas_by_point if len(b) > 1]
-    dof = sum(len(g) - 1 for g in groups)
-    if not dof:
-        return DEFAULT_SCATTER_DEG
-    return math.sqrt(sum(float(((g - g.mean()) ** 2).sum()) for g in groups) / dof)
 
 
 # The surrogate proposes the ladder's first point only where it is this sure (°).

@@ -16,14 +16,14 @@ from demcal.evaluate import Evaluator, FrictionCase
 from demcal.figures import pyplot, save_figure
 from demcal.journal import RunRecord
 from demcal.result import RunResult
-from demcal.rungs import BudgetExhausted, Outcome, Point, Stats
+from demcal.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
+from demcal.uncertainty import seed_scatter
 from demcal.valley import (
     MIN_SAMPLES,
     Sample,
     Surrogate,
     ValleyPoint,
     cache_samples,
-    seed_scatter,
     valley,
 )
 
@@ -266,7 +266,7 @@ def run_valley(
     surrogate = None
     points: list[ValleyPoint] = []
     if _spans_the_plane(samples):
-        scatter = seed_scatter([r.stats.betas for r in outcome.rungs])
+        scatter = seed_scatter(list(betas_by_point(outcome.rungs).values()))
         surrogate = Surrogate(samples, (settings.mu_s_min, settings.mu_s_max),
                               friction.mu_r_bounds(), scatter)  # fmt: skip
         points = valley(surrogate, target)

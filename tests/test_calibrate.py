@@ -39,7 +39,8 @@ START = Point(0.4, 0.05e-3)
 
 
 def ladder(bench, target, start=START, **settings):
-    settings.setdefault("max_runs", bench.max_runs)
+    if "max_runs" not in settings:
+        settings["max_runs"] = bench.max_runs
     return Ladder(
         target=target,
         start=start,
@@ -103,8 +104,58 @@ def test_noisy_measurements_converge_within_noise_aware_tolerance():
     outcome = run.run()
     assert outcome.status == "converged", outcome.message
     best = outcome.best.stats
-    assert abs(best.beta - 29.0) <= max(0.5, 2 * best.stderr)
-    assert outcome.tolerance_deg == pytest.approx(max(0.5, 2 * best.stderr))
+    # σ pooled over every pair at its largest measurement (a confirmation holds its
+    # rung's seeds, so they count once)
+    largest = {}
+    for r in run.rungs:
+        if r.stats.n >= len(largest.get(r.stats.point, ())):
+            largest[r.stats.point] = r.stats.betas
+    groups = [np.asarray(b) for b in largest.values() if len(b) > 1]
+    sigma = math.sqrt(sum(((g - g.mean()) ** 2).sum() for g in groups)
+                      / sum(len(g) - 1 for g in groups))  # fmt: skip
+    assert outcome.tolerance_deg == pytest.approx(max(0.5, 2 * sigma / math.sqrt(best.n)))
+    assert abs(best.beta - 29.0) <= outcome.tolerance_deg
+
+
+def _spread(mean: float, n: int) -> tuple[float, ...]:
+    """n seeds' β about ``mean`` with an sd of 1° at three seeds."""
+    return tuple(mean + d for d in (-1.0, 0.0, 1.0, -1.0, 1.0, 0.0, 0.0)[:n])
+
+
+def test_a_rung_outside_its_confirmations_tolerance_is_not_confirmed():
+    # the start reads 42 ± 1/√3: 1° from 43, inside its own 3-seed tolerance (2/√3 =
+    # 1.15°) but outside the 5-seed one its confirmation would face (2/√5 = 0.89°); so
+    # the ladder moves on instead of spending two seeds on a confirmation
+    def evaluate(point: Point, n: int) -> Stats:
+        mean = 42.0 + 10.0 * (point.mu_s - START.mu_s)
+        return Stats(point=point, betas=_spread(mean, n), seeds=tuple(range(1, n + 1)))
+
+    run = ladder(evaluate, 43.0, max_runs=30)
+    outcome = run.run()
+    assert run.rungs[1].role != "confirm"
+    assert run.rungs[1].stats.point != START
+    assert outcome.status == "converged"
+    # and a rung 0.8° off, inside the 5-seed tolerance, is confirmed
+    run = ladder(evaluate, 42.8, max_runs=30)
+    run.run()
+    assert [r.role for r in run.rungs[:2]] == ["start", "confirm"]
+
+
+def test_the_seed_scatter_pools_every_pair_and_the_other_targets():
+    def evaluate(point: Point, n: int) -> Stats:
+        return Stats(point=point, betas=_spread(30.0, n), seeds=tuple(range(1, n + 1)))
+
+    run = ladder(evaluate, 45.0, max_runs=30)
+    assert run.seed_sd == 1.0  # nothing measured: the default
+    run._measure(START, "start")
+    assert run.seed_sd == pytest.approx(1.0)
+    # an earlier target's pair with an sd of 3°, 2 dof: (2·1 + 2·9) / 4
+    run.scatter_prior = {Point(0.9, 0.0): (27.0, 30.0, 33.0)}
+    assert run.seed_sd == pytest.approx(math.sqrt(5.0))
+    # the start's own confirmation replaces its 3 seeds, not adds to them: squares 4 over
+    # 4 dof and 18 over 2
+    run._measure(START, "confirm", 5)
+    assert run.seed_sd == pytest.approx(math.sqrt((4.0 + 18.0) / 6.0))
 
 
 def test_small_noisy_dip_is_not_a_fall():

@@ -9,7 +9,8 @@ import pytest
 
 from demcal.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
-from demcal.valley import Sample, Surrogate, seed_scatter, valley
+from demcal.uncertainty import seed_scatter
+from demcal.valley import Sample, Surrogate, valley
 
 from .fake_calibration import fake_run
 
