@@ -13,9 +13,7 @@ Each rung's β is a mean over R seeds. The seed scatter σ (the sd of one seed's
 pooled over every pair measured with two seeds or more — the ladder's own and the other
 targets' of the same calibration folder — since a pair's own few seeds tell it poorly
 (the sd of 5 seeds is uncertain by about a third). The tolerance is max(tolerance_deg,
-2σ/√n); a rung is confirmed with more seeds only when it lies within the tolerance that
-its confirmation will be held to (n = confirm_seeds), so that a 3-seed rung whose wider
-tolerance happens to hold it costs no doomed confirmation. A ladder rung whose
+2σ/√n); a rung within it is confirmed with confirm_seeds seeds. A ladder rung whose
 predecessor lies further than the scout margin (3σ, at least 2°) from the target is
 first scouted with fewer seeds (one by default; its noise taken as σ/√n), and topped up
 to R seeds once it lands within the margin. Far from the target one seed tells "climb
@@ -137,9 +135,9 @@ class Ladder:
         return Point.of(here.mu_s + t * (step.mu_s - here.mu_s),
                         here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
 
-    def tolerance(self, stats: Stats, seeds: int | None = None) -> float:
-        """max(tolerance_deg, 2σ/√n), n the rung's seeds (or ``seeds``), σ pooled."""
-        n = seeds or stats.n
+    def tolerance(self, stats: Stats) -> float:
+        """max(tolerance_deg, 2σ/√n) over the rung's n seeds, σ pooled (`seed_sd`)."""
+        n = stats.n
         return max(self.settings.tolerance_deg, 2.0 * self.seed_sd / math.sqrt(n) if n else 0.0)
 
     def _noise(self, a: Stats, b: Stats) -> float:
@@ -147,11 +145,6 @@ class Ladder:
 
     def _within(self, stats: Stats) -> bool:
         return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
-
-    def _worth_confirming(self, stats: Stats) -> bool:
-        """Within the tolerance its confirmation (confirm_seeds seeds) will be held to."""
-        seeds = max(self.settings.confirm_seeds, stats.n)
-        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats, seeds)
 
     # --- moves ---------------------------------------------------------------------
 
@@ -204,7 +197,7 @@ class Ladder:
 
     def _climb(self, good: Rung) -> Outcome:
         """Rungs from an accepted one until two of them bracket the target."""
-        if self._worth_confirming(good.stats):
+        if self._within(good.stats):
             return self._confirm(good)
         direction = 1 if good.stats.beta < self.target else -1
         primary: Variable = self.settings.first
@@ -236,7 +229,7 @@ class Ladder:
                     return self._unreachable(direction)
                 continue
             rung.accepted = True
-            if self._worth_confirming(rung.stats):
+            if self._within(rung.stats):
                 return self._confirm(rung)
             previous, good = good, rung
         return self._refine(previous, good, direction)
@@ -269,9 +262,9 @@ class Ladder:
         fb = b.stats.beta - self.target
         side = 0
         for _ in range(self.settings.max_refinements):
-            if self._worth_confirming(b.stats):
+            if self._within(b.stats):
                 return self._confirm(b)
-            if self._worth_confirming(a.stats):
+            if self._within(a.stats):
                 return self._confirm(a)
             pa, pb = a.stats.point, b.stats.point
             proposed = self._proposed(pa, pb)
@@ -284,7 +277,7 @@ class Ladder:
             if rung.stats.n == 0:
                 break
             f = rung.stats.beta - self.target
-            if self._worth_confirming(rung.stats):
+            if self._within(rung.stats):
                 return self._confirm(rung)
             if (f < 0) == (fa < 0):
                 a, fa = rung, f

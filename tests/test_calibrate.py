@@ -122,23 +122,29 @@ def _spread(mean: float, n: int) -> tuple[float, ...]:
     return tuple(mean + d for d in (-1.0, 0.0, 1.0, -1.0, 1.0, 0.0, 0.0)[:n])
 
 
-def test_a_rung_outside_its_confirmations_tolerance_is_not_confirmed():
-    # the start reads 42 ± 1/√3: 1° from 43, inside its own 3-seed tolerance (2/√3 =
-    # 1.15°) but outside the 5-seed one its confirmation would face (2/√5 = 0.89°); so
-    # the ladder moves on instead of spending two seeds on a confirmation
+def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter():
+    # beyond the start every pair reads 44.3° with an sd of 0.1° (seeds that happen to
+    # agree), 0.7° from 45°; the start and an earlier target's pair say σ is about 0.9°.
+    # Its own standard error would hold the confirmation to the 0.5° floor; the pooled
+    # σ to 2σ/√5 = 0.8°, which it meets
     def evaluate(point: Point, n: int) -> Stats:
-        mean = 42.0 + 10.0 * (point.mu_s - START.mu_s)
-        return Stats(point=point, betas=_spread(mean, n), seeds=tuple(range(1, n + 1)))
+        if point == START:
+            betas = _spread(42.0, n)
+        else:
+            betas = tuple(44.3 + d for d in (-0.1, 0.0, 0.1, -0.1, 0.1)[:n])
+        return Stats(point=point, betas=betas, seeds=tuple(range(1, n + 1)))
 
-    run = ladder(evaluate, 43.0, max_runs=30)
+    run = ladder(evaluate, 45.0, max_runs=30)
+    run.scatter_prior = {Point(0.9, 0.0): (29.0, 31.0) * 5}
     outcome = run.run()
-    assert run.rungs[1].role != "confirm"
-    assert run.rungs[1].stats.point != START
-    assert outcome.status == "converged"
-    # and a rung 0.8° off, inside the 5-seed tolerance, is confirmed
-    run = ladder(evaluate, 42.8, max_runs=30)
-    run.run()
-    assert [r.role for r in run.rungs[:2]] == ["start", "confirm"]
+    assert outcome.status == "converged", outcome.message
+    assert outcome.best.stats.beta == pytest.approx(44.3)
+    assert outcome.best.stats.stderr < 0.1
+    # squares and dof of the prior, the start, and the rung's 5 confirmed seeds (its first
+    # 3 among them, counted once)
+    sigma = math.sqrt((10.0 + 2.0 + 0.04) / (9 + 2 + 4))
+    assert run.seed_sd == pytest.approx(sigma)
+    assert outcome.tolerance_deg == pytest.approx(2 * run.seed_sd / math.sqrt(5))
 
 
 def test_the_seed_scatter_pools_every_pair_and_the_other_targets():
