@@ -45,6 +45,7 @@ from demcal.rungs import (
     Rung,
     Stats,
     betas_by_point,
+    largest_by_point,
 )
 from demcal.uncertainty import seed_scatter
 
@@ -316,10 +317,9 @@ class Ladder:
         # The extra seeds moved the mean out: go on refining around this point.
         direction = 1 if confirmed.stats.beta < self.target else -1
         # each other pair at its largest measurement, on the far side of the target
-        largest = {r.stats.point: r for r in sorted(self.rungs, key=lambda r: r.stats.n)}
         others = [
             r
-            for r in largest.values()
+            for r in largest_by_point(self.rungs).values()
             if r.stats.n
             and r.stats.point != confirmed.stats.point
             and direction * (r.stats.beta - self.target) > 0

@@ -86,15 +86,20 @@ class Rung:
     surrogate: bool = False  # placed where the surrogate predicted the target
 
 
-def betas_by_point(rungs: list[Rung]) -> dict[Point, tuple[float, ...]]:
-    """Each measured pair's β over its seeds, from its largest measurement (a
+def largest_by_point(rungs: list[Rung]) -> dict[Point, Rung]:
+    """Each measured pair's largest measurement, the later one of equal size (a
     confirmation holds the seeds of the rung it confirms, so they count once)."""
-    out: dict[Point, tuple[float, ...]] = {}
+    out: dict[Point, Rung] = {}
     for rung in rungs:
-        point, betas = rung.stats.point, rung.stats.betas
-        if len(betas) >= len(out.get(point, ())):
-            out[point] = betas
+        held = out.get(rung.stats.point)
+        if held is None or rung.stats.n >= held.stats.n:
+            out[rung.stats.point] = rung
     return out
+
+
+def betas_by_point(rungs: list[Rung]) -> dict[Point, tuple[float, ...]]:
+    """Each measured pair's β over its seeds, from its largest measurement."""
+    return {point: rung.stats.betas for point, rung in largest_by_point(rungs).items()}
 
 
 @dataclass
