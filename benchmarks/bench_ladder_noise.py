@@ -10,7 +10,15 @@ compares the tolerance from the pooled seed scatter (the ladder's) with the one 
 pair's own seeds (the ladder before 2026-12-17). A model, not a measurement: it tells
 which rule costs fewer runs for the same noise, not what a real calibration costs.
 
+``--goals`` measures the issue-15 goals on the same model instead: the targets in order
+through one model cache with the surrogate as `demcal calibrate CASE --target 35,42,48.4`
+uses it (`demcal.valley`: the start from the cache, aimed rungs and refinements, the
+scatter pooled over the targets), the share of draws within each goal (first target
+≤ 12 runs, a further one ≤ 6, all ≤ 30); and an oracle's floor: a ladder started on the
+model's own answer, whose runs are only what the seeds and the 5-seed confirmation cost.
+
     python benchmarks/bench_ladder_noise.py --calibrations 1000 --sd 1.0
+    python benchmarks/bench_ladder_noise.py --goals --calibrations 200 --sd 1.0
 """
 
 from __future__ import annotations
@@ -23,10 +31,13 @@ import numpy as np
 
 from demcal.calibrate import Ladder
 from demcal.case import Calibration
-from demcal.rungs import BudgetExhausted, Point, Stats
+from demcal.rungs import BudgetExhausted, Point, Stats, betas_by_point
+from demcal.valley import Sample, crossing, guess_start
 
 START = Point(0.4, 0.05)  # the reference case's pair (EDEM RVD = LIGGGHTS coefficients)
 BUDGET = 40
+MU_R_BOUNDS = (0.0, 0.4)
+FIRST_RUNS, LATER_RUNS, TOTAL_RUNS = 12, 6, 30  # the goals of bench_calibrate.py
 
 
 def model_beta(p: Point) -> float:
@@ -36,22 +47,26 @@ def model_beta(p: Point) -> float:
 class NoisyModel:
     """β of seed s at a pair: the model plus noise drawn from (pair, seed, calibration)."""
 
-    def __init__(self, calibration: int, sd: float) -> None:
-        self.calibration, self.sd = calibration, sd
-        self.runs: dict[tuple[str, int], float] = {}
+    def __init__(self, calibration: int, sd: float, budget: int = BUDGET) -> None:
+        self.calibration, self.sd, self.budget = calibration, sd, budget
+        self.runs: dict[tuple[Point, int], float] = {}
 
     def __call__(self, point: Point, n: int) -> Stats:
         betas = []
         for seed in range(1, n + 1):
-            key = (point.key(), seed)
+            key = (point, seed)
             if key not in self.runs:
-                if len(self.runs) >= BUDGET:
+                if len(self.runs) >= self.budget:
                     raise BudgetExhausted
                 tag = f"{point.key()}/{seed}/{self.calibration}".encode()
                 noise = np.random.default_rng(zlib.crc32(tag)).normal(0.0, self.sd)
                 self.runs[key] = model_beta(point) + noise
             betas.append(self.runs[key])
         return Stats(point=point, betas=tuple(betas), seeds=tuple(range(1, n + 1)))
+
+    def samples(self) -> list[Sample]:
+        """Every run so far, as the surrogate reads the run cache."""
+        return [Sample(p.mu_s, p.mu_r, beta) for (p, _seed), beta in self.runs.items()]
 
 
 class OwnScatterLadder(Ladder):
@@ -62,12 +77,84 @@ class OwnScatterLadder(Ladder):
         return max(self.settings.tolerance_deg, 2.0 * se)
 
 
+def chained(calibration: int, targets: list[float], sd: float) -> list[tuple[int, float]]:
+    """The targets in order through one model cache with the surrogate: (runs, true miss
+    of the answer, nan unless converged) per target."""
+    model = NoisyModel(calibration, sd, budget=len(targets) * BUDGET)
+    settings = Calibration(max_runs=BUDGET)
+    mu_s_bounds = (settings.mu_s_min, settings.mu_s_max)
+    prior: dict[Point, tuple[float, ...]] = {}
+    out = []
+    for target in targets:
+        before = len(model.runs)
+        guess = guess_start(model.samples(), mu_s_bounds, MU_R_BOUNDS, target, START)
+        start = START if guess is None else Point.of(guess.mu_s, guess.mu_r)
+
+        def propose(a: Point, b: Point, target: float = target) -> float | None:
+            return crossing(model.samples(), mu_s_bounds, MU_R_BOUNDS, target, a, b)
+
+        ladder = Ladder(target=target, start=start, settings=settings, mu_r_bounds=MU_R_BOUNDS,
+                        mu_r_first_step=0.01, evaluate=model, propose=propose,
+                        scatter_prior=dict(prior))  # fmt: skip
+        miss = _miss(ladder.run(), target)
+        out.append((len(model.runs) - before, miss))
+        prior.update(betas_by_point(ladder.rungs))
+    return out
+
+
+def oracle(calibration: int, target: float, sd: float) -> tuple[int, float]:
+    """A blind ladder started on the model's own answer at the case's μs."""
+    mu_r = ((target - 20.0 + 18.0 * math.exp(-START.mu_s / 0.1)) / 74.0) ** 2
+    model = NoisyModel(calibration, sd)
+    ladder = Ladder(target=target, start=Point.of(START.mu_s, mu_r),
+                    settings=Calibration(max_runs=BUDGET), mu_r_bounds=MU_R_BOUNDS,
+                    mu_r_first_step=0.01, evaluate=model)  # fmt: skip
+    miss = _miss(ladder.run(), target)
+    return len(model.runs), miss
+
+
+def _miss(outcome: object, target: float) -> float:
+    best = getattr(outcome, "best", None)
+    if getattr(outcome, "status", "") != "converged" or best is None:
+        return math.nan
+    return abs(model_beta(best.stats.point) - target)
+
+
+def goals(targets: list[float], calibrations: int, sd: float) -> None:
+    """The share of draws within each goal, chained with the surrogate, and the oracle."""
+    print(f"model surface, seed sd {sd:g}°, {calibrations} draws; targets in order through "
+          "one model cache, with the surrogate; oracle: started on the model's answer")  # fmt: skip
+    print(f"{'target':>6}  {'ladder':<9} {'runs (mean ± se)':>17} {'median':>6} "
+          f"{'within goal':>11}  {'miss mean':>9} {'p90':>5}")  # fmt: skip
+    draws = [chained(c, targets, sd) for c in range(calibrations)]
+    for i, target in enumerate(targets):
+        limit = FIRST_RUNS if i == 0 else LATER_RUNS
+        _row(target, "chained", [d[i] for d in draws], limit)
+        _row(target, "oracle", [oracle(c, target, sd) for c in range(calibrations)], limit)
+    total = np.array([sum(runs for runs, _ in d) for d in draws])
+    print(f"total (chained): {total.mean():.2f} ± {total.std() / math.sqrt(len(total)):.2f} "
+          f"runs, median {np.median(total):.0f}, within {TOTAL_RUNS}: "
+          f"{np.mean(total <= TOTAL_RUNS):.0%}")  # fmt: skip
+
+
+def _row(target: float, name: str, results: list[tuple[int, float]], limit: int) -> None:
+    runs = np.array([r for r, _ in results])
+    misses = np.array([m for _, m in results])
+    print(f"{target:6g}  {name:<9} {runs.mean():9.2f} ± {runs.std() / math.sqrt(len(runs)):.2f} "
+          f"{np.median(runs):6.0f} {f'≤ {limit}: {np.mean(runs <= limit):.0%}':>11}  "
+          f"{np.nanmean(misses):9.2f} {np.nanpercentile(misses, 90):5.2f}")  # fmt: skip
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--targets", default="35,42,48.4")
     parser.add_argument("--calibrations", type=int, default=1000)
     parser.add_argument("--sd", type=float, default=1.0, help="seed scatter of β (°)")
+    parser.add_argument("--goals", action="store_true", help="the issue-15 goals, chained")
     args = parser.parse_args()
+    if args.goals:
+        goals([float(t) for t in args.targets.split(",")], args.calibrations, args.sd)
+        return 0
     print(f"model surface, seed sd {args.sd:g}°, {args.calibrations} calibrations a row, "
           "blind ladder (no surrogate), the same noise for both rules")  # fmt: skip
     print(f"{'target':>6}  {'tolerance from':<16} {'runs (mean ± se)':>17} {'median':>6} "

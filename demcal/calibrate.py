@@ -3,17 +3,22 @@
 The method of the reference thesis (Santos 2013, ch. 4), made noise-aware. Rungs of
 rising static friction μs at the current rolling friction; where β falls by more
 than the noise, μs has saturated there, so μr is raised at that rung (×2, as the
-thesis did) until the ladder climbs again; when μs reaches its bound, μr carries the
-ladder on. Once the target lies between two rungs, the friction pair is interpolated
-between them (regula falsi, Illinois variant) until a measurement lies within the
-tolerance, which is then confirmed with more seeds. ``first: rolling`` swaps the
-roles. A target below the start case descends the same way, lowering instead.
+thesis did) until the ladder climbs again; where a μs rung raises β by no more than the
+noise, μs has saturated too (the thesis raised μs until the angle stopped growing), and
+μr leads the ladder from there; when μs reaches its bound, μr carries the ladder on.
+Once the target lies between two rungs, the friction pair is interpolated between them
+(regula falsi, Illinois variant) until a measurement lies within the tolerance, which
+is then confirmed with more seeds. ``first: rolling`` swaps the roles. A target below
+the start case descends the same way, lowering instead.
 
 Each rung's β is a mean over R seeds. The seed scatter σ (the sd of one seed's β) is
 pooled over every pair measured with two seeds or more — the ladder's own and the other
 targets' of the same calibration folder — since a pair's own few seeds tell it poorly
 (the sd of 5 seeds is uncertain by about a third). The tolerance is max(tolerance_deg,
-2σ/√n); a rung within it is confirmed with confirm_seeds seeds. A ladder rung whose
+t·σ/√n), t = t₀.₉₇₅ of Student's distribution at the pooled σ's degrees of freedom: a
+rung is within it when the target lies inside the 95 % confidence interval of its mean
+(t → 2 as σ becomes well known; with few seeds, 2 would claim more than they show). A
+rung within it is confirmed with confirm_seeds seeds. A ladder rung whose
 predecessor lies further than the scout margin (3σ, at least 2°) from the target is
 first scouted with fewer seeds (one by default; its noise taken as σ/√n), and topped up
 to R seeds once it lands within the margin. Far from the target one seed tells "climb
@@ -47,7 +52,7 @@ from demcal.rungs import (
     betas_by_point,
     largest_by_point,
 )
-from demcal.uncertainty import seed_scatter
+from demcal.uncertainty import interval_factor, scatter_dof, seed_scatter
 
 Variable = Literal["static", "rolling"]
 
@@ -88,16 +93,25 @@ class Ladder:
         self.rungs.append(rung)
         return rung
 
-    @property
-    def seed_sd(self) -> float:
-        """σ, the scatter of one seed's β pooled over every pair with two seeds or more,
-        this ladder's and ``scatter_prior``'s (`demcal.uncertainty.seed_scatter`; 1°
-        until one is known)."""
+    def _seed_groups(self) -> list[tuple[float, ...]]:
+        """β over the seeds of each pair, this ladder's and ``scatter_prior``'s, each pair
+        once at its largest measurement."""
         groups = {**self.scatter_prior}
         for point, betas in betas_by_point(self.rungs).items():
             if len(betas) >= len(groups.get(point, ())):
                 groups[point] = betas
-        return seed_scatter(list(groups.values()))
+        return list(groups.values())
+
+    @property
+    def seed_sd(self) -> float:
+        """σ, the scatter of one seed's β pooled over every pair with two seeds or more
+        (`demcal.uncertainty.seed_scatter`; 1° until one is known)."""
+        return seed_scatter(self._seed_groups())
+
+    @property
+    def interval_factor(self) -> float:
+        """t₀.₉₇₅ at the degrees of freedom of ``seed_sd`` (`demcal.uncertainty`)."""
+        return interval_factor(scatter_dof(self._seed_groups()))
 
     def scout_margin(self) -> float:
         margin = self.settings.scout_margin_deg
@@ -137,9 +151,11 @@ class Ladder:
                         here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
 
     def tolerance(self, stats: Stats) -> float:
-        """max(tolerance_deg, 2σ/√n) over the rung's n seeds, σ pooled (`seed_sd`)."""
+        """max(tolerance_deg, t·σ/√n) over the rung's n seeds, σ pooled (`seed_sd`), t its
+        95 % factor (`interval_factor`)."""
         n = stats.n
-        return max(self.settings.tolerance_deg, 2.0 * self.seed_sd / math.sqrt(n) if n else 0.0)
+        half_width = self.interval_factor * self.seed_sd / math.sqrt(n) if n else 0.0
+        return max(self.settings.tolerance_deg, half_width)
 
     def _noise(self, a: Stats, b: Stats) -> float:
         return self.noise_z * math.hypot(self._stderr(a), self._stderr(b))
@@ -229,6 +245,9 @@ class Ladder:
                 if candidate is None:
                     return self._unreachable(direction)
                 continue
+            if rung.role == "ladder" and not self._rises(good, rung, direction):
+                # β no longer grows with the primary: it has saturated, the other leads
+                primary, secondary = secondary, primary
             rung.accepted = True
             if self._within(rung.stats):
                 return self._confirm(rung)
@@ -251,10 +270,16 @@ class Ladder:
         return self._unreachable(direction)
 
     def _climbs(self, good: Rung, rung: Rung, direction: int) -> bool:
+        """β did not fall (towards the target's far side) by more than the noise."""
         if rung.stats.n == 0:
             return False
         fall = direction * (good.stats.beta - rung.stats.beta)
         return fall <= self._noise(good.stats, rung.stats)
+
+    def _rises(self, good: Rung, rung: Rung, direction: int) -> bool:
+        """β moved towards the target by more than the noise."""
+        rise = direction * (rung.stats.beta - good.stats.beta)
+        return rise > self._noise(good.stats, rung.stats)
 
     def _refine(self, low: Rung, high: Rung, direction: int) -> Outcome:
         """Regula falsi between two rungs that bracket the target (Illinois variant)."""
@@ -311,7 +336,8 @@ class Ladder:
                 self.rungs,
                 f"β = {confirmed.stats.beta:.2f} ± {confirmed.stats.stderr:.2f}° over "
                 f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}° "
-                f"(the floor or 2σ/√n, σ = {self.seed_sd:.2f}° pooled over the seeds)",
+                f"(the floor or t·σ/√n: σ = {self.seed_sd:.2f}° pooled over the seeds, "
+                f"t = {self.interval_factor:.2f}, Student's 95 %)",
                 tolerance,
             )
         # The extra seeds moved the mean out: go on refining around this point.

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,19 @@ def seed_scatter(betas_by_point: Sequence[Sequence[float]]) -> float:
     """The pooled sd of one run's β, √(Σ (n_i − 1) s_i² / Σ (n_i − 1)), over the points
     measured with two seeds or more; DEFAULT_SCATTER_DEG when there are none."""
     groups = [np.asarray(b, dtype=float) for b in betas_by_point if len(b) > 1]
-    dof = sum(len(g) - 1 for g in groups)
+    dof = scatter_dof(betas_by_point)
     if not dof:
         return DEFAULT_SCATTER_DEG
     return math.sqrt(sum(float(((g - g.mean()) ** 2).sum()) for g in groups) / dof)
+
+
+def scatter_dof(betas_by_point: Sequence[Sequence[float]]) -> int:
+    """The degrees of freedom of `seed_scatter`, Σ (n_i − 1)."""
+    return sum(len(b) - 1 for b in betas_by_point if len(b) > 1)
+
+
+def interval_factor(dof: int) -> float:
+    """The half-width of a two-sided 95 % interval of a mean in standard errors when the
+    scatter is estimated with ``dof`` degrees of freedom: Student's t₀.₉₇₅(dof) (4.30 at
+    2, 2.78 at 4, 2.09 at 20); 2 when it is not estimated (DEFAULT_SCATTER_DEG)."""
+    return float(stats.t.ppf(0.975, dof)) if dof > 0 else 2.0

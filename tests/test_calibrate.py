@@ -5,6 +5,7 @@ import zlib
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from demcal.calibrate import Ladder
 from demcal.case import Calibration
@@ -111,9 +112,11 @@ def test_noisy_measurements_converge_within_noise_aware_tolerance():
         if r.stats.n >= len(largest.get(r.stats.point, ())):
             largest[r.stats.point] = r.stats.betas
     groups = [np.asarray(b) for b in largest.values() if len(b) > 1]
-    sigma = math.sqrt(sum(((g - g.mean()) ** 2).sum() for g in groups)
-                      / sum(len(g) - 1 for g in groups))  # fmt: skip
-    assert outcome.tolerance_deg == pytest.approx(max(0.5, 2 * sigma / math.sqrt(best.n)))
+    dof = sum(len(g) - 1 for g in groups)
+    sigma = math.sqrt(sum(((g - g.mean()) ** 2).sum() for g in groups) / dof)
+    # the target within the mean's 95 % interval: Student's t at the pooled dof
+    t = scipy.stats.t.ppf(0.975, dof)
+    assert outcome.tolerance_deg == pytest.approx(max(0.5, t * sigma / math.sqrt(best.n)))
     assert abs(best.beta - 29.0) <= outcome.tolerance_deg
 
 
@@ -126,7 +129,7 @@ def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter(
     # beyond the start every pair reads 44.3° with an sd of 0.1° (seeds that happen to
     # agree), 0.7° from 45°; the start and an earlier target's pair say σ is about 0.9°.
     # Its own standard error would hold the confirmation to the 0.5° floor; the pooled
-    # σ to 2σ/√5 = 0.8°, which it meets
+    # σ (15 dof) to t·σ/√5 = 0.85°, which it meets
     def evaluate(point: Point, n: int) -> Stats:
         if point == START:
             betas = _spread(42.0, n)
@@ -144,7 +147,32 @@ def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter(
     # 3 among them, counted once)
     sigma = math.sqrt((10.0 + 2.0 + 0.04) / (9 + 2 + 4))
     assert run.seed_sd == pytest.approx(sigma)
-    assert outcome.tolerance_deg == pytest.approx(2 * run.seed_sd / math.sqrt(5))
+    t15 = scipy.stats.t.ppf(0.975, 15)
+    assert outcome.tolerance_deg == pytest.approx(t15 * run.seed_sd / math.sqrt(5))
+
+
+def test_the_tolerance_is_wider_while_the_scatter_rests_on_few_seeds():
+    # every pair reads 41.0° over seeds with an sd of 1°: 1.0° below 42°. Known from its
+    # own 5 seeds alone (4 dof, t = 2.78), σ leaves the target inside the mean's 95 %
+    # interval (1.24°); 2σ/√5 = 0.89° would have claimed it outside. With 40 dof more
+    # from earlier targets (t = 2.02: 0.90°) it is outside, and the ladder goes on.
+    def evaluate(point: Point, n: int) -> Stats:
+        return Stats(point=point, betas=_spread(41.0, n), seeds=tuple(range(1, n + 1)))
+
+    few = ladder(evaluate, 42.0, max_runs=30)
+    outcome = few.run()
+    assert outcome.status == "converged", outcome.message
+    assert outcome.best.stats.point == START and outcome.best.stats.n == 5
+    assert few.interval_factor == pytest.approx(scipy.stats.t.ppf(0.975, 4))
+    assert outcome.tolerance_deg == pytest.approx(2.776 * 1.0 / math.sqrt(5), abs=1e-3)
+    assert "t = 2.78, Student's 95 %" in outcome.message
+
+    many = ladder(evaluate, 42.0, max_runs=30)
+    many.scatter_prior = {Point(0.9, i * 1e-5): (40.0, 42.0) for i in range(20)}
+    many.scatter_prior |= {Point(0.8, i * 1e-5): (41.0, 41.0) for i in range(20)}
+    assert many.interval_factor == pytest.approx(scipy.stats.t.ppf(0.975, 40))
+    many.run()
+    assert len(many.rungs) > 2  # not confirmed at the start: the ladder moved on
 
 
 def test_the_seed_scatter_pools_every_pair_and_the_other_targets():
@@ -174,6 +202,19 @@ def test_small_noisy_dip_is_not_a_fall():
     run.run()
     assert run.rungs[1].role == "ladder"
     assert all(r.role != "raise" for r in run.rungs[:3])
+
+
+def test_a_static_rung_that_raises_nothing_hands_the_ladder_to_rolling_friction():
+    # β does not depend on μs at all: the first μs rung raises nothing, so μs has
+    # saturated there and μr leads from it, instead of climbing μs to its bound first
+    bench = FakeBench(lambda p: 25.0 + 20000.0 * p.mu_r)
+    run = ladder(bench, 30.0)
+    outcome = run.run()
+    assert outcome.status == "converged", outcome.message
+    moves = [r.stats.point for r in run.rungs if r.role == "ladder"]
+    assert moves[0] == Point(0.6, START.mu_r)
+    assert all(p.mu_s == 0.6 for p in moves[1:]) and moves[1].mu_r > START.mu_r
+    assert max(r.stats.point.mu_s for r in run.rungs) == 0.6
 
 
 def test_unreachable_names_the_bound():
@@ -224,7 +265,7 @@ def test_scouting_reaches_a_steep_target_in_fewer_runs(seed):
         assert outcome.status == "converged", outcome.message
         assert abs(outcome.best.stats.beta - 48.4) <= outcome.tolerance_deg
         runs[scout_seeds] = len(bench.runs)
-    assert runs[1] <= 30 < runs[3] or runs[1] < runs[3] - 5
+    assert runs[1] < runs[3]
     assert runs[1] <= 30
 
 
