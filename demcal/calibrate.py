@@ -18,7 +18,7 @@ targets' of the same calibration folder — since a pair's own few seeds tell it
 t·σ/√n), t = t₀.₉₇₅ of Student's distribution at the pooled σ's degrees of freedom: a
 rung is within it when the target lies inside the 95 % confidence interval of its mean
 (t → 2 as σ becomes well known; with few seeds, 2 would claim more than they show). A
-rung within it is confirmed with confirm_seeds seeds. A ladder rung whose
+rung within 2σ/√n is confirmed with confirm_seeds seeds. A ladder rung whose
 predecessor lies further than the scout margin (3σ, at least 2°) from the target is
 first scouted with fewer seeds (one by default; its noise taken as σ/√n), and topped up
 to R seeds once it lands within the margin. Far from the target one seed tells "climb
@@ -150,18 +150,21 @@ class Ladder:
         return Point.of(here.mu_s + t * (step.mu_s - here.mu_s),
                         here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
 
-    def tolerance(self, stats: Stats) -> float:
+    def tolerance(self, stats: Stats, claim: bool = True) -> float:
         """max(tolerance_deg, t·σ/√n) over the rung's n seeds, σ pooled (`seed_sd`), t its
-        95 % factor (`interval_factor`)."""
+        95 % factor (`interval_factor`). Whether a rung is worth confirming
+        (``claim=False``) is judged with a plain 2σ/√n: while σ rests on a few seeds, t
+        (4.3 at 2 dof) would send rungs 2–3 σ off to a confirmation they rarely pass."""
         n = stats.n
-        half_width = self.interval_factor * self.seed_sd / math.sqrt(n) if n else 0.0
+        factor = self.interval_factor if claim else 2.0
+        half_width = factor * self.seed_sd / math.sqrt(n) if n else 0.0
         return max(self.settings.tolerance_deg, half_width)
 
     def _noise(self, a: Stats, b: Stats) -> float:
         return self.noise_z * math.hypot(self._stderr(a), self._stderr(b))
 
-    def _within(self, stats: Stats) -> bool:
-        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
+    def _within(self, stats: Stats, claim: bool = False) -> bool:
+        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats, claim)
 
     # --- moves ---------------------------------------------------------------------
 
@@ -329,7 +332,7 @@ class Ladder:
         confirmed = self._measure(rung.stats.point, "confirm", seeds)
         confirmed.accepted = True
         tolerance = self.tolerance(confirmed.stats)
-        if self._within(confirmed.stats):
+        if self._within(confirmed.stats, claim=True):
             return Outcome(
                 "converged",
                 confirmed,
