@@ -204,6 +204,20 @@ def test_small_noisy_dip_is_not_a_fall():
     assert all(r.role != "raise" for r in run.rungs[:3])
 
 
+def test_a_rung_goes_to_its_confirmation_only_within_two_standard_errors():
+    # the start reads 41.5° over 3 seeds with an sd of 1° (2 dof: t = 4.30): the target
+    # 43° lies inside its 95 % interval (2.48°) but 1.5° off, beyond 2σ/√3 = 1.15°; a
+    # confirmation would rarely pass at 5 seeds, so the ladder climbs on instead
+    def evaluate(point: Point, n: int) -> Stats:
+        mean = 41.5 if point == START else 41.5 + 100.0 * (point.mu_s - START.mu_s)
+        return Stats(point=point, betas=_spread(mean, n), seeds=tuple(range(1, n + 1)))
+
+    run = ladder(evaluate, 43.0, max_runs=30)
+    outcome = run.run()
+    assert run.rungs[1].role == "ladder", [r.role for r in run.rungs]
+    assert outcome.status == "converged", outcome.message
+
+
 def test_a_static_rung_that_raises_nothing_hands_the_ladder_to_rolling_friction():
     # β does not depend on μs at all: the first μs rung raises nothing, so μs has
     # saturated there and μr leads from it, instead of climbing μs to its bound first
