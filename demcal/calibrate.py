@@ -3,9 +3,10 @@
 The method of the reference thesis (Santos 2013, ch. 4), made noise-aware. Rungs of
 rising static friction μs at the current rolling friction; where β falls by more
 than the noise, μs has saturated there, so μr is raised at that rung (×2, as the
-thesis did) until the ladder climbs again; where a μs rung raises β by no more than the
-noise, μs has saturated too (the thesis raised μs until the angle stopped growing), and
-μr leads the ladder from there; when μs reaches its bound, μr carries the ladder on.
+thesis did) until the ladder climbs again. A μs rung that raises β by no more than the
+noise (flat, or fallen) tells that μs has saturated (the thesis raised μs until the
+angle stopped growing): μr leads the ladder from there. When μs reaches its bound, μr
+carries the ladder on.
 Once the target lies between two rungs, the friction pair is interpolated between them
 (regula falsi, Illinois variant) until a measurement lies within the tolerance, which
 is then confirmed with more seeds. ``first: rolling`` swaps the roles. A target below
@@ -233,7 +234,7 @@ class Ladder:
                 if candidate is None:
                     return self._unreachable(direction)
             point, aimed = self._aimed(good.stats.point, candidate)
-            rung = self._ladder_rung(point, "ladder", good, aimed)
+            rung = stepped = self._ladder_rung(point, "ladder", good, aimed)
             while not self._climbs(good, rung, direction):
                 # a fall larger than the noise: the primary has saturated here, so move
                 # the secondary at this rung (the thesis doubled μr) and measure again
@@ -248,8 +249,9 @@ class Ladder:
                 if candidate is None:
                     return self._unreachable(direction)
                 continue
-            if rung.role == "ladder" and not self._rises(good, rung, direction):
-                # β no longer grows with the primary: it has saturated, the other leads
+            if not self._rises(good, stepped, direction):
+                # β no longer grows with the primary (flat, or fell and the secondary
+                # was raised): it has saturated, and the other leads from here
                 primary, secondary = secondary, primary
             rung.accepted = True
             if self._within(rung.stats):

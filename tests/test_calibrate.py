@@ -231,6 +231,19 @@ def test_a_static_rung_that_raises_nothing_hands_the_ladder_to_rolling_friction(
     assert max(r.stats.point.mu_s for r in run.rungs) == 0.6
 
 
+def test_after_a_fall_rolling_friction_leads_the_ladder():
+    # β falls 3° once μs passes 0.5 and rises with μr: μr is raised at the fallen rung,
+    # and the ladder goes on in μr from there instead of trying μs 0.9 next
+    bench = FakeBench(lambda p: 25.0 - (3.0 if p.mu_s > 0.5 else 0.0) + 20000.0 * p.mu_r)
+    run = ladder(bench, 31.0)
+    outcome = run.run()
+    assert outcome.status == "converged", outcome.message
+    roles = [(r.role, r.stats.point) for r in run.rungs]
+    assert roles[1] == ("ladder", Point(0.6, START.mu_r))
+    assert roles[2][0] == "raise" and roles[2][1].mu_s == 0.6
+    assert all(p.mu_s == 0.6 for _, p in roles[3:])  # μs stays where it saturated
+
+
 def test_unreachable_names_the_bound():
     bench = FakeBench(lambda p: 20.0 + 5.0 * p.mu_s + 2000.0 * p.mu_r, max_runs=200)
     outcome = ladder(bench, 60.0).run()
