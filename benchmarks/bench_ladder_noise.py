@@ -18,7 +18,10 @@ scatter pooled over the targets), the share of draws within each goal (first tar
 model's own answer, whose runs are only what the seeds and the 5-seed confirmation cost.
 
     python benchmarks/bench_ladder_noise.py --calibrations 1000 --sd 1.0
-    python benchmarks/bench_ladder_noise.py --goals --calibrations 200 --sd 1.0
+    python benchmarks/bench_ladder_noise.py --goals --calibrations 200 --sd 0.9 --sd-per-deg 0.15
+
+``--sd-per-deg`` lets the seed sd rise with β above 42°, as the reference case's does
+(measured by chord: 0.8–0.9° at 35–37°, 1.0–1.1° at 43–45°, 1.6–2.4° at 47–49°).
 """
 
 from __future__ import annotations
@@ -47,8 +50,11 @@ def model_beta(p: Point) -> float:
 class NoisyModel:
     """β of seed s at a pair: the model plus noise drawn from (pair, seed, calibration)."""
 
-    def __init__(self, calibration: int, sd: float, budget: int = BUDGET) -> None:
+    def __init__(
+        self, calibration: int, sd: float, budget: int = BUDGET, sd_per_deg: float = 0.0
+    ) -> None:
         self.calibration, self.sd, self.budget = calibration, sd, budget
+        self.sd_per_deg = sd_per_deg
         self.runs: dict[tuple[Point, int], float] = {}
 
     def __call__(self, point: Point, n: int) -> Stats:
@@ -59,8 +65,10 @@ class NoisyModel:
                 if len(self.runs) >= self.budget:
                     raise BudgetExhausted
                 tag = f"{point.key()}/{seed}/{self.calibration}".encode()
-                noise = np.random.default_rng(zlib.crc32(tag)).normal(0.0, self.sd)
-                self.runs[key] = model_beta(point) + noise
+                beta = model_beta(point)
+                # steeper heaps scatter more: sd + sd_per_deg · (β − 42°) above 42°
+                sd = self.sd + self.sd_per_deg * max(0.0, beta - 42.0)
+                self.runs[key] = beta + np.random.default_rng(zlib.crc32(tag)).normal(0.0, sd)
             betas.append(self.runs[key])
         return Stats(point=point, betas=tuple(betas), seeds=tuple(range(1, n + 1)))
 
@@ -77,10 +85,12 @@ class OwnScatterLadder(Ladder):
         return max(self.settings.tolerance_deg, 2.0 * se)
 
 
-def chained(calibration: int, targets: list[float], sd: float) -> list[tuple[int, float]]:
+def chained(
+    calibration: int, targets: list[float], sd: float, sd_per_deg: float = 0.0
+) -> list[tuple[int, float]]:
     """The targets in order through one model cache with the surrogate: (runs, true miss
     of the answer, nan unless converged) per target."""
-    model = NoisyModel(calibration, sd, budget=len(targets) * BUDGET)
+    model = NoisyModel(calibration, sd, len(targets) * BUDGET, sd_per_deg)
     settings = Calibration(max_runs=BUDGET)
     mu_s_bounds = (settings.mu_s_min, settings.mu_s_max)
     prior: dict[Point, tuple[float, ...]] = {}
@@ -102,10 +112,10 @@ def chained(calibration: int, targets: list[float], sd: float) -> list[tuple[int
     return out
 
 
-def oracle(calibration: int, target: float, sd: float) -> tuple[int, float]:
+def oracle(calibration: int, target: float, sd: float, sd_per_deg: float) -> tuple[int, float]:
     """A blind ladder started on the model's own answer at the case's μs."""
     mu_r = ((target - 20.0 + 18.0 * math.exp(-START.mu_s / 0.1)) / 74.0) ** 2
-    model = NoisyModel(calibration, sd)
+    model = NoisyModel(calibration, sd, sd_per_deg=sd_per_deg)
     ladder = Ladder(target=target, start=Point.of(START.mu_s, mu_r),
                     settings=Calibration(max_runs=BUDGET), mu_r_bounds=MU_R_BOUNDS,
                     mu_r_first_step=0.01, evaluate=model)  # fmt: skip
@@ -120,17 +130,23 @@ def _miss(outcome: object, target: float) -> float:
     return abs(model_beta(best.stats.point) - target)
 
 
-def goals(targets: list[float], calibrations: int, sd: float) -> None:
+def goals(targets: list[float], calibrations: int, sd: float, sd_per_deg: float) -> None:
     """The share of draws within each goal, chained with the surrogate, and the oracle."""
-    print(f"model surface, seed sd {sd:g}°, {calibrations} draws; targets in order through "
+    print(f"model surface, seed sd {sd:g}° + {sd_per_deg:g}°/° above 42°, {calibrations} "
+          "draws; targets in order through "
           "one model cache, with the surrogate; oracle: started on the model's answer")  # fmt: skip
     print(f"{'target':>6}  {'ladder':<9} {'runs (mean ± se)':>17} {'median':>6} "
           f"{'within goal':>11}  {'miss mean':>9} {'p90':>5}")  # fmt: skip
-    draws = [chained(c, targets, sd) for c in range(calibrations)]
+    draws = [chained(c, targets, sd, sd_per_deg) for c in range(calibrations)]
     for i, target in enumerate(targets):
         limit = FIRST_RUNS if i == 0 else LATER_RUNS
         _row(target, "chained", [d[i] for d in draws], limit)
-        _row(target, "oracle", [oracle(c, target, sd) for c in range(calibrations)], limit)
+        _row(
+            target,
+            "oracle",
+            [oracle(c, target, sd, sd_per_deg) for c in range(calibrations)],
+            limit,
+        )
     total = np.array([sum(runs for runs, _ in d) for d in draws])
     print(f"total (chained): {total.mean():.2f} ± {total.std() / math.sqrt(len(total)):.2f} "
           f"runs, median {np.median(total):.0f}, within {TOTAL_RUNS}: "
@@ -151,9 +167,12 @@ def main() -> int:
     parser.add_argument("--calibrations", type=int, default=1000)
     parser.add_argument("--sd", type=float, default=1.0, help="seed scatter of β (°)")
     parser.add_argument("--goals", action="store_true", help="the issue-15 goals, chained")
+    parser.add_argument("--sd-per-deg", type=float, default=0.0,
+                        help="sd rise per degree of β above 42° (measured ~0.15)")  # fmt: skip
     args = parser.parse_args()
     if args.goals:
-        goals([float(t) for t in args.targets.split(",")], args.calibrations, args.sd)
+        targets = [float(t) for t in args.targets.split(",")]
+        goals(targets, args.calibrations, args.sd, args.sd_per_deg)
         return 0
     print(f"model surface, seed sd {args.sd:g}°, {args.calibrations} calibrations a row, "
           "blind ladder (no surrogate), the same noise for both rules")  # fmt: skip

@@ -1,21 +1,21 @@
 """The friction ladder: find μs and μr whose measured β matches a target angle.
 
 The method of the reference thesis (Santos 2013, ch. 4), made noise-aware. Rungs of
-rising static friction μs at the current rolling friction; where β falls by more
-than the noise, μs has saturated there, so μr is raised at that rung (×2, as the
-thesis did) until the ladder climbs again. A μs rung that raises β by no more than the
-noise (flat, or fallen) tells that μs has saturated (the thesis raised μs until the
-angle stopped growing): μr leads the ladder from there. When μs reaches its bound, μr
-carries the ladder on.
-Once the target lies between two rungs, the friction pair is interpolated between them
-(regula falsi, Illinois variant) until a measurement lies within the tolerance, which
-is then confirmed with more seeds. ``first: rolling`` swaps the roles. A target below
-the start case descends the same way, lowering instead.
+rising static friction μs at the current rolling friction; a μs rung that raises β by
+no more than the noise tells that μs has saturated (the thesis raised μs until the
+angle stopped growing), and μr leads the ladder from there; where β even fell, μr is
+first raised at that rung (×2, as the thesis did) until the ladder climbs again. When
+μs reaches its bound, μr carries the ladder on. Once the target lies between two rungs,
+the pair is interpolated between them (regula falsi, Illinois variant) until a
+measurement lies within the tolerance, which is then confirmed with more seeds.
+``first: rolling`` swaps the roles; a target below the start descends the same way.
 
 Each rung's β is a mean over R seeds. The seed scatter σ (the sd of one seed's β) is
-pooled over every pair measured with two seeds or more — the ladder's own and the other
+pooled over the pairs measured with two seeds or more — the ladder's own and the other
 targets' of the same calibration folder — since a pair's own few seeds tell it poorly
-(the sd of 5 seeds is uncertain by about a third). The tolerance is max(tolerance_deg,
+(the sd of 5 seeds is uncertain by about a third); over those within 5° of the target
+when they hold 4 degrees of freedom, as steeper heaps scatter more
+(`demcal.uncertainty.near_target`). The tolerance is max(tolerance_deg,
 t·σ/√n), t = t₀.₉₇₅ of Student's distribution at the pooled σ's degrees of freedom: a
 rung is within it when the target lies inside the 95 % confidence interval of its mean
 (t → 2 as σ becomes well known; with few seeds, 2 would claim more than they show). A
@@ -31,13 +31,13 @@ where the surrogate predicts it, and a refinement goes where the surrogate predi
 target between the bracketing rungs instead of where the straight line through the two
 does. Where the surrogate cannot say (too few runs, too unsure), the blind moves stay.
 
-The logic here is pure: it calls an ``evaluate(point, n_seeds)`` function and knows
-nothing of how a run is executed.
+The logic is pure: it calls ``evaluate(point, n_seeds)`` and knows nothing of how runs go.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -53,7 +53,7 @@ from demcal.rungs import (
     betas_by_point,
     largest_by_point,
 )
-from demcal.uncertainty import interval_factor, scatter_dof, seed_scatter
+from demcal.uncertainty import interval_factor, near_target, scatter_dof, seed_scatter
 
 Variable = Literal["static", "rolling"]
 
@@ -94,18 +94,18 @@ class Ladder:
         self.rungs.append(rung)
         return rung
 
-    def _seed_groups(self) -> list[tuple[float, ...]]:
-        """β over the seeds of each pair, this ladder's and ``scatter_prior``'s, each pair
-        once at its largest measurement."""
+    def _seed_groups(self) -> list[Sequence[float]]:
+        """β over the seeds of each pair near the target (`near_target`), this ladder's
+        and ``scatter_prior``'s, each pair once at its largest measurement."""
         groups = {**self.scatter_prior}
         for point, betas in betas_by_point(self.rungs).items():
             if len(betas) >= len(groups.get(point, ())):
                 groups[point] = betas
-        return list(groups.values())
+        return near_target(list(groups.values()), self.target)
 
     @property
     def seed_sd(self) -> float:
-        """σ, the scatter of one seed's β pooled over every pair with two seeds or more
+        """σ, the scatter of one seed's β pooled over those pairs with two seeds or more
         (`demcal.uncertainty.seed_scatter`; 1° until one is known)."""
         return seed_scatter(self._seed_groups())
 
@@ -341,8 +341,8 @@ class Ladder:
                 self.rungs,
                 f"β = {confirmed.stats.beta:.2f} ± {confirmed.stats.stderr:.2f}° over "
                 f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}° "
-                f"(the floor or t·σ/√n: σ = {self.seed_sd:.2f}° pooled over the seeds, "
-                f"t = {self.interval_factor:.2f}, Student's 95 %)",
+                f"(the floor or t·σ/√n: σ = {self.seed_sd:.2f}° pooled over the seeds "
+                f"near it, t = {self.interval_factor:.2f}, Student's 95 %)",
                 tolerance,
             )
         # The extra seeds moved the mean out: go on refining around this point.

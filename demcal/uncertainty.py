@@ -78,6 +78,22 @@ def seed_scatter(betas_by_point: Sequence[Sequence[float]]) -> float:
     return math.sqrt(sum(float(((g - g.mean()) ** 2).sum()) for g in groups) / dof)
 
 
+# The seed scatter of a heap grows with its steepness (the reference case by chord,
+# 2026-12-18: sd 0.8–0.9° at 35–37°, 1.0–1.1° at 43–45°, 1.6–2.4° at 47–49°), so a
+# tolerance is judged with the scatter of the pairs within this of its target.
+NEAR_TARGET_DEG = 5.0
+MIN_NEAR_DOF = 4  # fewer degrees of freedom near the target: every pair
+
+
+def near_target(betas_by_point: Sequence[Sequence[float]], target: float) -> list[Sequence[float]]:
+    """The pairs whose mean β lies within NEAR_TARGET_DEG of ``target``, if their seeds
+    hold MIN_NEAR_DOF degrees of freedom or more (`scatter_dof`); else every pair."""
+    near = [
+        b for b in betas_by_point if len(b) and abs(float(np.mean(b)) - target) <= NEAR_TARGET_DEG
+    ]
+    return near if scatter_dof(near) >= MIN_NEAR_DOF else list(betas_by_point)
+
+
 def scatter_dof(betas_by_point: Sequence[Sequence[float]]) -> int:
     """The degrees of freedom of `seed_scatter`, Σ (n_i − 1)."""
     return sum(len(b) - 1 for b in betas_by_point if len(b) > 1)

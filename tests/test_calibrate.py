@@ -127,7 +127,8 @@ def _spread(mean: float, n: int) -> tuple[float, ...]:
 
 def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter():
     # beyond the start every pair reads 44.3° with an sd of 0.1° (seeds that happen to
-    # agree), 0.7° from 45°; the start and an earlier target's pair say σ is about 0.9°.
+    # agree), 0.7° from 45°; the start and an earlier target's pair near 45° say σ is
+    # about 0.9°.
     # Its own standard error would hold the confirmation to the 0.5° floor; the pooled
     # σ (15 dof) to t·σ/√5 = 0.85°, which it meets
     def evaluate(point: Point, n: int) -> Stats:
@@ -138,7 +139,7 @@ def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter(
         return Stats(point=point, betas=betas, seeds=tuple(range(1, n + 1)))
 
     run = ladder(evaluate, 45.0, max_runs=30)
-    run.scatter_prior = {Point(0.9, 0.0): (29.0, 31.0) * 5}
+    run.scatter_prior = {Point(0.9, 0.0): (45.0, 47.0) * 5}
     outcome = run.run()
     assert outcome.status == "converged", outcome.message
     assert outcome.best.stats.beta == pytest.approx(44.3)

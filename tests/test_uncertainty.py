@@ -110,3 +110,14 @@ def test_a_run_measured_by_older_rules_is_measured_again(smoke_run, monkeypatch)
     refused = as_read_by(old, case, plan_scene(case))
     assert refused.status == "failed" and refused.beta is None
     assert "did not flow off" in refused.message
+
+
+def test_the_scatter_near_a_steep_target_is_its_own():
+    from demcal.uncertainty import near_target, seed_scatter
+
+    shallow = [(29.5, 30.0, 30.5)] * 5  # sd 0.5°, 10 dof, far below the target
+    steep = [(45.0, 47.0, 49.0), (46.0, 48.0, 50.0)]  # sd 2°, 4 dof, near 48°
+    assert seed_scatter(near_target(shallow + steep, 48.0)) == pytest.approx(2.0)
+    assert seed_scatter(shallow + steep) < 1.2  # pooled over all, the steep noise is hidden
+    # too few degrees of freedom near the target: every pair
+    assert near_target(shallow + steep[:1], 48.0) == shallow + steep[:1]
