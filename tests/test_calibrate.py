@@ -193,6 +193,19 @@ def test_the_seed_scatter_pools_every_pair_and_the_other_targets():
     assert run.seed_sd == pytest.approx(math.sqrt((4.0 + 18.0) / 6.0))
 
 
+def test_a_steep_target_is_judged_with_the_scatter_near_it():
+    # heaps near 30° scatter by 0.5°, near 48° by 2°: a 48° target's tolerance takes
+    # the 2° (pooled over every pair it would be 1.1°)
+    run = ladder(lambda p, n: Stats(p, (), ()), 48.0, max_runs=30)
+    run.scatter_prior = {Point(0.3, i * 1e-5): (29.5, 30.0, 30.5) for i in range(5)}
+    run.scatter_prior |= {
+        Point(0.9, 1e-4): (45.0, 47.0, 49.0),
+        Point(1.0, 1e-4): (46.0, 48.0, 50.0),
+    }
+    assert run.seed_sd == pytest.approx(2.0)
+    assert run.interval_factor == pytest.approx(scipy.stats.t.ppf(0.975, 4))
+
+
 def test_small_noisy_dip_is_not_a_fall():
     # A dip smaller than the noise must not switch the variable.
     def flat_then_rising(p: Point) -> float:
