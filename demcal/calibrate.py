@@ -15,11 +15,10 @@ pooled over the pairs measured with two seeds or more — the ladder's own and t
 targets' of the same calibration folder — since a pair's own few seeds tell it poorly
 (the sd of 5 seeds is uncertain by about a third); over those within 5° of the target
 when they hold 4 degrees of freedom, as steeper heaps scatter more
-(`demcal.uncertainty.near_target`). The tolerance is max(tolerance_deg,
-t·σ/√n), t = t₀.₉₇₅ of Student's distribution at the pooled σ's degrees of freedom: a
-rung is within it when the target lies inside the 95 % confidence interval of its mean
-(t → 2 as σ becomes well known; with few seeds, 2 would claim more than they show). A
-rung within 2σ/√n is confirmed with confirm_seeds seeds. A ladder rung whose
+(`demcal.uncertainty.near_target`). The tolerance is max(tolerance_deg, 2σ/√n); a
+rung within it is confirmed with confirm_seeds seeds. (Student's t in place of the 2
+would accept a point 4° off on 3 seeds of the smoke case; a claim on few seeds needs
+more seeds, not a wider interval.) A ladder rung whose
 predecessor lies further than the scout margin (3σ, at least 2°) from the target is
 first scouted with fewer seeds (one by default; its noise taken as σ/√n), and topped up
 to R seeds once it lands within the margin. Far from the target one seed tells "climb
@@ -53,7 +52,7 @@ from demcal.rungs import (
     betas_by_point,
     largest_by_point,
 )
-from demcal.uncertainty import interval_factor, near_target, scatter_dof, seed_scatter
+from demcal.uncertainty import near_target, seed_scatter
 
 Variable = Literal["static", "rolling"]
 
@@ -109,11 +108,6 @@ class Ladder:
         (`demcal.uncertainty.seed_scatter`; 1° until one is known)."""
         return seed_scatter(self._seed_groups())
 
-    @property
-    def interval_factor(self) -> float:
-        """t₀.₉₇₅ at the degrees of freedom of ``seed_sd`` (`demcal.uncertainty`)."""
-        return interval_factor(scatter_dof(self._seed_groups()))
-
     def scout_margin(self) -> float:
         margin = self.settings.scout_margin_deg
         return margin if margin is not None else max(MIN_SCOUT_MARGIN_DEG, 3.0 * self.seed_sd)
@@ -151,21 +145,16 @@ class Ladder:
         return Point.of(here.mu_s + t * (step.mu_s - here.mu_s),
                         here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
 
-    def tolerance(self, stats: Stats, claim: bool = True) -> float:
-        """max(tolerance_deg, t·σ/√n) over the rung's n seeds, σ pooled (`seed_sd`), t its
-        95 % factor (`interval_factor`). Whether a rung is worth confirming
-        (``claim=False``) is judged with a plain 2σ/√n: while σ rests on a few seeds, t
-        (4.3 at 2 dof) would send rungs 2–3 σ off to a confirmation they rarely pass."""
+    def tolerance(self, stats: Stats) -> float:
+        """max(tolerance_deg, 2σ/√n) over the rung's n seeds, σ pooled (`seed_sd`)."""
         n = stats.n
-        factor = self.interval_factor if claim else 2.0
-        half_width = factor * self.seed_sd / math.sqrt(n) if n else 0.0
-        return max(self.settings.tolerance_deg, half_width)
+        return max(self.settings.tolerance_deg, 2.0 * self.seed_sd / math.sqrt(n) if n else 0.0)
 
     def _noise(self, a: Stats, b: Stats) -> float:
         return self.noise_z * math.hypot(self._stderr(a), self._stderr(b))
 
-    def _within(self, stats: Stats, claim: bool = False) -> bool:
-        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats, claim)
+    def _within(self, stats: Stats) -> bool:
+        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
 
     # --- moves ---------------------------------------------------------------------
 
@@ -334,15 +323,14 @@ class Ladder:
         confirmed = self._measure(rung.stats.point, "confirm", seeds)
         confirmed.accepted = True
         tolerance = self.tolerance(confirmed.stats)
-        if self._within(confirmed.stats, claim=True):
+        if self._within(confirmed.stats):
             return Outcome(
                 "converged",
                 confirmed,
                 self.rungs,
                 f"β = {confirmed.stats.beta:.2f} ± {confirmed.stats.stderr:.2f}° over "
                 f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}° "
-                f"(the floor or t·σ/√n: σ = {self.seed_sd:.2f}° pooled over the seeds "
-                f"near it, t = {self.interval_factor:.2f}, Student's 95 %)",
+                f"(the floor or 2σ/√n, σ = {self.seed_sd:.2f}° pooled over the seeds near it)",
                 tolerance,
             )
         # The extra seeds moved the mean out: go on refining around this point.

@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 
 @dataclass(frozen=True)
@@ -97,10 +96,3 @@ def near_target(betas_by_point: Sequence[Sequence[float]], target: float) -> lis
 def scatter_dof(betas_by_point: Sequence[Sequence[float]]) -> int:
     """The degrees of freedom of `seed_scatter`, Σ (n_i − 1)."""
     return sum(len(b) - 1 for b in betas_by_point if len(b) > 1)
-
-
-def interval_factor(dof: int) -> float:
-    """The half-width of a two-sided 95 % interval of a mean in standard errors when the
-    scatter is estimated with ``dof`` degrees of freedom: Student's t₀.₉₇₅(dof) (4.30 at
-    2, 2.78 at 4, 2.09 at 20); 2 when it is not estimated (DEFAULT_SCATTER_DEG)."""
-    return float(stats.t.ppf(0.975, dof)) if dof > 0 else 2.0

@@ -5,7 +5,6 @@ import zlib
 
 import numpy as np
 import pytest
-import scipy.stats
 
 from demcal.calibrate import Ladder
 from demcal.case import Calibration
@@ -114,9 +113,7 @@ def test_noisy_measurements_converge_within_noise_aware_tolerance():
     groups = [np.asarray(b) for b in largest.values() if len(b) > 1]
     dof = sum(len(g) - 1 for g in groups)
     sigma = math.sqrt(sum(((g - g.mean()) ** 2).sum() for g in groups) / dof)
-    # the target within the mean's 95 % interval: Student's t at the pooled dof
-    t = scipy.stats.t.ppf(0.975, dof)
-    assert outcome.tolerance_deg == pytest.approx(max(0.5, t * sigma / math.sqrt(best.n)))
+    assert outcome.tolerance_deg == pytest.approx(max(0.5, 2 * sigma / math.sqrt(best.n)))
     assert abs(best.beta - 29.0) <= outcome.tolerance_deg
 
 
@@ -130,7 +127,7 @@ def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter(
     # agree), 0.7° from 45°; the start and an earlier target's pair near 45° say σ is
     # about 0.9°.
     # Its own standard error would hold the confirmation to the 0.5° floor; the pooled
-    # σ (15 dof) to t·σ/√5 = 0.85°, which it meets
+    # σ to 2σ/√5 = 0.8°, which it meets
     def evaluate(point: Point, n: int) -> Stats:
         if point == START:
             betas = _spread(42.0, n)
@@ -148,32 +145,7 @@ def test_a_confirmation_whose_seeds_agree_closely_is_held_to_the_pooled_scatter(
     # 3 among them, counted once)
     sigma = math.sqrt((10.0 + 2.0 + 0.04) / (9 + 2 + 4))
     assert run.seed_sd == pytest.approx(sigma)
-    t15 = scipy.stats.t.ppf(0.975, 15)
-    assert outcome.tolerance_deg == pytest.approx(t15 * run.seed_sd / math.sqrt(5))
-
-
-def test_the_tolerance_is_wider_while_the_scatter_rests_on_few_seeds():
-    # every pair reads 41.0° over seeds with an sd of 1°: 1.0° below 42°. Known from its
-    # own 5 seeds alone (4 dof, t = 2.78), σ leaves the target inside the mean's 95 %
-    # interval (1.24°); 2σ/√5 = 0.89° would have claimed it outside. With 40 dof more
-    # from earlier targets (t = 2.02: 0.90°) it is outside, and the ladder goes on.
-    def evaluate(point: Point, n: int) -> Stats:
-        return Stats(point=point, betas=_spread(41.0, n), seeds=tuple(range(1, n + 1)))
-
-    few = ladder(evaluate, 42.0, max_runs=30)
-    outcome = few.run()
-    assert outcome.status == "converged", outcome.message
-    assert outcome.best.stats.point == START and outcome.best.stats.n == 5
-    assert few.interval_factor == pytest.approx(scipy.stats.t.ppf(0.975, 4))
-    assert outcome.tolerance_deg == pytest.approx(2.776 * 1.0 / math.sqrt(5), abs=1e-3)
-    assert "t = 2.78, Student's 95 %" in outcome.message
-
-    many = ladder(evaluate, 42.0, max_runs=30)
-    many.scatter_prior = {Point(0.9, i * 1e-5): (40.0, 42.0) for i in range(20)}
-    many.scatter_prior |= {Point(0.8, i * 1e-5): (41.0, 41.0) for i in range(20)}
-    assert many.interval_factor == pytest.approx(scipy.stats.t.ppf(0.975, 40))
-    many.run()
-    assert len(many.rungs) > 2  # not confirmed at the start: the ladder moved on
+    assert outcome.tolerance_deg == pytest.approx(2 * run.seed_sd / math.sqrt(5))
 
 
 def test_the_seed_scatter_pools_every_pair_and_the_other_targets():
@@ -203,7 +175,6 @@ def test_a_steep_target_is_judged_with_the_scatter_near_it():
         Point(1.0, 1e-4): (46.0, 48.0, 50.0),
     }
     assert run.seed_sd == pytest.approx(2.0)
-    assert run.interval_factor == pytest.approx(scipy.stats.t.ppf(0.975, 4))
 
 
 def test_small_noisy_dip_is_not_a_fall():
@@ -219,9 +190,8 @@ def test_small_noisy_dip_is_not_a_fall():
 
 
 def test_a_rung_goes_to_its_confirmation_only_within_two_standard_errors():
-    # the start reads 41.5° over 3 seeds with an sd of 1° (2 dof: t = 4.30): the target
-    # 43° lies inside its 95 % interval (2.48°) but 1.5° off, beyond 2σ/√3 = 1.15°; a
-    # confirmation would rarely pass at 5 seeds, so the ladder climbs on instead
+    # the start reads 41.5° over 3 seeds with an sd of 1°: 1.5° off the target, beyond
+    # 2σ/√3 = 1.15°, so the ladder climbs on instead of confirming it
     def evaluate(point: Point, n: int) -> Stats:
         mean = 41.5 if point == START else 41.5 + 100.0 * (point.mu_s - START.mu_s)
         return Stats(point=point, betas=_spread(mean, n), seeds=tuple(range(1, n + 1)))
