@@ -34,7 +34,7 @@ import numpy as np
 
 from demcal.calibrate import Ladder
 from demcal.case import Calibration
-from demcal.rungs import BudgetExhausted, Point, Stats, betas_by_point
+from demcal.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
 from demcal.valley import Sample, crossing, guess_start
 
 START = Point(0.4, 0.05)  # the reference case's pair (EDEM RVD = LIGGGHTS coefficients)
@@ -123,11 +123,11 @@ def oracle(calibration: int, target: float, sd: float, sd_per_deg: float) -> tup
     return len(model.runs), miss
 
 
-def _miss(outcome: object, target: float) -> float:
-    best = getattr(outcome, "best", None)
-    if getattr(outcome, "status", "") != "converged" or best is None:
+def _miss(outcome: Outcome, target: float) -> float:
+    """How far the answer's true β lies from the target; nan unless converged."""
+    if outcome.status != "converged" or outcome.best is None:
         return math.nan
-    return abs(model_beta(best.stats.point) - target)
+    return abs(model_beta(outcome.best.stats.point) - target)
 
 
 def goals(targets: list[float], calibrations: int, sd: float, sd_per_deg: float) -> None:

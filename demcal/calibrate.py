@@ -18,11 +18,10 @@ when they hold 4 degrees of freedom, as steeper heaps scatter more
 (`demcal.uncertainty.near_target`). The tolerance is max(tolerance_deg, 2σ/√n); a
 rung within it is confirmed with confirm_seeds seeds. (Student's t in place of the 2
 would accept a point 4° off on 3 seeds of the smoke case; a claim on few seeds needs
-more seeds, not a wider interval.) A ladder rung whose
-predecessor lies further than the scout margin (3σ, at least 2°) from the target is
-first scouted with fewer seeds (one by default; its noise taken as σ/√n), and topped up
-to R seeds once it lands within the margin. Far from the target one seed tells "climb
-on" as well as three.
+more seeds, not a wider interval.) A ladder rung whose predecessor lies further than
+the scout margin (3σ, at least 2°) from the target is first scouted with fewer seeds
+(one by default; its noise taken as σ/√n), and topped up to R seeds once it lands
+within the margin. Far from the target one seed tells "climb on" as well as three.
 
 With a ``propose`` function (a surrogate of every run so far, `demcal.valley`), the
 ladder's moves are aimed: a rung whose step would pass the predicted target is placed
