@@ -31,6 +31,7 @@ import math
 import zlib
 
 import numpy as np
+from bench_calibrate import FIRST_RUNS, LATER_RUNS, TOTAL_RUNS  # the goals, one place
 
 from demcal.calibrate import Ladder
 from demcal.case import Calibration
@@ -40,11 +41,19 @@ from demcal.valley import Sample, crossing, guess_start
 START = Point(0.4, 0.05)  # the reference case's pair (EDEM RVD = LIGGGHTS coefficients)
 BUDGET = 40
 MU_R_BOUNDS = (0.0, 0.4)
-FIRST_RUNS, LATER_RUNS, TOTAL_RUNS = 12, 6, 30  # the goals of bench_calibrate.py
+MU_R_FIRST_STEP = 0.01
+BASE_DEG, ROLLING_DEG, STATIC_DEG, STATIC_SCALE = 20.0, 74.0, 18.0, 0.1
 
 
 def model_beta(p: Point) -> float:
-    return 20.0 + 74.0 * math.sqrt(p.mu_r) - 18.0 * math.exp(-p.mu_s / 0.1)
+    return (
+        BASE_DEG + ROLLING_DEG * math.sqrt(p.mu_r) - STATIC_DEG * math.exp(-p.mu_s / STATIC_SCALE)
+    )
+
+
+def model_mu_r(target: float, mu_s: float) -> float:
+    """The μr at which the model gives ``target`` at ``mu_s`` (model_beta solved for μr)."""
+    return ((target - BASE_DEG + STATIC_DEG * math.exp(-mu_s / STATIC_SCALE)) / ROLLING_DEG) ** 2
 
 
 class NoisyModel:
@@ -104,7 +113,7 @@ def chained(
             return crossing(model.samples(), mu_s_bounds, MU_R_BOUNDS, target, a, b)
 
         ladder = Ladder(target=target, start=start, settings=settings, mu_r_bounds=MU_R_BOUNDS,
-                        mu_r_first_step=0.01, evaluate=model, propose=propose,
+                        mu_r_first_step=MU_R_FIRST_STEP, evaluate=model, propose=propose,
                         scatter_prior=dict(prior))  # fmt: skip
         miss = _miss(ladder.run(), target)
         out.append((len(model.runs) - before, miss))
@@ -114,11 +123,11 @@ def chained(
 
 def oracle(calibration: int, target: float, sd: float, sd_per_deg: float) -> tuple[int, float]:
     """A blind ladder started on the model's own answer at the case's μs."""
-    mu_r = ((target - 20.0 + 18.0 * math.exp(-START.mu_s / 0.1)) / 74.0) ** 2
+    mu_r = model_mu_r(target, START.mu_s)
     model = NoisyModel(calibration, sd, sd_per_deg=sd_per_deg)
     ladder = Ladder(target=target, start=Point.of(START.mu_s, mu_r),
                     settings=Calibration(max_runs=BUDGET), mu_r_bounds=MU_R_BOUNDS,
-                    mu_r_first_step=0.01, evaluate=model)  # fmt: skip
+                    mu_r_first_step=MU_R_FIRST_STEP, evaluate=model)  # fmt: skip
     miss = _miss(ladder.run(), target)
     return len(model.runs), miss
 
@@ -184,7 +193,7 @@ def main() -> int:
             for calibration in range(args.calibrations):
                 model = NoisyModel(calibration, args.sd)
                 outcome = cls(target=target, start=START, settings=Calibration(max_runs=BUDGET),
-                              mu_r_bounds=(0.0, 0.4), mu_r_first_step=0.01,
+                              mu_r_bounds=MU_R_BOUNDS, mu_r_first_step=MU_R_FIRST_STEP,
                               evaluate=model).run()  # fmt: skip
                 runs.append(len(model.runs))
                 if outcome.status == "converged" and outcome.best is not None:
