@@ -50,9 +50,11 @@ test: lint
 test-fast: lint
 	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup -m "not liggghts"
 
+# ruff, and the import-linter contracts of pyproject.toml (the stages import downward only)
 lint:
 	$(VENV)/bin/ruff check demcal tests benchmarks
 	$(VENV)/bin/ruff format --check demcal tests benchmarks
+	$(VENV)/bin/lint-imports
 
 # a plain hand-written deck of the reference scene beside demcal's careful and default
 # runs, each on 2 MPI ranks from an empty cache (about 10 min on 2 cores)

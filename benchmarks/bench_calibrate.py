@@ -24,10 +24,10 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from demcal.calibrate_many import calibrate_targets
-from demcal.calibration import CalibrationRequest
+from demcal.calibrate.calibration import CalibrationRequest
+from demcal.calibrate.many import calibrate_targets
 from demcal.case import Case, load_case
-from demcal.formatting import cell
+from demcal.core.formatting import cell
 
 ROOT = Path(__file__).resolve().parent.parent
 FIRST_RUNS, FIRST_WALL_S, LATER_RUNS, TOTAL_RUNS = 12, 600.0, 6, 30

@@ -24,8 +24,8 @@ from pathlib import Path
 from distributed import LocalCluster
 
 from demcal.case import load_case
-from demcal.executor import DaskExecutor, Executor, LocalExecutor
-from demcal.runner import run_case
+from demcal.run.executor import DaskExecutor, Executor, LocalExecutor
+from demcal.run.runner import run_case
 
 ROOT = Path(__file__).resolve().parent.parent
 SMOKE = ROOT / "cases" / "smoke.yaml"

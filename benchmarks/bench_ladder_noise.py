@@ -3,7 +3,7 @@ model β surface, the runs each needed and how far its answer truly lies from th
 
 One LIGGGHTS benchmark of the ladder (`bench_calibrate.py`) is one draw of a noisy
 process: the same method can take 8 runs or 14 to the same target. This replays the
-ladder's own code (`demcal.calibrate.Ladder`, blind: no surrogate) a thousand times per
+ladder's own code (`demcal.calibrate.ladder.Ladder`, blind: no surrogate) a thousand times per
 target on a model of the reference case, β = 20 + 74 √μr − 18 exp(−μs / 0.1) degrees
 (fitted by eye to its runs at μs 0.05–1, μr 0–0.1), with Gaussian seed noise, and
 compares the tolerance from the pooled seed scatter (the ladder's) with the one from each
@@ -12,7 +12,7 @@ which rule costs fewer runs for the same noise, not what a real calibration cost
 
 ``--goals`` measures the issue-15 goals on the same model instead: the targets in order
 through one model cache with the surrogate as `demcal calibrate CASE --target 35,42,48.4`
-uses it (`demcal.valley`: the start from the cache, aimed rungs and refinements, the
+uses it (`demcal.calibrate.valley`: the start from the cache, aimed rungs and refinements, the
 scatter pooled over the targets), the share of draws within each goal (first target
 ≤ 12 runs, a further one ≤ 6, all ≤ 30); and an oracle's floor: a ladder started on the
 model's own answer, whose runs are only what the seeds and the 5-seed confirmation cost.
@@ -33,10 +33,10 @@ import zlib
 import numpy as np
 from bench_calibrate import FIRST_RUNS, LATER_RUNS, TOTAL_RUNS  # the goals, one place
 
-from demcal.calibrate import Ladder
+from demcal.calibrate.ladder import Ladder
+from demcal.calibrate.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
+from demcal.calibrate.valley import Sample, crossing, guess_start
 from demcal.case import Calibration
-from demcal.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
-from demcal.valley import Sample, crossing, guess_start
 
 START = Point(0.4, 0.05)  # the reference case's pair (EDEM RVD = LIGGGHTS coefficients)
 BUDGET = 40

@@ -29,11 +29,11 @@ import time
 from pathlib import Path
 
 from demcal.case import load_case
-from demcal.fidelity import CAREFUL_SETTING
-from demcal.measurement import measure_dump
-from demcal.profile import load_profile
-from demcal.runner import run_case
-from demcal.scene import plan_scene
+from demcal.measure.measurement import measure_dump
+from demcal.run.profile import load_profile
+from demcal.run.runner import run_case
+from demcal.scene.plan import plan_scene
+from demcal.studies.fidelity import CAREFUL_SETTING
 
 ROOT = Path(__file__).resolve().parent.parent
 PLAIN = ROOT / "benchmarks" / "plain"

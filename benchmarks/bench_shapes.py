@@ -18,8 +18,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from demcal.case import load_case
-from demcal.result import RunResult
-from demcal.runner import run_case
+from demcal.run.result import RunResult
+from demcal.run.runner import run_case
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 DEFAULT = "glass_spheres,forma2,forma3,forma4,glass_spheres_jkr"

@@ -18,10 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from demcal.case import load_case
-from demcal.checks import worst
-from demcal.diagnose import diagnose
-from demcal.errors import CaseError
-from demcal.runner import run_case
+from demcal.core.errors import CaseError
+from demcal.run.diagnose import diagnose
+from demcal.run.runner import run_case
+from demcal.scene.checks import worst
 
 STABILITY = Path(__file__).resolve().parent.parent / "cases" / "stability"
 

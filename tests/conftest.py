@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 from filelock import FileLock
 
-from demcal.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
-from demcal.result import RunResult
-from demcal.runner import run_case
+from demcal.run.result import RunResult
+from demcal.run.runner import run_case
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = ROOT / "cases"

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from demcal.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.calibration import CalibrationRequest, calibrate
 from demcal.case import Case, load_case
-from demcal.repose import MEASURE_VERSION, Frame
-from demcal.result import RollingFrictionValues, RunResult, Status, Versions
+from demcal.measure.repose import MEASURE_VERSION, Frame
+from demcal.run.result import RollingFrictionValues, RunResult, Status, Versions
 
 
 def fake_beta(case: Case) -> float:

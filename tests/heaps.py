@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from demcal.repose import Frame
+from demcal.measure.repose import Frame
 
 D = 0.010
 R = D / 2

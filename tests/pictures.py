@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib import image
 
-from demcal.render import BACK_COLOUR, FRONT_COLOUR
+from demcal.report.render import BACK_COLOUR, FRONT_COLOUR
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

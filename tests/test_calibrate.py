@@ -6,9 +6,9 @@ import zlib
 import numpy as np
 import pytest
 
-from demcal.calibrate import Ladder
+from demcal.calibrate.ladder import Ladder
+from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
 from demcal.case import Calibration
-from demcal.rungs import BudgetExhausted, Point, Stats
 
 
 class FakeBench:

@@ -4,7 +4,7 @@ import csv
 import json
 from pathlib import Path
 
-from demcal.journal import Journal
+from demcal.calibrate.journal import Journal
 
 
 def test_smoke_calibration_reaches_its_target(smoke_calibration):

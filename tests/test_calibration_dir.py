@@ -13,10 +13,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from demcal.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.journal import Journal
 from demcal.case import load_case
-from demcal.errors import DemcalError
-from demcal.journal import Journal
+from demcal.core.errors import DemcalError
 
 from .conftest import CASES, ROOT
 from .fake_calibration import fake_result, fake_run
@@ -74,8 +74,8 @@ def test_outputs_of_a_calibration(tmp_path: Path):
     ],
 )
 def test_wall_rules_never_push_a_wall_value_past_its_bound(rule, point, walls):
-    from demcal.evaluate import FrictionCase
-    from demcal.rungs import Point
+    from demcal.calibrate.evaluate import FrictionCase
+    from demcal.calibrate.rungs import Point
 
     base = load_case("thesis_spheres") if point[1] > 0.01 else CASE
     friction = FrictionCase(base.with_values({"calibration.wall_rule": rule}))
@@ -249,8 +249,8 @@ def test_a_second_calibration_of_the_same_folder_is_refused(tmp_path: Path):
 
 
 def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
-    from demcal.calibration import scene_warnings
-    from demcal.physics import flank_fit_points
+    from demcal.calibrate.calibration import scene_warnings
+    from demcal.physics.contact_mechanics import flank_fit_points
 
     # across the plate up to atan(2 H / W) = 38.7°: 0.7 of a 15 d run in 0.5 d bins
     assert flank_fit_points(0.12, 0.30, 30.0, 0.7, 0.005) == pytest.approx(21.0)
@@ -323,7 +323,7 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
 
 
 def test_journal_run_lines_are_typed_records(tmp_path: Path):
-    from demcal.errors import ReadError
+    from demcal.core.errors import ReadError
 
     out = tmp_path / "cal"
     calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run)

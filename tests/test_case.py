@@ -5,7 +5,7 @@ import pytest
 from demcal.case import Case, case_from_dict, load_case
 from demcal.case.overrides import apply_override
 from demcal.case.yaml_io import parse_yaml
-from demcal.errors import CaseError
+from demcal.core.errors import CaseError
 
 from .conftest import CASES, write
 

@@ -6,9 +6,9 @@ import pytest
 from typer.testing import CliRunner
 
 from demcal.case import case_from_dict
-from demcal.checks import check, max_overlap, post_run_checks, pre_run_checks, worst
 from demcal.cli import app
-from demcal.scene import plan_scene
+from demcal.scene.checks import check, max_overlap, post_run_checks, pre_run_checks, worst
+from demcal.scene.plan import plan_scene
 
 from .conftest import CASES
 

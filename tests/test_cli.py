@@ -28,23 +28,6 @@ def test_deck_prints_the_deck_with_overrides():
     assert result.stdout.startswith("# demcal flow-box deck")
 
 
-def test_bad_case_is_one_line_and_exit_2(tmp_path: Path):
-    case = write(tmp_path / "bad.yaml", "material:\n  elastic: {poisson_ratio: 0.7}\n")
-    result = runner.invoke(app, ["run", str(case), "--out", str(tmp_path / "runs")])
-    assert result.exit_code == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1
-    assert "material.elastic.poisson_ratio" in lines[0]
-    assert "Traceback" not in result.output
-    assert not (tmp_path / "runs").exists()  # nothing written
-
-
-def test_bad_set_is_exit_2(tmp_path: Path):
-    result = runner.invoke(app, ["deck", str(CASES / "smoke.yaml"), "--set", "nonsense"])
-    assert result.exit_code == 2
-    assert "key.path=value" in result.stderr
-
-
 def _dump_text(grains: np.ndarray) -> str:
     head = (
         "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n"

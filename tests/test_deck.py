@@ -7,11 +7,11 @@ from dataclasses import fields, is_dataclass
 import pytest
 
 from demcal.case import case_from_dict, load_case
-from demcal.deck import format_number, render_deck, render_run
-from demcal.fidelity import CAREFUL_SETTING
-from demcal.physics import STANDARD_GRAVITY_M_S2
-from demcal.scene import Scene, plan_scene
-from demcal.seeds import liggghts_seeds
+from demcal.physics.contact_mechanics import STANDARD_GRAVITY_M_S2
+from demcal.scene.deck import format_number, render_deck, render_run
+from demcal.scene.plan import Scene, plan_scene
+from demcal.scene.seeds import liggghts_seeds
+from demcal.studies.fidelity import CAREFUL_SETTING
 
 from .conftest import CASES
 
@@ -186,7 +186,7 @@ def test_real_glass_stiffness_gets_hard_particles():
 
 
 def test_packed_layer_holds_the_grains_at_the_pack_fraction():
-    from demcal.scene import PACK_FILL_FRACTION
+    from demcal.scene.plan import PACK_FILL_FRACTION
 
     scene = plan_scene(load_case(CASES / "glass_spheres.yaml", ["run.bed=pack"]))
     f = scene.fill_region
@@ -229,8 +229,8 @@ def test_heap_columns_tile_the_plate_and_the_thresholds_scale_with_the_grain():
 def test_the_calibration_bound_reaches_the_deck_as_the_liggghts_bound(shape, convention):
     # one radius converts both ways: the ladder's μr bound (LIGGGHTS 0.4, in the case's
     # convention) renders as 0.4 in the deck, for spheres and clumps alike
-    from demcal.evaluate import FrictionCase
-    from demcal.rungs import Point
+    from demcal.calibrate.evaluate import FrictionCase
+    from demcal.calibrate.rungs import Point
 
     rolling = {"convention": convention, "pp": 0.05 if convention != "length_m" else 0.05e-3,
                "pw": 0.1 if convention != "length_m" else 0.1e-3}  # fmt: skip

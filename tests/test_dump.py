@@ -3,8 +3,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from demcal.dump import parse_dump, read_dump, read_final_snapshot
-from demcal.errors import DumpError
+from demcal.core.errors import DumpError
+from demcal.measure.dump import parse_dump, read_dump, read_final_snapshot
 
 SNAPSHOT = """ITEM: TIMESTEP
 {step}

@@ -11,14 +11,14 @@ import pytest
 from distributed import LocalCluster
 from typer.testing import CliRunner
 
-from demcal import executor as executor_module
-from demcal.calibration import calibrate
+from demcal.calibrate.calibration import calibrate
+from demcal.calibrate.journal import Journal
 from demcal.case import load_case
 from demcal.cli import app
-from demcal.errors import DemcalError, SetupError
-from demcal.executor import DaskExecutor, LocalExecutor, make_executor
-from demcal.journal import Journal
-from demcal.runner import run_case
+from demcal.core.errors import DemcalError, SetupError
+from demcal.run import executor as executor_module
+from demcal.run.executor import DaskExecutor, LocalExecutor, make_executor
+from demcal.run.runner import run_case
 
 from .conftest import CASES
 from .fake_calibration import fake_result

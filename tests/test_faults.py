@@ -13,12 +13,12 @@ from pathlib import Path
 
 import pytest
 
-from demcal.atomic import write_json_atomic
+from demcal.calibrate.journal import Journal
 from demcal.case import load_case
-from demcal.errors import DemcalError, SetupError
-from demcal.journal import Journal
-from demcal.rundir import FINAL_DUMP, LOG_NAME, RESULT_NAME, RunDir
-from demcal.runner import run_case
+from demcal.core.atomic import write_json_atomic
+from demcal.core.errors import DemcalError, SetupError
+from demcal.run.rundir import FINAL_DUMP, LOG_NAME, RESULT_NAME, RunDir
+from demcal.run.runner import run_case
 
 from .conftest import CASES, ROOT
 
@@ -198,7 +198,7 @@ def test_full_disk_keeps_the_previous_result(tmp_path: Path, fake_liggghts, monk
             patch.setattr(os, "replace", no_room)
             write_json_atomic(target, data)
 
-    monkeypatch.setattr("demcal.rundir.write_json_atomic", full)
+    monkeypatch.setattr("demcal.run.rundir.write_json_atomic", full)
     with pytest.raises(SetupError, match="No space left on device"):
         run_case(case, tmp_path)
     assert path.read_text() == before

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from demcal.formatting import MISSING, cell
+from demcal.core.formatting import MISSING, cell
 
 
 @pytest.mark.parametrize("missing", [None, math.nan, math.inf, -math.inf, np.float64("nan")])

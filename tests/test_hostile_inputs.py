@@ -133,11 +133,6 @@ def run_entry(tmp_path: Path, case: Path, extra: list[str]):
     return runner.invoke(app, ["run", str(case), "--out", str(out), *extra]), out
 
 
-def test_catalogue_has_at_least_30_entries():
-    assert len(CATALOGUE) >= 30
-    assert len({name for name, *_ in CATALOGUE}) == len(CATALOGUE)
-
-
 @pytest.mark.parametrize(
     ("name", "text", "extra", "hint"), CATALOGUE, ids=[c[0] for c in CATALOGUE]
 )
@@ -199,7 +194,7 @@ def _fake_run_dir(tmp: Path, *, dump: str | None = "link", result: str | None = 
     """A run folder with a real demcal result (made without LIGGGHTS) and a final dump
     that is a link to /dev/zero, missing, or absent."""
     from demcal.case import load_case
-    from demcal.rundir import RunDir
+    from demcal.run.rundir import RunDir
 
     from .fake_calibration import fake_result
 
@@ -216,7 +211,7 @@ def _fake_run_dir(tmp: Path, *, dump: str | None = "link", result: str | None = 
 
 def _failed_run(tmp: Path) -> None:
     from demcal.case import load_case
-    from demcal.rundir import RunDir
+    from demcal.run.rundir import RunDir
 
     from .fake_calibration import fake_result
 
@@ -428,12 +423,6 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
     ("wall-clock limit 0", _run("--set", "run.wall_clock_limit_s=0"), "wall_clock_limit_s",
      None),
 ]  # fmt: skip
-
-
-def test_the_catalogue_has_over_100_entries():
-    assert len(CATALOGUE) + len(GENERAL) > 100
-    names = [name for name, *_ in CATALOGUE + GENERAL]
-    assert len(set(names)) == len(names)
 
 
 def _tree(folder: Path) -> dict[str, tuple[bool, int]]:

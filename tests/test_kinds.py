@@ -5,11 +5,15 @@ import math
 import pytest
 
 from demcal.case import case_from_dict
-from demcal.deck import render_deck
-from demcal.errors import CaseError
-from demcal.grain import normal_size_classes
-from demcal.physics import cohesion_energy_density, effective_youngs_modulus, jkr_pull_off_force
-from demcal.scene import plan_scene
+from demcal.core.errors import CaseError
+from demcal.physics.contact_mechanics import (
+    cohesion_energy_density,
+    effective_youngs_modulus,
+    jkr_pull_off_force,
+)
+from demcal.scene.deck import render_deck
+from demcal.scene.grain import normal_size_classes
+from demcal.scene.plan import plan_scene
 
 COHESIVE = {"cohesion": {"surface_energy_j_m2": {"pp": 0.15, "pw": 0.01}}}
 
@@ -157,7 +161,7 @@ def test_fixed_end_time_deck():
 
 
 def test_fixed_end_knob_of_the_fidelity_study():
-    from demcal.fidelity import knob_case
+    from demcal.studies.fidelity import knob_case
 
     base = case_from_dict({})
     case = knob_case(base, "fixed_end_s", 7)

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 from demcal.case import load_case
-from demcal.profile import Profile
-from demcal.reuse import reusable_for
-from demcal.rundir import FINAL_DUMP, RESULT_NAME, RunDir, run_key
-from demcal.runner import run_case
+from demcal.run.profile import Profile
+from demcal.run.reuse import reusable_for
+from demcal.run.rundir import FINAL_DUMP, RESULT_NAME, RunDir, run_key
+from demcal.run.runner import run_case
 
 from .conftest import CASES
 
@@ -71,8 +71,8 @@ def test_finished_run_is_reused(smoke_run):
 
 
 def test_another_seed_is_another_run_directory(smoke_run):
-    from demcal.deck import render_run
-    from demcal.scene import plan_scene
+    from demcal.scene.deck import render_run
+    from demcal.scene.plan import plan_scene
 
     other = load_case(CASES / "smoke.yaml", ["run.seed=2"])
     assert run_key(render_run(plan_scene(other)))[:12] != Path(smoke_run.run_dir).name
@@ -111,7 +111,7 @@ def test_too_short_a_run_is_not_settled(tmp_path: Path):
     assert again.cached and again.status == "not_settled"
     assert again.message == result.message
     # asked for in another reading, the same deck's failure is not reused (run_case runs
-    # it again): a failure answers only the reading it was judged in (demcal.reuse)
+    # it again): a failure answers only the reading it was judged in (demcal.run.reuse)
     chord = load_case(CASES / "smoke.yaml", ["run.max_time_s=1.4", "measure.method=chord"])
     assert reusable_for(result, case) and not reusable_for(result, chord)
 

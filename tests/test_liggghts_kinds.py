@@ -11,11 +11,11 @@ from typer.testing import CliRunner
 
 from demcal.case import load_case
 from demcal.cli import app
-from demcal.dump import read_final_snapshot
-from demcal.export import export_run
-from demcal.render import render_heap
-from demcal.rundir import RunDir
-from demcal.runner import run_case
+from demcal.measure.dump import read_final_snapshot
+from demcal.report.export import export_run
+from demcal.report.render import render_heap
+from demcal.run.rundir import RunDir
+from demcal.run.runner import run_case
 
 from .conftest import CASES
 from .pictures import picture_stats
@@ -155,7 +155,7 @@ run             3000
 
 
 def test_a_material_card_pastes_into_a_plain_deck(tmp_path: Path):
-    from demcal.calibration import CalibrationRequest, calibrate
+    from demcal.calibrate.calibration import CalibrationRequest, calibrate
     from tests.fake_calibration import fake_run
 
     # the calibration machinery writes the card (its measurements stand in: the card is

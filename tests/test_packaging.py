@@ -26,10 +26,10 @@ def test_installed_layout_renders_the_reference_deck(tmp_path: Path):
     shutil.copytree(ROOT / "templates", site / "demcal" / "templates")
     shutil.copytree(ROOT / "cases", site / "demcal" / "cases")
     code = (
-        "from demcal.paths import package_data_dir as d\n"
+        "from demcal.core.paths import package_data_dir as d\n"
         "from demcal.case import load_case\n"
-        "from demcal.scene import plan_scene\n"
-        "from demcal.deck import render_deck\n"
+        "from demcal.scene.plan import plan_scene\n"
+        "from demcal.scene.deck import render_deck\n"
         f"assert str(d('templates')).startswith({str(site)!r})\n"
         "print(render_deck(plan_scene(load_case(d('cases') / 'glass_spheres.yaml'))))\n"
     )

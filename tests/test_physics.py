@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from demcal.physics import (
+from demcal.physics.contact_mechanics import (
     effective_radius,
     hertz_contact_time,
     liggghts_rolling_friction,
@@ -14,7 +14,7 @@ from demcal.physics import (
 
 
 def test_rayleigh_time_of_reference_sphere_matches_thesis():
-    # flowbox.md "Time step": T_R = 9.31e-5 s, Δt = 20 % = 1.86e-5 s (10 mm glass).
+    # docs/flowbox.md "Time step": T_R = 9.31e-5 s, Δt = 20 % = 1.86e-5 s (10 mm glass).
     t_r = rayleigh_time_step(0.005, 2500.0, 8.31e7, 0.3)
     assert t_r == pytest.approx(9.31e-5, rel=2e-3)
     assert 0.2 * t_r == pytest.approx(1.86e-5, rel=2e-3)
@@ -27,7 +27,7 @@ def test_rayleigh_time_scales_with_radius_and_stiffness():
 
 
 def test_youngs_modulus_of_reference_glass():
-    # flowbox.md: E = 2 G (1 + ν) = 2.16e8 Pa for G = 8.31e7 Pa, ν = 0.3.
+    # docs/flowbox.md: E = 2 G (1 + ν) = 2.16e8 Pa for G = 8.31e7 Pa, ν = 0.3.
     assert youngs_modulus_from_shear(8.31e7, 0.3) == pytest.approx(2.16e8, rel=1e-3)
     assert shear_modulus_from_youngs(youngs_modulus_from_shear(8.31e7, 0.3), 0.3) == (
         pytest.approx(8.31e7)
@@ -35,7 +35,7 @@ def test_youngs_modulus_of_reference_glass():
 
 
 def test_rolling_friction_length_to_liggghts_coefficient():
-    # flowbox.md: 0.05 mm pp → 0.02 (R* = R/2), 0.1 mm pw → 0.02 (R* = R).
+    # docs/flowbox.md: 0.05 mm pp → 0.02 (R* = R/2), 0.1 mm pw → 0.02 (R* = R).
     r = 0.005
     assert liggghts_rolling_friction(0.05e-3, "length_m", r, r) == pytest.approx(0.02)
     assert liggghts_rolling_friction(0.1e-3, "length_m", r, math.inf) == pytest.approx(0.02)

@@ -11,13 +11,13 @@ import pyvista as pv
 from typer.testing import CliRunner
 
 from demcal.cli import app
-from demcal.dump import read_dump, read_final_snapshot
-from demcal.errors import DemcalError
-from demcal.export import export_run
-from demcal.render import render_heap
-from demcal.report_html import write_report
-from demcal.rundir import RunDir, load_run
-from demcal.scene import plan_scene
+from demcal.core.errors import DemcalError
+from demcal.measure.dump import read_dump, read_final_snapshot
+from demcal.report.export import export_run
+from demcal.report.html import write_report
+from demcal.report.render import render_heap
+from demcal.run.rundir import RunDir, load_run
+from demcal.scene.plan import plan_scene
 
 from .conftest import CASES
 from .pictures import BACK_BLUE, FRONT_RED, Page, count_near, picture_stats
@@ -173,12 +173,12 @@ def test_report_refuses_a_folder_it_does_not_know(tmp_path: Path):
 def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(
     smoke_run, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ):
-    import demcal.render
+    import demcal.report.render
 
     def broken(*_args, **_kwargs):
         raise DemcalError("pictures and VTK export need pyvista (no module named 'vtk')")
 
-    monkeypatch.setattr(demcal.render, "render_heap", broken)
+    monkeypatch.setattr(demcal.report.render, "render_heap", broken)
     # a copy of the finished run with no heap picture yet, so that one must be drawn
     runs = tmp_path / "runs"
     copy = shutil.copytree(smoke_run.run_dir, runs / Path(smoke_run.run_dir).name)
@@ -195,7 +195,7 @@ def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(
 def test_a_cached_run_keeps_the_pictures_drawn_after_its_result(
     smoke_run, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ):
-    import demcal.render
+    import demcal.report.render
 
     runs = tmp_path / "runs"
     copy = shutil.copytree(smoke_run.run_dir, runs / Path(smoke_run.run_dir).name)
@@ -206,14 +206,14 @@ def test_a_cached_run_keeps_the_pictures_drawn_after_its_result(
     def must_not_draw(*_args, **_kwargs):
         raise AssertionError("a picture newer than the result was drawn again")
 
-    monkeypatch.setattr(demcal.render, "render_heap", must_not_draw)
-    monkeypatch.setattr(demcal.render, "plot_profiles", must_not_draw)
+    monkeypatch.setattr(demcal.report.render, "render_heap", must_not_draw)
+    monkeypatch.setattr(demcal.report.render, "plot_profiles", must_not_draw)
     again = CliRunner().invoke(app, ["run", str(CASES / "smoke.yaml"), "--out", str(runs)])
     assert again.exit_code == 0, again.output
     assert f"heap picture {copy / 'heap.png'}" in again.stdout
     # read in another reading (not written back), the profiles are drawn for it
     drawn: list[str] = []
-    monkeypatch.setattr(demcal.render, "plot_profiles",
+    monkeypatch.setattr(demcal.report.render, "plot_profiles",
                         lambda heap, path, title: drawn.append(heap.reading.method))  # fmt: skip
     chord = ["run", str(CASES / "smoke.yaml"), "--out", str(runs), "--set", "measure.method=chord"]
     assert CliRunner().invoke(app, chord).exit_code == 0
@@ -231,8 +231,8 @@ def test_a_cached_run_keeps_the_pictures_drawn_after_its_result(
 def test_a_pile_with_no_heap_is_framed_by_its_highest_grain():
     import pandas as pd
 
-    from demcal.dump import Snapshot
-    from demcal.render import pile_top_m
+    from demcal.measure.dump import Snapshot
+    from demcal.report.render import pile_top_m
 
     atoms = pd.DataFrame({"x": [0.0, 0.1], "y": [0.02, 0.02], "z": [0.005, 0.124],
                           "radius": [0.005, 0.005]})  # fmt: skip

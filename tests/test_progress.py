@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-import demcal.evaluate
-from demcal.calibration import CalibrationRequest, calibrate
+import demcal.calibrate.evaluate
+from demcal.calibrate.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
 
 from .conftest import CASES, ROOT
@@ -48,7 +48,9 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
     said: list[tuple[float, str]] = []
     calls = []
     # a heartbeat every 1 s instead of 4 s, and half the gap allowed (2.5 s)
-    monkeypatch.setattr(demcal.evaluate, "HEARTBEAT_S", demcal.evaluate.HEARTBEAT_S / 4)
+    monkeypatch.setattr(
+        demcal.calibrate.evaluate, "HEARTBEAT_S", demcal.calibrate.evaluate.HEARTBEAT_S / 4
+    )
     max_gap_s = MAX_GAP_S / 2
 
     def slow(case):  # the first run takes 3 s, past the gap: a heartbeat must speak

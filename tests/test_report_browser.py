@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from demcal.report_html import write_report
+from demcal.report.html import write_report
 
 CHROMIUM = shutil.which("chromium")
 # The left bar of every section heading (templates/report.html.j2), as sRGB.

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from demcal.errors import MeasureError
-from demcal.repose import Reading, four_sided_mean, free_surface_profile, measure_heap
+from demcal.core.errors import MeasureError
+from demcal.measure.repose import Reading, four_sided_mean, free_surface_profile, measure_heap
 
 from .conftest import REFERENCE
 from .heaps import FRAME, R, heap_surface, two_wall_heap

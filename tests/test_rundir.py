@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from demcal.case import load_case
-from demcal.errors import ReadError
-from demcal.result import RESULT_SCHEMA_VERSION, stored_checksum
-from demcal.rundir import RunDir, finished_runs
+from demcal.core.errors import ReadError
+from demcal.run.result import RESULT_SCHEMA_VERSION, stored_checksum
+from demcal.run.rundir import RunDir, finished_runs
 
 from .conftest import CASES, ROOT
 from .fake_calibration import fake_result
@@ -98,11 +98,11 @@ def _library_files() -> list[Path]:
 
 
 def test_modules_stay_small():
-    """DESIGN: no module over 400 lines, the runner at most 200, a CLI file at most 150."""
+    """No module over 400 lines, the runner at most 200, a CLI file at most 150."""
     lengths = {p.relative_to(LIBRARY).as_posix(): len(p.read_text().splitlines())
                for p in _library_files()}  # fmt: skip
     assert {name: n for name, n in lengths.items() if n > 400} == {}
-    assert lengths["runner.py"] <= 200
+    assert lengths["run/runner.py"] <= 200
     assert {name: n for name, n in lengths.items() if name.startswith("cli/") and n > 150} == {}
 
 
@@ -110,9 +110,11 @@ def test_only_rundir_opens_a_runs_result_json():
     """The calibration folder's own summary (also result.json) is the one other file of
     that name; every other mention is a message or a docstring."""
     opened = re.compile(r"(RESULT_NAME|\"result\.json\")\s*\)|/\s*RESULT_NAME|/ \"result\.json\"")
-    users = {p.name for p in _library_files() if opened.search(p.read_text())}
-    assert users <= {"rundir.py", "calibration.py", "report_html.py"}
-    for name in ("calibration.py", "report_html.py"):  # only the calibration's summary
+    users = {
+        p.relative_to(LIBRARY).as_posix() for p in _library_files() if opened.search(p.read_text())
+    }
+    assert users <= {"run/rundir.py", "calibrate/calibration.py", "report/html.py"}
+    for name in ("calibrate/calibration.py", "report/html.py"):  # only the calibration's summary
         text = (LIBRARY / name).read_text()
         assert "RESULT_NAME" not in text and "RunResult.model_validate" not in text
 

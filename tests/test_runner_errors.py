@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 
 from demcal.case import case_from_dict, load_case
-from demcal.errors import SetupError
-from demcal.profile import Profile, load_profile
-from demcal.rundir import RESULT_NAME, RunDir
-from demcal.runner import run_case
+from demcal.core.errors import SetupError
+from demcal.run.profile import Profile, load_profile
+from demcal.run.rundir import RESULT_NAME, RunDir
+from demcal.run.runner import run_case
 
 from .conftest import CASES
 

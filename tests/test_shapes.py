@@ -6,7 +6,7 @@ import pytest
 from typer.testing import CliRunner
 
 from demcal.cli import app
-from demcal.shapes import (
+from demcal.physics.shapes import (
     SHAPES,
     Sphere,
     bounding_diameter,

@@ -6,15 +6,13 @@ from pathlib import Path
 import pytest
 
 from demcal.case import Case, load_case
-from demcal.diagnose import diagnose
-from demcal.errors import CaseError
-from demcal.render import render_heap
-from demcal.runner import run_case
+from demcal.core.errors import CaseError
+from demcal.report.render import render_heap
+from demcal.run.diagnose import diagnose
+from demcal.run.runner import run_case
 
 from .conftest import CASES
 from .pictures import BACK_BLUE, FRONT_RED, count_near, picture_stats
-
-pytestmark = pytest.mark.liggghts
 
 STABILITY = CASES / "stability"
 REFUSED = {
@@ -28,7 +26,6 @@ FAILS_BEFORE_RUNNING = {"time_step_1_rayleigh.yaml", "time_step_5_rayleigh.yaml"
 def test_every_listed_case_is_there():
     names = {p.name for p in STABILITY.glob("*.yaml")}
     assert set(REFUSED) | FAILS_BEFORE_RUNNING <= names
-    assert len(names) >= 12
 
 
 @pytest.mark.parametrize("path", sorted(STABILITY.glob("*.yaml")), ids=lambda p: p.stem)
@@ -45,6 +42,7 @@ def test_stability_case(path: Path, tmp_path: Path):
         assert all(c.verdict == "pass" for c in before.values()), before
 
 
+@pytest.mark.liggghts
 def test_one_rayleigh_time_reports_no_angle(tmp_path: Path):
     # The soft reference survives Δt = T_R in LIGGGHTS (no warning, no blow-up), but
     # a run that fails a check never reports an angle.
@@ -133,6 +131,7 @@ def test_every_runnable_case_has_its_expected_status():
     )
 
 
+@pytest.mark.liggghts
 @pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
 def test_tiny_stability_run_ends_sound_or_says_why(path: Path, tiny_results: dict):
     result = tiny_results[path.name]

@@ -3,10 +3,10 @@
 import pytest
 
 from demcal.case import case_from_dict
-from demcal.launch import Execution
-from demcal.logscan import scan_log
-from demcal.scene import plan_scene
-from demcal.status import decide_status
+from demcal.run.launch import Execution
+from demcal.run.logscan import scan_log
+from demcal.run.status import decide_status
+from demcal.scene.plan import plan_scene
 
 SCENE = plan_scene(case_from_dict({"particles": {"count": 200}}))
 

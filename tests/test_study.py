@@ -8,11 +8,11 @@ from typer.testing import CliRunner
 from demcal.case import load_case
 from demcal.case.overrides import parse_vary
 from demcal.cli import app
-from demcal.errors import CaseError
-from demcal.executor import LocalExecutor
-from demcal.report_html import write_report
-from demcal.study import make_points
-from demcal.sweep import sweep
+from demcal.core.errors import CaseError
+from demcal.report.html import write_report
+from demcal.run.executor import LocalExecutor
+from demcal.studies.study import make_points
+from demcal.studies.sweep import sweep
 
 from .conftest import CASES
 from .fake_calibration import fake_result
@@ -77,7 +77,7 @@ def _fake(beta_by_dt):
 
 
 def test_fidelity_arithmetic_and_the_cheapest_setting():
-    from demcal.fidelity import cheapest_within_scatter, fidelity
+    from demcal.studies.fidelity import cheapest_within_scatter, fidelity
 
     knobs = {"run.time_step_fraction": ([0.1, 0.2, 0.4], 0.1)}
     # the case as given runs at 0.4: the default row is judged like any other

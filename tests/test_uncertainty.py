@@ -6,14 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from demcal import measurement
 from demcal.case import load_case
-from demcal.errors import MeasureError
-from demcal.repose import MEASURE_VERSION, Reading, compare_readings, measure_heap
-from demcal.reuse import as_read_by
-from demcal.runner import run_case
-from demcal.scene import plan_scene
-from demcal.uncertainty import beta_error
+from demcal.core.errors import MeasureError
+from demcal.measure import measurement
+from demcal.measure.repose import MEASURE_VERSION, Reading, compare_readings, measure_heap
+from demcal.measure.uncertainty import beta_error
+from demcal.run.reuse import as_read_by
+from demcal.run.runner import run_case
+from demcal.scene.plan import plan_scene
 
 from .conftest import CASES
 from .heaps import FRAME, R, heap_surface, noisy_surface_grains
@@ -112,12 +112,11 @@ def test_a_run_measured_by_older_rules_is_measured_again(smoke_run, monkeypatch)
     assert "did not flow off" in refused.message
 
 
-def test_the_scatter_near_a_steep_target_is_its_own():
-    from demcal.uncertainty import near_target, seed_scatter
+def test_too_few_pairs_near_the_target_fall_back_to_every_pair():
+    # (that the pairs near a steep target set its σ is tested on the ladder, in
+    # test_calibrate.py::test_a_steep_target_is_judged_with_the_scatter_near_it)
+    from demcal.measure.uncertainty import near_target
 
     shallow = [(29.5, 30.0, 30.5)] * 5  # sd 0.5°, 10 dof, far below the target
-    steep = [(45.0, 47.0, 49.0), (46.0, 48.0, 50.0)]  # sd 2°, 4 dof, near 48°
-    assert seed_scatter(near_target(shallow + steep, 48.0)) == pytest.approx(2.0)
-    assert seed_scatter(shallow + steep) < 1.2  # pooled over all, the steep noise is hidden
-    # too few degrees of freedom near the target: every pair
-    assert near_target(shallow + steep[:1], 48.0) == shallow + steep[:1]
+    steep = [(45.0, 47.0, 49.0)]  # sd 2°, only 2 dof near 48°
+    assert near_target(shallow + steep, 48.0) == shallow + steep

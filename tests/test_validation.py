@@ -7,11 +7,12 @@ from pathlib import Path
 import pytest
 
 from demcal.case import Case, load_case
-from demcal.deck import render_deck
-from demcal.result import ReadingAngles, RunResult
-from demcal.scene import plan_scene
-from demcal.validation import MODELS, ZHOU_SWEEPS, ValidationRequest, plan, validate
-from demcal.validation_tables import (
+from demcal.run.result import ReadingAngles, RunResult
+from demcal.scene.deck import render_deck
+from demcal.scene.plan import plan_scene
+from demcal.studies.published import ZHOU_SWEEPS
+from demcal.studies.validation import MODELS, ValidationRequest, plan, validate
+from demcal.studies.validation_tables import (
     CHORD,
     FIT,
     Magnitude,

@@ -12,16 +12,28 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cache
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-from demcal.case.sections import Particles
-from demcal.physics import rayleigh_time_step
-from demcal.shapes import LIBRARY_ENVELOPE_M, SHAPES, GrainShape, Sphere, clump_geometry
+from demcal.case.sections import Geometry, Material, Particles, Run
+from demcal.physics.contact_mechanics import rayleigh_time_step
+from demcal.physics.shapes import LIBRARY_ENVELOPE_M, SHAPES, GrainShape, Sphere, clump_geometry
 
-if TYPE_CHECKING:
-    from demcal.case.model import Case
+
+class CostedCase(Protocol):
+    """The sections of a `demcal.case.Case` a run's cost depends on (a protocol, so that
+    the case's validator can price itself without an import circle)."""
+
+    @property
+    def particles(self) -> Particles: ...
+    @property
+    def material(self) -> Material: ...
+    @property
+    def geometry(self) -> Geometry: ...
+    @property
+    def run(self) -> Run: ...
+
 
 MAX_GRAINS = 200_000
 CPU_S_PER_GRAIN_STEP = 7.5e-8
@@ -84,7 +96,7 @@ MAX_CPU_HOURS = 10.0
 MAX_MEMORY_GB = 16.0
 
 
-def run_cost(case: Case) -> RunCost:
+def run_cost(case: CostedCase) -> RunCost:
     """Steps, CPU-hours and memory of one run up to ``run.max_time_s``. The time step
     follows the smallest sphere (of a clump, or of the size distribution's ±3σ)."""
     p, e = case.particles, case.material.elastic
@@ -107,7 +119,7 @@ LEAST_HEAP_HEIGHT_D = 2.0
 HEAP_PACKING = 0.6
 
 
-def least_heap_grains(case: Case) -> int:
+def least_heap_grains(case: CostedCase) -> int:
     """The fewest grains that can leave a measurable heap: a wedge LEAST_HEAP_HEIGHT_D
     high across the plate and the box's thickness, at HEAP_PACKING."""
     g, d = case.geometry, case.particles.diameter_m

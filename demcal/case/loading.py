@@ -10,14 +10,14 @@ from typing import Any
 from demcal.case.model import Case, case_from_dict
 from demcal.case.overrides import apply_override
 from demcal.case.yaml_io import parse_yaml
-from demcal.errors import CaseError
-from demcal.inputs import MAX_CASE_BYTES, read_text
-from demcal.paths import package_data_dir
+from demcal.core.errors import CaseError
+from demcal.core.inputs import MAX_CASE_BYTES, read_text
+from demcal.core.paths import package_data_dir
 
 
 def read_case_data(path: str | Path) -> dict[str, Any]:
     """Read a case file into a plain mapping (not yet validated), through the guarded
-    door (`demcal.inputs`: a regular file of at most MAX_CASE_BYTES, UTF-8)."""
+    door (`demcal.core.inputs`: a regular file of at most MAX_CASE_BYTES, UTF-8)."""
     path = Path(path)
     text = read_text(path, "case file", MAX_CASE_BYTES, CaseError)
     data = parse_yaml(text, str(path))

@@ -24,7 +24,7 @@ from demcal.case.sections import (
     Run,
     _Strict,
 )
-from demcal.errors import CaseError
+from demcal.core.errors import CaseError
 
 # Random close packing of monodisperse spheres.
 RANDOM_CLOSE_PACKING = 0.64

@@ -8,7 +8,7 @@ import re
 from typing import Any
 
 from demcal.case.yaml_io import parse_yaml
-from demcal.errors import CaseError
+from demcal.core.errors import CaseError
 
 _KEY_PATH = re.compile(r"^[a-z_][a-z0-9_]*(\.[a-z_][a-z0-9_]*)*$")
 # The deepest key of a case is four names deep (material.cohesion.surface_energy_j_m2.pp).

@@ -7,7 +7,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from demcal.physics import ROLLING_FRICTION_CONVENTIONS
+from demcal.physics.contact_mechanics import ROLLING_FRICTION_CONVENTIONS
 
 RollingModel = Literal["epsd2", "cdt", "epsd", "epsd3"]
 # The models that add a viscous rolling dashpot (coefficientRollingViscousDamping).
@@ -40,9 +40,9 @@ class ViscousDamping(_Strict):
 class RollingFriction(_Strict):
     """Rolling friction μr in the stated convention, and the LIGGGHTS model that applies it.
 
-    ``convention`` (see `demcal.physics.rolling_friction_factor`): ``length_m``, a length
-    in metres (Zhou 2002); ``liggghts``, LIGGGHTS' own coefficient; ``edem_rvd``, EDEM's
-    RVD coefficient (the thesis: unchanged); ``edem_standard``, EDEM's standard
+    ``convention`` (see `demcal.physics.contact_mechanics.rolling_friction_factor`):
+    ``length_m``, a length in metres (Zhou 2002); ``liggghts``, LIGGGHTS' own coefficient;
+    ``edem_rvd``, EDEM's RVD coefficient (the thesis: unchanged); ``edem_standard``, EDEM's standard
     coefficient (× R_i / R*).
 
     ``model``: ``epsd2`` (elastic-plastic spring, torque capped at μr R* F_n, no

@@ -14,7 +14,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from demcal.case.rolling import RollingFriction
-from demcal.physics import youngs_modulus_from_shear
+from demcal.physics.contact_mechanics import youngs_modulus_from_shear
 
 # LIGGGHTS 3.8 refuses a Young's modulus below 5e6 Pa in SI units (it would make
 # the soft-sphere overlap too large for its neighbour lists).
@@ -194,7 +194,7 @@ class Material(_Strict):
 
 
 class Geometry(_Strict):
-    """The flow box in particle diameters d (flowbox.md).
+    """The flow box in particle diameters d (docs/flowbox.md).
 
     The two gates are the outlets left beside the plate, each
     (box_length_d − plate_width_d) / 2 wide.
@@ -232,7 +232,7 @@ class Geometry(_Strict):
 
 
 class Rest(_Strict):
-    """When the heap counts as at rest (flowbox.md, 'Procedure').
+    """When the heap counts as at rest (docs/flowbox.md, 'Procedure').
 
     ``heap`` (the default): the heap has stopped changing. The count of grains on the
     plate and the counts in columns ``column_width_d`` wide across the plate (the
@@ -318,7 +318,7 @@ class Run(_Strict):
 
 
 class Measure(_Strict):
-    """How a flank angle is read (flowbox.md, 'The reading changes the number').
+    """How a flank angle is read (docs/flowbox.md, 'The reading changes the number').
 
     ``fit``: least squares over the free-surface points whose height above the plate
     lies in ``band`` (fractions of the heap height), which leaves out the toe shoulder
@@ -380,7 +380,7 @@ class Calibration(_Strict):
     # change a run's trajectory, so false keeps every run on mpi_ranks: the same
     # answer whatever --jobs or the executor.
     spread_lone_runs: bool = True
-    # Once the run cache knows the material, the surrogate (demcal.valley) places the
+    # Once the run cache knows the material, the surrogate (demcal.calibrate.valley) places the
     # ladder's start and aims its rungs and refinements; false: the blind ladder from
     # the case's own pair, whose answer does not depend on what else the cache holds.
     surrogate: bool = True

@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from demcal.errors import CaseError
+from demcal.core.errors import CaseError
 
 # Longest key path and value text a --set or a case may nest or hold.
 MAX_DEPTH = 32

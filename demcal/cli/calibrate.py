@@ -62,10 +62,10 @@ def calibrate_command(
     as_json: JsonOption = False,
 ) -> None:
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
-    from demcal.calibrate_many import calibrate_targets
-    from demcal.calibration import CalibrationRequest, calibrate
-    from demcal.executor import executor_kind
-    from demcal.targets import resolve_targets
+    from demcal.calibrate.calibration import CalibrationRequest, calibrate
+    from demcal.calibrate.many import calibrate_targets
+    from demcal.calibrate.targets import resolve_targets
+    from demcal.run.executor import executor_kind
 
     with user_errors():
         settings = {

@@ -13,8 +13,8 @@ import typer
 from rich.console import Console
 
 from demcal.case import Case, load_case
-from demcal.errors import DemcalError, RunInterrupted
-from demcal.launch import stop_all_runs
+from demcal.core.errors import DemcalError, RunInterrupted
+from demcal.run.launch import stop_all_runs
 
 out = Console()
 err = Console(stderr=True)

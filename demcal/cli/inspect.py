@@ -11,10 +11,10 @@ import typer
 from rich.table import Table
 
 from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
-from demcal.errors import SetupError
+from demcal.core.errors import SetupError
 
 if TYPE_CHECKING:
-    from demcal.checks import Check
+    from demcal.scene.checks import Check
 
 
 def measure(
@@ -33,12 +33,12 @@ def measure(
     """Measure the four-sided angle of repose of a dumped heap."""
     from demcal.case import load_case
     from demcal.cli.show import print_angles
-    from demcal.dump import read_final_snapshot
-    from demcal.measurement import bodies, check_fits, frame_of, reading_of, spheres
-    from demcal.output_paths import output_file
-    from demcal.render import plot_profiles
-    from demcal.repose import ANGLE_KEYS, Frame, measure_heap
-    from demcal.scene import plan_scene
+    from demcal.core.output_paths import output_file
+    from demcal.measure.dump import read_final_snapshot
+    from demcal.measure.measurement import bodies, check_fits, frame_of, reading_of, spheres
+    from demcal.measure.repose import ANGLE_KEYS, Frame, measure_heap
+    from demcal.report.render import plot_profiles
+    from demcal.scene.plan import plan_scene
 
     with user_errors():
         if plot is not None:
@@ -69,8 +69,8 @@ def measure(
 
 def deck(case_path: CasePath = None, sets: SetOption = None) -> None:
     """Print the rendered LIGGGHTS deck of a case (nothing is run)."""
-    from demcal.deck import render_deck
-    from demcal.scene import plan_scene
+    from demcal.scene.deck import render_deck
+    from demcal.scene.plan import plan_scene
 
     with user_errors():
         text = render_deck(plan_scene(cli_case(case_path, sets)))
@@ -86,8 +86,8 @@ def check(
     as_json: JsonOption = False,
 ) -> None:
     """Numerical checks of a case, and of its finished run if it has one; exit 1 on a fail."""
-    from demcal.checks import worst
-    from demcal.diagnose import diagnose
+    from demcal.run.diagnose import diagnose
+    from demcal.scene.checks import worst
 
     with user_errors():
         diagnosis = diagnose(cli_case(case_path, sets), out_dir)

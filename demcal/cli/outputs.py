@@ -20,7 +20,7 @@ def render(
     ] = None,
 ) -> None:
     """Draw a run's final heap with its fitted flanks and four angles (off-screen)."""
-    from demcal.render import render_heap
+    from demcal.report.render import render_heap
 
     with user_errors():
         path = render_heap(run_dir, out_png)
@@ -34,7 +34,7 @@ def export(
     ] = None,
 ) -> None:
     """Write a run's grains (final state and any time series) and box as VTK for ParaView."""
-    from demcal.export import export_run
+    from demcal.report.export import export_run
 
     with user_errors():
         paths = export_run(run_dir, out_dir)
@@ -53,7 +53,7 @@ def report(
     ] = None,
 ) -> None:
     """One self-contained HTML page of a run, a calibration or a study."""
-    from demcal.report_html import write_report
+    from demcal.report.html import write_report
 
     with user_errors():
         path = write_report(folder, out_html)
@@ -62,7 +62,7 @@ def report(
 
 def shapes(as_json: JsonOption = False) -> None:
     """List the particle-shape library against the thesis's Tables 4.14–4.16."""
-    from demcal.shapes import shape_table
+    from demcal.physics.shapes import shape_table
 
     rows = shape_table()
     if as_json:

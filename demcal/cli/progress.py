@@ -12,7 +12,7 @@ from datetime import datetime
 from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
 from demcal.cli.common import err, say
-from demcal.launch import RunProgress
+from demcal.run.launch import RunProgress
 
 # A plain progress line at least this often (wall seconds), LIGGGHTS' output or not.
 HEARTBEAT_S = 3.5

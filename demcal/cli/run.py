@@ -14,7 +14,7 @@ from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, us
 
 if TYPE_CHECKING:
     from demcal.case import Case
-    from demcal.result import RunResult
+    from demcal.run.result import RunResult
 
 
 def run(
@@ -41,9 +41,9 @@ def run(
     # the library is imported here, not at the top, so that `demcal --help` and the other
     # commands do not wait for what only a run needs
     from demcal.cli.progress import run_progress
-    from demcal.profile import check_cores
-    from demcal.render import run_pictures
-    from demcal.runner import run_case
+    from demcal.report.render import run_pictures
+    from demcal.run.profile import check_cores
+    from demcal.run.runner import run_case
 
     with user_errors():
         case = cli_case(case_path, sets, {"run.seed": seed, "mpi_ranks": np})

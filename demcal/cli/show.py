@@ -7,9 +7,9 @@ from collections.abc import Mapping
 from rich.table import Table
 
 from demcal.cli.common import out
-from demcal.formatting import cell
-from demcal.repose import Reading
-from demcal.result import ReadingAngles
+from demcal.core.formatting import cell
+from demcal.measure.repose import Reading
+from demcal.run.result import ReadingAngles
 
 
 def print_angles(

@@ -24,7 +24,7 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
-from demcal.formatting import cell
+from demcal.core.formatting import cell
 
 study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
 OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (default studies/…).")]
@@ -46,8 +46,8 @@ def sweep_command(
     as_json: JsonOption = False,
 ) -> None:
     """One-factor sweeps: β (mean ± stderr over seeds) for each value of each key."""
-    from demcal.executor import executor_kind
-    from demcal.sweep import SweepRequest, run_sweep
+    from demcal.run.executor import executor_kind
+    from demcal.studies.sweep import SweepRequest, run_sweep
 
     with user_errors():
         request = SweepRequest(
@@ -100,8 +100,8 @@ def fidelity_command(
     as_json: JsonOption = False,
 ) -> None:
     """Error in β against run time for each knob, around the most careful setting."""
-    from demcal.executor import executor_kind
-    from demcal.fidelity import FidelityRequest, run_fidelity
+    from demcal.run.executor import executor_kind
+    from demcal.studies.fidelity import FidelityRequest, run_fidelity
 
     with user_errors():
         knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob or [])}
@@ -137,8 +137,8 @@ def validate_command(
     """demcal against the thesis and Zhou (2002), each in its own reading: the rolling
     models, Forma 1-4, Zhou's trends in magnitude, why the numbers differ, and the
     thesis calibrated in LIGGGHTS terms, written to DOCS/validation.md."""
-    from demcal.study import StudyRuns
-    from demcal.validation import ValidationRequest, validate
+    from demcal.studies.study import StudyRuns
+    from demcal.studies.validation import ValidationRequest, validate
 
     with user_errors():
         request = ValidationRequest(

@@ -1,0 +1,48 @@
+"""The runs of a calibration's material in the run cache, as the surrogate's samples:
+reading the cache is the calibration's job, so that `demcal.calibrate.valley` stays a
+pure model of samples."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from demcal.calibrate.evaluate import FrictionCase
+from demcal.calibrate.rungs import Point
+from demcal.calibrate.valley import Sample
+from demcal.case import Case
+from demcal.measure.measurement import reading_of
+from demcal.measure.repose import reading_name
+from demcal.run.result import RunResult
+
+
+def _material(case: Case) -> dict[str, Any]:
+    """A case without what a calibration varies (friction, seed) or what does not change
+    the material (name, ranks, the reading, the calibration's settings)."""
+    data = case.model_dump(mode="json", exclude={"name", "calibration", "mpi_ranks", "measure"})
+    for key in ("static_friction", "rolling_friction"):
+        data["material"].pop(key)
+    data["material"]["rolling"] = case.material.rolling_friction.model_dump(
+        mode="json", exclude={"pp", "pw"}
+    )
+    data["run"].pop("seed")
+    return data
+
+
+def cache_samples(friction: FrictionCase, runs: list[RunResult]) -> list[Sample]:
+    """The ok runs of ``friction``'s material whose wall values follow its wall rule, β
+    read as the calibration reads it."""
+    wanted, reading = _material(friction.base), reading_name(reading_of(friction.base))
+    out = []
+    for r in runs:
+        m = r.case.material
+        point = Point.of(m.static_friction.pp, m.rolling_friction.pp)
+        angles = (r.readings or {}).get(reading)
+        if (
+            angles is None
+            or angles.beta is None
+            or _material(r.case) != wanted
+            or friction.wall_values(point) != (m.static_friction.pw, m.rolling_friction.pw)
+        ):
+            continue  # fmt: skip
+        out.append(Sample(point.mu_s, point.mu_r, angles.beta))
+    return out

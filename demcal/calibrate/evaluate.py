@@ -1,0 +1,287 @@
+"""Measure a friction point over several seeds: journal, retries, budget, parallel jobs.
+
+`FrictionCase` turns a ladder `Point` into a case (particle–wall values by the
+case's wall rule). `Evaluator` runs that case for each seed through an `Executor`
+(local threads, or Dask workers, running `demcal.run.runner.run_case`, which reuses
+finished runs), records every finished run in the journal, retries a failed or
+unstable run once with a new seed, and never uses one as a measurement.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from dataclasses import dataclass
+
+from demcal.calibrate.journal import Journal, RunRecord
+from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
+from demcal.case import Case
+from demcal.run.executor import Executor
+from demcal.run.result import RunResult
+from demcal.scene.grain import (
+    liggghts_pp_rolling,
+    pp_rolling_in_convention,
+    wall_rolling_in_convention,
+)
+
+# A retry of seed s uses s + RETRY_SEED_OFFSET, far from the replicate seeds.
+RETRY_SEED_OFFSET = 1000
+# Zhou et al. (2002): μr_pw = 2 μr_pp, used when the start case has no μr_pp to take
+# the ratio from.
+ZHOU_ROLLING_WALL_RATIO = 2.0
+
+RunPoint = Callable[[Case], RunResult]
+OnRun = Callable[[Point, RunRecord, int], None]
+OnStart = Callable[[Point, int, int], None]
+OnWait = Callable[[int], None]
+# While runs are in flight, the evaluator says so at least this often (wall seconds).
+HEARTBEAT_S = 4.0
+
+
+@dataclass(frozen=True)
+class FrictionCase:
+    """A case whose friction pair the ladder varies."""
+
+    base: Case
+
+    @property
+    def start(self) -> Point:
+        m = self.base.material
+        return Point.of(m.static_friction.pp, m.rolling_friction.pp)
+
+    def wall_values(self, point: Point) -> tuple[float, float]:
+        """(μs_pw, μr_pw) at a point, by the calibration's wall rule; a value the rule
+        moves stays within the particle–particle bounds (μs_max, and μr_max as the same
+        LIGGGHTS coefficient on a wall)."""
+        m, rule = self.base.material, self.base.calibration.wall_rule
+        if rule == "fixed":
+            return m.static_friction.pw, m.rolling_friction.pw
+        r_ratio = (
+            m.rolling_friction.pw / m.rolling_friction.pp
+            if m.rolling_friction.pp
+            else ZHOU_ROLLING_WALL_RATIO
+        )
+        mu_r_pw = float(f"{min(point.mu_r * r_ratio, self.mu_r_pw_max()):.6g}")
+        if rule == "thesis":
+            return m.static_friction.pw, mu_r_pw
+        s_ratio = m.static_friction.pw / m.static_friction.pp if m.static_friction.pp else 1.5
+        mu_s_pw = min(point.mu_s * s_ratio, self.base.calibration.mu_s_max)
+        return float(f"{mu_s_pw:.6g}"), mu_r_pw
+
+    def can_spread(self) -> bool:
+        """Whether a lone run may take more MPI ranks (`calibration.spread_lone_runs`)."""
+        return self.base.calibration.spread_lone_runs
+
+    def case_at(self, point: Point, seed: int | None = None, mpi_ranks: int | None = None) -> Case:
+        """The case at a friction point (wall values by the wall rule), seed and ranks."""
+        mu_s_pw, mu_r_pw = self.wall_values(point)
+        values: dict[str, object] = {
+            "material.static_friction.pp": point.mu_s,
+            "material.static_friction.pw": mu_s_pw,
+            "material.rolling_friction.pp": point.mu_r,
+            "material.rolling_friction.pw": mu_r_pw,
+            "run.seed": seed if seed is not None else self.base.run.seed,
+        }
+        if mpi_ranks is not None:
+            values["mpi_ranks"] = mpi_ranks
+        return self.base.with_values(values)
+
+    def mu_r_bounds(self) -> tuple[float, float]:
+        """(min, max) of μr_pp in the case's convention (max default: LIGGGHTS 0.4)."""
+        c = self.base.calibration
+        if c.mu_r_max is not None:
+            return c.mu_r_min, c.mu_r_max
+        return c.mu_r_min, self._from_liggghts(0.4)
+
+    def mu_r_first_step(self) -> float:
+        """The first μr_pp when the ladder raises it from zero (default: LIGGGHTS 0.01)."""
+        c = self.base.calibration
+        return c.mu_r_first_step if c.mu_r_first_step is not None else self._from_liggghts(0.01)
+
+    def mu_r_pw_max(self) -> float:
+        """The wall's μr bound in the case's convention: the LIGGGHTS coefficient of the
+        particle–particle bound, converted for a wall contact."""
+        top = self.mu_r_bounds()[1]
+        return wall_rolling_in_convention(self.base, liggghts_pp_rolling(self.base, top))
+
+    def _from_liggghts(self, value: float) -> float:
+        return float(f"{pp_rolling_in_convention(self.base, value):.6g}")
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """A replicate's outcome: its last run, the wall time its runs cost now, and how
+    many of its runs failed (a retried failure included)."""
+
+    record: RunRecord
+    wall_s: float
+    failed_runs: int
+
+
+class Evaluator:
+    """``evaluate(point, n_seeds) -> Stats`` over the journal and an executor's slots."""
+
+    def __init__(
+        self,
+        friction: FrictionCase,
+        executor: Executor,
+        journal: Journal,
+        max_runs: int,
+        on_run: OnRun | None = None,
+        on_start: OnStart | None = None,
+        on_wait: OnWait | None = None,
+    ) -> None:
+        self.friction = friction
+        self.executor = executor
+        self.journal = journal
+        self.max_runs = max_runs
+        self.on_run = on_run
+        self.on_start = on_start
+        self.on_wait = on_wait
+        self.known: dict[tuple[str, int], RunRecord] = {
+            (r.point, int(r.seed)): r for r in journal.runs()
+        }
+        self.executed = sum(1 for r in self.known.values() if not r.cached)
+        self.executed_now = 0
+
+    @property
+    def first_seed(self) -> int:
+        return self.friction.base.run.seed
+
+    def __call__(self, point: Point, n_seeds: int) -> Stats:
+        seeds = [self.first_seed + i for i in range(n_seeds)]
+        outcomes: dict[int, Attempt] = {}
+        pending = list(seeds)
+        retried: set[int] = set()
+        running: dict[Future[RunResult], int] = {}
+        ranks = self._ranks(point, seeds)
+        try:
+            while pending or running:
+                while pending and len(running) < self.executor.slots:
+                    seed = pending.pop(0)
+                    record = self.known.get((point.key(), seed))
+                    if record is not None:
+                        self._settle(point, seed, record, outcomes, pending, retried)
+                        continue
+                    if self.executed >= self.max_runs:
+                        pending.clear()
+                        if not running:
+                            raise BudgetExhausted
+                        break
+                    self.executed += 1
+                    self.executed_now += 1
+                    case = self.friction.case_at(point, seed, ranks)
+                    running[self.executor.submit(case)] = seed
+                    if self.on_start is not None:
+                        self.on_start(point, seed, self.executed)
+                if not running:
+                    continue
+                done, _ = wait(running, timeout=HEARTBEAT_S, return_when=FIRST_COMPLETED)
+                if not done and self.on_wait is not None:
+                    self.on_wait(len(running))
+                for future in done:
+                    seed = running.pop(future)
+                    record = self._record(point, seed, future.result())
+                    self._settle(point, seed, record, outcomes, pending, retried, fresh=True)
+        finally:
+            for future in running:  # an error or interrupt: drop what has not started
+                future.cancel()
+        betas, used, fits, failed, wall = [], [], [], 0, 0.0
+        for seed in seeds:
+            attempt = outcomes.get(seed)
+            if attempt is None:
+                raise BudgetExhausted
+            wall += attempt.wall_s
+            failed += attempt.failed_runs
+            record = attempt.record
+            if record.ok and record.beta is not None:
+                betas.append(float(record.beta))
+                used.append(int(record.seed))
+                fits.append(record.beta_fit_stderr)
+        return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed,
+                     wall_s=wall, fit_stderrs=tuple(fits))  # fmt: skip
+
+    def _ranks(self, point: Point, seeds: list[int]) -> int:
+        """MPI ranks per run: a measurement that needs one new run (a scout, a top-up)
+        runs it on every slot's cores, which would idle otherwise; a retry after a
+        failure then runs alone as well."""
+        ranks = self.friction.base.mpi_ranks
+        new = [s for s in seeds if self._needs_run(point, s)]
+        if len(new) == 1 and self.friction.can_spread():
+            return self.executor.lone_run_ranks(ranks)
+        return ranks
+
+    def _needs_run(self, point: Point, seed: int) -> bool:
+        """Whether a replicate has no finished run yet (a failure's retry counts)."""
+        record = self.known.get((point.key(), seed))
+        if record is None:
+            return True
+        retry = (point.key(), seed + RETRY_SEED_OFFSET)
+        return not record.ok and retry not in self.known
+
+    def _record(self, point: Point, seed: int, result: RunResult) -> RunRecord:
+        beta = result.beta
+        record = RunRecord(
+            point=point.key(),
+            mu_s=point.mu_s,
+            mu_r=point.mu_r,
+            seed=seed,
+            status=result.status,
+            beta=beta if beta is not None and math.isfinite(beta) else None,
+            beta_fit_stderr=result.beta_fit_stderr,
+            message=result.message,
+            wall_time_s=result.wall_time_s,
+            run_dir=result.run_dir,
+            mpi_ranks=result.mpi_ranks,
+            cached=result.cached,
+        )
+        self.journal.append(record.line())
+        self.known[(point.key(), seed)] = record
+        if record.cached:
+            self.executed -= 1
+            self.executed_now -= 1
+        if self.on_run is not None:
+            self.on_run(point, record, self.executed)
+        return record
+
+    def _settle(
+        self,
+        point: Point,
+        seed: int,
+        record: RunRecord,
+        outcomes: dict[int, Attempt],
+        pending: list[int],
+        retried: set[int],
+        fresh: bool = False,
+    ) -> None:
+        """File a finished run under its replicate; queue one retry for a failure. Each
+        replicate counts its failed attempts (``failed_runs``), a retried one included.
+        A retry decided on a run that just finished (``fresh``, not a replay) is
+        journaled as an action, with the failure that called for it."""
+        base = seed - RETRY_SEED_OFFSET if seed in retried else seed
+        first = outcomes.get(base)
+        failed = int(not record.ok)
+        if record.ok or seed in retried:
+            if first is None or not first.record.ok:
+                outcomes[base] = Attempt(
+                    record=record,
+                    wall_s=(first.wall_s if first else 0.0) + record.simulated_wall_s,
+                    failed_runs=(first.failed_runs if first else 0) + failed,
+                )
+            return
+        outcomes[base] = Attempt(record=record, wall_s=record.simulated_wall_s, failed_runs=failed)
+        retry = seed + RETRY_SEED_OFFSET
+        retried.add(retry)
+        pending.append(retry)
+        if fresh:
+            self.journal.append(
+                {
+                    "kind": "action",
+                    "point": point.key(),
+                    "seed": seed,
+                    "action": f"retry with seed {retry}",
+                    "because": record.status,
+                    "message": record.message,
+                }
+            )

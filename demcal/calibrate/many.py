@@ -1,0 +1,82 @@
+"""Several targets for one material in one calibration folder (``--target 35,42,48.4``):
+a sub-folder per target, the targets run one after the other through one run cache,
+each sharing the runs of the ones before it with its surrogate (`demcal.calibrate.valley`), and a
+row per target in ``targets.csv`` and ``report.md``."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from demcal.calibrate.calibration import JOURNAL, CalibrationRequest, Progress, calibrate
+from demcal.calibrate.evaluate import RunPoint
+from demcal.calibrate.targets import multi_target_dir
+from demcal.core.atomic import write_json_atomic, write_text_atomic
+from demcal.core.formatting import cell
+
+COLUMNS = ["target", "status", "beta", "beta_error", "n_seeds", "mu_s_pp", "mu_r_pp",
+           "mu_s_pw", "mu_r_pw", "runs", "ladder_runs", "valley_runs", "wall_time_s", "bound",
+           "directory"]  # fmt: skip
+
+
+def target_dir(out: Path, target: float) -> Path:
+    return out / f"target_{target:g}deg"
+
+
+def calibrate_targets(
+    request: CalibrationRequest,
+    targets: list[float],
+    on_progress: Progress | None = None,
+    run_point: RunPoint | None = None,
+) -> dict[str, Any]:
+    """Calibrate ``request.case`` to each target in turn; the folder's summary."""
+    out = request.out_dir or multi_target_dir(request.case.name, targets)
+    rows, journals = [], []
+    for target in targets:
+        sub = target_dir(out, target)
+        summary = calibrate(
+            dataclasses.replace(request, target=target, out_dir=sub,
+                                shared_journals=tuple(journals)),
+            on_progress, run_point,
+        )  # fmt: skip
+        journals.append(sub / JOURNAL)
+        rows.append({k: summary.get(k) for k in COLUMNS})
+    table = pd.DataFrame(rows, columns=COLUMNS)
+    write_text_atomic(out / "targets.csv", table.to_csv(index=False, float_format="%.6g"))
+    total = {
+        "case": request.case.name,
+        "targets": targets,
+        "target_source": request.target_source,
+        "runs": int(table["runs"].sum()),
+        "wall_time_s": float(table["wall_time_s"].sum()),
+        "rows": rows,
+        "directory": str(out),
+    }
+    write_json_atomic(out / "targets.json", total)
+    write_text_atomic(out / "report.md", _report(total))
+    return total
+
+
+def _report(total: dict[str, Any]) -> str:
+    lines = [
+        f"# Calibration of {total['case']} to {', '.join(f'{t:g}°' for t in total['targets'])}",
+        "",
+        f"One run cache and one surrogate for all targets: {total['runs']} LIGGGHTS runs "
+        f"together, {total['wall_time_s'] / 60:.1f} min. Each target's folder holds its "
+        "ladder, valley and material card.",
+        "",
+        "| target (°) | status | β (°) | E | n | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer + "
+        "valley) | bound |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in total["rows"]:
+        lines.append(
+            f"| [{r['target']:g}]({Path(r['directory']).name}/report.md) | {r['status']} | "
+            f"{cell(r['beta'])} | {cell(r['beta_error'])} | {r['n_seeds']} | "
+            f"{r['mu_s_pp']:g} | {r['mu_r_pp']:g} | {r['mu_s_pw']:g} | {r['mu_r_pw']:g} | "
+            f"{r['runs']} ({r['ladder_runs']} + {r['valley_runs']}) | {r['bound'] or '—'} |"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,137 @@
+"""What a calibration aims at: one angle or several (``--target 35,42,48.4``), or the β
+of a finished run or of a case run first (``--target-from``, the thesis's workflow:
+flow a shape once, calibrate cheap spheres to its angle)."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from demcal.case import Case, load_case
+from demcal.core.errors import ReadError, UsageError
+from demcal.measure.measurement import reading_of
+from demcal.measure.repose import reading_name
+from demcal.measure.uncertainty import beta_error
+from demcal.run.executor import Executor
+from demcal.run.rundir import RunDir
+
+
+@dataclass(frozen=True)
+class Target:
+    """An angle to calibrate to (°) and where it came from (for the folder's record)."""
+
+    beta_deg: float
+    source: str
+
+
+def parse_targets(text: str) -> list[float]:
+    """``35`` or ``35,42,48.4``: each in (0°, 90°), none twice (UsageError naming
+    --target otherwise)."""
+    parts = [p.strip() for p in str(text).split(",")]
+    if not text.strip() or any(not p for p in parts):
+        raise UsageError(f"--target {text!r}: give one angle or a comma-separated list (35,42)")
+    values = []
+    for part in parts:
+        if not re.fullmatch(r"[+]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", part):
+            raise UsageError(f"--target {text!r}: {part!r} is not an angle in degrees")
+        value = float(part)
+        if not (math.isfinite(value) and 0.0 < value < 90.0):
+            raise UsageError(f"--target {part}: an angle of repose lies in (0, 90) degrees")
+        values.append(value)
+    if len(set(values)) != len(values):
+        raise UsageError(f"--target {text!r}: each target once (a duplicate is listed)")
+    return values
+
+
+def target_from_run(path: Path, case: Case) -> Target:
+    """β of a finished ``ok`` run, in the calibration case's reading when the run holds
+    it (every run holds its three readings), else in the run's own."""
+    try:
+        result = RunDir(path).load()
+    except ReadError as err:
+        raise UsageError(f"--target-from {path}: not a finished run ({err})") from None
+    if not result.ok or result.beta is None:
+        raise UsageError(
+            f"--target-from {path}: the run ended {result.status}, not ok with an angle"
+        )
+    wanted = reading_name(reading_of(case))
+    angles = (result.readings or {}).get(wanted)
+    if angles is not None and angles.beta is not None:
+        return Target(angles.beta, f"run {path} ({result.case.name}, seed {result.seed}, {wanted})")
+    own = reading_name(result.reading) if result.reading else "its own reading"
+    return Target(result.beta, f"run {path} ({result.case.name}, seed {result.seed}, {own})")
+
+
+def target_from_case(
+    shape: Case, case: Case, executor: Executor, on_progress: Callable[[str], None] | None = None
+) -> Target:
+    """The mean β of ``shape`` over the calibration's replicates (its seeds from
+    ``shape``'s own, through the run cache), read as the calibration reads."""
+    say = on_progress or (lambda _line: None)
+    n = case.calibration.replicates
+    seeds = [shape.run.seed + i for i in range(n)]
+    wanted = reading_name(reading_of(case))
+    say(f"the target: {shape.name}, seeds {seeds[0]}–{seeds[-1]}, read by {wanted}, through "
+        "the run cache (a shape's run can take many minutes)")  # fmt: skip
+    futures = [executor.submit(shape.with_values({"run.seed": s})) for s in seeds]
+    betas = []
+    for seed, future in zip(seeds, futures, strict=True):
+        result = future.result()
+        angles = (result.readings or {}).get(wanted) if result.ok else None
+        if angles is not None and angles.beta is not None:
+            betas.append(angles.beta)
+        shown = f"{angles.beta:.2f}°" if angles is not None and angles.beta is not None else (
+            result.status)  # fmt: skip
+        say(f"the target: {shape.name} seed {seed}: {shown} ({result.wall_time_s:.0f} s)")
+    if not betas:
+        raise UsageError(f"--target-from {shape.name}: no run of it ended ok with a heap")
+    error = beta_error(betas)
+    return Target(
+        error.mean,
+        f"case {shape.name}: mean of {error.n} of {n} seeds {seeds[0]}–{seeds[-1]} "
+        f"({wanted}, ± {error.scatter:.2f}° standard error)",
+    )
+
+
+def load_target_case(text: str) -> Case | None:
+    """``--target-from`` names a case (a file or a packaged name) rather than a run
+    directory: the case, else None."""
+    path = Path(text)
+    if path.is_dir():
+        return None
+    return load_case(text)
+
+
+def multi_target_dir(name: str, targets: list[float]) -> Path:
+    return Path("calibrations") / f"{name}_{'-'.join(f'{t:g}' for t in targets)}deg"
+
+
+def resolve_targets(
+    target: str | None,
+    target_from: str | None,
+    case: Case,
+    runs_dir: Path,
+    jobs: int,
+    on_progress: Callable[[str], None] | None = None,
+) -> tuple[list[float], str]:
+    """(the targets, where they came from) from ``--target`` or ``--target-from``,
+    exactly one of them; checked before anything is written or run."""
+    from demcal.run.executor import make_executor
+
+    if (target is None) == (target_from is None):
+        raise UsageError(
+            "give --target ANGLE[,ANGLE...] or --target-from RUN_DIR|CASE, one of them"
+        )
+    if target is not None:
+        return parse_targets(target), "given"
+    assert target_from is not None
+    shape = load_target_case(target_from)
+    if shape is None:
+        found = target_from_run(Path(target_from), case)
+    else:
+        with make_executor("local", runs_dir, jobs) as executor:
+            found = target_from_case(shape, case, executor, on_progress)
+    return [round(found.beta_deg, 2)], found.source

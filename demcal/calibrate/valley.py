@@ -1,0 +1,199 @@
+"""The valley of a calibration: every friction pair (μs_pp, μr_pp) that a surrogate of
+β predicts to give the target.
+
+One measured angle fixes a line in the (μs, μr) plane, not a point. The surrogate is a
+Gaussian process (scikit-learn's ``GaussianProcessRegressor``) fitted to samples —
+every run of the same material, which `demcal.calibrate.cache_samples` reads from the
+run cache — with the measured seed scatter as its noise term. The model is pure: samples
+in, predictions out; it imports nothing of the run stage. Along each μs of a grid over the
+calibration's μs bounds it finds the μr where the predicted β crosses the target, and
+the μr band where the target lies within two predicted standard deviations.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel
+
+from demcal.calibrate.rungs import Point
+from demcal.measure.uncertainty import seed_scatter
+
+VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
+MU_R_GRID = 241  # the μr grid each valley point is searched on
+MIN_SAMPLES = 3  # fewer distinct pairs than this fit no surrogate
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One finished run of the material: its friction pair and β in the case's reading."""
+
+    mu_s: float
+    mu_r: float
+    beta: float
+
+
+@dataclass(frozen=True)
+class ValleyPoint:
+    """A pair the surrogate predicts to give the target, with β's predicted standard
+    deviation there and the μr band where the target is within 2 of them."""
+
+    mu_s: float
+    mu_r: float
+    beta_sd: float
+    mu_r_low: float
+    mu_r_high: float
+
+
+class Surrogate:
+    """β(μs, μr) from samples: a plane (weighted least squares) with a Gaussian process
+    on what the plane leaves, the pair scaled to the bounds. The runs of each pair are
+    averaged and their noise is the seed scatter over √n (``scatter_deg``, the sd of one
+    run's β). The plane carries the trend where the runs are few or far (a ladder gives
+    only a handful of pairs, and β rises with both frictions); the process adds the
+    curvature the runs show. The predicted sd is the process's and the plane's own
+    (its coefficients' covariance from the seed scatter), so it grows where the plane
+    is extrapolated beyond the runs."""
+
+    def __init__(
+        self,
+        samples: list[Sample],
+        mu_s_bounds: tuple[float, float],
+        mu_r_bounds: tuple[float, float],
+        scatter_deg: float,
+    ) -> None:
+        self.mu_s_bounds, self.mu_r_bounds = mu_s_bounds, mu_r_bounds
+        by_pair: dict[tuple[float, float], list[float]] = {}
+        for sample in samples:
+            by_pair.setdefault((sample.mu_s, sample.mu_r), []).append(sample.beta)
+        pairs = np.array(list(by_pair))
+        x = self._scaled(pairs[:, 0], pairs[:, 1])
+        y = np.array([np.mean(b) for b in by_pair.values()])
+        n = np.array([len(b) for b in by_pair.values()], dtype=float)
+        design = np.column_stack([np.ones(len(x)), x])
+        weights = np.sqrt(n)
+        self.plane = np.linalg.lstsq(design * weights[:, None], y * weights, rcond=None)[0]
+        # the plane's own uncertainty: a pair's mean has variance scatter² / n, so the
+        # weighted least-squares coefficients have covariance scatter² (Xᵀ N X)⁻¹
+        self.plane_cov = scatter_deg**2 * np.linalg.pinv(design.T @ (design * n[:, None]))
+        residual = y - design @ self.plane
+        self.scale = max(float(np.std(y)), scatter_deg, 1e-6)
+        # the residual variance is floored so that the uncertainty grows away from the runs
+        kernel = ConstantKernel(0.3, (0.1, 1e2)) * RBF([0.3, 0.3], (0.05, 10.0))
+        self.gp = GaussianProcessRegressor(
+            kernel, alpha=(scatter_deg / self.scale) ** 2 / n, n_restarts_optimizer=3,
+            random_state=0,
+        )  # fmt: skip
+        with warnings.catch_warnings():
+            # a length scale at its bound means β hardly changes along that axis: an
+            # answer, not a fault, so it is not shown to the user
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            self.gp.fit(x, residual / self.scale)
+
+    def _scaled(self, mu_s: np.ndarray, mu_r: np.ndarray) -> np.ndarray:
+        (s0, s1), (r0, r1) = self.mu_s_bounds, self.mu_r_bounds
+        return np.column_stack([(mu_s - s0) / (s1 - s0), (mu_r - r0) / (r1 - r0)])
+
+    def predict(self, mu_s: np.ndarray, mu_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(mean β, its standard deviation) in degrees at each pair."""
+        x = self._scaled(mu_s, mu_r)
+        mean, sd = self.gp.predict(x, return_std=True)
+        design = np.column_stack([np.ones(len(x)), x])
+        plane_var = np.einsum("ij,jk,ik->i", design, self.plane_cov, design)
+        return design @ self.plane + self.scale * mean, np.sqrt((self.scale * sd) ** 2 + plane_var)
+
+
+def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:
+    """Along each μs of the grid, the lowest μr where the predicted β reaches the target
+    (none where it never does within the μr bounds)."""
+    r0, r1 = surrogate.mu_r_bounds
+    mu_r = np.linspace(r0, r1, MU_R_GRID)
+    points = []
+    for mu_s in np.linspace(*surrogate.mu_s_bounds, VALLEY_MU_S_POINTS):
+        mean, sd = surrogate.predict(np.full_like(mu_r, mu_s), mu_r)
+        above = np.nonzero(mean >= target)[0]
+        if not len(above) or (above[0] == 0 and mean[0] > target + 2.0 * sd[0]):
+            continue  # the target is out of reach (or below every μr) at this μs
+        i = max(int(above[0]), 1)
+        # linear interpolation of the crossing between grid points i − 1 and i
+        t = (target - mean[i - 1]) / (mean[i] - mean[i - 1]) if mean[i] != mean[i - 1] else 0.0
+        crossing = float(mu_r[i - 1] + min(max(t, 0.0), 1.0) * (mu_r[i] - mu_r[i - 1]))
+        near = np.nonzero(np.abs(mean - target) <= 2.0 * sd)[0]
+        band = (float(mu_r[near.min()]), float(mu_r[near.max()])) if len(near) else (
+            crossing, crossing)  # fmt: skip
+        points.append(ValleyPoint(float(mu_s), crossing, float(sd[i]), *band))
+    return points
+
+
+# The surrogate proposes the ladder's first point only where it is this sure (°).
+GUESS_MAX_SD_DEG = 3.0
+
+
+def guess_start(
+    samples: list[Sample],
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+    target: float,
+    start: Point,
+) -> ValleyPoint | None:
+    """Where the ladder should start for ``target`` when the cache already knows the
+    material: the valley point nearest the case's own μs, if the samples bracket the
+    target (no extrapolation) and the surrogate is sure there; else None."""
+    if len({(s.mu_s, s.mu_r) for s in samples}) < MIN_SAMPLES:
+        return None
+    if not min(s.beta for s in samples) < target < max(s.beta for s in samples):
+        return None
+    surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, seed_scatter(_by_pair(samples)))
+    sure = [p for p in valley(surrogate, target) if p.beta_sd <= GUESS_MAX_SD_DEG]
+    return min(sure, key=lambda p: abs(p.mu_s - start.mu_s), default=None)
+
+
+SEGMENT_POINTS = 101  # the points a proposal searches between two pairs
+
+
+def crossing(
+    samples: list[Sample],
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+    target: float,
+    a: Point,
+    b: Point,
+) -> float | None:
+    """Where on the segment a → b the surrogate of ``samples`` predicts β = target: the
+    fraction t of the way (0 < t < 1) of the first crossing, if the surrogate is sure
+    there (predicted sd ≤ GUESS_MAX_SD_DEG); None with fewer than MIN_SAMPLES pairs,
+    without a crossing, where it is unsure, or when the target lies more than two seed
+    sd beyond every run's β (no proposal rests on an extrapolated plane)."""
+    pairs = {(s.mu_s, s.mu_r) for s in samples}
+    if len(pairs) < MIN_SAMPLES or (len({p[0] for p in pairs}) < 2 and a.mu_s != b.mu_s):
+        return None  # a surface along μs needs more than one μs
+    if len({p[1] for p in pairs}) < 2 and a.mu_r != b.mu_r:
+        return None
+    betas = [s.beta for s in samples]
+    scatter = seed_scatter(_by_pair(samples))
+    if not min(betas) - 2 * scatter < target < max(betas) + 2 * scatter:
+        return None  # a crossing the runs lie too far from to say (checked before the fit)
+    surrogate = Surrogate(samples, mu_s_bounds, mu_r_bounds, scatter)
+    t = np.linspace(0.0, 1.0, SEGMENT_POINTS)
+    mean, sd = surrogate.predict(a.mu_s + t * (b.mu_s - a.mu_s), a.mu_r + t * (b.mu_r - a.mu_r))
+    side = np.sign(mean - target)
+    changed = np.nonzero(side != side[0])[0]
+    if not len(changed):
+        return None  # no crossing
+    i = int(changed[0])
+    f0, f1 = mean[i - 1] - target, mean[i] - target
+    found = float(t[i - 1] + (t[i] - t[i - 1]) * f0 / (f0 - f1))
+    if sd[i] > GUESS_MAX_SD_DEG or not 0.0 < found < 1.0:
+        return None
+    return found
+
+
+def _by_pair(samples: list[Sample]) -> list[tuple[float, ...]]:
+    groups: dict[tuple[float, float], list[float]] = {}
+    for s in samples:
+        groups.setdefault((s.mu_s, s.mu_r), []).append(s.beta)
+    return [tuple(g) for g in groups.values()]

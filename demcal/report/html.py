@@ -1,0 +1,373 @@
+"""`demcal report DIR`: one self-contained HTML page for a run, a calibration or a study.
+
+The page holds its tables, its plots and the heap pictures (PNG embedded as data
+URIs), the case, the versions and the wall times, so it can be attached to a report
+as one file. The kind of folder is told by what it holds: ``result.json`` with a run
+key (a run directory), ``journal.jsonl`` (a calibration), ``fidelity.csv`` or
+``sweep.csv`` (a study written by ``demcal study``).
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import io
+import json
+import math
+import os
+import tempfile
+from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, Literal
+
+import jinja2
+import pandas as pd
+import yaml
+
+from demcal import __version__
+from demcal.calibrate.journal import Journal
+from demcal.core.atomic import write_text_atomic
+from demcal.core.errors import DemcalError, ReadError, SetupError
+from demcal.core.formatting import MISSING, cell
+from demcal.core.inputs import MAX_TABLE_BYTES, read_bytes, read_text
+from demcal.core.output_paths import output_file
+from demcal.report.render import plot_profiles, render_heap
+from demcal.run.result import RunResult
+from demcal.run.rundir import RunDir
+from demcal.scene.deck import templates_dir
+from demcal.studies.study import STUDY_NAME
+
+REPORT_NAME = "report.html"
+MAX_PICTURE_BYTES = 50_000_000
+FLANKS = ("left_front", "left_back", "right_front", "right_back")
+
+
+@dataclass(frozen=True)
+class Item:
+    kind: Literal["text", "table", "image", "pre"]
+    body: str
+    caption: str = ""  # of an image
+
+
+@dataclass
+class Section:
+    title: str
+    items: list[Item] = field(default_factory=list)
+
+    def text(self, body: str) -> None:
+        self.items.append(Item("text", body))
+
+    def table(self, frame: pd.DataFrame) -> None:
+        html = frame.to_html(
+            index=False, escape=True, na_rep=MISSING, float_format=_html_cell, border=0
+        )
+        self.items.append(Item("table", html))
+
+    def image(self, path: Path, caption: str) -> None:
+        if not path.exists():
+            self.text(f"(no picture: {path.name} is missing)")
+            return
+        try:
+            data = base64.b64encode(read_bytes(path, "picture", MAX_PICTURE_BYTES))
+        except ReadError as err:
+            self.text(f"(no picture: {err})")
+            return
+        self.items.append(Item("image", f"data:image/png;base64,{data.decode('ascii')}", caption))
+
+    def pre(self, body: str) -> None:
+        self.items.append(Item("pre", body))
+
+
+@dataclass
+class Report:
+    title: str
+    subtitle: str
+    sections: list[Section] = field(default_factory=list)
+
+    def section(self, title: str) -> Section:
+        self.sections.append(Section(title))
+        return self.sections[-1]
+
+
+def _html_cell(value: Any) -> str:
+    return cell(value, ".4g")
+
+
+def _pairs(rows: list[tuple[str, Any]]) -> pd.DataFrame:
+    return pd.DataFrame([(k, _html_cell(v)) for k, v in rows], columns=["quantity", "value"])
+
+
+def _case_yaml(data: dict[str, Any]) -> str:
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+
+
+def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
+    """Write the HTML report of ``folder`` (default FOLDER/report.html); return its path.
+
+    Nothing is written but that page, and pictures it draws only into ``folder`` itself
+    (a run directory); paths on the page are relative to the page's own folder."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ReadError(f"{folder}: no such folder")
+    path = output_file(out, (".html", ".htm")) if out is not None else folder / REPORT_NAME
+    where = _Relative(path.parent)
+    if (folder / "journal.jsonl").exists():
+        report = calibration_report(folder, where)
+    elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
+        report = study_report(folder, where)
+    elif RunDir(folder).result_path.exists():
+        report = run_report(folder, where)
+    else:
+        raise ReadError(
+            f"{folder}: neither a run directory (result.json), a calibration (journal.jsonl) "
+            "nor a study (fidelity.csv or sweep.csv)"
+        )
+    environment = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(templates_dir()),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+    )
+    html = environment.get_template("report.html.j2").render(report=report)
+    try:
+        write_text_atomic(path, html)
+    except OSError as err:
+        raise SetupError(f"{path}: cannot write the report ({err.strerror})") from None
+    return path
+
+
+@dataclass(frozen=True)
+class _Relative:
+    """Paths as the page shows them: relative to the page's own folder."""
+
+    base: Path
+
+    def __call__(self, path: str | Path) -> str:
+        return os.path.relpath(Path(path).resolve(), self.base.resolve())
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    text = read_text(path, "JSON file", MAX_TABLE_BYTES)
+    try:
+        data = json.loads(text)
+    except ValueError as err:
+        raise ReadError(f"{path}: not JSON ({err})") from None
+    if not isinstance(data, dict):
+        raise ReadError(f"{path}: not a JSON object")
+    return data
+
+
+def _read_csv(path: Path) -> pd.DataFrame:
+    text = read_text(path, "table", MAX_TABLE_BYTES)
+    try:
+        return pd.read_csv(io.StringIO(text))
+    except (ValueError, pd.errors.ParserError) as err:  # EmptyDataError is a ValueError
+        raise ReadError(f"{path}: not a table demcal wrote ({str(err).splitlines()[0]})") from None
+
+
+def _liggghts_of(run_dir: str | Path | None) -> str | None:
+    """The LIGGGHTS version a run directory's result names (None if it has none)."""
+    if run_dir is None:
+        return None
+    try:
+        return RunDir(Path(run_dir)).load().versions.liggghts
+    except ReadError:
+        return None
+
+
+def _subtitle(liggghts: str | None) -> str:
+    stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    return f"demcal {__version__} · {liggghts or 'LIGGGHTS version unknown'} · written {stamp}"
+
+
+def _heap_picture(section: Section, run_dir: Path, ours: bool) -> None:
+    """RUN_DIR/heap.png in the section, drawn now if the run left a final state but no
+    picture: into the run directory when the report is of that run (``ours``), else
+    into a temporary folder, so that a report writes nowhere it was not pointed. A run
+    that cannot be drawn (an older demcal's result) gets a line why."""
+    caption = "Final heap seen through the front wall, with the flank fits of both walls."
+    path = run_dir / "heap.png"
+    if path.exists() or not RunDir(run_dir).final_dump.exists():
+        section.image(path, caption)
+        return
+    with tempfile.TemporaryDirectory(prefix="demcal-report-") as scratch:
+        target = path if ours else Path(scratch) / "heap.png"
+        try:
+            render_heap(run_dir, target)
+        except DemcalError as err:
+            section.text(f"(no heap picture: {err})")
+            return
+        section.image(target, caption)
+
+
+def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Relative) -> None:
+    summary = report.section("Result")
+    rows: list[tuple[str, Any]] = [
+        ("status", result.status),
+        ("message", result.message),
+        ("β (°)", result.beta),
+        ("β flank-fit error (°)", result.beta_fit_stderr),
+    ]
+    heap = result.heap
+    for flank in FLANKS:
+        angle = getattr(result, f"beta_{flank}")
+        side, wall = flank.split("_")
+        fit = getattr(heap.profiles[wall], side).stderr_deg if heap is not None else math.nan
+        shown = None if angle is None else f"{angle:.2f} ± {fit:.2f}"
+        rows.append((f"β {flank.replace('_', ' ')} (° ± fit stderr)", shown))
+    reading = result.reading
+    rows += [
+        ("reading", json.dumps(asdict(reading)) if reading is not None else None),
+        *(
+            (f"β read as {name} (°)", values.beta if values.beta is not None else values.error)
+            for name, values in (result.readings or {}).items()
+        ),
+        ("grains on the plate", result.n_on_plate),
+        ("grains requested", result.n_requested),
+        ("simulated time (s)", result.simulated_time_s),
+        ("wall time (s)", result.wall_time_s),
+        ("LIGGGHTS wall time (s)", result.liggghts_wall_s),
+        ("time step (s)", result.time_step_s),
+        ("Rayleigh time (s)", result.rayleigh_time_s),
+        ("seed", result.seed),
+        ("MPI ranks", result.mpi_ranks),
+        ("run directory", where(run_dir)),
+    ]
+    summary.table(_pairs(rows))
+    pictures = report.section("The heap")
+    _heap_picture(pictures, run_dir, ours=True)
+    profile = run_dir / "profile.png"
+    if not profile.exists() and heap is not None:
+        plot_profiles(heap, profile, result.case.name)
+    pictures.image(profile, "Free-surface profiles along each wall and the points each fit kept.")
+    if result.checks:
+        report.section("Numerical checks").table(
+            pd.DataFrame([asdict(c) for c in result.checks])[
+                ["name", "value", "warn_above", "fail_above", "verdict", "detail"]
+            ]
+        )
+    report.section("Case").pre(_case_yaml(result.case.model_dump(mode="json")))
+
+
+def run_report(run_dir: Path, where: _Relative) -> Report:
+    result = RunDir(run_dir).load()
+    shown = f"β = {result.beta:.2f}°" if result.beta is not None else f"status {result.status}"
+    report = Report(
+        f"Run of {result.case.name}, seed {result.seed}: {shown}",
+        _subtitle(result.versions.liggghts),
+    )
+    _run_sections(report, run_dir, result, where)
+    return report
+
+
+CALIBRATION_KEYS = ("status", "message", "case", "target", "mu_s_pp", "mu_r_pp", "mu_s_pw",
+                    "mu_r_pw")  # fmt: skip
+
+
+def calibration_report(folder: Path, where: _Relative) -> Report:
+    if not (folder / "result.json").exists():
+        raise ReadError(
+            f"{folder / 'result.json'}: missing: the calibration has not finished; "
+            "run demcal calibrate again to finish or resume it"
+        )
+    summary = _read_json(folder / "result.json")
+    missing = [key for key in CALIBRATION_KEYS if key not in summary]
+    if missing:
+        raise ReadError(f"{folder / 'result.json'}: not a calibration summary (no {missing[0]})")
+    _, records = Journal(folder / "journal.jsonl").read()
+    runs = [r for r in records if r.get("kind") == "run"]
+    best = [
+        r for r in runs
+        if r["status"] == "ok" and r.get("run_dir")
+        and r["mu_s"] == summary["mu_s_pp"] and r["mu_r"] == summary["mu_r_pp"]
+    ]  # fmt: skip
+    best_result = None
+    if best:
+        with contextlib.suppress(ReadError):
+            best_result = RunDir(Path(best[0]["run_dir"])).load()
+    report = Report(
+        f"Calibration of {summary['case']} to {summary['target']:g}°: {summary['status']}",
+        _subtitle(best_result.versions.liggghts if best_result else None),
+    )
+    overview = report.section("Result")
+    overview.text(summary.get("message", ""))
+    for warning in summary.get("warnings", []):
+        overview.text(f"Warning: {warning}")
+    overview.table(
+        _pairs(
+            [
+                ("status", summary["status"]),
+                ("target β (°)", summary["target"]),
+                ("tolerance (°)", summary.get("tolerance_deg")),
+                ("β (°)", summary.get("beta")),
+                ("β seed standard error (°)", summary.get("beta_stderr")),
+                ("β flank-fit error (°)", summary.get("beta_fit_error")),
+                ("β error E = √(seed² + fit²) (°)", summary.get("beta_error")),
+                ("seeds at the answer", summary.get("n_seeds")),
+                ("μs particle–particle", summary["mu_s_pp"]),
+                ("μr particle–particle", summary["mu_r_pp"]),
+                ("μs particle–wall", summary["mu_s_pw"]),
+                ("μr particle–wall", summary["mu_r_pw"]),
+                ("rolling-friction convention", summary.get("rolling_friction_convention")),
+                ("LIGGGHTS runs", summary.get("runs")),
+                ("rungs", summary.get("rungs")),
+                ("wall time (s)", summary.get("wall_time_s")),
+            ]
+        )
+    )
+    ladder = report.section("The ladder")
+    if (folder / "ladder.csv").exists():
+        ladder.table(_read_csv(folder / "ladder.csv"))
+    ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
+    if runs:
+        journal = pd.DataFrame(runs)
+        columns = [c for c in ("mu_s", "mu_r", "seed", "status", "beta", "wall_time_s", "cached")
+                   if c in journal.columns]  # fmt: skip
+        report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
+    if best_result is not None:
+        heap = report.section("The heap at the answer")
+        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0]['run_dir'])}.")
+        _heap_picture(heap, Path(best[0]["run_dir"]), ours=False)
+    calibrated = folder / "calibrated.yaml"
+    if calibrated.exists():
+        report.section("Calibrated case").pre(read_text(calibrated, "case", MAX_TABLE_BYTES))
+    return report
+
+
+def study_report(folder: Path, where: _Relative) -> Report:
+    kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
+    meta: dict[str, Any] = {}
+    if (folder / STUDY_NAME).exists():
+        meta = _read_json(folder / STUDY_NAME)
+    liggghts = next(filter(None, map(_liggghts_of, meta.get("run_dirs", []))), None)
+    name = meta.get("case_name", folder.name)
+    title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
+    report = Report(f"{title} of {name}", _subtitle(liggghts))
+    table = report.section("Table")
+    if kind == "fidelity" and meta.get("reference"):
+        ref = meta["reference"]
+        table.text(
+            f"Reference (most careful setting, {ref['n_seeds']} seeds): β = "
+            f"{ref['beta_mean']:.2f} ± {ref['beta_stderr']:.2f}° (seed scatter sd "
+            f"{ref['beta_sd']:.2f}°), {ref['wall_time_s']:.0f} s a run."
+        )
+    if meta.get("conclusion"):
+        table.text(meta["conclusion"])
+    table.table(_read_csv(folder / f"{kind}.csv"))
+    caption = (
+        "Error against wall time per knob (log axis), with the seed scatter and the "
+        "thesis's ±5.16 % band."
+        if kind == "fidelity"
+        else "β against each varied key (mean ± standard error over seeds)."
+    )
+    report.section("Plot").image(folder / f"{kind}.png", caption)
+    if meta.get("runs"):
+        runs = pd.DataFrame(meta["runs"])
+        if "run_dir" in runs:
+            runs["run_dir"] = [where(r) if isinstance(r, str) else r for r in runs["run_dir"]]
+        report.section(f"Runs ({len(meta['runs'])})").table(runs)
+    if meta.get("case"):
+        report.section("Case").pre(
+            yaml.safe_dump(meta["case"], sort_keys=False, allow_unicode=True)
+        )
+    return report

@@ -1,0 +1,200 @@
+"""Pictures of a measured heap: each wall's free-surface profile with its flank fits
+(matplotlib), and the heap itself with the fitted flanks drawn on it (pyvista)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from demcal.core.atomic import write_through_temporary
+from demcal.core.errors import DemcalError, ReadError
+from demcal.core.figures import pyplot, save_figure
+from demcal.core.output_paths import output_file
+from demcal.measure.dump import Snapshot, read_final_snapshot
+from demcal.measure.repose import ReposeResult, WallProfile
+from demcal.report.scene3d import grains_mesh, pyvista, sphere_glyphs
+from demcal.run.result import RunResult
+from demcal.run.rundir import FINAL_DUMP, RunDir
+from demcal.scene.plan import plan_scene
+
+
+def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path:
+    """A PNG of the front and back profiles: the free surface, the points each flank fit
+    kept (inside the height band and the flank), the fitted lines and the angles, so an
+    angle can be audited by eye."""
+    plt = pyplot()
+
+    path = Path(path)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
+    low, high = heap.reading.band
+    for ax, wall in zip(axes, ("front", "back"), strict=True):
+        profile = heap.profiles[wall]
+        x = np.array(profile.x_m) * 1e3
+        h = np.array(profile.height_m) * 1e3
+        ax.step(x, h, where="mid", color="0.5", lw=1, label="free surface")
+        band = (h >= low * profile.heap_height_m * 1e3) & (h <= high * profile.heap_height_m * 1e3)
+        for side, colour in (("left", "tab:blue"), ("right", "tab:orange")):
+            flank = getattr(profile, side)
+            kept = band & (x >= flank.x_from_m * 1e3 - 1e-9) & (x <= flank.x_to_m * 1e3 + 1e-9)
+            ax.plot(x[kept], h[kept], "o", ms=3, color=colour)
+            xs = np.array([flank.x_from_m, flank.x_to_m])
+            ax.plot(xs * 1e3, (flank.slope * xs + flank.intercept_m) * 1e3, color=colour, lw=2,
+                    label=f"{side} {flank.angle_deg:.1f}° ± {flank.stderr_deg:.1f}")  # fmt: skip
+        ax.axhspan(low * profile.heap_height_m * 1e3, high * profile.heap_height_m * 1e3,
+                   color="tab:green", alpha=0.07)  # fmt: skip
+        ax.set_ylabel(f"{wall} wall: height (mm)")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("x along the plate (mm)")
+    fig.suptitle(
+        f"{title}  β = {heap.beta:.1f}°  (reading {heap.reading.method}, band "
+        f"{low:g}–{high:g} of the heap height)".strip()
+    )
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def _flank_line(
+    heap: ReposeResult, profile: WallProfile, side: str, plate_z: float, x_min: float, x_max: float
+) -> list[tuple[float, float]]:
+    """The (x, z) ends of the line a flank was read by: its fit over the kept points, or
+    for the chord, plate edge to crest."""
+    if heap.reading.method == "chord":
+        top = plate_z + profile.heap_height_m
+        if side == "left":
+            return [(x_min, plate_z), (profile.crest_from_m, top)]
+        return [(profile.crest_to_m, top), (x_max, plate_z)]
+    flank = getattr(profile, side)
+    return [
+        (x, plate_z + flank.slope * x + flank.intercept_m) for x in (flank.x_from_m, flank.x_to_m)
+    ]
+
+
+# Pixels across the heap picture; its height follows the heap's proportions.
+HEAP_PICTURE_WIDTH_PX = 1600
+FRONT_COLOUR, BACK_COLOUR = "#d62728", "#1f77b4"
+
+
+def pile_top_m(snapshot: Snapshot, plate_z: float, least_m: float) -> float:
+    """How high above the plate the highest grain reaches (metres), at least ``least_m``."""
+    if snapshot.atoms.empty:
+        return least_m
+    tops = snapshot.column("z") + snapshot.column("radius") - plate_z
+    return max(least_m, float(np.max(tops)))
+
+
+def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
+    """A picture of a run's final heap seen through the front wall (pyvista, off-screen).
+
+    Grains are drawn as their spheres, coloured by height above the plate (clumps: by
+    body); the flank lines fitted along the front wall (red) and the back wall (blue)
+    are drawn over them with the four angles, in a parallel projection so that the
+    slopes on the picture are the measured ones — the picture the thesis read its
+    angles from (Santos 2013, §3.4). Writes RUN_DIR/heap.png unless ``out`` is given.
+    """
+    target = output_file(out, (".png",)) if out is not None else None
+    folder = RunDir(Path(run_dir))
+    result = folder.load()
+    case = result.case
+    scene = plan_scene(case)
+    if not folder.final_dump.exists():
+        raise ReadError(f"{folder.path}: no final state to draw ({FINAL_DUMP} is missing)")
+    snapshot = read_final_snapshot(folder.final_dump)
+    heap = result.heap  # a broken run's heap is drawn, never its angles: it has none
+    why = "" if heap is not None else result.message
+    pv = pyvista()
+    b, d = scene.box, scene.diameter_m
+    cloud = grains_mesh(snapshot)
+    if heap is not None:
+        top = max(profile.heap_height_m for profile in heap.profiles.values())
+        view_x = (b.plate_x_min - 2 * d, b.plate_x_max + 2 * d)
+    else:  # no heap measured (a bed that did not flow, say): every grain, the outlets too
+        top = pile_top_m(snapshot, b.plate_z, 5 * d)
+        view_x = (b.x_min - d, b.x_max + d)
+    below = 2 * d if scene.grain.multisphere else 5 * d  # room for the colour bar
+    view_z = (b.plate_z - below, b.plate_z + top + 3 * d)
+    width = HEAP_PICTURE_WIDTH_PX
+    height = int(np.clip(width * (view_z[1] - view_z[0]) / (view_x[1] - view_x[0]), 300, 1200))
+    plotter = pv.Plotter(off_screen=True, window_size=(width, height))
+    plotter.set_background("white")
+    # the plate is seen edge-on: draw it as a slab so that it shows
+    plate = pv.Box(bounds=(b.plate_x_min, b.plate_x_max, b.y_front, b.y_back,
+                           b.plate_z - 0.4 * d, b.plate_z))  # fmt: skip
+    plotter.add_mesh(plate, color="#555555")
+    if cloud.n_points:
+        if scene.grain.multisphere:
+            cloud.point_data["body_colour"] = cloud.point_data["body"] % 20
+            plotter.add_mesh(sphere_glyphs(cloud, 12), scalars="body_colour", cmap="tab20",
+                             show_scalar_bar=False)  # fmt: skip
+        else:
+            cloud.point_data["height_mm"] = (cloud.points[:, 2] - b.plate_z) * 1e3
+            plotter.add_mesh(sphere_glyphs(cloud), scalars="height_mm", cmap="viridis",
+                             scalar_bar_args={"title": "height above plate (mm)",
+                                              "color": "black", "vertical": False,
+                                              "position_x": 0.35, "position_y": 0.02,
+                                              "width": 0.3, "height": 0.08})  # fmt: skip
+    if heap is not None:
+        labels, anchors = [], []
+        for offset, (wall, colour) in enumerate((("front", FRONT_COLOUR), ("back", BACK_COLOUR))):
+            profile = heap.profiles[wall]
+            y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
+            for side in ("left", "right"):
+                ends = _flank_line(heap, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
+                ends = [(x, y, z) for x, z in ends]
+                plotter.add_mesh(pv.Line(*ends), color=colour, line_width=5)
+                mid = np.mean(ends, axis=0)
+                anchors.append(mid + np.array([0.0, 0.0, (1.5 if wall == "front" else -1.5) * d]))
+                labels.append(f"{side} {wall} {getattr(heap, f'beta_{side}_{wall}'):.1f}°")
+        plotter.add_point_labels(np.array(anchors), labels, font_size=18, point_size=1,
+                                 shape_opacity=0.7, always_visible=True)  # fmt: skip
+        # VTK's bundled font has no Greek letters
+        title = (
+            f"{case.name}, seed {case.run.seed}: beta = {heap.beta:.1f}°"
+            f"  ({'chords' if heap.reading.method == 'chord' else 'fits'}: "
+            "front wall red, back wall blue)"
+        )
+    else:
+        title = f"{case.name}, seed {case.run.seed}: status {result.status}, no angle ({why})"
+    plotter.add_text(title, position="upper_left", font_size=12, color="black")
+    camera = plotter.camera
+    cx, cz = np.mean(view_x), np.mean(view_z)
+    camera.focal_point = (cx, 0.5 * (b.y_front + b.y_back), cz)
+    camera.position = (cx, b.y_front - 100 * d, cz)
+    camera.up = (0.0, 0.0, 1.0)
+    plotter.enable_parallel_projection()
+    camera.parallel_scale = 0.5 * (view_z[1] - view_z[0])
+    plotter.reset_camera_clipping_range()
+    path = target if target is not None else folder.path / "heap.png"
+    try:
+        return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
+    finally:
+        plotter.close()
+
+
+def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) -> dict[str, str]:
+    """Draw a finished run's RUN_DIR/profile.png and heap.png; returns their paths under
+    ``profile_png`` and ``heap_png``, or ``heap_png_error`` when the heap cannot be drawn
+    (the run stands; only its picture is missing). A picture drawn after the run's
+    result was written is kept as it is, so a cached run is not drawn again; the
+    profiles of a result read again in another reading (``remeasured``, not written
+    back) are drawn anew, while the heap picture shows the stored reading's lines."""
+    folder = RunDir(result.path)
+    written = folder.result_path.stat().st_mtime if folder.result_path.exists() else None
+
+    def up_to_date(path: Path) -> bool:
+        return written is not None and path.exists() and path.stat().st_mtime >= written
+
+    pictures: dict[str, str] = {}
+    if profile and result.heap is not None:
+        path = result.path / "profile.png"
+        if result.remeasured or not up_to_date(path):
+            plot_profiles(result.heap, path, result.case.name)
+        pictures["profile_png"] = str(path)
+    if heap and folder.final_dump.exists():
+        path = result.path / "heap.png"
+        try:
+            pictures["heap_png"] = str(path if up_to_date(path) else render_heap(result.path))
+        except DemcalError as error:
+            pictures["heap_png_error"] = str(error)
+    return pictures

@@ -1,0 +1,153 @@
+"""Where runs execute: a local pool on this machine, or Dask workers on a cluster.
+
+Calibrations and studies hand each case to an `Executor` and wait on the
+`concurrent.futures.Future` it returns. `LocalExecutor` runs them in threads here
+(each thread waits on its own LIGGGHTS process); `DaskExecutor` sends them to the
+workers of a ``dask.distributed`` scheduler, which run `demcal.run.runner.run_case` into a
+run folder every worker can reach. Journals, ladders and tables stay on the client,
+so a calibration resumes the same way whichever executor ran it.
+"""
+
+from __future__ import annotations
+
+import os
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from pathlib import Path
+from typing import Any, Literal
+
+from demcal.case import Case
+from demcal.core.errors import SetupError, UsageError
+from demcal.run.result import RunResult
+from demcal.run.runner import run_case
+
+RunFunction = Callable[[Case], RunResult]
+ExecutorKind = Literal["local", "dask"]
+# How long to wait for a Dask scheduler to answer before saying it is not there.
+DASK_CONNECT_TIMEOUT_S = 20.0
+
+
+class Executor(ABC):
+    """Runs cases; ``slots`` of them are kept in flight at once."""
+
+    slots: int
+
+    def lone_run_ranks(self, ranks: int) -> int:
+        """MPI ranks for a run that would otherwise leave the other slots idle."""
+        return ranks
+
+    @abstractmethod
+    def submit(self, case: Case) -> Future[RunResult]:
+        """Start one run; the future holds its RunResult."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Release the pool or the connection."""
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+
+class LocalExecutor(Executor):
+    """``jobs`` runs at once on this machine, through ``run`` (normally run_case)."""
+
+    def __init__(self, run: RunFunction, jobs: int = 1) -> None:
+        self.run = run
+        self.slots = max(1, jobs)
+        self._pool = ThreadPoolExecutor(max_workers=self.slots, thread_name_prefix="demcal-run")
+
+    def lone_run_ranks(self, ranks: int) -> int:
+        # every slot's cores: a single-seed scout then uses the machine, not half of it
+        return ranks * self.slots
+
+    def submit(self, case: Case) -> Future[RunResult]:
+        return self._pool.submit(self.run, case)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_on_worker(case: Case, runs_dir: str) -> RunResult:
+    """What a Dask worker runs: one case into the shared run folder (run_case's cache
+    and locks work there as they do locally)."""
+    return run_case(case, runs_dir)
+
+
+class DaskExecutor(Executor):
+    """Runs on the workers of a ``dask.distributed`` scheduler (``tcp://HOST:PORT``).
+
+    ``runs_dir`` must be a path that every worker sees (a shared file system); it is
+    made absolute here so workers started elsewhere agree on it. ``jobs`` caps the runs
+    in flight; by default every worker thread gets one.
+    """
+
+    def __init__(self, scheduler: str, runs_dir: str | Path, jobs: int | None = None) -> None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise SetupError(
+                "--executor dask needs dask.distributed: pip install 'demcal[dask]'"
+            ) from None
+        try:
+            self.client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT_S, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise SetupError(
+                f"--scheduler {scheduler}: no Dask scheduler answered ({err})"
+            ) from None
+        self.runs_dir = str(Path(runs_dir).resolve())
+        threads = sum(self.client.nthreads().values())
+        if threads == 0:
+            self.client.close()
+            raise SetupError(f"--scheduler {scheduler}: the scheduler has no workers")
+        self.slots = max(1, jobs or threads)
+
+    def submit(self, case: Case) -> Future[RunResult]:
+        # pure=False: two submissions of one case are two tasks (the run cache, not
+        # Dask's, decides what is re-simulated).
+        remote = self.client.submit(run_on_worker, case, self.runs_dir, pure=False)
+        local: Future[RunResult] = Future()
+        local.set_running_or_notify_cancel()
+
+        def settle(done: Any) -> None:
+            try:
+                local.set_result(done.result())
+            except BaseException as err:  # the worker's error, re-raised where waited on
+                local.set_exception(err)
+
+        remote.add_done_callback(settle)
+        return local
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def executor_kind(name: str) -> ExecutorKind:
+    """``--executor`` checked: local or dask (UsageError otherwise)."""
+    if name not in ("local", "dask"):
+        raise UsageError(f"--executor {name!r}: choose local or dask")
+    return name  # type: ignore[return-value]
+
+
+def make_executor(
+    kind: ExecutorKind,
+    runs_dir: str | Path,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    run: RunFunction | None = None,
+) -> Executor:
+    """The executor the command line asked for (``--executor``, ``--scheduler``)."""
+    kind = executor_kind(kind)
+    if kind == "local":
+        if scheduler is not None:
+            raise UsageError("--scheduler is for --executor dask")
+        return LocalExecutor(run or (lambda case: run_case(case, runs_dir)), jobs)
+    address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")  # kind is dask
+    if not address:
+        raise UsageError(
+            "--executor dask needs --scheduler tcp://HOST:PORT (or DASK_SCHEDULER_ADDRESS)"
+        )
+    return DaskExecutor(address, runs_dir, jobs if jobs > 1 else None)

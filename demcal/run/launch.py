@@ -1,0 +1,159 @@
+"""Start and stop LIGGGHTS: the profile's command in a run directory, stdin closed, in
+its own process group, its screen streamed to ``screen.txt`` and scanned line by line;
+past the wall-clock limit, or on Ctrl-C/SIGTERM, the whole group is killed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from demcal.core.errors import RunInterrupted, SetupError
+from demcal.run.logscan import LogScan, scan_line
+
+SCREEN_NAME = "screen.txt"
+# How long LIGGGHTS gets to end after SIGTERM before it is killed.
+TERM_GRACE_S = 5.0
+
+
+@dataclass(frozen=True)
+class RunProgress:
+    """How far a running LIGGGHTS has come, as its screen tells it."""
+
+    stage: str  # fill, settle, gates, rest (or start, before the first marker)
+    simulated_s: float
+    on_plate: int | None  # grains on the plate at the latest rest check
+    elapsed_s: float  # wall time since LIGGGHTS started
+
+
+Progress = Callable[[RunProgress], None]
+
+
+@dataclass(frozen=True)
+class Execution:
+    """How the LIGGGHTS process ended."""
+
+    exit_code: int | None
+    wall_s: float
+    timed_out: bool
+    scan: LogScan
+    wall_clock_limit_s: float = float("inf")
+
+
+_live: set[subprocess.Popen[str]] = set()
+_live_lock = threading.Lock()
+_stopping = threading.Event()
+
+
+def stop_all_runs() -> None:
+    """End every LIGGGHTS this process started (called on SIGINT/SIGTERM).
+
+    Runs ended this way raise RunInterrupted instead of recording a failure, so a
+    resumed calibration measures them again rather than counting them as failed.
+    """
+    _stopping.set()
+    with _live_lock:
+        processes = list(_live)
+    for process in processes:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+
+
+def _kill_group(process: subprocess.Popen[str]) -> None:
+    """End LIGGGHTS and everything it started (mpirun ranks): TERM, then KILL."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGTERM)
+    try:
+        process.wait(timeout=TERM_GRACE_S)
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+
+
+def execute(
+    command: list[str],
+    run_dir: Path,
+    wall_clock_limit_s: float,
+    on_progress: Progress | None = None,
+    time_step_s: float = 0.0,
+    grains_per_atom: int = 1,
+) -> Execution:
+    """Run ``command`` in ``run_dir`` and wait for it (see the module docstring).
+
+    ``on_progress`` hears of every marker and thermo row (simulated time = step ×
+    ``time_step_s``; spheres on the plate / ``grains_per_atom`` grains). Raises
+    SetupError when the command cannot start, RunInterrupted when demcal was told to
+    stop while it ran.
+    """
+    scan = LogScan()
+    start = time.monotonic()
+    try:
+        process = subprocess.Popen(
+            command,
+            cwd=run_dir,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            errors="replace",
+            start_new_session=True,
+        )
+    except OSError as err:
+        raise SetupError(f"cannot start {command[0]!r}: {err.strerror}") from None
+    with _live_lock:
+        _live.add(process)
+
+    def pump() -> None:
+        in_thermo = False
+        assert process.stdout is not None
+        with open(run_dir / SCREEN_NAME, "w", encoding="utf-8") as screen:
+            for line in process.stdout:
+                screen.write(line)
+                was_step = scan.last_step
+                in_thermo = scan_line(scan, line, in_thermo)
+                if on_progress is not None and (
+                    line.startswith("DEMCAL ") or scan.last_step != was_step
+                ):
+                    plate = scan.checks[-1].on_plate // grains_per_atom if scan.checks else None
+                    on_progress(
+                        RunProgress(
+                            stage=scan.stage or "start",
+                            simulated_s=scan.last_step * time_step_s,
+                            on_plate=plate,
+                            elapsed_s=time.monotonic() - start,
+                        )
+                    )
+
+    reader = threading.Thread(target=pump, daemon=True)
+    reader.start()
+    timed_out = False
+    try:
+        process.wait(timeout=wall_clock_limit_s)
+    except subprocess.TimeoutExpired:
+        timed_out = True
+        _kill_group(process)
+    except BaseException:
+        # Ctrl-C or SIGTERM of demcal: leave no LIGGGHTS behind.
+        _kill_group(process)
+        raise
+    finally:
+        with _live_lock:
+            _live.discard(process)
+    reader.join(timeout=10)
+    if _stopping.is_set():
+        raise RunInterrupted(f"{run_dir}: interrupted; this run was not recorded")
+    return Execution(
+        exit_code=process.returncode,
+        wall_s=time.monotonic() - start,
+        timed_out=timed_out,
+        scan=scan,
+        wall_clock_limit_s=wall_clock_limit_s,
+    )

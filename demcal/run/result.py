@@ -1,0 +1,152 @@
+"""`RunResult`: what one flow-box run produced, typed, frozen, with a JSON round trip.
+
+It is the one shape a run takes inside demcal: `runner.run_case` returns it,
+`rundir.RunDir` writes it as ``result.json`` and loads it back (re-validated, its
+schema version and checksum checked), and every reader — report, render, export,
+check, the calibration and the studies — takes it from there. The measured heap
+travels in it (`heap`, with both wall profiles and the four flank fits), so nothing
+has to measure a heap twice.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from demcal.case import Case
+from demcal.measure.repose import ANGLE_KEYS, Frame, Reading, ReposeResult
+from demcal.scene.checks import Check
+
+# Raised whenever a field is added, removed or changes its meaning; a result written
+# under another version is never reused (the run is simply run again).
+RESULT_SCHEMA_VERSION = 1
+
+Status = Literal["ok", "failed", "unstable", "not_settled"]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+def stored_checksum(stored: dict[str, object]) -> str:
+    """sha256 of a stored result's canonical JSON, without its checksum field. A file is
+    checked on the JSON it holds, so a field a later demcal adds with a default does not
+    make an untouched result look edited."""
+    body = {k: v for k, v in stored.items() if k != "content_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
+class RollingFrictionValues(_Frozen):
+    """Rolling friction as the case gave it and as it reached the deck."""
+
+    convention: str
+    pp: float
+    pw: float
+    liggghts_pp: float
+    liggghts_pw: float
+    model: str = "epsd2"
+
+
+class Versions(_Frozen):
+    demcal: str
+    liggghts: str | None
+
+
+class Angles(_Frozen):
+    """The four flank angles, their means and β (°), and β's flank-fit error."""
+
+    beta: float | None = None
+    beta_left: float | None = None
+    beta_right: float | None = None
+    beta_left_front: float | None = None
+    beta_left_back: float | None = None
+    beta_right_front: float | None = None
+    beta_right_back: float | None = None
+    beta_fit_stderr: float | None = None
+
+    def angles(self) -> dict[str, float | None]:
+        """The seven angles by name (beta, beta_left, ..., beta_right_back)."""
+        return {key: getattr(self, key) for key in ANGLE_KEYS}
+
+
+class ReadingAngles(Angles):
+    """One comparison reading of a heap: its angles, or why it could not read it."""
+
+    error: str | None = None
+
+
+class RunResult(Angles):
+    """One run (see the module docstring). Angles in degrees, times in seconds.
+
+    Only an ``ok`` run carries angles, a heap and readings. ``cached`` and
+    ``remeasured`` describe this call, not the run, and are not stored.
+    """
+
+    schema_version: Literal[1] = RESULT_SCHEMA_VERSION
+    status: Status
+    message: str
+    heap: ReposeResult | None = None
+    readings: dict[str, ReadingAngles] | None = None
+    measure_version: int
+    checks_before: tuple[Check, ...] | None = None
+    checks: tuple[Check, ...] | None = None
+    n_particles: int | None
+    n_requested: int
+    n_on_plate: int | None
+    shape: str
+    spheres_per_grain: int
+    simulated_time_s: float | None
+    wall_time_s: float
+    liggghts_wall_s: float
+    time_step_s: float
+    rayleigh_time_s: float
+    hertz_time_s: float
+    seed: int
+    mpi_ranks: int
+    rolling_friction: RollingFrictionValues
+    run_dir: str
+    frame: Frame
+    exit_code: int | None
+    warnings: tuple[str, ...] = ()
+    case: Case
+    versions: Versions
+    run_key: str
+    files: tuple[str, ...]
+    rerun_because: str | None = None
+    # LIGGGHTS ran the deck to its end (exit 0, final state written): the same deck and
+    # seed give the same outcome, so the cache reuses even a failure of such a run (no
+    # heap, not at rest, unstable). A crash, a kill or a time-out is run again.
+    reproducible: bool = False
+    final_dump_sha256: str | None = None
+    content_sha256: str = ""
+    cached: bool = Field(default=False, exclude=True)
+    remeasured: bool = Field(default=False, exclude=True)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def path(self) -> Path:
+        return Path(self.run_dir)
+
+    @property
+    def reading(self) -> Reading | None:
+        """How the angles were read (None without a heap)."""
+        return self.heap.reading if self.heap is not None else None
+
+    def stored(self) -> dict[str, object]:
+        """The JSON object result.json holds (strict JSON: no NaN)."""
+        return self.model_dump(mode="json")
+
+    def checksum(self) -> str:
+        """sha256 of the stored object's canonical JSON, without the checksum field."""
+        return stored_checksum(self.stored())
+
+    def sealed(self) -> RunResult:
+        """This result with its checksum filled in, ready to be written."""
+        return self.model_copy(update={"content_sha256": self.checksum()})

@@ -1,0 +1,224 @@
+"""A run directory's one owner: its layout, its key, the cache check, the lock, the
+atomic result write, and `RunDir.load` returning a `RunResult`.
+
+One folder per run, named by a hash of every rendered file (the deck holds the seeds
+and the MPI grid; signac-style: the spec is the name, and it is re-checked on load).
+Nothing outside this module opens a run's ``result.json``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from demcal.case import Case
+from demcal.core.atomic import write_json_atomic, write_text_atomic
+from demcal.core.errors import ReadError, SetupError
+from demcal.core.inputs import read_text
+from demcal.core.locks import folder_lock
+from demcal.run.launch import SCREEN_NAME
+from demcal.run.result import RESULT_SCHEMA_VERSION, RunResult, stored_checksum
+from demcal.scene.deck import RenderedRun, render_run
+from demcal.scene.plan import plan_scene
+
+RESULT_NAME = "result.json"
+LOG_NAME = "log.liggghts"
+DUMP_FOLDER = "dump"
+FINAL_DUMP = f"{DUMP_FOLDER}/final.dump"
+SERIES_DUMPS = f"{DUMP_FOLDER}/series.*.dump"
+# LIGGGHTS writes this when it is killed mid-run; a rerun must not find it.
+RESTART_LEFTOVERS = "restart_forced_liggghts_*.data"
+HASH_LENGTH = 12
+# A result.json is a few hundred kB at most (two wall profiles); more is not ours.
+MAX_RESULT_BYTES = 20_000_000
+
+
+def run_key(rendered: RenderedRun) -> str:
+    """sha256 over every rendered file (path and text), in path order."""
+    digest = hashlib.sha256()
+    for path in sorted(rendered.files):
+        digest.update(path.encode())
+        digest.update(b"\0")
+        digest.update(rendered.files[path].encode())
+        digest.update(b"\0")
+    return digest.hexdigest()
+
+
+def file_sha256(path: Path) -> str | None:
+    """sha256 of a file's bytes (None if it cannot be read)."""
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+@dataclass(frozen=True)
+class RunDir:
+    """One run's folder (it need not exist yet)."""
+
+    path: Path
+
+    @classmethod
+    def of(cls, rendered: RenderedRun, runs_dir: str | Path) -> RunDir:
+        return cls(Path(runs_dir).resolve() / run_key(rendered)[:HASH_LENGTH])
+
+    @classmethod
+    def of_case(cls, case: Case, runs_dir: str | Path = "runs") -> RunDir:
+        """Where ``case`` runs under ``runs_dir``."""
+        return cls.of(render_run(plan_scene(case)), runs_dir)
+
+    @property
+    def result_path(self) -> Path:
+        return self.path / RESULT_NAME
+
+    @property
+    def final_dump(self) -> Path:
+        return self.path / FINAL_DUMP
+
+    @property
+    def screen(self) -> Path:
+        return self.path / SCREEN_NAME
+
+    def series_dumps(self) -> list[Path]:
+        return sorted(self.path.glob(SERIES_DUMPS))
+
+    def create(self) -> None:
+        """Make the folder (SetupError if it cannot be made or written)."""
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise SetupError(
+                f"{self.path.parent}: cannot create the run directory ({err.strerror})"
+            ) from None
+        if not os.access(self.path, os.W_OK):
+            raise SetupError(f"{self.path}: run directory is not writable")
+
+    def lock(self, wait_s: float) -> contextlib.AbstractContextManager[None]:
+        """An exclusive lock. Another demcal running the same case (two calibrations
+        sharing the cache) is waited for, so that its finished run is reused."""
+        return folder_lock(
+            self.path,
+            wait_s,
+            f"another demcal process has been running this case for over {wait_s:g} s; "
+            "try again when it has finished",
+        )
+
+    def _files_key(self, names: tuple[str, ...]) -> str | None:
+        """The run key over the files as they are on disk (None if one is missing)."""
+        try:
+            files = {name: (self.path / name).read_text(encoding="utf-8") for name in names}
+        except (OSError, UnicodeDecodeError):
+            return None
+        return run_key(RenderedRun(files=files))
+
+    def cached(self, key: str) -> tuple[RunResult | None, str | None]:
+        """(result, None) for a finished run whose files all check out and that is
+        ``ok`` or ``reproducible`` (a failure of a run that went to its end), else (None,
+        why it cannot be reused) — None as the reason when there is simply no result, or
+        a crash, kill or time-out (run again).
+
+        Re-checked on every load: the schema version, the result's own checksum, the
+        rendered files against the run key, and the final dump against its checksum.
+        """
+        if not self.result_path.exists():
+            return None, None
+        try:
+            result, intact = self._load()
+        except ReadError as err:
+            return None, str(err)
+        if not (result.ok or result.reproducible):
+            return None, None
+        if not intact:
+            return None, f"{self.result_path} was edited (its checksum does not match)"
+        if result.run_key != key or self._files_key(result.files) != key:
+            return None, f"the deck or meshes in {self.path} were edited"
+        kept_dump = result.ok or result.final_dump_sha256 is not None
+        if kept_dump and file_sha256(self.final_dump) != result.final_dump_sha256:
+            return None, f"{self.final_dump} is missing or was changed"
+        # where the run is now: a runs folder copied or moved keeps its results usable
+        return result.model_copy(update={"run_dir": str(self.path)}), None
+
+    def prepare(self, rendered: RenderedRun) -> None:
+        """Clear what an earlier attempt left (its log, screen, dumps, restart files)
+        and write the rendered files. An earlier result.json stays until the new one
+        replaces it whole (`write`)."""
+        try:
+            for name in (LOG_NAME, SCREEN_NAME):
+                (self.path / name).unlink(missing_ok=True)
+            for leftover in self.path.glob(RESTART_LEFTOVERS):
+                leftover.unlink()
+            shutil.rmtree(self.path / DUMP_FOLDER, ignore_errors=True)
+            (self.path / DUMP_FOLDER).mkdir()
+            for name, text in rendered.files.items():
+                target = self.path / name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                write_text_atomic(target, text)
+        except OSError as err:
+            raise SetupError(f"{self.path}: cannot write the run files ({err.strerror})") from None
+
+    def write(self, result: RunResult) -> RunResult:
+        """Seal and write result.json atomically; the earlier one, if any, is untouched
+        when the write fails (SetupError)."""
+        sealed = result.sealed()
+        try:
+            write_json_atomic(self.result_path, sealed.stored())
+        except OSError as err:
+            raise SetupError(
+                f"{self.result_path}: cannot write the result ({err.strerror}); "
+                "earlier results are untouched"
+            ) from None
+        return sealed
+
+    def load(self) -> RunResult:
+        """The run's result, re-validated (ReadError if it is missing, unreadable, of
+        another schema version, or not a demcal run result)."""
+        return self._load()[0]
+
+    def _load(self) -> tuple[RunResult, bool]:
+        """(the result, whether the file's checksum matches the JSON it holds)."""
+        path = self.result_path
+        if not os.path.lexists(path):
+            raise ReadError(f"{self.path}: not a run directory (no {RESULT_NAME})")
+        text = read_text(path, "run result", MAX_RESULT_BYTES)
+        try:
+            data = json.loads(text)
+        except ValueError as err:
+            raise ReadError(f"{path}: unreadable or truncated ({err})") from None
+        if not isinstance(data, dict) or "case" not in data:
+            raise ReadError(f"{path}: not a demcal run result (no case in it)")
+        if data.get("schema_version") != RESULT_SCHEMA_VERSION:
+            raise ReadError(
+                f"{path}: written by another demcal (result schema "
+                f"{data.get('schema_version')}, this demcal reads {RESULT_SCHEMA_VERSION})"
+            )
+        try:
+            result = RunResult.model_validate(data)
+        except ValidationError as err:
+            first = err.errors()[0]
+            where = ".".join(str(part) for part in first["loc"])
+            raise ReadError(f"{path}: not a demcal run result ({where}: {first['msg']})") from None
+        return result, data.get("content_sha256") == stored_checksum(data)
+
+
+def load_run(run_dir: str | Path) -> RunResult:
+    """The result of a run directory (see `RunDir.load`)."""
+    return RunDir(Path(run_dir)).load()
+
+
+def finished_runs(runs_dir: str | Path) -> list[RunResult]:
+    """Every ``ok`` result in a folder of run directories (the run cache); folders whose
+    result cannot be read by this demcal are passed over."""
+    found = []
+    for path in sorted(Path(runs_dir).glob(f"*/{RESULT_NAME}")):
+        with contextlib.suppress(ReadError):
+            result = RunDir(path.parent).load()
+            if result.ok:
+                found.append(result)
+    return found

@@ -1,0 +1,154 @@
+"""Run one flow-box case with LIGGGHTS in its own run directory.
+
+Three verbs over one directory (after ASE's calculators): write the input
+(`rundir.RunDir.prepare`), execute it under the launch profile (`launch.execute`),
+read the results (`status.decide_status`, the measurement, the checks) into a frozen
+`RunResult`. A finished run is reused instead of rerun (`demcal.run.reuse`).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from demcal import __version__
+from demcal.case import Case
+from demcal.core.errors import CaseError, DumpError, MeasureError
+from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
+from demcal.measure.repose import MEASURE_VERSION
+from demcal.run.launch import Execution, Progress, execute
+from demcal.run.profile import Profile, load_profile
+from demcal.run.result import RunResult, Versions
+from demcal.run.reuse import as_read_by, measured_fields, reusable_for, rolling_values
+from demcal.run.rundir import RunDir, file_sha256, run_key
+from demcal.run.status import Finding, decide_status, failed_checks, peak_ke_per_atom
+from demcal.scene.checks import post_run_checks, pre_run_checks
+from demcal.scene.deck import DECK_NAME, render_run
+from demcal.scene.plan import Scene, plan_scene
+
+
+def run_case(
+    case: Case,
+    out_dir: str | Path = "runs",
+    profile: Profile | None = None,
+    on_progress: Progress | None = None,
+) -> RunResult:
+    """Run (or reuse) one case.
+
+    Raises DemcalError only when nothing could be run (bad setup, unwritable output);
+    a run that fails has status ``failed``, ``unstable`` or ``not_settled`` and no angle.
+    """
+    started = time.monotonic()
+    scene = plan_scene(case)
+    refuse_failing_checks(case, scene)
+    rendered = render_run(scene)
+    key = run_key(rendered)
+    folder = RunDir.of(rendered, out_dir)
+    if folder.path.is_dir():  # a finished run needs no LIGGGHTS (its result is written whole)
+        cached, _ = folder.cached(key)
+        if cached is not None and reusable_for(cached, case):
+            return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+    # the launch profile is checked before anything is made: no folder, no lock
+    command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
+    folder.create()
+    with folder.lock(wait_s=case.run.wall_clock_limit_s):
+        cached, rejected = folder.cached(key)
+        if cached is not None:
+            if reusable_for(cached, case):
+                return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+            rejected = "its failure was judged in another reading or by older measurement rules"
+        folder.prepare(rendered)
+        execution = execute(
+            command,
+            folder.path,
+            case.run.wall_clock_limit_s,
+            on_progress,
+            time_step_s=scene.time_step_s,
+            grains_per_atom=scene.grain.n_spheres,
+        )
+        result = read_results(case, scene, folder, execution)
+        result = result.model_copy(
+            update={
+                "run_key": key,
+                "files": tuple(sorted(rendered.files)),
+                "rerun_because": rejected,
+                "wall_time_s": time.monotonic() - started,
+            }
+        )
+        return folder.write(result)
+
+
+def refuse_failing_checks(case: Case, scene: Scene) -> None:
+    """A run that `demcal check` already fails never starts (CaseError naming the
+    check), unless the case asks for it to study instability (run.unsafe_time_step)."""
+    if case.run.unsafe_time_step:
+        return
+    failing = [c for c in pre_run_checks(scene, case.bed_volume_m3) if c.verdict == "fail"]
+    if failing:
+        named = "; ".join(
+            f"{c.name} = {c.value:.3g} (limit {c.fail_above:g}): {c.detail}" for c in failing
+        )
+        raise CaseError(
+            f"{case.name}: demcal check fails before the run: {named}; set "
+            "run.unsafe_time_step: true only to study instability"
+        )
+
+
+def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution) -> RunResult:
+    """The status from the log, then for a run that ended ``ok`` the heap measured in
+    its final dump and the checks of that final state (a failing check: ``unstable``)."""
+    finding = decide_status(execution, scene)
+    scan = execution.scan
+    n_on_plate = scan.checks[-1].on_plate // scene.grain.n_spheres if scan.checks else None
+    fields: dict[str, object] = {}
+    if finding.status == "ok":
+        try:
+            measured = measure_dump(folder.final_dump, case, scene)
+        except (MeasureError, DumpError) as err:
+            finding = Finding("failed", f"measurement: {err}")
+        else:
+            before = pre_run_checks(scene, case.bed_volume_m3)
+            after = post_run_checks(
+                scene,
+                *spheres(measured.snapshot),
+                peak_ke_per_atom(scan),
+                scan.escaped,
+                body=bodies(measured.snapshot, scene),
+            )
+            fields = {"checks_before": tuple(before), "checks": tuple(after)}
+            finding = failed_checks(before + after) or finding
+            if finding.status == "ok":
+                fields |= measured_fields(measured)
+                n_on_plate = measured.heap.n_on_plate
+    ok = finding.status == "ok"
+    ran_to_end = execution.exit_code == 0 and scan.done and not execution.timed_out
+    return RunResult(
+        status=finding.status,
+        message=finding.message,
+        measure_version=MEASURE_VERSION,
+        n_particles=None if scan.inserted is None else scan.inserted // scene.grain.n_spheres,
+        n_requested=scene.count,
+        n_on_plate=n_on_plate,
+        shape=case.particles.shape,
+        spheres_per_grain=scene.grain.n_spheres,
+        simulated_time_s=scan.end_time_s,
+        wall_time_s=execution.wall_s,
+        liggghts_wall_s=execution.wall_s,
+        time_step_s=scene.time_step_s,
+        rayleigh_time_s=scene.rayleigh_time_s,
+        hertz_time_s=scene.hertz_time_s,
+        seed=case.run.seed,
+        mpi_ranks=scene.mpi_ranks,
+        rolling_friction=rolling_values(case, scene),
+        run_dir=str(folder.path),
+        frame=frame_of(scene),
+        exit_code=execution.exit_code,
+        warnings=tuple(scan.warnings[:20]),
+        case=case,
+        versions=Versions(demcal=__version__, liggghts=scan.liggghts_version),
+        run_key="",
+        files=(),
+        reproducible=ran_to_end,
+        final_dump_sha256=file_sha256(folder.final_dump) if ok or ran_to_end else None,
+        **fields,
+    )

@@ -1,0 +1,345 @@
+"""Plan one flow-box run: geometry in metres, time step, stages, deck features.
+
+Pure numbers derived from a validated `Case`; no templates, no files. The frame is
+docs/flowbox.md's: x along the box (plate centred on x = 0), y across it (front wall
+y = 0, back wall y = thickness), z up (plate top at z = 0).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+from demcal.case import Case
+from demcal.physics.contact_mechanics import (
+    STANDARD_GRAVITY_M_S2,
+    cohesion_energy_density,
+    effective_radius,
+    effective_youngs_modulus,
+    free_fall_speed,
+    hertz_contact_time,
+    rayleigh_time_step,
+)
+from demcal.scene.contact import Contact, plan_contact
+from demcal.scene.grain import Grain, plan_grain
+from demcal.scene.mpi_grid import processor_grid
+from demcal.scene.seeds import liggghts_seeds, size_class_seeds
+
+# The neighbour skin as a fraction of the particle diameter (LIGGGHTS tutorials use
+# 0.2 d); insertion keeps r + skin from walls, as fix wall/gran requires for meshes.
+SKIN_FRACTION_OF_DIAMETER = 0.2
+# Grains this far below the plate have left the heap for good and are deleted at each
+# rest check, so that the catch below costs no computation.
+DELETE_BELOW_PLATE_D = 2.0
+# The gates open as trapdoors: they drop this far (in d) within the gate opening time,
+# past the deletion level, so grains that land on them are removed with the rest.
+# (Gates sliding sideways drag the bed's bottom layer into the side walls at the
+# gate's speed, which blows the run up when the wall friction is high.)
+GATE_DROP_D = DELETE_BELOW_PLATE_D + 1.5
+# Insert a batch every this long while filling (s), and allow this many fill times at
+# most for the last grains to find room.
+FILL_BATCH_INTERVAL_S = 0.05
+FILL_TIME_ALLOWANCE = 3.0
+# A packed bed is inserted at random into a layer whose volume the grains' envelope
+# spheres fill to this fraction. Random insertion jams near 0.38 in bulk and lower in a
+# box four grains thick, so the first batch takes about two thirds of the grains and the
+# next ones top up the layer as it settles; it settles to about 0.6 within a few grain
+# heights of fall.
+PACK_FILL_FRACTION = 0.45
+# The settle rule `still` needs this many quiet checks in a row.
+STILL_CHECKS = 2
+# The heap rule watches at most this many columns (wider ones on a very long plate).
+MAX_HEAP_COLUMNS = 48
+
+
+@dataclass(frozen=True)
+class Box:
+    """Walls, plate and gates in metres."""
+
+    x_min: float
+    x_max: float
+    y_front: float
+    y_back: float
+    z_top: float
+    plate_x_min: float
+    plate_x_max: float
+    plate_z: float
+    gate_width: float
+    catch_z: float
+
+
+@dataclass(frozen=True)
+class Region:
+    """An axis-aligned block in metres."""
+
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+    z_min: float
+    z_max: float
+
+
+@dataclass(frozen=True)
+class Stages:
+    """Step counts of each stage (LIGGGHTS counts steps, not seconds)."""
+
+    fill_batch_steps: int
+    fill_rate_per_s: float
+    fill_max_time_s: float
+    settle_steps: int
+    gate_steps: int
+    gate_drop_speed_m_s: float
+    check_steps: int
+    hold_checks: int
+    max_time_s: float
+    thermo_steps: int
+    fixed_end: bool
+    snapshot_steps: int  # 0: no time series, only the final state
+    packed_bed: bool = False  # insert/pack near the bed height instead of rain
+    settle_still: bool = False  # end the settle once the bed is still
+    settle_ke_threshold_j: float = 0.0
+    still_checks: int = STILL_CHECKS
+    heap_rule: bool = False  # rest: the heap has stopped changing (plate and columns)
+    heap_tolerance_spheres: int = 0  # rest.tolerance_grains × spheres per grain
+
+
+@dataclass(frozen=True)
+class CohesionPlan:
+    """SJKR cohesion energy densities (J/m³); ``sjkr2`` picks LIGGGHTS' second variant."""
+
+    sjkr2: bool
+    density_pp: float
+    density_pw: float
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a deck needs, in SI units."""
+
+    radius_m: float
+    diameter_m: float
+    count: int
+    density_kg_m3: float
+    grain: Grain
+    cohesion: CohesionPlan | None
+    contact: Contact
+    box: Box
+    domain: Region
+    fill_region: Region
+    on_plate: Region
+    in_box: Region
+    delete_below_z: float
+    skin_m: float
+    rayleigh_time_s: float
+    hertz_time_s: float
+    time_step_s: float
+    stages: Stages
+    ke_threshold_j: float
+    seeds: tuple[int, int, int]
+    class_seeds: tuple[int, ...]
+    mpi_ranks: int
+    processor_grid: tuple[int, int, int]
+    heap_columns: tuple[Region, ...] = ()  # the heap rule's columns across the plate
+
+    @property
+    def fall_energy_per_atom_j(self) -> float:
+        """m g (box height + catch depth) per sphere: more kinetic energy than this
+        cannot come from the fall (LIGGGHTS sums kinetic energy over spheres)."""
+        drop = self.box.z_top - self.box.catch_z
+        return self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
+
+
+def plan_scene(case: Case) -> Scene:
+    """Derive the run plan from a case."""
+    d = case.particles.diameter_m
+    r = d / 2.0
+    g = case.geometry
+    m = case.material
+    run = case.run
+
+    length = g.box_length_d * d
+    thickness = g.box_thickness_d * d
+    height = g.box_height_d * d
+    plate = g.plate_width_d * d
+    gate = (length - plate) / 2.0
+    catch_z = -g.catch_depth_d * d
+    box = Box(
+        x_min=-length / 2.0,
+        x_max=length / 2.0,
+        y_front=0.0,
+        y_back=thickness,
+        z_top=height,
+        plate_x_min=-plate / 2.0,
+        plate_x_max=plate / 2.0,
+        plate_z=0.0,
+        gate_width=gate,
+        catch_z=catch_z,
+    )
+    skin = SKIN_FRACTION_OF_DIAMETER * d
+    margin = 2.0 * d
+    domain = Region(
+        x_min=box.x_min - margin,
+        x_max=box.x_max + margin,
+        y_min=-margin,
+        y_max=thickness + margin,
+        z_min=catch_z - margin,
+        z_max=height + margin,
+    )
+    clearance = r + skin
+    fill_top = g.fill_height_d * d
+    if run.bed == "pack":
+        across = (length - 2.0 * clearance) * (thickness - 2.0 * clearance)
+        fill_top = min(fill_top, clearance + packed_layer_height(case, across))
+    fill_region = Region(
+        x_min=box.x_min + clearance,
+        x_max=box.x_max - clearance,
+        y_min=clearance,
+        y_max=thickness - clearance,
+        z_min=box.plate_z + clearance,
+        z_max=fill_top,
+    )
+    on_plate = Region(
+        x_min=box.plate_x_min,
+        x_max=box.plate_x_max,
+        y_min=box.y_front,
+        y_max=box.y_back,
+        z_min=box.plate_z,
+        z_max=domain.z_max,
+    )
+    in_box = Region(
+        x_min=box.x_min,
+        x_max=box.x_max,
+        y_min=box.y_front,
+        y_max=box.y_back,
+        z_min=catch_z,
+        z_max=domain.z_max,
+    )
+
+    e = m.elastic
+    grain = plan_grain(case)
+    # the time step is set by the smallest sphere (of a clump, or of the size classes)
+    rayleigh = rayleigh_time_step(
+        grain.smallest_radius_m, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
+    )
+    dt = run.time_step_fraction * rayleigh
+    impact = free_fall_speed(fill_region.z_max - box.plate_z)
+    hertz = hertz_contact_time(
+        grain.smallest_radius_m,
+        case.particles.density_kg_m3,
+        e.youngs_pa,
+        e.poisson_ratio,
+        max(impact, 0.1),
+    )
+
+    contact = plan_contact(case, grain)
+
+    def steps(seconds: float) -> int:
+        return max(1, math.ceil(seconds / dt - 1e-9))
+
+    # a packed bed asks for every grain in the first batch and tops up in the next ones
+    batch_s = min(FILL_BATCH_INTERVAL_S, run.fill_time_s)
+    fill_s = batch_s if run.bed == "pack" else run.fill_time_s
+    gate_steps = steps(run.gate_open_time_s)
+    check_steps = steps(run.rest.check_interval_s)
+    stages = Stages(
+        fill_batch_steps=steps(batch_s),
+        fill_rate_per_s=case.particles.count / fill_s,
+        fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
+        settle_steps=steps(run.settle_time_s) if run.settle_time_s > 0 else 0,
+        gate_steps=gate_steps,
+        gate_drop_speed_m_s=GATE_DROP_D * d / (gate_steps * dt),
+        check_steps=check_steps,
+        hold_checks=max(1, math.ceil(run.rest.hold_time_s / (check_steps * dt) - 1e-9)),
+        max_time_s=run.max_time_s,
+        thermo_steps=check_steps,
+        fixed_end=run.rest.rule == "fixed_time",
+        snapshot_steps=steps(run.snapshot_interval_s) if run.snapshot_interval_s else 0,
+        packed_bed=run.bed == "pack",
+        settle_still=run.settle == "still",
+        settle_ke_threshold_j=run.settle_ke_ratio
+        * grain.mass_kg
+        / grain.n_spheres
+        * STANDARD_GRAVITY_M_S2
+        * d,
+        heap_rule=run.rest.rule == "heap",
+        # LIGGGHTS counts spheres: a clump that moves counts once per sphere
+        heap_tolerance_spheres=run.rest.tolerance_grains * grain.n_spheres,
+    )
+    mass = grain.mass_kg
+    return Scene(
+        radius_m=r,
+        diameter_m=d,
+        count=case.particles.count,
+        density_kg_m3=case.particles.density_kg_m3,
+        grain=grain,
+        cohesion=plan_cohesion(case, grain, contact),
+        contact=contact,
+        box=box,
+        domain=domain,
+        fill_region=fill_region,
+        on_plate=on_plate,
+        in_box=in_box,
+        delete_below_z=box.plate_z - DELETE_BELOW_PLATE_D * d,
+        skin_m=skin,
+        rayleigh_time_s=rayleigh,
+        hertz_time_s=hertz,
+        time_step_s=dt,
+        stages=stages,
+        # LIGGGHTS sums kinetic energy over spheres, so the threshold is per sphere
+        ke_threshold_j=run.rest.ke_ratio * mass / grain.n_spheres * STANDARD_GRAVITY_M_S2 * d,
+        seeds=liggghts_seeds(run.seed),
+        class_seeds=size_class_seeds(run.seed, len(grain.size_classes)),
+        mpi_ranks=case.mpi_ranks,
+        processor_grid=processor_grid(
+            case.mpi_ranks, domain.x_max - domain.x_min, domain.y_max - domain.y_min, d
+        ),
+        heap_columns=heap_columns(on_plate, run.rest.column_width_d * d)
+        if run.rest.rule == "heap"
+        else (),
+    )
+
+
+def packed_layer_height(case: Case, across_m2: float) -> float:
+    """Height (m) of the layer a packed bed is inserted into, over a cross-section of
+    ``across_m2``: the grains' envelope spheres fill PACK_FILL_FRACTION of it."""
+    d = case.particles.diameter_m
+    volume = case.particles.count * math.pi / 6.0 * d**3
+    return volume / (PACK_FILL_FRACTION * across_m2)
+
+
+def heap_columns(on_plate: Region, width_m: float) -> tuple[Region, ...]:
+    """Columns across the plate, about ``width_m`` wide (at most MAX_HEAP_COLUMNS): the
+    counts in them are the free-surface profile the heap rule watches."""
+    span = on_plate.x_max - on_plate.x_min
+    n = min(MAX_HEAP_COLUMNS, max(1, math.ceil(span / width_m - 1e-9)))
+    edges = [on_plate.x_min + span * i / n for i in range(n + 1)]
+    return tuple(
+        Region(lo, hi, on_plate.y_min, on_plate.y_max, on_plate.z_min, on_plate.z_max)
+        for lo, hi in itertools.pairwise(edges)
+    )
+
+
+def plan_cohesion(case: Case, grain: Grain, contact: Contact) -> CohesionPlan | None:
+    """SJKR energy densities from the case's cohesion block (None without one)."""
+    cohesion = case.material.cohesion
+    if cohesion is None:
+        return None
+    if cohesion.energy_density_j_m3 is not None:
+        pp, pw = cohesion.energy_density_j_m3.pp, cohesion.energy_density_j_m3.pw
+    else:
+        assert cohesion.surface_energy_j_m2 is not None
+        r = grain.contact_radius_m
+        e_pp = effective_youngs_modulus(
+            contact.youngs_particle_pa, contact.poisson_particle,
+            contact.youngs_particle_pa, contact.poisson_particle,
+        )  # fmt: skip
+        e_pw = effective_youngs_modulus(
+            contact.youngs_particle_pa, contact.poisson_particle,
+            contact.youngs_wall_pa, contact.poisson_wall,
+        )  # fmt: skip
+        gamma = cohesion.surface_energy_j_m2
+        pp = cohesion_energy_density(gamma.pp, effective_radius(r, r), e_pp)
+        pw = cohesion_energy_density(gamma.pw, effective_radius(r, math.inf), e_pw)
+    return CohesionPlan(sjkr2=cohesion.model == "sjkr2", density_pp=pp, density_pw=pw)

@@ -1,0 +1,47 @@
+"""The published figures `demcal study validate` compares with, and the ranges of Zhou
+et al. (2002) it sweeps: one place for the validation and its report.
+
+Sources: Santos (2013), the thesis (Tables 4.17 and 4.18, Appendix A); Zhou et al.
+(2002) as the thesis quotes it (``tests/data/reference/zhou2002_dem_parameters.csv``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from demcal.studies.fidelity import THESIS_UNCERTAINTY
+
+THESIS_BETA_DEG = 28.9  # Santos (2013), Table 4.17 run 1 (Forma 1, spheres)
+THESIS_BAND_DEG = THESIS_UNCERTAINTY * THESIS_BETA_DEG  # ± 1.49°
+THESIS_RETAINED = 602  # of 2000 spheres left on the plate
+ZHOU_BETA_DEG = 28.1  # Zhou et al. (2002), base case, as the thesis quotes it
+# The shapes and the thesis's angles for them (Forma 1 is the sphere).
+FORMA_TARGETS = {"thesis_spheres": 28.9, "forma2": 48.4, "forma3": 46.2, "forma4": 51.3}
+
+# Each of Zhou's ranges (zhou2002_dem_parameters.csv symbol): the case values at its
+# low and its high end, on top of cases/zhou2002.yaml ({} is the base case itself).
+# ν stops at 0.45: Zhou's 0.7 is above the 0.5 an isotropic solid allows.
+ZHOU_SWEEPS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
+    "d": ("2 → 10 mm", {"particles.diameter_m": 0.002}, {}),
+    "mu_r_pp": ("0 → 0.1 mm", {"material.rolling_friction.pp": 0.0},
+                {"material.rolling_friction.pp": 0.1e-3}),
+    "mu_r_pw": ("0 → 0.2 mm", {"material.rolling_friction.pw": 0.0},
+                {"material.rolling_friction.pw": 0.2e-3}),
+    "mu_s_pp": ("0 → 0.6", {"material.static_friction.pp": 0.0},
+                {"material.static_friction.pp": 0.6}),
+    "mu_s_pw": ("0 → 0.6", {"material.static_friction.pw": 0.0}, {}),
+    # the heap rule's tolerance counts grains moving between the 1 d columns across the
+    # box: six times the thickness moves six times the grains for the same profile
+    # change (at 2 grains none of 3 seeds of the 24 d box came to rest within 40 s)
+    "w": ("4 d → 24 d", {}, {"geometry.box_thickness_d": 24, "particles.count": 12000,
+                             "run.rest.tolerance_grains": 12}),
+    "rho": ("500 → 5000 kg/m³", {"particles.density_kg_m3": 500.0},
+            {"particles.density_kg_m3": 5000.0}),
+    "nu": ("0.1 → 0.45 (his 0.1 → 0.7)",
+           {"material.elastic.poisson_ratio": 0.1, "wall.poisson_ratio": 0.1},
+           {"material.elastic.poisson_ratio": 0.45, "wall.poisson_ratio": 0.45}),
+    "E": ("5e6 (LIGGGHTS' floor) → 1e8 Pa", {},
+          {"material.elastic.youngs_modulus_pa": 1e8, "wall.youngs_modulus_pa": 1e8}),
+    "e": ("0.1 → 0.8", {"material.restitution.pp": 0.1, "material.restitution.pw": 0.1},
+          {"material.restitution.pp": 0.8, "material.restitution.pw": 0.8}),
+}  # fmt: skip

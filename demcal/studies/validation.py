@@ -1,0 +1,200 @@
+"""`demcal study validate` (`make validate`): demcal against the thesis (Santos 2013)
+and Zhou et al. (2002), each compared in its own reading and with its coefficients
+converted by its own model's definition, written to docs/validation.md.
+
+All runs go through the run cache (a second call re-simulates nothing):
+
+- the thesis material (`cases/thesis_spheres.yaml`, EDEM RVD coefficients) under each
+  LIGGGHTS rolling model, read by chord and by fit, against 28.9° ± 1.49 and 602 of
+  2000 spheres retained;
+- Forma 1–4 under the thesis's conditions, by chord, against 28.9 / 48.4 / 46.2 /
+  51.3°: the order and the spread;
+- Zhou's trends in magnitude: β at both ends of each of his parameter ranges on
+  `cases/zhou2002.yaml`, the change against his, as a ratio;
+- the chains "why the numbers differ" for the thesis's 28.9° and Zhou's ≈ 28.1°;
+- the thesis in LIGGGHTS terms: `cases/thesis_spheres.yaml` calibrated to 28.9° (chord).
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from demcal.calibrate.calibration import CalibrationRequest, calibrate, default_out_dir
+from demcal.case import Case, load_case
+from demcal.core.atomic import write_text_atomic
+from demcal.run.executor import RunFunction, make_executor
+from demcal.studies.fidelity import CAREFUL_SETTING
+from demcal.studies.published import (
+    FORMA_TARGETS,
+    THESIS_BETA_DEG,
+    ZHOU_BETA_DEG,
+    ZHOU_SWEEPS,
+)
+from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
+from demcal.studies.validation_report import ReportInputs, plot_validation, report_lines
+from demcal.studies.validation_tables import (
+    CHORD,
+    FIT,
+    Magnitude,
+    Measured,
+    Step,
+    chain,
+    measured,
+    zhou_ranges,
+)
+
+# η_r of epsd and epsd3: Ai et al. (2011) recommend 0.3 for the viscous rolling damping.
+ROLLING_DAMPING = {"pp": 0.3, "pw": 0.3}
+MODELS: dict[str, dict[str, Any]] = {
+    "epsd2": {},
+    "cdt": {},
+    "epsd": {"viscous_damping": ROLLING_DAMPING},
+    "epsd3": {"viscous_damping": ROLLING_DAMPING},  # stiffness 2.25: epsd's own
+}
+# What a chain's residual holds: the differences no LIGGGHTS run can switch off.
+THESIS_RESIDUAL = (
+    "not measurable in LIGGGHTS: EDEM RVD's torque direction (each grain's rotation, not the "
+    "relative one) and EDEM's contact code, the thesis's screenshot chord"
+)
+ZHOU_RESIDUAL = (
+    "not measurable here: his E = 2.16e6 Pa (below LIGGGHTS' floor), his rolling torque's "
+    "direction and code, his reading"
+)
+
+
+@dataclass(frozen=True)
+class ValidationRequest:
+    zhou_csv: Path
+    docs: Path = Path("docs")
+    runs_dir: Path = Path("runs")
+    jobs: int = 2
+    seeds: int = 3
+    forma_seeds: int = 2
+    calibrate: bool = True
+    calibration_dir: Path | None = None
+
+
+@dataclass
+class Plan:
+    """Every point of the study by name, in the order they are run."""
+
+    points: dict[str, StudyPoint] = field(default_factory=dict)
+
+    def add(self, name: str, case: Case, seeds: int) -> None:
+        self.points[name] = seeded_point(case, "validation", name, seeds)
+
+
+def with_model(case: Case, model: str) -> Case:
+    rolling = case.material.rolling_friction.model_dump(mode="json")
+    rolling.update({"model": model, "viscous_damping": None, **MODELS[model]})
+    return case.with_values({"material.rolling_friction": rolling}, f"{case.name} {model}")
+
+
+def careful(case: Case) -> Case:
+    """The case at the careful setting (demcal.studies.fidelity: the old, slower defaults)."""
+    return case.with_values(dict(CAREFUL_SETTING), f"{case.name} careful")
+
+
+def plan(seeds: int, forma_seeds: int) -> Plan:
+    thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
+    out = Plan()
+    for model in MODELS:
+        out.add(f"thesis {model}", with_model(thesis, model), seeds)
+    out.add("glass_spheres", load_case("glass_spheres"), seeds)
+    out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
+    out.add("zhou", zhou, seeds)
+    out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
+    out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
+    for symbol, (_, low, high) in ZHOU_SWEEPS.items():
+        for end, values in (("low", low), ("high", high)):
+            if values:
+                out.add(f"zhou {symbol} {end}", zhou.with_values(values, f"zhou2002 {symbol}"),
+                        seeds)  # fmt: skip
+    for name in FORMA_TARGETS:
+        if name != "thesis_spheres":
+            out.add(name, load_case(name), forma_seeds)
+    return out
+
+
+def validate(
+    request: ValidationRequest,
+    on_result: OnResult | None = None,
+    run_point: RunFunction | None = None,
+) -> Path:
+    """Run (or reuse) every point, calibrate the thesis material to 28.9° (chord), and
+    write docs/validation.md with its figure. ``run_point`` replaces LIGGGHTS for the
+    report's own tests."""
+    started = time.monotonic()
+    zhou = zhou_ranges(request.zhou_csv)
+    the_plan = plan(request.seeds, request.forma_seeds)
+    with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
+        grouped = run_points(list(the_plan.points.values()), executor, on_result)
+    results = dict(zip(the_plan.points, grouped, strict=True))
+
+    def beta(name: str, reading: str) -> Measured:
+        return measured(results[name], reading)
+
+    def end(symbol: str, which: str) -> Measured:
+        name = f"zhou {symbol} {which}"
+        return beta(name if name in results else "zhou", FIT)
+
+    magnitudes = [Magnitude(zhou[s], end(s, "low"), end(s, "high")) for s in ZHOU_SWEEPS]
+    thesis_chain = chain([
+        Step("start", "glass_spheres: Zhou's lengths (LIGGGHTS 0.02 / 0.02), fit, epsd2",
+             beta("glass_spheres", FIT)),
+        Step("convention", "EDEM RVD coefficients 0.05 / 0.1 passed unchanged",
+             beta("thesis epsd2", FIT)),
+        Step("reading", "fit → chord, the thesis's reading", beta("thesis epsd2", CHORD)),
+        Step("rolling model", "epsd2 → cdt, the LIGGGHTS model nearest EDEM RVD",
+             beta("thesis cdt", CHORD)),
+        Step("scene", "demcal's default run → the careful setting",
+             beta("thesis cdt careful", CHORD)),
+    ], THESIS_BETA_DEG)  # fmt: skip
+    zhou_chain = chain([
+        Step("start", "zhou2002: his lengths, fit, epsd2", beta("zhou", FIT)),
+        Step("convention", "none: his lengths are his own convention", beta("zhou", FIT),
+             changes=False),
+        Step("reading", "none: fit kept (his reading is not in the sources)", beta("zhou", FIT),
+             changes=False),
+        Step("rolling model", "epsd2 → cdt, the constant directional torque nearest his",
+             beta("zhou cdt", FIT)),
+        Step("scene", "demcal's default run → the careful setting",
+             beta("zhou cdt careful", FIT)),
+    ], ZHOU_BETA_DEG)  # fmt: skip
+    calibration = _calibrate_thesis(request) if request.calibrate else None
+    inputs = ReportInputs(
+        models={m: (beta(f"thesis {m}", CHORD), beta(f"thesis {m}", FIT)) for m in MODELS},
+        forma={n: beta("thesis epsd2" if n == "thesis_spheres" else n, CHORD)
+               for n in FORMA_TARGETS},
+        magnitudes=magnitudes,
+        chains={"thesis": (*thesis_chain, THESIS_RESIDUAL), "zhou": (*zhou_chain, ZHOU_RESIDUAL)},
+        calibration=calibration,
+        seeds=request.seeds,
+        forma_seeds=request.forma_seeds,
+        n_runs=sum(len(p.cases) for p in the_plan.points.values()),
+        simulated_wall_s=sum(r.wall_time_s for g in grouped for r in g if not r.cached),
+        behind_wall_s={r.run_dir: r.wall_time_s for g in grouped for r in g},
+        wall_s=time.monotonic() - started,
+    )  # fmt: skip
+    request.docs.mkdir(parents=True, exist_ok=True)
+    plot_validation(inputs, request.docs / "validation.png")
+    if calibration is not None and (Path(calibration["directory"]) / "valley.png").exists():
+        shutil.copyfile(Path(calibration["directory"]) / "valley.png",
+                        request.docs / "valley_thesis_spheres_28.9deg.png")  # fmt: skip
+    path = request.docs / "validation.md"
+    write_text_atomic(path, "\n".join(report_lines(inputs)) + "\n")
+    return path
+
+
+def _calibrate_thesis(request: ValidationRequest) -> dict[str, Any]:
+    """`demcal calibrate thesis_spheres --target 28.9` through the same run cache."""
+    case = load_case("thesis_spheres")
+    out = request.calibration_dir or default_out_dir(case.name, THESIS_BETA_DEG)
+    return calibrate(
+        CalibrationRequest(case=case, target=THESIS_BETA_DEG, source="thesis_spheres",
+                           out_dir=out, runs_dir=request.runs_dir, jobs=request.jobs)
+    )  # fmt: skip

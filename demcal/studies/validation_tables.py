@@ -1,0 +1,171 @@
+"""The tables of docs/validation.md, from groups of finished runs: β in a named reading
+over seeds, differences between settings, Zhou's ranges, and the chains of factors that
+explain a gap between demcal and a paper. Pure functions of results: nothing runs here."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from demcal.measure.uncertainty import beta_error
+from demcal.run.result import RunResult
+
+CHORD = "chord"
+FIT = "fit 0.15-0.85"
+
+
+@dataclass(frozen=True)
+class Measured:
+    """β of a group of runs in one reading: the mean over the ok runs that have it, its
+    standard error over seeds (NaN below two), their number, the runs asked for, and
+    the mean count of grains left on the plate."""
+
+    reading: str
+    mean: float
+    stderr: float
+    n: int
+    asked: int
+    on_plate: float
+    flat: int = 0  # runs that left no heap to read (a free surface under 1.5 d)
+    betas: tuple[float, ...] = ()
+
+    @property
+    def all_flat(self) -> bool:
+        return self.n == 0 and self.asked > 0 and self.flat == self.asked
+
+    def level(self) -> tuple[float, float]:
+        """(β, its standard error) with each run that left no heap counted as 0°: the
+        ends of Zhou's ranges where his angle is 0° (0 ± 0 when none left a heap)."""
+        if not self.flat:
+            return self.mean, self.stderr
+        if self.all_flat:
+            return 0.0, 0.0
+        error = beta_error([*self.betas, *([0.0] * self.flat)])
+        return error.mean, error.scatter
+
+    def minus(self, other: Measured) -> tuple[float, float]:
+        """(Δβ, its standard error) of this group against ``other``."""
+        return self.mean - other.mean, math.hypot(self.stderr, other.stderr)
+
+
+def measured(results: list[RunResult], reading: str) -> Measured:
+    """β of ``results`` in ``reading`` (a name from `demcal.measure.repose.reading_name`)."""
+    betas, plate = [], []
+    flat = sum(1 for r in results if r.status == "failed" and "no heap" in (r.message or ""))
+    for r in results:
+        angles = (r.readings or {}).get(reading) if r.ok else None
+        if angles is not None and angles.beta is not None:
+            betas.append(angles.beta)
+            plate.append(r.n_on_plate or 0)
+    error = beta_error(betas)
+    return Measured(reading, error.mean, error.scatter, error.n, len(results),
+                    float(np.mean(plate)) if plate else math.nan, flat, tuple(betas))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ZhouRange:
+    """One row of zhou2002_dem_parameters.csv: β at the ends of his range (°), or for a
+    flat row ("27 +- 1") its level and half-band."""
+
+    symbol: str
+    variable: str
+    value_range: str
+    low_deg: float
+    high_deg: float
+    flat_band_deg: float | None
+
+    @property
+    def change_deg(self) -> float:
+        return self.high_deg - self.low_deg
+
+
+def zhou_ranges(path: Path) -> dict[str, ZhouRange]:
+    """Zhou's angle ranges by symbol: ``a to b`` (β from a to b over the range) or
+    ``a +- b`` (flat within ±b); rows without an angle range are left out."""
+    out = {}
+    with open(path, newline="", encoding="utf-8") as handle:
+        for row in csv.DictReader(handle):
+            text = (row.get("angle_range_deg") or "").strip()
+            common = (row["symbol"], row["variable"], row.get("range") or "")
+            if ends := re.fullmatch(r"([\d.]+)\s*to\s*([\d.]+)", text):
+                out[row["symbol"]] = ZhouRange(*common, float(ends[1]), float(ends[2]), None)
+            elif flat := re.fullmatch(r"([\d.]+)\s*\+-\s*([\d.]+)", text):
+                level = float(flat[1])
+                out[row["symbol"]] = ZhouRange(*common, level, level, float(flat[2]))
+    return out
+
+
+@dataclass(frozen=True)
+class Magnitude:
+    """demcal's change of β over one of Zhou's ranges, beside his."""
+
+    zhou: ZhouRange
+    low: Measured
+    high: Measured
+
+    @property
+    def change(self) -> tuple[float, float]:
+        """demcal's change over the range (an end with no heap at all counts as 0°)."""
+        (high, e_high), (low, e_low) = self.high.level(), self.low.level()
+        return high - low, math.hypot(e_high, e_low)
+
+    @property
+    def ratio(self) -> float:
+        """demcal's change over Zhou's (NaN for his flat rows)."""
+        if self.zhou.flat_band_deg is not None or self.zhou.change_deg == 0:
+            return math.nan
+        return self.change[0] / self.zhou.change_deg
+
+    @property
+    def verdict(self) -> str:
+        """For a flat row: whether demcal's change stays within twice his band; for a
+        trend, whether the sign agrees (the ratio says by how much)."""
+        delta, error = self.change
+        if not math.isfinite(delta):
+            end = self.low if not math.isfinite(self.low.level()[0]) else self.high
+            return f"no angle at an end: {end.asked - end.n} of {end.asked} runs failed"
+        if self.zhou.flat_band_deg is not None:
+            flat = abs(delta) <= 2.0 * self.zhou.flat_band_deg + 2.0 * error
+            return "flat, as Zhou's" if flat else "not flat"
+        same = math.copysign(1.0, delta) == math.copysign(1.0, self.zhou.change_deg)
+        return "same sign" if same and abs(delta) > 2.0 * error else (
+            "opposite sign" if abs(delta) > 2.0 * error else "within the noise")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Step:
+    """One link of a chain: the factor changed, the setting after it, and β there."""
+
+    factor: str
+    setting: str
+    beta: Measured
+    # False for a factor that does not apply (nothing to convert, the same reading):
+    # it contributes exactly 0, not the noise of comparing a group with itself
+    changes: bool = True
+
+
+@dataclass(frozen=True)
+class Link:
+    factor: str
+    setting: str
+    beta: float
+    delta: float
+    delta_error: float
+
+
+def chain(steps: list[Step], published_deg: float) -> tuple[list[Link], float]:
+    """Each step's measured contribution (β after it minus β before it, with the
+    combined standard error), and the residual: the published value minus the last β,
+    what no step measured. The contributions and the residual add up to the gap between
+    the first step and the published value."""
+    links = [Link(steps[0].factor, steps[0].setting, steps[0].beta.mean, math.nan, math.nan)]
+    for before, after in itertools.pairwise(steps):
+        delta, error = after.beta.minus(before.beta) if after.changes else (0.0, 0.0)
+        links.append(Link(after.factor, after.setting, after.beta.mean, delta, error))
+    return links, published_deg - steps[-1].beta.mean
