@@ -1,12 +1,16 @@
 """Bad and hostile input: each gets exit code 2, one line naming the key or file, no writes.
 
 The catalogue is the table of issue 8; `python -m tests.test_hostile_inputs` prints it
-(input → message) from a real run of each entry.
+(input → message) from a real run of each entry; with ``ii`` the second catalogue, with
+``iii`` the third (tests/hostile_iii.py: planted files, text in paths).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -15,6 +19,7 @@ from typer.testing import CliRunner
 from demcal.cli import app
 
 from .conftest import CASES
+from .hostile_iii import CATALOGUE_III, VICTIM, VICTIM_TEXT, prepare_scratch
 
 
 def _alias_bomb(levels: int = 8) -> str:
@@ -88,7 +93,7 @@ CATALOGUE: list[tuple[str, str | None, list[str], str]] = [
     ("python object tag", "particles: !!python/object/apply:os.system ['id']\n", [], "YAML"),
     ("unknown tag", "particles: !include other.yaml\n", [], "YAML"),
     ("deep nesting", "a: " + "[" * 5000 + "]" * 5000 + "\n", [], "YAML"),
-    ("alias bomb", BILLION_LAUGHS, [], "unknown key"),
+    ("alias bomb", BILLION_LAUGHS, [], "expands to over 200000 values"),
     ("newline in name", 'name: "a\\nshell touch /tmp/x"\n', [], "name"),
     ("LIGGGHTS command in name", "name: shell touch x\n", [], "name"),
     ("include in name", "name: 'include /etc/passwd'\n", [], "name"),
@@ -380,8 +385,8 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
     ("an empty sweep.csv", _study(b""), "not a table", None),
     ("a calibration result of {}", _calibration("{}"), "not a calibration summary", None),
     ("a binary journal", _calibration(CAL_SUMMARY, b"\x00\xff\x00"), "binary", None),
-    ("a journal that is a folder", _calibration(CAL_SUMMARY, journal_dir=True), "a directory",
-     None),
+    ("a journal that is a folder", _calibration(CAL_SUMMARY, journal_dir=True),
+     "the journal is a folder", None),
     ("calibrate into a folder with a binary journal",
      lambda t: (Path("cal").mkdir(), Path("cal/journal.jsonl").write_bytes(b"\x00\xff"),
                 ["calibrate", SMOKE, "--target", "20", "--out", "cal", "--runs", "runs"])[2],
@@ -455,14 +460,76 @@ def test_hostile_input_ii_is_refused_in_one_line(
     assert _tree(tmp_path) == before  # nothing written, no lock, no folder
 
 
+# --- Hostile input III: planted files, text in paths (tests/hostile_iii.py) ----------
+
+HANG_LIMIT_S = 60  # a call that blocks (on a FIFO, say) fails the test instead of CI
+
+
+@contextlib.contextmanager
+def _no_hang(seconds: int) -> Iterator[None]:
+    def hung(_signum: int, _frame: object) -> None:
+        raise TimeoutError(f"the command hung for {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def run_iii(tmp: Path, setup) -> tuple[object, dict, dict]:
+    """(result, the tree before, the tree after) of one catalogue III entry in ``tmp``."""
+    prepare_scratch(tmp)
+    argv = setup(tmp)
+    before = _tree(tmp)
+    with _no_hang(HANG_LIMIT_S):
+        result = runner.invoke(app, argv)
+    return result, before, _tree(tmp)
+
+
+@pytest.mark.parametrize(
+    ("name", "setup", "hint"), CATALOGUE_III, ids=[e[0] for e in CATALOGUE_III]
+)
+def test_hostile_input_iii_is_refused_in_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name, setup, hint
+):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("DASK_SCHEDULER_ADDRESS", raising=False)
+    result, before, after = run_iii(tmp_path, setup)
+    assert result.exit_code == 2, (name, result.output)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("demcal: error: ")
+    assert hint in lines[0], lines[0]
+    assert "Traceback" not in result.output
+    assert after == before  # nothing written: no lock, no journal, no folder
+    assert (tmp_path / VICTIM).read_text() == VICTIM_TEXT
+    assert not (tmp_path / "pwned").exists()
+
+
 if __name__ == "__main__":
-    # python -m tests.test_hostile_inputs [ii]: the catalogue's table from real calls
+    # python -m tests.test_hostile_inputs [ii|iii]: the catalogue's table from real calls
     import sys
     import tempfile
     import time
 
     started = time.monotonic()
     print("| # | input | message (exit) |\n|---|---|---|")
+    if sys.argv[1:] == ["iii"]:
+        for number, (name, setup, _hint) in enumerate(CATALOGUE_III, start=1):
+            with tempfile.TemporaryDirectory() as tmp:
+                here = os.getcwd()
+                os.chdir(tmp)
+                try:
+                    result, _, _ = run_iii(Path(tmp), setup)
+                finally:
+                    os.chdir(here)
+                message = result.stderr.strip().replace(tmp, "TMP").replace("|", "\\|")
+                print(f"| {number} | {name} | `{message[:200]}` ({result.exit_code}) |")
+        print(f"\n{len(CATALOGUE_III)} entries in {time.monotonic() - started:.2f} s")
+        raise SystemExit(0)
     if sys.argv[1:] == ["ii"]:
         for number, (name, setup, _hint, env) in enumerate(GENERAL, start=1):
             with tempfile.TemporaryDirectory() as tmp:

@@ -13,6 +13,7 @@ import pytest
 import demcal.calibrate.evaluate
 from demcal.calibrate.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
+from demcal.run.rundir import RunDir
 
 from .conftest import CASES, ROOT
 from .fake_calibration import fake_run
@@ -73,3 +74,40 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
     times = [t for t, _ in said]
     assert max(b - a for a, b in itertools.pairwise(times)) <= max_gap_s
     assert any("in flight" in line for _, line in said)  # the heartbeat spoke
+
+
+def test_a_run_whose_lock_another_demcal_holds_says_whom_it_waits_for(tmp_path: Path):
+    # another demcal (a process holding the run folder's flock) runs the same case
+    case = CASES / "smoke.yaml"
+    wait = ["--set", "run.wall_clock_limit_s=1.5"]
+    folder = RunDir.of_case(load_case(case, ["run.wall_clock_limit_s=1.5"]), tmp_path / "runs")
+    folder.create()
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD_LOCK, str(folder.path)], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+        done = subprocess.run(
+            [sys.executable, "-m", "demcal", "run", str(case), "--out", str(tmp_path / "runs"),
+             "--no-render", "--no-plot", *wait],
+            cwd=ROOT, capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+    finally:
+        holder.kill()
+        holder.wait()
+    said = done.stderr.splitlines()
+    waiting = f"waiting up to 1.5 s for demcal pid {holder.pid}, which holds {folder.path}"
+    assert any(waiting in line for line in said), said
+    assert done.returncode == 2
+    assert said[-1].endswith(f"(held by demcal pid {holder.pid})"), said
+    assert "starting LIGGGHTS" not in done.stderr
+
+
+HOLD_LOCK = """
+import sys, time
+from pathlib import Path
+from demcal.core.locks import folder_lock
+with folder_lock(Path(sys.argv[1]), 0.0, "busy"):
+    print("held", flush=True)
+    time.sleep(60)
+"""

@@ -44,6 +44,7 @@ from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import SetupError, UsageError
 from demcal.core.locks import folder_lock
+from demcal.core.text import comment_lines
 from demcal.measure.uncertainty import beta_error
 from demcal.physics.contact_mechanics import flank_fit_points
 from demcal.run.executor import ExecutorKind, make_executor
@@ -342,10 +343,12 @@ def _write_outputs(
     calibrated = out / "calibrated.yaml"
     # what differs from the reference scene, as a case file holds it
     data = friction.case_at(point).model_dump(mode="json", exclude_defaults=True)
-    comment = (
-        f"# demcal calibrate {request.source} --target {request.target:g}: {outcome.status}\n"
-        f"# target from: {request.target_source}\n"
-        f"# {outcome.message}\n"
+    comment = comment_lines(  # each value escaped onto its own comment line
+        [
+            f"demcal calibrate {request.source} --target {request.target:g}: {outcome.status}",
+            f"target from: {request.target_source}",
+            outcome.message,
+        ]
     )
     write_text_atomic(
         calibrated, comment + yaml.safe_dump(data, sort_keys=False, allow_unicode=True)

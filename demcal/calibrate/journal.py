@@ -15,6 +15,7 @@ from typing import Any
 
 from demcal.core.errors import ReadError, SetupError
 from demcal.core.inputs import read_text
+from demcal.core.owned_files import open_owned, refuse_planted
 
 # A journal line is a few hundred bytes; a million of them is no calibration's.
 MAX_JOURNAL_BYTES = 500_000_000
@@ -76,7 +77,9 @@ class Journal:
         self.skipped = 0
 
     def read(self) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
-        """(header, records); a torn last line is skipped."""
+        """(header, records); a torn last line is skipped. A journal is a file demcal
+        appends to: one planted as a link or a special file is refused before reading."""
+        refuse_planted(self.path, "journal")
         if not os.path.lexists(self.path):
             return None, []
         header: dict[str, Any] | None = None
@@ -104,24 +107,20 @@ class Journal:
         return [RunRecord.of_line(r, self.path) for r in records if r.get("kind") == "run"]
 
     def append(self, entry: dict[str, Any]) -> None:
-        """Append one entry as one line, flushed to disk."""
+        """Append one entry as one line, flushed to disk (the journal is opened by
+        `open_owned`: never through a link, never a FIFO or another special file)."""
         line = json.dumps(entry, sort_keys=True, allow_nan=False) + "\n"
+        fd = open_owned(self.path, "journal", os.O_RDWR | os.O_APPEND | os.O_CREAT)
         try:
-            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-            try:
-                if os.fstat(fd).st_size and not self._ends_with_newline():
-                    os.write(fd, b"\n")  # seal a line torn by an earlier crash
-                os.write(fd, line.encode("utf-8"))
-                os.fsync(fd)
-            finally:
-                os.close(fd)
+            size = os.fstat(fd).st_size
+            if size and os.pread(fd, 1, size - 1) != b"\n":
+                os.write(fd, b"\n")  # seal a line torn by an earlier crash
+            os.write(fd, line.encode("utf-8"))
+            os.fsync(fd)
         except OSError as err:
             raise SetupError(
                 f"{self.path}: cannot append to the journal ({err.strerror}); the lines "
                 "already written and the finished runs are kept"
             ) from None
-
-    def _ends_with_newline(self) -> bool:
-        with open(self.path, "rb") as handle:
-            handle.seek(-1, os.SEEK_END)
-            return handle.read(1) == b"\n"
+        finally:
+            os.close(fd)

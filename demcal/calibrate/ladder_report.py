@@ -12,6 +12,7 @@ from demcal.calibrate.rungs import Outcome, Rung
 from demcal.core.atomic import write_text_atomic
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
+from demcal.core.text import escaped
 
 LADDER_COLUMNS = [
     "rung",
@@ -156,4 +157,5 @@ def calibration_markdown(
             f"| {v['check']} | {cell(v['measured_beta_deg'])} | {v['seeds']} |"
             for v in valley]  # fmt: skip
     lines += rows or ["No valley: too few distinct pairs of this material yet."]
-    return "\n".join(lines) + "\n"
+    # each entry is one line: a path or message in it is escaped, never a line of its own
+    return "\n".join(escaped(line) for line in lines) + "\n"

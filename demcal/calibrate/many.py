@@ -16,6 +16,7 @@ from demcal.calibrate.evaluate import RunPoint
 from demcal.calibrate.targets import multi_target_dir
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.formatting import cell
+from demcal.core.text import escaped
 
 COLUMNS = ["target", "status", "beta", "beta_error", "n_seeds", "mu_s_pp", "mu_r_pp",
            "mu_s_pw", "mu_r_pw", "runs", "ladder_runs", "valley_runs", "wall_time_s", "bound",
@@ -79,4 +80,4 @@ def _report(total: dict[str, Any]) -> str:
             f"{r['mu_s_pp']:g} | {r['mu_r_pp']:g} | {r['mu_s_pw']:g} | {r['mu_r_pw']:g} | "
             f"{r['runs']} ({r['ladder_runs']} + {r['valley_runs']}) | {r['bound'] or '—'} |"
         )
-    return "\n".join(lines) + "\n"
+    return "\n".join(escaped(line) for line in lines) + "\n"  # a folder name adds no line

@@ -12,6 +12,7 @@ from demcal.calibrate.journal import RunRecord
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError
+from demcal.core.text import comment_lines
 from demcal.measure.measurement import reading_of
 from demcal.measure.repose import reading_name
 from demcal.measure.uncertainty import beta_error
@@ -74,12 +75,16 @@ def material_lines(case: Case, source: str) -> str:
     scene = plan_scene(case)
     # the walls take the pair style's own contact model (cohesion and rolling included)
     wall = render_contact_model(scene)
+    # ``source`` is a path: escaped onto one comment line, it can add no deck line
+    header = comment_lines(
+        [
+            f"{source}: the calibrated material, as LIGGGHTS coefficients (demcal {__version__})",
+            "atom type 1: grains, type 2: walls; use the same contact model on your walls:",
+            f"  fix ID all wall/gran {wall} ...",
+        ]
+    )
     return (
-        f"# {source}: the calibrated material, as LIGGGHTS coefficients (demcal {__version__})\n"
-        "# atom type 1: grains, type 2: walls; use the same contact model on your walls:\n"
-        f"#   fix ID all wall/gran {wall} ...\n"
-        + ("hard_particles  yes\n" if scene.contact.hard else "")
-        + render_materials(scene)
+        header + ("hard_particles  yes\n" if scene.contact.hard else "") + render_materials(scene)
     )
 
 

@@ -8,6 +8,7 @@ command line's edge (`demcal.case.overrides`).
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Mapping
 from typing import Annotated, Any
 
@@ -25,6 +26,7 @@ from demcal.case.sections import (
     _Strict,
 )
 from demcal.core.errors import CaseError
+from demcal.core.text import escaped
 
 # Random close packing of monodisperse spheres.
 RANDOM_CLOSE_PACKING = 0.64
@@ -153,8 +155,16 @@ MAX_SHOWN_CHARS = 80
 MAX_ERRORS_SHOWN = 3
 
 
+# repr that stops early: a value built from YAML aliases may hold millions of leaves, and
+# a full repr of it would hang the message before it is cut
+_SHORT_REPR = reprlib.Repr()  # (keyword arguments only from Python 3.12)
+_SHORT_REPR.maxlevel = 4
+_SHORT_REPR.maxlist = _SHORT_REPR.maxtuple = _SHORT_REPR.maxdict = 8
+_SHORT_REPR.maxstring = _SHORT_REPR.maxother = 60
+
+
 def _shown(value: Any) -> str:
-    text = repr(value)
+    text = escaped(_SHORT_REPR.repr(value))
     return text if len(text) <= MAX_SHOWN_CHARS else text[: MAX_SHOWN_CHARS - 1] + "…"
 
 

@@ -76,10 +76,47 @@ _CaseLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 _CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
+# The most values a document may hold once its aliases are expanded: a 10 000-sphere
+# clump list is about 90 000; "billion laughs" (aliases of aliases) would be millions.
+MAX_EXPANDED_VALUES = 200_000
+
+
+def _expanded_size(node: yaml.Node, sizes: dict[int, int]) -> int:
+    """Values in ``node`` with every alias expanded (a shared node counted each time it is
+    referred to), computed once per node."""
+    known = sizes.get(id(node))
+    if known is not None:
+        return known
+    if isinstance(node, yaml.SequenceNode):
+        size = 1 + sum(_expanded_size(child, sizes) for child in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        size = 1 + sum(_expanded_size(k, sizes) + _expanded_size(v, sizes) for k, v in node.value)
+    else:
+        size = 1
+    sizes[id(node)] = size
+    return size
+
+
+def _load_bounded(text: str) -> Any:
+    loader = _CaseLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, {}) > MAX_EXPANDED_VALUES:
+            raise CaseError(
+                f"the YAML expands to over {MAX_EXPANDED_VALUES} values through its anchors "
+                "and aliases; write the values out"
+            )
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
 def parse_yaml(text: str, source: str) -> Any:
     """Parse YAML text safely (see the module docstring); CaseError naming ``source``."""
     try:
-        return yaml.load(text, Loader=_CaseLoader)  # a SafeLoader subclass
+        return _load_bounded(text)  # a SafeLoader subclass
     except CaseError as err:
         raise CaseError(f"{source}: {err}") from None
     except yaml.YAMLError as err:

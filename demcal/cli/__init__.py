@@ -15,6 +15,7 @@ from typer.core import TyperGroup
 from demcal import __version__
 from demcal.cli import calibrate, inspect, outputs, run, study
 from demcal.cli.common import out, say
+from demcal.core.text import control_in_arguments
 
 
 class OneLineErrors(TyperGroup):
@@ -23,6 +24,13 @@ class OneLineErrors(TyperGroup):
 
     def main(self, *args: Any, standalone_mode: bool = True, **kwargs: Any) -> Any:
         kwargs["prog_name"] = "demcal"  # also under a test runner, which would say "root"
+        argv = args[0] if args and args[0] is not None else kwargs.get("args")
+        refusal = control_in_arguments(sys.argv[1:] if argv is None else argv)
+        if refusal is not None:  # a path's text never reaches a generated file
+            say(f"demcal: error: {refusal}")
+            if not standalone_mode:
+                return 2
+            sys.exit(2)
         try:
             code = super().main(*args, standalone_mode=False, **kwargs)
         except click_errors.NoArgsIsHelpError as error:  # bare `demcal`: the help

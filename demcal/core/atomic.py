@@ -35,9 +35,16 @@ def write_through_temporary(path: str | Path, write: Callable[[Path], object]) -
     """Let ``write`` produce the file at a temporary name beside ``path`` (same suffix, so
     writers that choose a format by it still do), then rename it over ``path``."""
     path = Path(path)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    # a fresh name made with O_EXCL: a link planted at a predictable name is never
+    # written through
+    fd, name = tempfile.mkstemp(
+        prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
+    )
+    os.close(fd)
+    tmp = Path(name)
     try:
         write(tmp)
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from demcal.core.errors import RunInterrupted, SetupError
+from demcal.core.owned_files import replace_owned
 from demcal.run.logscan import LogScan, scan_line
 
 SCREEN_NAME = "screen.txt"
@@ -27,10 +28,11 @@ TERM_GRACE_S = 5.0
 class RunProgress:
     """How far a running LIGGGHTS has come, as its screen tells it."""
 
-    stage: str  # fill, settle, gates, rest (or start, before the first marker)
+    stage: str  # fill, settle, gates, rest (start before the first marker; waiting)
     simulated_s: float
     on_plate: int | None  # grains on the plate at the latest rest check
     elapsed_s: float  # wall time since LIGGGHTS started
+    note: str | None = None  # what a waiting run waits for (another demcal's lock)
 
 
 Progress = Callable[[RunProgress], None]
@@ -95,6 +97,7 @@ def execute(
     """
     scan = LogScan()
     start = time.monotonic()
+    screen_fd = replace_owned(run_dir / SCREEN_NAME, "screen log")
     try:
         process = subprocess.Popen(
             command,
@@ -107,6 +110,7 @@ def execute(
             start_new_session=True,
         )
     except OSError as err:
+        os.close(screen_fd)
         raise SetupError(f"cannot start {command[0]!r}: {err.strerror}") from None
     with _live_lock:
         _live.add(process)
@@ -114,7 +118,8 @@ def execute(
     def pump() -> None:
         in_thermo = False
         assert process.stdout is not None
-        with open(run_dir / SCREEN_NAME, "w", encoding="utf-8") as screen:
+        # a screen log planted as a link or a FIFO was refused before LIGGGHTS started
+        with os.fdopen(screen_fd, "w", encoding="utf-8") as screen:
             for line in process.stdout:
                 screen.write(line)
                 was_step = scan.last_step

@@ -13,6 +13,7 @@ import hashlib
 import json
 import os
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError, SetupError
 from demcal.core.inputs import read_text
 from demcal.core.locks import folder_lock
+from demcal.core.owned_files import refuse_link
 from demcal.run.launch import SCREEN_NAME
 from demcal.run.result import RESULT_SCHEMA_VERSION, RunResult, stored_checksum
 from demcal.scene.deck import RenderedRun, render_run
@@ -90,7 +92,9 @@ class RunDir:
         return sorted(self.path.glob(SERIES_DUMPS))
 
     def create(self) -> None:
-        """Make the folder (SetupError if it cannot be made or written)."""
+        """Make the folder (SetupError if it cannot be made or written, or if a link
+        was planted in its place: a run folder is never a way into another)."""
+        refuse_link(self.path, "run folder")
         try:
             self.path.mkdir(parents=True, exist_ok=True)
         except OSError as err:
@@ -100,14 +104,18 @@ class RunDir:
         if not os.access(self.path, os.W_OK):
             raise SetupError(f"{self.path}: run directory is not writable")
 
-    def lock(self, wait_s: float) -> contextlib.AbstractContextManager[None]:
+    def lock(
+        self, wait_s: float, on_wait: Callable[[str], None] | None = None
+    ) -> contextlib.AbstractContextManager[None]:
         """An exclusive lock. Another demcal running the same case (two calibrations
-        sharing the cache) is waited for, so that its finished run is reused."""
+        sharing the cache) is waited for, so that its finished run is reused; ``on_wait``
+        hears whom it waits for and how long it will."""
         return folder_lock(
             self.path,
             wait_s,
             f"another demcal process has been running this case for over {wait_s:g} s; "
             "try again when it has finished",
+            on_wait,
         )
 
     def _files_key(self, names: tuple[str, ...]) -> str | None:
@@ -150,14 +158,17 @@ class RunDir:
         and write the rendered files. An earlier result.json stays until the new one
         replaces it whole (`write`)."""
         try:
+            # LIGGGHTS opens its log and dumps without care for links: whatever stands at
+            # those names goes (a link is removed, never followed) before it starts
             for name in (LOG_NAME, SCREEN_NAME):
-                (self.path / name).unlink(missing_ok=True)
+                _remove(self.path / name)
             for leftover in self.path.glob(RESTART_LEFTOVERS):
-                leftover.unlink()
-            shutil.rmtree(self.path / DUMP_FOLDER, ignore_errors=True)
+                _remove(leftover)
+            _remove(self.path / DUMP_FOLDER)
             (self.path / DUMP_FOLDER).mkdir()
             for name, text in rendered.files.items():
                 target = self.path / name
+                refuse_link(target.parent, "run folder's sub-folder")
                 target.parent.mkdir(parents=True, exist_ok=True)
                 write_text_atomic(target, text)
         except OSError as err:
@@ -205,6 +216,14 @@ class RunDir:
             where = ".".join(str(part) for part in first["loc"])
             raise ReadError(f"{path}: not a demcal run result ({where}: {first['msg']})") from None
         return result, data.get("content_sha256") == stored_checksum(data)
+
+
+def _remove(path: Path) -> None:
+    """Remove a file, a link (not what it points to) or a folder; nothing if absent."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    elif os.path.lexists(path):
+        path.unlink()
 
 
 def load_run(run_dir: str | Path) -> RunResult:

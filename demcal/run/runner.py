@@ -16,7 +16,7 @@ from demcal.case import Case
 from demcal.core.errors import CaseError, DumpError, MeasureError
 from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
 from demcal.measure.repose import MEASURE_VERSION
-from demcal.run.launch import Execution, Progress, execute
+from demcal.run.launch import Execution, Progress, RunProgress, execute
 from demcal.run.profile import Profile, load_profile
 from demcal.run.result import RunResult, Versions
 from demcal.run.reuse import as_read_by, measured_fields, reusable_for, rolling_values
@@ -51,7 +51,12 @@ def run_case(
     # the launch profile is checked before anything is made: no folder, no lock
     command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
     folder.create()
-    with folder.lock(wait_s=case.run.wall_clock_limit_s):
+
+    def waiting(note: str) -> None:  # another demcal holds the run: say whom, how long
+        if on_progress is not None:
+            on_progress(RunProgress("waiting", 0.0, None, time.monotonic() - started, note))
+
+    with folder.lock(wait_s=case.run.wall_clock_limit_s, on_wait=waiting):
         cached, rejected = folder.cached(key)
         if cached is not None:
             if reusable_for(cached, case):

@@ -1,0 +1,172 @@
+"""Hostile input III (issue 32): files planted where demcal writes, and text in paths.
+
+Each entry is (name, setup(tmp) -> argv, what the one line must say). The setup runs in
+a fresh scratch folder that is also the working directory; it may plant files there,
+and ``victim.txt`` (someone else's file) is always there. The command must exit 2 with
+one line, change nothing in the folder (the victim least of all) and not hang.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+from .conftest import CASES
+
+SMOKE = str(CASES / "smoke.yaml")
+VICTIM = "victim.txt"
+VICTIM_TEXT = "someone else's file: demcal must never write here\n"
+
+Setup = Callable[[Path], list[str]]
+
+
+def _smoke_run_dir(tmp: Path) -> Path:
+    """The run folder `demcal run SMOKE --out runs` would use, made empty."""
+    from demcal.case import load_case
+    from demcal.run.rundir import RunDir
+
+    folder = RunDir.of_case(load_case(SMOKE), tmp / "runs").path
+    folder.mkdir(parents=True)
+    return folder
+
+
+def _plant(path: Path, kind: str) -> None:
+    if kind == "symlink":
+        path.symlink_to(Path(VICTIM).resolve())
+    elif kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "folder":
+        path.mkdir()
+    elif kind == "hard link":
+        os.link(VICTIM, path)
+    else:
+        raise ValueError(kind)
+
+
+def _planted_run_lock(kind: str) -> Setup:
+    def setup(tmp: Path) -> list[str]:
+        _plant(_smoke_run_dir(tmp) / ".lock", kind)
+        return ["run", SMOKE, "--out", "runs"]
+
+    return setup
+
+
+def _planted_run_folder(tmp: Path) -> list[str]:
+    """The run folder itself a link to another folder."""
+    from demcal.case import load_case
+    from demcal.run.rundir import RunDir
+
+    elsewhere = tmp / "elsewhere"
+    elsewhere.mkdir()
+    folder = RunDir.of_case(load_case(SMOKE), tmp / "runs").path
+    folder.parent.mkdir(parents=True)
+    folder.symlink_to(elsewhere)
+    return ["run", SMOKE, "--out", "runs"]
+
+
+def _planted_calibration(name: str, kind: str) -> Setup:
+    def setup(tmp: Path) -> list[str]:
+        (tmp / "cal").mkdir()
+        _plant(tmp / "cal" / name, kind)
+        return ["calibrate", SMOKE, "--target", "30", "--out", "cal", "--runs", "runs"]
+
+    return setup
+
+
+def _path_with(text: str, where: str) -> Setup:
+    """A path holding ``text`` (a newline and a shell line, an escape) in ``where``."""
+
+    def setup(tmp: Path) -> list[str]:
+        if where == "case":
+            case = tmp / f"smoke{text}.yaml"
+            case.write_text(Path(SMOKE).read_text())
+            return ["run", str(case), "--out", "runs"]
+        if where == "out":
+            return ["calibrate", SMOKE, "--target", "30", "--out", f"cal{text}", "--runs", "runs"]
+        if where == "runs":
+            return ["run", SMOKE, "--out", f"runs{text}"]
+        if where == "target-from":
+            folder = tmp / f"run{text}"
+            folder.mkdir()
+            return ["calibrate", SMOKE, "--target-from", str(folder), "--out", "cal"]
+        raise ValueError(where)
+
+    return setup
+
+
+SHELL_LINE = "\nshell touch pwned\n"
+
+
+def alias_bomb(levels: int) -> str:
+    """A case file whose each level refers four times to the one before: 4**levels leaves
+    once expanded."""
+    lines = ["a: &a [x, x, x, x, x, x, x, x, x]"]
+    for i in range(1, levels):
+        lines.append(f"l{i}: &l{i} [" + ", ".join([f"*{'a' if i == 1 else f'l{i - 1}'}"] * 4) + "]")
+    return "\n".join(lines) + "\n"
+
+
+def alias_flow(levels: int) -> str:
+    """The same as one flow value for --set."""
+    parts = ["&a [1, 1, 1, 1]"]
+    for i in range(1, levels):
+        before = "a" if i == 1 else f"l{i - 1}"
+        parts.append(f"&l{i} [" + ", ".join([f"*{before}"] * 4) + "]")
+    return "[" + ", ".join(parts) + "]"
+
+
+def _case_file(text: str) -> Setup:
+    def setup(tmp: Path) -> list[str]:
+        (tmp / "case.yaml").write_text(text)
+        return ["run", "case.yaml", "--out", "runs"]
+
+    return setup
+
+
+# a table, one entry to a row or two: it reads better than the formatter's split
+CATALOGUE_III: list[tuple[str, Setup, str]] = [
+    # 1. files demcal writes into, planted
+    ("a run's lock is a link to someone's file", _planted_run_lock("symlink"),
+     "lock file is a symbolic link"),
+    ("a run's lock is a FIFO", _planted_run_lock("fifo"), "lock file is a FIFO"),
+    ("a run's lock is a folder", _planted_run_lock("folder"), "lock file is a folder"),
+    ("a run's lock is a hard link to someone's file", _planted_run_lock("hard link"),
+     "other hard link"),
+    ("a run folder is a link to another folder", _planted_run_folder,
+     "run folder is a symbolic link"),
+    ("a calibration's lock is a link to someone's file",
+     _planted_calibration(".lock", "symlink"), "lock file is a symbolic link"),
+    ("a calibration's lock is a FIFO", _planted_calibration(".lock", "fifo"),
+     "lock file is a FIFO"),
+    ("a calibration's journal is a FIFO", _planted_calibration("journal.jsonl", "fifo"),
+     "the journal is a FIFO"),
+    ("a calibration's journal is a link to someone's file",
+     _planted_calibration("journal.jsonl", "symlink"), "journal is a symbolic link"),
+    ("a calibration's journal is a folder", _planted_calibration("journal.jsonl", "folder"),
+     "the journal is a folder"),
+    # 2. text from a path never reaches a generated file
+    ("a newline and a shell line in a case path", _path_with(SHELL_LINE, "case"),
+     "a line feed (U+000A)"),
+    ("a newline in --out", _path_with(SHELL_LINE, "out"), "a line feed (U+000A)"),
+    ("a carriage return in --out", _path_with("\rshell x", "out"), "a carriage return"),
+    ("a line separator in --runs", _path_with("\u2028shell x", "runs"), "line separator"),
+    ("an escape sequence in --runs", _path_with("\x1b[2J", "runs"), "an escape (U+001B)"),
+    ("a newline in a --target-from folder", _path_with(SHELL_LINE, "target-from"),
+     "a line feed (U+000A)"),
+    # 4. bombs stay small
+    ("a billion laughs in a case file", _case_file(alias_bomb(12)), "expands to over"),
+    ("a billion laughs in a --set value",
+     lambda t: ["deck", SMOKE, "--set", f"particles.count={alias_flow(12)}"], "expands to over"),
+    ("aliases under the bound, quoted in the error, are cut",
+     lambda t: ["deck", SMOKE, "--set", f"particles.count={alias_flow(4)}"],
+     "particles.count: Input should be a valid integer (got [[1, 1, 1, 1], [[1, 1, 1, 1]"),
+    ("a value nested 4000 deep in --set",
+     lambda t: ["deck", SMOKE, "--set", "particles.count=" + "[" * 4000 + "]" * 4000],
+     "exceeded maximum nesting depth"),
+]  # fmt: skip
+
+
+def prepare_scratch(tmp: Path) -> None:
+    """The victim every entry's scratch folder holds."""
+    (tmp / VICTIM).write_text(VICTIM_TEXT)
