@@ -8,8 +8,10 @@ one line, change nothing in the folder (the victim least of all) and not hang.
 
 from __future__ import annotations
 
+import contextlib
 import os
-from collections.abc import Callable
+import signal
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from .conftest import CASES
@@ -116,6 +118,38 @@ def alias_flow(levels: int) -> str:
     return "[" + ", ".join(parts) + "]"
 
 
+def _target_run(edit_beta: bool = False, readings: bool = True) -> Setup:
+    """A finished ok run (its result sealed by demcal, made without LIGGGHTS), its β
+    then edited by hand, or holding no reading but its own."""
+
+    def setup(tmp: Path) -> list[str]:
+        import json
+
+        from demcal.case import load_case
+        from demcal.measure.measurement import reading_of
+        from demcal.measure.repose import reading_name
+        from demcal.run.result import ReadingAngles
+        from demcal.run.rundir import RunDir
+
+        from .fake_calibration import fake_result
+
+        case = load_case(SMOKE)
+        result, reading = fake_result(case, beta=30.0), reading_name(reading_of(case))
+        if readings:
+            angles = ReadingAngles(beta=30.0, beta_left=30.0, beta_right=30.0)
+            result = result.model_copy(update={"readings": {reading: angles}})
+        folder = RunDir(tmp / "run")
+        folder.create()
+        folder.write(result)
+        if edit_beta:
+            stored = json.loads(folder.result_path.read_text())
+            stored["readings"][reading]["beta"] = 45.0
+            folder.result_path.write_text(json.dumps(stored))
+        return ["calibrate", SMOKE, "--target-from", "run", "--out", "cal", "--runs", "runs"]
+
+    return setup
+
+
 def _case_file(text: str) -> Setup:
     def setup(tmp: Path) -> list[str]:
         (tmp / "case.yaml").write_text(text)
@@ -154,6 +188,10 @@ CATALOGUE_III: list[tuple[str, Setup, str]] = [
     ("an escape sequence in --runs", _path_with("\x1b[2J", "runs"), "an escape (U+001B)"),
     ("a newline in a --target-from folder", _path_with(SHELL_LINE, "target-from"),
      "a line feed (U+000A)"),
+    # 3. every read goes through the one door; a target is read as the calibration reads
+    ("--target-from a run whose β was edited", _target_run(edit_beta=True), "was edited"),
+    ("--target-from a run without the calibration's reading", _target_run(readings=False),
+     "holds no β in the calibration's reading fit 0.15-0.85 (its readings: none)"),
     # 4. bombs stay small
     ("a billion laughs in a case file", _case_file(alias_bomb(12)), "expands to over"),
     ("a billion laughs in a --set value",
@@ -170,3 +208,19 @@ CATALOGUE_III: list[tuple[str, Setup, str]] = [
 def prepare_scratch(tmp: Path) -> None:
     """The victim every entry's scratch folder holds."""
     (tmp / VICTIM).write_text(VICTIM_TEXT)
+
+
+@contextlib.contextmanager
+def no_hang(seconds: int) -> Iterator[None]:
+    """Fail with TimeoutError after ``seconds`` instead of hanging (main thread only)."""
+
+    def hung(_signum: int, _frame: object) -> None:
+        raise TimeoutError(f"the command hung for {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)

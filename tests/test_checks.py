@@ -107,3 +107,31 @@ def test_check_command_fails_on_a_bad_time_step(tmp_path: Path):
     assert result.exit_code == 1
     assert "fail" in result.stdout
     assert "no finished run" in result.stdout
+
+
+def test_check_reads_a_planted_screen_log_through_the_door(tmp_path: Path):
+    # a FIFO as the run's screen.txt hung `demcal check`; now its post-run checks are
+    # left out, at once
+    import os
+
+    from demcal.case import load_case
+    from demcal.run.diagnose import diagnose
+    from demcal.run.rundir import RunDir
+
+    from .fake_calibration import fake_result
+    from .hostile_iii import no_hang
+
+    case = load_case(CASES / "smoke.yaml")
+    folder = RunDir.of_case(case, tmp_path)
+    folder.create()
+    folder.write(fake_result(case, beta=20.0))
+    folder.final_dump.parent.mkdir()
+    folder.final_dump.write_text(
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n"
+        "-1 1\n-1 1\n-1 1\nITEM: ATOMS id type x y z radius\n1 1 0.0 0.02 0.01 0.005\n"
+    )
+    os.mkfifo(folder.screen)
+    with no_hang(30):  # a hang fails the test, not CI
+        found = diagnose(case, tmp_path)
+    assert found.status == "ok" and found.after is None
+    assert found.before  # the case's own checks still come

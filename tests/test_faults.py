@@ -151,9 +151,16 @@ def test_sigint_during_a_calibration_keeps_the_journal_and_resumes(tmp_path: Pat
             "final.dump is missing or was changed",
         ),
         (lambda d: (d / FINAL_DUMP).unlink(), "missing"),
+        # a FIFO or /dev/zero in the dump's place: hashed through the input door, so the
+        # check cannot hang or fill the memory
+        (lambda d: ((d / FINAL_DUMP).unlink(), os.mkfifo(d / FINAL_DUMP)), "missing"),
+        (lambda d: ((d / FINAL_DUMP).unlink(), (d / FINAL_DUMP).symlink_to("/dev/zero")),
+         "missing"),
+        (lambda d: ((d / "in.flowbox").unlink(), os.mkfifo(d / "in.flowbox")), "deck or meshes"),
     ],
-    ids=["result-truncated", "result-edited", "deck-edited", "dump-truncated", "dump-deleted"],
-)
+    ids=["result-truncated", "result-edited", "deck-edited", "dump-truncated", "dump-deleted",
+         "dump-fifo", "dump-dev-zero", "deck-fifo"],
+)  # fmt: skip
 def test_tampered_run_directory_is_detected(smoke_run, tmp_path: Path, tamper, reason):
     copy = tmp_path / Path(smoke_run.run_dir).name
     shutil.copytree(smoke_run.run_dir, copy)

@@ -7,10 +7,7 @@ The catalogue is the table of issue 8; `python -m tests.test_hostile_inputs` pri
 
 from __future__ import annotations
 
-import contextlib
 import os
-import signal
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -19,7 +16,7 @@ from typer.testing import CliRunner
 from demcal.cli import app
 
 from .conftest import CASES
-from .hostile_iii import CATALOGUE_III, VICTIM, VICTIM_TEXT, prepare_scratch
+from .hostile_iii import CATALOGUE_III, VICTIM, VICTIM_TEXT, no_hang, prepare_scratch
 
 
 def _alias_bomb(levels: int = 8) -> str:
@@ -465,26 +462,12 @@ def test_hostile_input_ii_is_refused_in_one_line(
 HANG_LIMIT_S = 60  # a call that blocks (on a FIFO, say) fails the test instead of CI
 
 
-@contextlib.contextmanager
-def _no_hang(seconds: int) -> Iterator[None]:
-    def hung(_signum: int, _frame: object) -> None:
-        raise TimeoutError(f"the command hung for {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, hung)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 def run_iii(tmp: Path, setup) -> tuple[object, dict, dict]:
     """(result, the tree before, the tree after) of one catalogue III entry in ``tmp``."""
     prepare_scratch(tmp)
     argv = setup(tmp)
     before = _tree(tmp)
-    with _no_hang(HANG_LIMIT_S):
+    with no_hang(HANG_LIMIT_S):
         result = runner.invoke(app, argv)
     return result, before, _tree(tmp)
 

@@ -47,10 +47,11 @@ def parse_targets(text: str) -> list[float]:
 
 
 def target_from_run(path: Path, case: Case) -> Target:
-    """β of a finished ``ok`` run, in the calibration case's reading when the run holds
-    it (every run holds its three readings), else in the run's own."""
+    """β of a finished ``ok`` run whose result checks out (its checksum), in the
+    calibration case's reading: a run that holds no β in that reading is refused, never
+    read in another (a chord and a fit differ by degrees)."""
     try:
-        result = RunDir(path).load()
+        result = RunDir(path).load_intact()
     except ReadError as err:
         raise UsageError(f"--target-from {path}: not a finished run ({err})") from None
     if not result.ok or result.beta is None:
@@ -59,10 +60,13 @@ def target_from_run(path: Path, case: Case) -> Target:
         )
     wanted = reading_name(reading_of(case))
     angles = (result.readings or {}).get(wanted)
-    if angles is not None and angles.beta is not None:
-        return Target(angles.beta, f"run {path} ({result.case.name}, seed {result.seed}, {wanted})")
-    own = reading_name(result.reading) if result.reading else "its own reading"
-    return Target(result.beta, f"run {path} ({result.case.name}, seed {result.seed}, {own})")
+    if angles is None or angles.beta is None:
+        held = ", ".join(sorted(result.readings or {})) or "none"
+        raise UsageError(
+            f"--target-from {path}: the run holds no β in the calibration's reading "
+            f"{wanted} (its readings: {held}); run its case again with this demcal"
+        )
+    return Target(angles.beta, f"run {path} ({result.case.name}, seed {result.seed}, {wanted})")
 
 
 def target_from_case(

@@ -25,6 +25,7 @@ from demcal.cli.common import (
     user_errors,
 )
 from demcal.core.formatting import cell
+from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 
 study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
 OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (default studies/…).")]
@@ -116,7 +117,7 @@ def fidelity_command(
         shown = json.dumps({"reference": outcome.reference, "rows": rows}, indent=2, default=str)
         sys.stdout.write(shown + "\n")
         return
-    out.print(outcome.markdown.read_text(encoding="utf-8"), markup=False)
+    out.print(read_text(outcome.markdown, "fidelity report", MAX_TABLE_BYTES), markup=False)
 
 
 @study_app.command("validate")

@@ -9,6 +9,7 @@ here needs a time limit.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import stat
 from pathlib import Path
@@ -20,6 +21,8 @@ MAX_CASE_BYTES = 1_000_000
 MAX_CONFIG_BYTES = 100_000
 MAX_DUMP_BYTES = 2_000_000_000
 MAX_TABLE_BYTES = 50_000_000
+MAX_LOG_BYTES = 500_000_000  # LIGGGHTS' screen of a long run, thermo rows and all
+HASH_CHUNK_BYTES = 1 << 20
 
 _KINDS = {
     stat.S_ISDIR: "a directory",
@@ -72,6 +75,33 @@ def read_bytes(
     if len(data) > max_bytes:
         raise error(f"{path}: {what} grew past {max_bytes} bytes while it was read")
     return data
+
+
+def sha256_of(
+    path: str | Path, what: str, max_bytes: int, error: type[DemcalError] = ReadError
+) -> str:
+    """The sha256 of a regular file's bytes (see `regular_file`), read in chunks so that a
+    dump of a gigabyte is hashed without being held in memory."""
+    regular_file(path, what, max_bytes, error)
+    digest = hashlib.sha256()
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as err:
+        raise error(f"{path}: cannot read {what} ({err.strerror})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise error(f"{path}: {what} must be a regular file")
+        read = 0
+        while chunk := os.read(fd, HASH_CHUNK_BYTES):
+            read += len(chunk)
+            if read > max_bytes:
+                raise error(f"{path}: {what} grew past {max_bytes} bytes while it was read")
+            digest.update(chunk)
+    except OSError as err:
+        raise error(f"{path}: cannot read {what} ({err.strerror})") from None
+    finally:
+        os.close(fd)
+    return digest.hexdigest()
 
 
 def read_text(

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from demcal.case import Case
 from demcal.core.errors import DumpError, ReadError
+from demcal.core.inputs import MAX_LOG_BYTES, read_bytes
 from demcal.measure.dump import read_final_snapshot
 from demcal.measure.measurement import bodies, spheres
 from demcal.run.logscan import scan_log
@@ -38,8 +39,9 @@ def diagnose(case: Case, out_dir: str | Path = "runs") -> Diagnosis:
         status = folder.load().status
     try:
         snapshot = read_final_snapshot(folder.final_dump)
-        scan = scan_log(folder.screen.read_text(errors="replace"))
-    except (DumpError, OSError):
+        screen = read_bytes(folder.screen, "screen log", MAX_LOG_BYTES)
+        scan = scan_log(screen.decode("utf-8", errors="replace"))
+    except (DumpError, ReadError, OSError):
         return Diagnosis(before, None, run_dir, status)
     after = post_run_checks(
         scene,

@@ -22,7 +22,7 @@ from pydantic import ValidationError
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError, SetupError
-from demcal.core.inputs import read_text
+from demcal.core.inputs import MAX_DUMP_BYTES, MAX_TABLE_BYTES, read_text, sha256_of
 from demcal.core.locks import folder_lock
 from demcal.core.owned_files import refuse_link
 from demcal.run.launch import SCREEN_NAME
@@ -54,10 +54,11 @@ def run_key(rendered: RenderedRun) -> str:
 
 
 def file_sha256(path: Path) -> str | None:
-    """sha256 of a file's bytes (None if it cannot be read)."""
+    """sha256 of a file's bytes through the input door (None if it cannot be read, or is
+    no regular file: a FIFO planted as the final dump cannot hang the cache check)."""
     try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
+        return sha256_of(path, "dump", MAX_DUMP_BYTES)
+    except ReadError:
         return None
 
 
@@ -121,8 +122,10 @@ class RunDir:
     def _files_key(self, names: tuple[str, ...]) -> str | None:
         """The run key over the files as they are on disk (None if one is missing)."""
         try:
-            files = {name: (self.path / name).read_text(encoding="utf-8") for name in names}
-        except (OSError, UnicodeDecodeError):
+            files = {
+                name: read_text(self.path / name, "run file", MAX_TABLE_BYTES) for name in names
+            }
+        except ReadError:
             return None
         return run_key(RenderedRun(files=files))
 
@@ -191,6 +194,14 @@ class RunDir:
         """The run's result, re-validated (ReadError if it is missing, unreadable, of
         another schema version, or not a demcal run result)."""
         return self._load()[0]
+
+    def load_intact(self) -> RunResult:
+        """The run's result as `load`, and ReadError too if it was edited after demcal
+        wrote it (its checksum does not match): a result a calibration aims at."""
+        result, intact = self._load()
+        if not intact:
+            raise ReadError(f"{self.result_path} was edited (its checksum does not match)")
+        return result
 
     def _load(self) -> tuple[RunResult, bool]:
         """(the result, whether the file's checksum matches the JSON it holds)."""

@@ -5,6 +5,7 @@ explain a gap between demcal and a paper. Pure functions of results: nothing run
 from __future__ import annotations
 
 import csv
+import io
 import itertools
 import math
 import re
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
 
@@ -89,7 +91,8 @@ def zhou_ranges(path: Path) -> dict[str, ZhouRange]:
     """Zhou's angle ranges by symbol: ``a to b`` (β from a to b over the range) or
     ``a +- b`` (flat within ±b); rows without an angle range are left out."""
     out = {}
-    with open(path, newline="", encoding="utf-8") as handle:
+    text = read_text(path, "Zhou's parameter table", MAX_TABLE_BYTES)
+    with io.StringIO(text, newline="") as handle:
         for row in csv.DictReader(handle):
             text = (row.get("angle_range_deg") or "").strip()
             common = (row["symbol"], row["variable"], row.get("range") or "")
