@@ -22,9 +22,8 @@ from demcal.run.result import RollingFrictionValues, RunResult, Status, Versions
 def fake_beta(case: Case) -> float:
     m = case.material
     noise = np.random.default_rng(case.run.seed).normal(0.0, 0.8)
-    return (
-        20.0 + 12.0 * math.tanh(m.static_friction.pp / 0.6) + 15000 * m.rolling_friction.pp + noise
-    )
+    beta = 20.0 + 12.0 * math.tanh(m.static_friction.pp / 0.6) + 15000 * m.rolling_friction.pp
+    return min(beta + noise, 89.0)  # a slope stops short of vertical (the journal says so)
 
 
 def fake_result(

@@ -150,6 +150,53 @@ def _target_run(edit_beta: bool = False, readings: bool = True) -> Setup:
     return setup
 
 
+RUN_LINE = (
+    '{"kind": "run", "point": "0.4/0", "mu_s": 0.4, "mu_r": 0.0, "seed": 1, "status": "ok", '
+    '"beta": 30.0, "beta_fit_stderr": null, "message": null, "wall_time_s": 1.0, '
+    '"run_dir": null, "mpi_ranks": 1, "cached": false}'
+)
+HEADER_LINE = '{"kind": "header", "case_sha256": "' + "0" * 64 + '", "target": 30.0}'
+
+
+def _journal_lines(tmp: Path, *lines: str) -> list[str]:
+    """A calibration folder whose journal holds a header and ``lines``."""
+    (tmp / "cal").mkdir()
+    (tmp / "cal" / "journal.jsonl").write_text("\n".join([HEADER_LINE, *lines]) + "\n")
+    return ["calibrate", SMOKE, "--target", "30", "--out", "cal", "--runs", "runs"]
+
+
+def _forged_journal(field: str) -> Setup:
+    """A run line with one field forged (``"beta": NaN``)."""
+    key = field.split(":")[0]
+    start = RUN_LINE.index(key)
+    end = RUN_LINE.index(",", start)
+    return lambda tmp: _journal_lines(tmp, RUN_LINE[:start] + field + RUN_LINE[end:])
+
+
+def _forged_summary(changes: dict, seal: bool = True) -> Setup:
+    """A finished calibration folder whose summary was changed (and sealed again with
+    its checksum, as a forger who read the code would)."""
+
+    def setup(tmp: Path) -> list[str]:
+        import json
+
+        from demcal.calibrate.folder import CalibrationDir, summary_checksum
+
+        from .test_hostile_inputs import _summary
+
+        folder = CalibrationDir(tmp / "cal")
+        folder.create()
+        folder.journal_path.write_text(HEADER_LINE + "\n")
+        folder.write_summary(_summary())
+        stored = json.loads(folder.summary_path.read_text()) | changes
+        if seal:
+            stored["content_sha256"] = summary_checksum(stored)
+        folder.summary_path.write_text(json.dumps(stored))
+        return ["report", "cal"]
+
+    return setup
+
+
 def _case_file(text: str) -> Setup:
     def setup(tmp: Path) -> list[str]:
         (tmp / "case.yaml").write_text(text)
@@ -192,6 +239,31 @@ CATALOGUE_III: list[tuple[str, Setup, str]] = [
     ("--target-from a run whose β was edited", _target_run(edit_beta=True), "was edited"),
     ("--target-from a run without the calibration's reading", _target_run(readings=False),
      "holds no β in the calibration's reading fit 0.15-0.85 (its readings: none)"),
+    # 6. journals and summaries read back are typed
+    ("a journal line with NaN for β", _forged_journal('"beta": NaN'),
+     "line 2: not a demcal journal entry (run.beta: Input should be a finite number"),
+    ("a journal line with inf for μs", _forged_journal('"mu_s": Infinity'),
+     "line 2: not a demcal journal entry (run.mu_s: Input should be a finite number"),
+    ("a journal line with 1e308 for μr", _forged_journal('"mu_r": 1e308'),
+     "line 2: not a demcal journal entry (run.mu_r: Input should be less than or equal to 10"),
+    ("a journal line with a string for a seed", _forged_journal('"seed": "1"'),
+     "line 2: not a demcal journal entry (run.seed: Input should be a valid integer"),
+    ("a journal line with a list for a point", _forged_journal('"point": [0.4, 0.0]'),
+     "line 2: not a demcal journal entry (run.point: Input should be a valid string"),
+    ("a journal line of an unknown kind", lambda t: _journal_lines(t, '{"kind": "shell"}'),
+     "line 2: not a demcal journal entry (kind: Input tag 'shell' found"),
+    ("a journal line nested 10 000 deep",
+     lambda t: _journal_lines(t, '{"kind": "run", "x": ' + "[" * 10_000 + "]" * 10_000 + "}"),
+     "line 2 is nested too deeply"),
+    ("a journal line of 2 MB",
+     lambda t: _journal_lines(t, '{"kind": "run", "m": "' + "x" * 2_000_000 + '"}'),
+     "line 2 is over 1000000 bytes"),
+    ("a calibration summary edited by hand", _forged_summary({"beta": 48.4}, seal=False),
+     "calibration.json was edited"),
+    ("a sealed summary with NaN for the target", _forged_summary({"target": float("nan")}),
+     "target: Input should be a finite number"),
+    ("a sealed summary with a string for the runs", _forged_summary({"runs": "12"}),
+     "runs: Input should be a valid integer"),
     # 4. bombs stay small
     ("a billion laughs in a case file", _case_file(alias_bomb(12)), "expands to over"),
     ("a billion laughs in a --set value",

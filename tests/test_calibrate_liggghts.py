@@ -14,10 +14,9 @@ def test_smoke_calibration_reaches_its_target(smoke_calibration):
     assert summary["n_seeds"] >= 3
     assert summary["mu_s_pp"] > 0.4 or summary["mu_r_pp"] > 0.05e-3  # friction was raised
     assert 0 < summary["runs"] <= 24
-    _, records = Journal(request.out_dir / "journal.jsonl").read()
-    runs = [r for r in records if r.get("kind") == "run"]
-    assert runs[0]["cached"] is True  # the start point's first seed came from the cache
-    assert all(Path(r["run_dir"]).is_dir() for r in runs)  # the shared run directories
+    runs = Journal(request.out_dir / "journal.jsonl").runs()
+    assert runs[0].cached is True  # the start point's first seed came from the cache
+    assert all(r.run_dir and Path(r.run_dir).is_dir() for r in runs)  # the shared run folders
 
 
 def test_smoke_calibration_is_bounded_and_writes_its_valley_and_card(smoke_calibration):

@@ -9,12 +9,14 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
 
 from demcal.calibrate.calibration import CalibrationRequest, calibrate
-from demcal.calibrate.journal import Journal
+from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.journal import Journal, JournalHeader, RunRecord
 from demcal.case import load_case
 from demcal.core.errors import DemcalError
 
@@ -25,8 +27,8 @@ CASE_PATH = CASES / "glass_spheres.yaml"
 CASE = load_case(CASE_PATH)
 
 
-def run_records(out: Path, kind: str = "run") -> list[dict]:
-    return [r for r in Journal(out / "journal.jsonl").read()[1] if r.get("kind") == kind]
+def run_records(out: Path, kind: str = "run") -> list[Any]:
+    return [r for r in Journal(out / "journal.jsonl").read()[1] if r.kind == kind]
 
 
 def test_outputs_of_a_calibration(tmp_path: Path):
@@ -35,8 +37,9 @@ def test_outputs_of_a_calibration(tmp_path: Path):
     assert summary["status"] == "converged"
     for name in ("journal.jsonl", "ladder.csv", "calibrated.yaml", "report.md", "ladder.png"):
         assert (out / name).stat().st_size > 0, name
-    stored = json.loads((out / "result.json").read_text())
-    assert stored == json.loads(json.dumps(summary))
+    stored = json.loads((out / "calibration.json").read_text())
+    assert stored["schema_version"] == 1 and len(stored["content_sha256"]) == 64
+    assert CalibrationDir(out).read_summary().stored() == json.loads(json.dumps(summary))
     rows = list(csv.DictReader((out / "ladder.csv").open()))
     assert rows[0]["role"] == "start" and rows[-1]["role"] == "confirm"
     assert {"rung", "mu_s_pp", "mu_r_pp", "mu_s_pw", "mu_r_pw", "beta_mean"} <= set(rows[0])
@@ -139,21 +142,27 @@ def test_resume_after_kill_9(tmp_path: Path):
     assert resumed["mu_r_pp"] == reference["mu_r_pp"]
     assert resumed["runs"] == reference["runs"]
     assert resumed["runs_this_session"] == reference["runs"] - done_before
-    counts = Counter((r["point"], r["seed"]) for r in run_records(out))
+    counts = Counter((r.point, r.seed) for r in run_records(out))
     assert max(counts.values()) == 1  # no finished run was repeated
+
+
+def _run_line(point: str, seed: int = 1) -> RunRecord:
+    return RunRecord(point=point, mu_s=0.4, mu_r=0.0, seed=seed, status="ok", beta=30.0,
+                     beta_fit_stderr=None, message=None, wall_time_s=1.0, run_dir=None,
+                     mpi_ranks=1, cached=False)  # fmt: skip
 
 
 def test_torn_journal_line_is_skipped_and_sealed(tmp_path: Path):
     journal = Journal(tmp_path / "j.jsonl")
-    journal.append({"kind": "header", "target": 1})
-    journal.append({"kind": "run", "point": "a", "seed": 1})
+    journal.append(JournalHeader(case_sha256="0" * 64, target=1.0))
+    journal.append(_run_line("0.4/0"))
     with open(journal.path, "a") as handle:
         handle.write('{"kind": "run", "poi')  # what kill -9 mid-write leaves
     header, records = journal.read()
-    assert header["target"] == 1 and len(records) == 1
-    journal.append({"kind": "run", "point": "b", "seed": 1})
+    assert header is not None and header.target == 1 and len(records) == 1
+    journal.append(_run_line("0.5/0"))
     _, records = journal.read()
-    assert [r["point"] for r in records] == ["a", "b"]
+    assert [r.point for r in records] == ["0.4/0", "0.5/0"]
 
 
 def test_journal_of_another_target_is_refused(tmp_path: Path):
@@ -176,15 +185,15 @@ def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
     out = tmp_path / "cal"
     calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=flaky)
     records = run_records(out)
-    seeds = {r["seed"] for r in records}
+    seeds = {r.seed for r in records}
     assert 2 in seeds and 1002 in seeds  # the retry used a new seed
     # each correction is journaled where it was made: one retry per failed seed-2 run
     actions = run_records(out, "action")
-    failures = [r for r in records if r["seed"] == 2 and r["status"] == "unstable"]
+    failures = [r for r in records if r.seed == 2 and r.status == "unstable"]
     assert len(actions) == len(failures) >= 1
-    assert all(a["action"] == "retry with seed 1002" for a in actions)
-    assert {a["point"] for a in actions} == {r["point"] for r in failures}
-    assert all(r["beta"] is None for r in records if r["status"] != "ok")
+    assert all(a.action == "retry with seed 1002" for a in actions)
+    assert {a.point for a in actions} == {r.point for r in failures}
+    assert all(r.beta is None for r in records if r.status != "ok")
     rows = list(csv.DictReader((out / "ladder.csv").open()))
     assert int(rows[0]["n_seeds"]) == 3
     assert int(rows[0]["failed_runs"]) == 1  # the retried failure is still counted
@@ -200,8 +209,8 @@ def test_a_replicate_whose_retry_fails_too_is_lost_and_counted_twice(tmp_path: P
     calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=broken)
     start = next(csv.DictReader((out / "ladder.csv").open()))
     assert (int(start["n_seeds"]), int(start["failed_runs"])) == (2, 2)
-    result = json.loads((out / "result.json").read_text())
-    assert any("runs at the calibrated friction pair failed" in w for w in result["warnings"])
+    result = CalibrationDir(out).read_summary()
+    assert any("runs at the calibrated friction pair failed" in w for w in result.warnings)
     assert "runs at the calibrated friction pair failed" in (out / "report.md").read_text()
 
 
@@ -298,7 +307,7 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
     assert all(ranks == 2 for point, ranks in calls if point in lone)
     assert [ranks for point, ranks in calls if point == (0.4, 5e-05)] == [1, 1, 1]
     records = run_records(tmp_path / "cal")
-    assert {r["mpi_ranks"] for r in records} == {1, 2}
+    assert {r.mpi_ranks for r in records} == {1, 2}
     clumps = []
     calibrate(
         CalibrationRequest(
@@ -329,8 +338,10 @@ def test_journal_run_lines_are_typed_records(tmp_path: Path):
     calibrate(CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=fake_run)
     records = Journal(out / "journal.jsonl").runs()
     assert records and all(r.ok and isinstance(r.seed, int) for r in records)
-    assert [r.line() for r in records] == run_records(out)  # the line round trips
+    assert records == run_records(out)  # the line round trips
     broken = Journal(tmp_path / "broken.jsonl")
-    broken.append({"kind": "run", "point": "0.4/5e-05"})  # no seed, no status
-    with pytest.raises(ReadError, match="a run line without mu_s"):
+    broken.path.write_text('{"kind": "run", "point": "0.4/5e-05"}\n')  # no seed, no status
+    with pytest.raises(
+        ReadError, match=r"line 1: not a demcal journal entry \(run.mu_s: Field required"
+    ):
         broken.runs()

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from demcal.calibrate.journal import Journal
+from demcal.calibrate.journal import Journal, JournalHeader, StartEntry
 from demcal.case import load_case
 from demcal.core.atomic import write_json_atomic
 from demcal.core.errors import DemcalError, SetupError
@@ -114,11 +114,11 @@ def test_sigint_during_a_calibration_keeps_the_journal_and_resumes(tmp_path: Pat
     assert process.returncode == 130
     time.sleep(0.2)
     assert liggghts_under(runs) == []
-    records = [r for r in journal.read()[1] if r.get("kind") == "run"]
+    records = journal.runs()
     assert journal.skipped == 0
     for record in records:
-        stored = json.loads((Path(record["run_dir"]) / RESULT_NAME).read_text())
-        assert stored["status"] == record["status"] == "ok"
+        stored = json.loads((Path(record.run_dir) / RESULT_NAME).read_text())
+        assert stored["status"] == record.status == "ok"
     # resume with a budget of exactly what finished: nothing may run again
     resumed = subprocess.run(
         [*command, "--max-runs", str(len(records)), "--json"],
@@ -229,16 +229,17 @@ def test_atomic_write_failure_leaves_the_old_file(tmp_path: Path, monkeypatch):
 
 def test_journal_write_failure_is_clear(tmp_path: Path, monkeypatch):
     journal = Journal(tmp_path / "journal.jsonl")
-    journal.append({"kind": "header"})
+    header = JournalHeader(case_sha256="0" * 64, target=30.0)
+    journal.append(header)
 
     def no_room(*_args, **_kwargs):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(os, "write", no_room)
     with pytest.raises(DemcalError, match="cannot append to the journal"):
-        journal.append({"kind": "run"})
+        journal.append(StartEntry(mu_s=0.4, mu_r=0.0, source="case"))
     monkeypatch.undo()
-    assert journal.read()[0] == {"kind": "header"}
+    assert journal.read() == (header, [])
 
 
 def test_unwritable_output_directory(tmp_path: Path):

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from demcal.calibrate.folder import CalibrationDir
 from demcal.cli import app
 
 from .conftest import CASES
@@ -231,6 +232,19 @@ def _study(csv: bytes):
     return setup
 
 
+def _summary():
+    from demcal.calibrate.summary import CalibrationSummary
+
+    return CalibrationSummary(
+        status="converged", message="m", case="c", target=30.0, target_source="given",
+        tolerance_deg=0.5, beta=30.0, beta_stderr=0.2, beta_fit_error=None, beta_error=0.2,
+        n_seeds=5, mu_s_pp=0.4, mu_r_pp=0.0, mu_s_pw=0.6, mu_r_pw=0.0,
+        rolling_friction_convention="liggghts", runs=5, ladder_runs=5, valley_runs=0,
+        runs_this_session=5, rungs=1, wall_time_s=1.0, calibrated_case="cal/calibrated.yaml",
+        directory="cal", warnings=[], bound="",
+    )  # fmt: skip
+
+
 def _calibration(result: str | None, journal: bytes | None = b"", journal_dir: bool = False):
     def setup(tmp: Path) -> list[str]:
         folder = tmp / "cal"
@@ -239,8 +253,10 @@ def _calibration(result: str | None, journal: bytes | None = b"", journal_dir: b
             (folder / "journal.jsonl").mkdir()
         elif journal is not None:
             (folder / "journal.jsonl").write_bytes(journal)
-        if result is not None:
-            (folder / "result.json").write_text(result)
+        if result == CAL_SUMMARY:
+            CalibrationDir(folder).write_summary(_summary())
+        elif result is not None:
+            CalibrationDir(folder).summary_path.write_text(result)
         return ["report", "cal"]
 
     return setup
@@ -257,10 +273,7 @@ def _config(make):
 GOOD_DUMP = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n" + (
     "-1 1\n-1 1\n-1 1\nITEM: ATOMS id type x y z radius\n1 1 0.0 0.02 0.01 0.005\n"
 )
-CAL_SUMMARY = (
-    '{"status": "converged", "message": "m", "case": "c", "target": 30, "mu_s_pp": 0.4,'
-    ' "mu_r_pp": 0, "mu_s_pw": 0.6, "mu_r_pw": 0}'
-)
+CAL_SUMMARY = "a valid summary"  # _calibration writes a sealed one in its place
 
 GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
     # special files: they would hang or fill the memory
@@ -380,7 +393,7 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
      "unreadable or truncated", None),
     ("a binary sweep.csv", _study(b"\x00\x01\x02"), "binary", None),
     ("an empty sweep.csv", _study(b""), "not a table", None),
-    ("a calibration result of {}", _calibration("{}"), "not a calibration summary", None),
+    ("a calibration result of {}", _calibration("{}"), "written by another demcal", None),
     ("a binary journal", _calibration(CAL_SUMMARY, b"\x00\xff\x00"), "binary", None),
     ("a journal that is a folder", _calibration(CAL_SUMMARY, journal_dir=True),
      "the journal is a folder", None),

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from demcal.calibrate.journal import Journal
+from demcal.calibrate.journal import Journal, JournalHeader
 from demcal.core.atomic import write_through_temporary
 from demcal.core.errors import SetupError
 from demcal.core.locks import LOCK_NAME, folder_lock, holder_pid
@@ -58,7 +58,7 @@ def test_open_owned_never_truncates_at_open_time(tmp_path: Path):
 def test_a_journal_appended_through_a_planted_link_is_refused(tmp_path: Path, victim: Path):
     (tmp_path / "journal.jsonl").symlink_to(victim)
     with pytest.raises(SetupError, match="symbolic link"):
-        Journal(tmp_path / "journal.jsonl").append({"kind": "header"})
+        Journal(tmp_path / "journal.jsonl").append(JournalHeader(case_sha256="0" * 64, target=1.0))
     assert victim.read_text() == PRECIOUS
 
 

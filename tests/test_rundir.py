@@ -106,17 +106,19 @@ def test_modules_stay_small():
     assert {name: n for name, n in lengths.items() if name.startswith("cli/") and n > 150} == {}
 
 
-def test_only_rundir_opens_a_runs_result_json():
-    """The calibration folder's own summary (also result.json) is the one other file of
-    that name; every other mention is a message or a docstring."""
-    opened = re.compile(r"(RESULT_NAME|\"result\.json\")\s*\)|/\s*RESULT_NAME|/ \"result\.json\"")
-    users = {
-        p.relative_to(LIBRARY).as_posix() for p in _library_files() if opened.search(p.read_text())
+def test_each_folder_has_one_owner_of_its_files():
+    """Only RunDir names a run's result.json, only CalibrationDir a calibration's files
+    (calibration.json, journal.jsonl; result.json only to recognise an old folder)."""
+    owners = {
+        "result.json": {"run/rundir.py", "calibrate/folder.py"},
+        "calibration.json": {"calibrate/folder.py"},
+        "journal.jsonl": {"calibrate/folder.py"},
     }
-    assert users <= {"run/rundir.py", "calibrate/calibration.py", "report/html.py"}
-    for name in ("calibrate/calibration.py", "report/html.py"):  # only the calibration's summary
-        text = (LIBRARY / name).read_text()
-        assert "RESULT_NAME" not in text and "RunResult.model_validate" not in text
+    for name, allowed in owners.items():
+        named = re.compile(rf"[\"']{re.escape(name)}[\"']")  # as a string literal
+        users = {p.relative_to(LIBRARY).as_posix() for p in _library_files()
+                 if named.search(p.read_text())}  # fmt: skip
+        assert users <= allowed, (name, users - allowed)
 
 
 def test_no_key_value_text_is_built_inside_the_library():

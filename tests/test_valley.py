@@ -77,7 +77,7 @@ def test_checked_valley_points_spread_along_mu_s():
 def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrogate(
     tmp_path: Path,
 ):
-    from demcal.calibrate.journal import Journal
+    from demcal.calibrate.journal import Journal, StartEntry
     from demcal.calibrate.many import calibrate_targets
 
     out = tmp_path / "cal"
@@ -87,9 +87,9 @@ def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrog
     assert [r["target"] for r in total["rows"]] == [36.0, 35.0]
     assert all(r["status"] == "converged" for r in total["rows"])
     assert total["runs"] == sum(r["runs"] for r in total["rows"])
-    starts = [next(e for e in Journal(out / f"target_{t}deg" / "journal.jsonl").read()[1]
-               if e.get("kind") == "start") for t in ("36", "35")]  # fmt: skip
-    assert starts[0]["from"] == "case" and starts[1]["from"] == "surrogate"
+    starts = [Journal(out / f"target_{t}deg" / "journal.jsonl").of_kind(StartEntry)[0]
+              for t in ("36", "35")]  # fmt: skip
+    assert starts[0].source == "case" and starts[1].source == "surrogate"
     first, second = total["rows"]
     assert second["runs"] < first["runs"]
     table = list(csv.DictReader((out / "targets.csv").open()))
@@ -141,7 +141,7 @@ def test_a_proposal_finds_where_the_known_surface_crosses_the_target_on_a_segmen
 
 
 def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tmp_path: Path):
-    from demcal.calibrate.journal import Journal
+    from demcal.calibrate.journal import Journal, ProposalEntry
 
     runs = {}
     for surrogate in ("true", "false"):
@@ -153,8 +153,7 @@ def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tm
         assert summary["status"] == "converged"
         assert summary["runs"] == summary["ladder_runs"] + summary["valley_runs"]
         runs[surrogate] = summary["ladder_runs"]
-        proposals = [e for e in Journal(out / "journal.jsonl").read()[1]
-                     if e.get("kind") == "proposal"]  # fmt: skip
+        proposals = Journal(out / "journal.jsonl").of_kind(ProposalEntry)
         assert bool(proposals) == (surrogate == "true")
         placed = [r["placed_by"] for r in csv.DictReader((out / "ladder.csv").open())]
         assert ("surrogate" in placed) == (surrogate == "true")

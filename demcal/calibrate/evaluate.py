@@ -14,7 +14,7 @@ from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 
-from demcal.calibrate.journal import Journal, RunRecord
+from demcal.calibrate.journal import ActionEntry, Journal, RunRecord
 from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
 from demcal.case import Case
 from demcal.run.executor import Executor
@@ -236,7 +236,7 @@ class Evaluator:
             mpi_ranks=result.mpi_ranks,
             cached=result.cached,
         )
-        self.journal.append(record.line())
+        self.journal.append(record)
         self.known[(point.key(), seed)] = record
         if record.cached:
             self.executed -= 1
@@ -276,12 +276,11 @@ class Evaluator:
         pending.append(retry)
         if fresh:
             self.journal.append(
-                {
-                    "kind": "action",
-                    "point": point.key(),
-                    "seed": seed,
-                    "action": f"retry with seed {retry}",
-                    "because": record.status,
-                    "message": record.message,
-                }
+                ActionEntry(
+                    point=point.key(),
+                    seed=seed,
+                    action=f"retry with seed {retry}",
+                    because=record.status,
+                    message=record.message,
+                )
             )

@@ -1,41 +1,73 @@
-"""An append-only JSON-lines journal: one line per finished run, never rewritten.
+"""An append-only JSON-lines journal: one line per finished run (and per decision the
+calibration must repeat when it resumes), never rewritten.
 
 Each line is written with a single ``write`` on a file opened in append mode and
-flushed to disk, so a crash can leave at most one partial line, which `read`
-skips. The first line is a header naming what the journal belongs to.
+flushed to disk, so a crash can leave at most one partial line, which `read` skips
+(the next append seals it with a newline). The first line is a header naming what the
+journal belongs to.
+
+Every line is a typed entry (`JournalEntry`, told by its ``kind``), validated as it is
+read: strict types (no string where a number goes), finite values in their ranges, at
+most `MAX_LINE_BYTES` a line and `MAX_DEPTH` deep. A forged or damaged line is refused
+with its line number before the calibration uses it.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal, TypeVar
+
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from demcal.core.errors import ReadError, SetupError
 from demcal.core.inputs import read_text
+from demcal.core.json_files import json_depth, validation_refusal
 from demcal.core.owned_files import open_owned, refuse_planted
 
 # A journal line is a few hundred bytes; a million of them is no calibration's.
 MAX_JOURNAL_BYTES = 500_000_000
+MAX_LINE_BYTES = 1_000_000  # a valley line of a few hundred points is ~50 kB
+MAX_DEPTH = 8  # the deepest entry (valley → points → point) is three
+
+Friction = Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)]
+Angle = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]
+Seconds = Annotated[float, Field(ge=0.0, le=1e9, allow_inf_nan=False)]
+Seed = Annotated[int, Field(ge=0, le=100_000_000)]
+PointKey = Annotated[str, Field(pattern=r"^[0-9.e+-]{1,24}/[0-9.e+-]{1,24}$")]
+Text = Annotated[str, Field(max_length=20_000)]
 
 
-@dataclass(frozen=True)
-class RunRecord:
+class _Line(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+
+class JournalHeader(_Line):
+    """What the journal belongs to: the case (its hash, without the calibration's
+    settings) and the target."""
+
+    kind: Literal["header"] = "header"
+    case_sha256: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
+    target: Angle
+
+
+class RunRecord(_Line):
     """One finished run of a calibration, as its journal line holds it."""
 
-    point: str
-    mu_s: float
-    mu_r: float
-    seed: int
-    status: str
-    beta: float | None
-    beta_fit_stderr: float | None
-    message: str | None
-    wall_time_s: float | None
-    run_dir: str | None
-    mpi_ranks: int | None
+    kind: Literal["run"] = "run"
+    point: PointKey
+    mu_s: Friction
+    mu_r: Friction
+    seed: Seed
+    status: Annotated[str, Field(pattern=r"^[a-z_]{1,32}$")]
+    beta: Angle | None
+    beta_fit_stderr: Degrees | None
+    message: Text | None
+    wall_time_s: Seconds | None
+    run_dir: Text | None
+    mpi_ranks: Annotated[int, Field(ge=1, le=100_000)] | None
     cached: bool
 
     @property
@@ -47,16 +79,61 @@ class RunRecord:
         """The wall time this run cost when it ran now (nothing if it came cached)."""
         return 0.0 if self.cached else float(self.wall_time_s or 0.0)
 
-    def line(self) -> dict[str, Any]:
-        return {"kind": "run", **asdict(self)}
 
-    @classmethod
-    def of_line(cls, entry: dict[str, Any], where: Path) -> RunRecord:
-        names = [f.name for f in fields(cls)]
-        missing = [name for name in names if name not in entry]
-        if missing:
-            raise ReadError(f"{where}: a run line without {missing[0]}: not a demcal journal")
-        return cls(**{name: entry[name] for name in names})
+class StartEntry(_Line):
+    """Where the ladder started (kept, so that a resumed calibration starts there)."""
+
+    kind: Literal["start"] = "start"
+    mu_s: Friction
+    mu_r: Friction
+    source: Literal["case", "surrogate"] = Field(alias="from")
+
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True, populate_by_name=True)
+
+
+class ProposalEntry(_Line):
+    """The surrogate's proposal between two pairs: the fraction t of the way, or none."""
+
+    kind: Literal["proposal"] = "proposal"
+    a: PointKey
+    b: PointKey
+    t: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)] | None
+
+
+class ActionEntry(_Line):
+    """Something the evaluation did about a run (a retry with a new seed)."""
+
+    kind: Literal["action"] = "action"
+    point: PointKey
+    seed: Seed
+    action: Text
+    because: Text
+    message: Text | None
+
+
+class ValleyPointLine(_Line):
+    """One valley point as the journal keeps it (see `demcal.calibrate.valley.ValleyPoint`)."""
+
+    mu_s: Friction
+    mu_r: Friction
+    beta_sd: Degrees
+    mu_r_low: Friction
+    mu_r_high: Friction
+
+
+class ValleyEntry(_Line):
+    """The valley as first traced (kept, so that a rerun checks the same points)."""
+
+    kind: Literal["valley"] = "valley"
+    points: Annotated[list[ValleyPointLine], Field(max_length=10_000)]
+
+
+JournalEntry = Annotated[
+    JournalHeader | RunRecord | StartEntry | ProposalEntry | ActionEntry | ValleyEntry,
+    Field(discriminator="kind"),
+]
+_ENTRY: TypeAdapter[Any] = TypeAdapter(JournalEntry)
+E = TypeVar("E")
 
 
 def betas_by_pair(records: list[RunRecord]) -> dict[tuple[float, float], tuple[float, ...]]:
@@ -76,40 +153,62 @@ class Journal:
         self.path = Path(path)
         self.skipped = 0
 
-    def read(self) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
-        """(header, records); a torn last line is skipped. A journal is a file demcal
-        appends to: one planted as a link or a special file is refused before reading."""
+    def read(self) -> tuple[JournalHeader | None, list[Any]]:
+        """(header, entries); a torn line is skipped, any other bad line refused.
+
+        A journal is a file demcal appends to: one planted as a link or a special file
+        is refused before reading."""
         refuse_planted(self.path, "journal")
         if not os.path.lexists(self.path):
             return None, []
-        header: dict[str, Any] | None = None
-        records: list[dict[str, Any]] = []
+        header: JournalHeader | None = None
+        entries: list[Any] = []
         lines = read_text(self.path, "journal", MAX_JOURNAL_BYTES).splitlines()
         for number, line in enumerate(lines, start=1):
-            try:
-                entry = json.loads(line)
-            except ValueError:
-                # a line a crash was writing (sealed by the next append): that run is
-                # simply not in the journal and will be measured again
-                self.skipped += 1
+            entry = self._entry(line, number)
+            if entry is None:
                 continue
-            if not isinstance(entry, dict):
-                raise ReadError(f"{self.path}: line {number} is not a JSON object")
-            if entry.get("kind") == "header":
+            if isinstance(entry, JournalHeader):
                 header = entry
             else:
-                records.append(entry)
-        return header, records
+                entries.append(entry)
+        return header, entries
+
+    def _entry(self, line: str, number: int) -> Any:
+        where = f"{self.path}: line {number}"
+        if len(line.encode("utf-8")) > MAX_LINE_BYTES:
+            raise ReadError(f"{where} is over {MAX_LINE_BYTES} bytes: not a demcal journal")
+        try:
+            data = json.loads(line)
+        except RecursionError:
+            raise ReadError(f"{where} is nested too deeply: not a demcal journal") from None
+        except ValueError:
+            # a line a crash was writing (sealed by the next append): that run is
+            # simply not in the journal and will be measured again
+            self.skipped += 1
+            return None
+        if not isinstance(data, dict):
+            raise ReadError(f"{where} is not a JSON object")
+        if json_depth(data, MAX_DEPTH) > MAX_DEPTH:
+            raise ReadError(f"{where} nests deeper than {MAX_DEPTH}: not a demcal journal")
+        try:
+            return _ENTRY.validate_python(data)
+        except ValidationError as err:
+            raise validation_refusal(where, "a demcal journal entry", err) from None
 
     def runs(self) -> list[RunRecord]:
         """The finished runs the journal holds, in the order they finished."""
-        _, records = self.read()
-        return [RunRecord.of_line(r, self.path) for r in records if r.get("kind") == "run"]
+        return self.of_kind(RunRecord)
 
-    def append(self, entry: dict[str, Any]) -> None:
-        """Append one entry as one line, flushed to disk (the journal is opened by
+    def of_kind(self, kind: type[E]) -> list[E]:
+        """The entries of one kind (`StartEntry`, `ProposalEntry`, ...), in order."""
+        return [entry for entry in self.read()[1] if isinstance(entry, kind)]
+
+    def append(self, entry: BaseModel) -> None:
+        """Append one typed entry as one line, flushed to disk (the journal is opened by
         `open_owned`: never through a link, never a FIFO or another special file)."""
-        line = json.dumps(entry, sort_keys=True, allow_nan=False) + "\n"
+        data = entry.model_dump(mode="json", by_alias=True)
+        line = json.dumps(data, sort_keys=True, allow_nan=False) + "\n"
         fd = open_owned(self.path, "journal", os.O_RDWR | os.O_APPEND | os.O_CREAT)
         try:
             size = os.fstat(fd).st_size

@@ -11,8 +11,9 @@ from typing import Any
 
 import pandas as pd
 
-from demcal.calibrate.calibration import JOURNAL, CalibrationRequest, Progress, calibrate
+from demcal.calibrate.calibration import CalibrationRequest, Progress, calibrate
 from demcal.calibrate.evaluate import RunPoint
+from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.targets import multi_target_dir
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.formatting import cell
@@ -43,7 +44,7 @@ def calibrate_targets(
                                 shared_journals=tuple(journals)),
             on_progress, run_point,
         )  # fmt: skip
-        journals.append(sub / JOURNAL)
+        journals.append(CalibrationDir(sub).journal_path)
         rows.append({k: summary.get(k) for k in COLUMNS})
     table = pd.DataFrame(rows, columns=COLUMNS)
     write_text_atomic(out / "targets.csv", table.to_csv(index=False, float_format="%.6g"))

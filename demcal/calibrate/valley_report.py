@@ -14,7 +14,7 @@ import pandas as pd
 
 from demcal.calibrate.cache_samples import cache_samples
 from demcal.calibrate.evaluate import Evaluator, FrictionCase
-from demcal.calibrate.journal import RunRecord
+from demcal.calibrate.journal import RunRecord, ValleyEntry, ValleyPointLine
 from demcal.calibrate.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
 from demcal.calibrate.valley import MIN_SAMPLES, Sample, Surrogate, ValleyPoint, valley
 from demcal.core.figures import pyplot, save_figure
@@ -266,11 +266,12 @@ def run_valley(
         points = valley(surrogate, target)
     # the valley as first traced is kept in the journal: a rerun, whose surrogate also
     # sees the checks' runs, checks the same points and so repeats no run
-    kept = [e for e in evaluator.journal.read()[1] if e.get("kind") == "valley"]
+    kept = evaluator.journal.of_kind(ValleyEntry)
     if kept:
-        points = [ValleyPoint(**p) for p in kept[0]["points"]]
+        points = [ValleyPoint(**p.model_dump()) for p in kept[0].points]
     else:
-        evaluator.journal.append({"kind": "valley", "points": [asdict(p) for p in points]})
+        lines = [ValleyPointLine(**{k: float(v) for k, v in asdict(p).items()}) for p in points]
+        evaluator.journal.append(ValleyEntry(points=lines))
     # unchecked (a spent budget), every point is a row marked "not run"
     rows = check_valley(points, best, target, tolerance, evaluator, friction.wall_values,
                         settings.replicates, settings.valley_checks if checked else 0)  # fmt: skip

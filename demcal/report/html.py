@@ -2,9 +2,8 @@
 
 The page holds its tables, its plots and the heap pictures (PNG embedded as data
 URIs), the case, the versions and the wall times, so it can be attached to a report
-as one file. The kind of folder is told by what it holds: ``result.json`` with a run
-key (a run directory), ``journal.jsonl`` (a calibration), ``fidelity.csv`` or
-``sweep.csv`` (a study written by ``demcal study``).
+as one file. The kind of folder is told by its owners: a calibration's journal
+(`CalibrationDir`), a study's table, or a run's result (`RunDir`).
 """
 
 from __future__ import annotations
@@ -26,7 +25,8 @@ import pandas as pd
 import yaml
 
 from demcal import __version__
-from demcal.calibrate.journal import Journal
+from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.rungs import Point
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import DemcalError, ReadError, SetupError
 from demcal.core.formatting import MISSING, cell
@@ -112,7 +112,7 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
         raise ReadError(f"{folder}: no such folder")
     path = output_file(out, (".html", ".htm")) if out is not None else folder / REPORT_NAME
     where = _Relative(path.parent)
-    if (folder / "journal.jsonl").exists():
+    if CalibrationDir(folder).holds_a_calibration():
         report = calibration_report(folder, where)
     elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
         report = study_report(folder, where)
@@ -120,7 +120,7 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
         report = run_report(folder, where)
     else:
         raise ReadError(
-            f"{folder}: neither a run directory (result.json), a calibration (journal.jsonl) "
+            f"{folder}: neither a run directory (no run result), a calibration (no journal) "
             "nor a study (fidelity.csv or sweep.csv)"
         )
     environment = jinja2.Environment(
@@ -260,58 +260,44 @@ def run_report(run_dir: Path, where: _Relative) -> Report:
     return report
 
 
-CALIBRATION_KEYS = ("status", "message", "case", "target", "mu_s_pp", "mu_r_pp", "mu_s_pw",
-                    "mu_r_pw")  # fmt: skip
-
-
 def calibration_report(folder: Path, where: _Relative) -> Report:
-    if not (folder / "result.json").exists():
-        raise ReadError(
-            f"{folder / 'result.json'}: missing: the calibration has not finished; "
-            "run demcal calibrate again to finish or resume it"
-        )
-    summary = _read_json(folder / "result.json")
-    missing = [key for key in CALIBRATION_KEYS if key not in summary]
-    if missing:
-        raise ReadError(f"{folder / 'result.json'}: not a calibration summary (no {missing[0]})")
-    _, records = Journal(folder / "journal.jsonl").read()
-    runs = [r for r in records if r.get("kind") == "run"]
-    best = [
-        r for r in runs
-        if r["status"] == "ok" and r.get("run_dir")
-        and r["mu_s"] == summary["mu_s_pp"] and r["mu_r"] == summary["mu_r_pp"]
-    ]  # fmt: skip
+    calibration = CalibrationDir(folder)
+    summary = calibration.read_summary()
+    runs = calibration.journal().runs()
+    # the answer's runs, matched by the pair's quantised key (no float equality after JSON)
+    answer = Point.of(summary.mu_s_pp, summary.mu_r_pp).key()
+    best = [r for r in runs if r.ok and r.run_dir and r.point == answer]
     best_result = None
-    if best:
+    if best and best[0].run_dir:
         with contextlib.suppress(ReadError):
-            best_result = RunDir(Path(best[0]["run_dir"])).load()
+            best_result = RunDir(Path(best[0].run_dir)).load()
     report = Report(
-        f"Calibration of {summary['case']} to {summary['target']:g}°: {summary['status']}",
+        f"Calibration of {summary.case} to {summary.target:g}°: {summary.status}",
         _subtitle(best_result.versions.liggghts if best_result else None),
     )
     overview = report.section("Result")
-    overview.text(summary.get("message", ""))
-    for warning in summary.get("warnings", []):
+    overview.text(summary.message)
+    for warning in summary.warnings:
         overview.text(f"Warning: {warning}")
     overview.table(
         _pairs(
             [
-                ("status", summary["status"]),
-                ("target β (°)", summary["target"]),
-                ("tolerance (°)", summary.get("tolerance_deg")),
-                ("β (°)", summary.get("beta")),
-                ("β seed standard error (°)", summary.get("beta_stderr")),
-                ("β flank-fit error (°)", summary.get("beta_fit_error")),
-                ("β error E = √(seed² + fit²) (°)", summary.get("beta_error")),
-                ("seeds at the answer", summary.get("n_seeds")),
-                ("μs particle–particle", summary["mu_s_pp"]),
-                ("μr particle–particle", summary["mu_r_pp"]),
-                ("μs particle–wall", summary["mu_s_pw"]),
-                ("μr particle–wall", summary["mu_r_pw"]),
-                ("rolling-friction convention", summary.get("rolling_friction_convention")),
-                ("LIGGGHTS runs", summary.get("runs")),
-                ("rungs", summary.get("rungs")),
-                ("wall time (s)", summary.get("wall_time_s")),
+                ("status", summary.status),
+                ("target β (°)", summary.target),
+                ("tolerance (°)", summary.tolerance_deg),
+                ("β (°)", summary.beta),
+                ("β seed standard error (°)", summary.beta_stderr),
+                ("β flank-fit error (°)", summary.beta_fit_error),
+                ("β error E = √(seed² + fit²) (°)", summary.beta_error),
+                ("seeds at the answer", summary.n_seeds),
+                ("μs particle–particle", summary.mu_s_pp),
+                ("μr particle–particle", summary.mu_r_pp),
+                ("μs particle–wall", summary.mu_s_pw),
+                ("μr particle–wall", summary.mu_r_pw),
+                ("rolling-friction convention", summary.rolling_friction_convention),
+                ("LIGGGHTS runs", summary.runs),
+                ("rungs", summary.rungs),
+                ("wall time (s)", summary.wall_time_s),
             ]
         )
     )
@@ -320,15 +306,15 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
         ladder.table(_read_csv(folder / "ladder.csv"))
     ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
     if runs:
-        journal = pd.DataFrame(runs)
+        journal = pd.DataFrame([r.model_dump() for r in runs])
         columns = [c for c in ("mu_s", "mu_r", "seed", "status", "beta", "wall_time_s", "cached")
                    if c in journal.columns]  # fmt: skip
         report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
     if best_result is not None:
         heap = report.section("The heap at the answer")
-        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0]['run_dir'])}.")
-        _heap_picture(heap, Path(best[0]["run_dir"]), ours=False)
-    calibrated = folder / "calibrated.yaml"
+        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0].run_dir)}.")
+        _heap_picture(heap, Path(best[0].run_dir), ours=False)
+    calibrated = calibration.output("calibrated.yaml")
     if calibrated.exists():
         report.section("Calibrated case").pre(read_text(calibrated, "case", MAX_TABLE_BYTES))
     return report

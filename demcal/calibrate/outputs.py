@@ -1,0 +1,147 @@
+"""What a finished calibration writes into its folder: ``ladder.csv``,
+``calibrated.yaml`` (a case with the result, ready for ``demcal run``), ``report.md``
+with ``ladder.png``, the valley (``valley.csv``, ``valley.png``), the material card and
+the typed summary (`demcal.calibrate.folder.CalibrationDir.write_summary`).
+
+Every text file is written one escaped line per value (`demcal.core.text`): a path in
+a comment can add no line.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from demcal.calibrate.evaluate import Evaluator, FrictionCase
+from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.ladder_report import (
+    calibration_markdown,
+    ladder_table,
+    plot_ladder,
+    write_ladder_csv,
+)
+from demcal.calibrate.material_card import write_material_card
+from demcal.calibrate.request import CalibrationRequest
+from demcal.calibrate.rungs import Outcome, Point, Rung
+from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.valley_report import (
+    ValleyOutcome,
+    plot_valley,
+    row_record,
+    write_valley_csv,
+)
+from demcal.core.atomic import write_text_atomic
+from demcal.core.text import comment_lines
+from demcal.measure.uncertainty import beta_error
+
+
+def result_warnings(best: Rung | None) -> list[str]:
+    """What makes the result's β less than it seems: failed runs at its friction pair
+    (a bed that did not flow, an unstable run) leave β a mean over the packings that
+    gave a heap."""
+    if best is None or not best.stats.failed:
+        return []
+    n, failed = best.stats.n, best.stats.failed
+    return [
+        f"{failed} of {n + failed} runs at the calibrated friction pair failed (journal.jsonl "
+        f"says why); β is the mean of the {n} that gave a heap, and speaks for those "
+        "packings only."
+    ]
+
+
+@dataclass(frozen=True)
+class CalibrationOutputs:
+    """The writer of one calibration's outputs, once its ladder and valley are done."""
+
+    folder: CalibrationDir
+    friction: FrictionCase
+    request: CalibrationRequest
+    evaluator: Evaluator
+    started: float  # time.monotonic() when the calibration started
+
+    def write(self, outcome: Outcome, warnings: list[str], found: ValleyOutcome) -> dict[str, Any]:
+        """Write every output; return the summary as calibration.json stores it."""
+        table = ladder_table(outcome.rungs, self.friction.wall_values)
+        write_ladder_csv(self.folder.output("ladder.csv"), table)
+        best = outcome.best
+        point = best.stats.point if best else self.friction.start
+        calibrated = self._calibrated_case(point, outcome)
+        summary = self._summary(outcome, point, warnings + result_warnings(best), found)
+        summary["calibrated_case"] = str(calibrated)
+        self._ladder_pictures(table, outcome)
+        write_text_atomic(
+            self.folder.output("report.md"),
+            calibration_markdown(summary, table, outcome, "ladder.png"),
+        )
+        write_valley_csv(self.folder.output("valley.csv"), found.rows)
+        if self.request.pictures:
+            plot_valley(self.folder.output("valley.png"), found.surrogate, found.samples,
+                        found.rows, self.request.target)  # fmt: skip
+        answer = [r for r in self.evaluator.journal.runs() if r.point == point.key()]
+        case = self.friction.case_at(point)
+        write_material_card(self.folder.path, case, summary, answer, str(calibrated))
+        # the summary is typed: what is written is what `demcal report` will accept
+        return self.folder.write_summary(CalibrationSummary.model_validate(summary))
+
+    def _calibrated_case(self, point: Point, outcome: Outcome) -> Path:
+        """calibrated.yaml: what differs from the reference scene, as a case file holds it,
+        under one comment line per value."""
+        path = self.folder.output("calibrated.yaml")
+        data = self.friction.case_at(point).model_dump(mode="json", exclude_defaults=True)
+        comment = comment_lines(
+            [
+                f"demcal calibrate {self.request.source} --target {self.request.target:g}: "
+                f"{outcome.status}",
+                f"target from: {self.request.target_source}",
+                outcome.message,
+            ]
+        )
+        write_text_atomic(path, comment + yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+        return path
+
+    def _summary(
+        self, outcome: Outcome, point: Point, warnings: list[str], found: ValleyOutcome
+    ) -> dict[str, Any]:
+        best, evaluator = outcome.best, self.evaluator
+        error = (best.stats.error if best else beta_error([])).columns(mean_key="beta")
+        error.pop("beta_sd")
+        mu_s_pw, mu_r_pw = self.friction.wall_values(point)
+        tolerance = outcome.tolerance_deg
+        return {
+            "status": outcome.status,
+            "message": outcome.message,
+            "case": self.friction.base.name,
+            "target": self.request.target,
+            "target_source": self.request.target_source,
+            "tolerance_deg": tolerance if math.isfinite(tolerance) else None,
+            **{key: None if math.isnan(value) else value for key, value in error.items()},
+            "mu_s_pp": point.mu_s,
+            "mu_r_pp": point.mu_r,
+            "mu_s_pw": mu_s_pw,
+            "mu_r_pw": mu_r_pw,
+            "rolling_friction_convention": self.friction.base.material.rolling_friction.convention,
+            "runs": evaluator.executed,
+            "ladder_runs": evaluator.executed - found.runs,
+            "valley_runs": found.runs,
+            "runs_this_session": evaluator.executed_now,
+            "rungs": len(outcome.rungs),
+            "wall_time_s": time.monotonic() - self.started,
+            "directory": str(self.folder.path),
+            "warnings": warnings,
+            "bound": outcome.bound,
+            "valley": [row_record(row) for row in found.rows],
+        }
+
+    def _ladder_pictures(self, table: pd.DataFrame, outcome: Outcome) -> None:
+        if not (len(table) and self.request.pictures):
+            return
+        tolerance = outcome.tolerance_deg
+        if not math.isfinite(tolerance):
+            tolerance = self.friction.base.calibration.tolerance_deg
+        plot_ladder(self.folder.output("ladder.png"), table, self.request.target, tolerance)

@@ -1,0 +1,40 @@
+"""What a user asks of a calibration (`CalibrationRequest`), and where its folder goes
+by default."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from demcal.case import Case
+from demcal.run.executor import ExecutorKind
+
+
+@dataclass(frozen=True)
+class CalibrationRequest:
+    """What the user asked for (CLI options override the case's ``calibration`` section)."""
+
+    case: Case
+    target: float
+    source: str = "case"  # where the case came from, for the outputs' comments
+    out_dir: Path | None = None
+    runs_dir: Path = Path("runs")
+    jobs: int = 1
+    fresh: bool = False
+    oversubscribe: bool = False
+    executor: ExecutorKind = "local"
+    scheduler: str | None = None
+    # where the target came from (`demcal.calibrate.targets`), and the journals of the other
+    # targets of the same material (`demcal.calibrate.many`), whose runs the surrogate
+    # shares
+    target_source: str = "given"
+    shared_journals: tuple[Path, ...] = ()
+    pictures: bool = True  # ladder.png and valley.png (tests of the logic go without)
+
+
+Progress = Callable[[str], None]
+
+
+def default_out_dir(name: str, target: float) -> Path:
+    return Path("calibrations") / f"{name}_{target:g}deg"

@@ -1,0 +1,77 @@
+"""A calibration's summary (``calibration.json`` of a calibration folder), typed: what
+`demcal calibrate` writes and what `demcal report` and a multi-target calibration read.
+
+The model is strict (no string where a number goes), every number finite and in its
+range, every list bounded: a forged or damaged summary is refused by key, in one line,
+before a report is drawn from it.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Friction = Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)]
+Angle = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]
+Count = Annotated[int, Field(ge=0, le=10_000_000)]
+Text = Annotated[str, Field(max_length=20_000)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+
+class ValleyRecord(_Strict):
+    """One row of the valley (see `demcal.calibrate.valley_report.ValleyRow`)."""
+
+    mu_s_pp: Friction
+    mu_r_pp: Friction
+    mu_s_pw: Friction
+    mu_r_pw: Friction
+    predicted_beta_sd_deg: Degrees | None
+    mu_r_pp_low: Friction | None
+    mu_r_pp_high: Friction | None
+    role: Literal["answer", "valley"]
+    check: Literal["confirmed", "refuted", "no angle", "not run"]
+    measured_beta_deg: Angle | None = None
+    measured_stderr_deg: Degrees | None = None
+    seeds: Count = 0
+
+
+class CalibrationSummary(_Strict):
+    """The answer of one calibration: its status, β with its error, the four frictions,
+    the runs it took and where its outputs are."""
+
+    status: Literal["converged", "unreachable", "budget_exhausted", "failed"]
+    message: Text
+    case: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
+    target: Angle
+    target_source: Text
+    tolerance_deg: Degrees | None
+    beta: Angle | None
+    beta_stderr: Degrees | None
+    beta_fit_error: Degrees | None
+    beta_error: Degrees | None
+    n_seeds: Count
+    mu_s_pp: Friction
+    mu_r_pp: Friction
+    mu_s_pw: Friction
+    mu_r_pw: Friction
+    rolling_friction_convention: Literal["liggghts", "length_m", "edem_rvd", "edem_standard"]
+    runs: Count
+    ladder_runs: Count
+    valley_runs: Count
+    runs_this_session: Count
+    rungs: Count
+    wall_time_s: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+    calibrated_case: Text
+    directory: Text
+    warnings: Annotated[list[Text], Field(max_length=100)]
+    bound: Annotated[str, Field(max_length=200)]
+    valley: Annotated[list[ValleyRecord], Field(max_length=10_000)] = []
+
+    def stored(self) -> dict[str, Any]:
+        """The summary as calibration.json holds it (without its version and checksum)."""
+        return self.model_dump(mode="json")
