@@ -197,6 +197,22 @@ def _forged_summary(changes: dict, seal: bool = True) -> Setup:
     return setup
 
 
+def _forged_study(changes: dict) -> Setup:
+    """A sweep folder (its table as demcal writes it) whose study.json was changed."""
+
+    def setup(tmp: Path) -> list[str]:
+        import json
+
+        (tmp / "study").mkdir()
+        (tmp / "study" / "sweep.csv").write_text("key,value,beta_mean\nx,1,30\n")
+        record = {"kind": "sweep", "case_name": "smoke", "case": {}, "reference": None,
+                  "conclusion": None, "runs": [], "run_dirs": []}  # fmt: skip
+        (tmp / "study" / "study.json").write_text(json.dumps(record | changes))
+        return ["report", "study"]
+
+    return setup
+
+
 def _case_file(text: str) -> Setup:
     def setup(tmp: Path) -> list[str]:
         (tmp / "case.yaml").write_text(text)
@@ -264,6 +280,12 @@ CATALOGUE_III: list[tuple[str, Setup, str]] = [
      "target: Input should be a finite number"),
     ("a sealed summary with a string for the runs", _forged_summary({"runs": "12"}),
      "runs: Input should be a valid integer"),
+    ("a study record with a string for its runs", _forged_study({"runs": "all of them"}),
+     "runs: Input should be a valid list"),
+    ("a study record whose reference β is a string",
+     _forged_study({"kind": "fidelity", "reference": {"n_seeds": 3, "beta_mean": "30",
+                    "beta_stderr": 0.1, "beta_sd": 0.2, "wall_time_s": 5.0}}),
+     "reference.beta_mean: Input should be a valid number"),
     # 4. bombs stay small
     ("a billion laughs in a case file", _case_file(alias_bomb(12)), "expands to over"),
     ("a billion laughs in a --set value",

@@ -36,6 +36,7 @@ from demcal.report.render import plot_profiles, render_heap
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.deck import templates_dir
+from demcal.studies.record import read_study_record
 from demcal.studies.study import STUDY_NAME
 
 REPORT_NAME = "report.html"
@@ -144,17 +145,6 @@ class _Relative:
 
     def __call__(self, path: str | Path) -> str:
         return os.path.relpath(Path(path).resolve(), self.base.resolve())
-
-
-def _read_json(path: Path) -> dict[str, Any]:
-    text = read_text(path, "JSON file", MAX_TABLE_BYTES)
-    try:
-        data = json.loads(text)
-    except ValueError as err:
-        raise ReadError(f"{path}: not JSON ({err})") from None
-    if not isinstance(data, dict):
-        raise ReadError(f"{path}: not a JSON object")
-    return data
 
 
 def _read_csv(path: Path) -> pd.DataFrame:
@@ -322,23 +312,21 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
 
 def study_report(folder: Path, where: _Relative) -> Report:
     kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
-    meta: dict[str, Any] = {}
-    if (folder / STUDY_NAME).exists():
-        meta = _read_json(folder / STUDY_NAME)
-    liggghts = next(filter(None, map(_liggghts_of, meta.get("run_dirs", []))), None)
-    name = meta.get("case_name", folder.name)
+    meta = read_study_record(folder / STUDY_NAME) if (folder / STUDY_NAME).exists() else None
+    liggghts = next(filter(None, map(_liggghts_of, meta.run_dirs if meta else [])), None)
+    name = meta.case_name if meta else folder.name
     title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
     report = Report(f"{title} of {name}", _subtitle(liggghts))
     table = report.section("Table")
-    if kind == "fidelity" and meta.get("reference"):
-        ref = meta["reference"]
+    if kind == "fidelity" and meta and meta.reference:
+        ref = meta.reference
         table.text(
-            f"Reference (most careful setting, {ref['n_seeds']} seeds): β = "
-            f"{ref['beta_mean']:.2f} ± {ref['beta_stderr']:.2f}° (seed scatter sd "
-            f"{ref['beta_sd']:.2f}°), {ref['wall_time_s']:.0f} s a run."
+            f"Reference (most careful setting, {ref.n_seeds} seeds): β = "
+            f"{ref.beta_mean:.2f} ± {ref.beta_stderr:.2f}° (seed scatter sd "
+            f"{ref.beta_sd:.2f}°), {ref.wall_time_s:.0f} s a run."
         )
-    if meta.get("conclusion"):
-        table.text(meta["conclusion"])
+    if meta and meta.conclusion:
+        table.text(meta.conclusion)
     table.table(_read_csv(folder / f"{kind}.csv"))
     caption = (
         "Error against wall time per knob (log axis), with the seed scatter and the "
@@ -347,13 +335,10 @@ def study_report(folder: Path, where: _Relative) -> Report:
         else "β against each varied key (mean ± standard error over seeds)."
     )
     report.section("Plot").image(folder / f"{kind}.png", caption)
-    if meta.get("runs"):
-        runs = pd.DataFrame(meta["runs"])
-        if "run_dir" in runs:
-            runs["run_dir"] = [where(r) if isinstance(r, str) else r for r in runs["run_dir"]]
-        report.section(f"Runs ({len(meta['runs'])})").table(runs)
-    if meta.get("case"):
-        report.section("Case").pre(
-            yaml.safe_dump(meta["case"], sort_keys=False, allow_unicode=True)
-        )
+    if meta and meta.runs:
+        runs = pd.DataFrame([r.model_dump() for r in meta.runs])
+        runs["run_dir"] = [where(r) if isinstance(r, str) else r for r in runs["run_dir"]]
+        report.section(f"Runs ({len(meta.runs)})").table(runs)
+    if meta and meta.case:
+        report.section("Case").pre(yaml.safe_dump(meta.case, sort_keys=False, allow_unicode=True))
     return report

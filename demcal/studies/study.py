@@ -25,6 +25,7 @@ from demcal.core.errors import SetupError
 from demcal.measure.uncertainty import beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
+from demcal.studies.record import StudyRecord
 
 STUDY_NAME = "study.json"
 SUMMARY_COLUMNS = [
@@ -197,8 +198,9 @@ def write_study_record(
         "runs": runs,
         "run_dirs": [r["run_dir"] for r in runs if r.get("run_dir")],
     }
-    text = json.dumps(finite(record), indent=2, allow_nan=False, default=str)
-    write_text_atomic(folder / STUDY_NAME, text + "\n")
+    # typed on the way out, as `demcal report` will read it back
+    typed = StudyRecord.model_validate(json.loads(json.dumps(finite(record), default=str)))
+    write_text_atomic(folder / STUDY_NAME, typed.model_dump_json(indent=2) + "\n")
 
 
 def finite(value: Any) -> Any:

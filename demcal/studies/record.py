@@ -1,0 +1,72 @@
+"""A study folder's ``study.json``, typed: what `demcal study` writes and what
+`demcal report` reads back. Strict and bounded like the calibration's summary: a forged
+or damaged record is refused by key, in one line, before a page is drawn from it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from demcal.core.errors import ReadError
+from demcal.core.json_files import read_json_object, validation_refusal
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Degrees = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+Seconds = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+Text = Annotated[str, Field(max_length=20_000)]
+Scalar = str | int | float | bool | None
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True, allow_inf_nan=False)
+
+
+class StudyReference(_Strict):
+    """The fidelity study's most careful setting: the columns the report quotes (the
+    point's other columns are kept as they are)."""
+
+    model_config = ConfigDict(frozen=True, extra="allow", strict=True, allow_inf_nan=False)
+
+    n_seeds: Annotated[int, Field(ge=0)]
+    beta_mean: Degrees
+    beta_stderr: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+    beta_sd: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+    wall_time_s: Seconds
+
+
+class StudyRun(_Strict):
+    """One run of a study, as study.json lists it."""
+
+    key: Text
+    value: Scalar | Annotated[list[Scalar], Field(max_length=1000)]
+    seed: Annotated[int, Field(ge=0)]
+    status: Annotated[str, Field(pattern=r"^[a-z_]{1,32}$")]
+    beta: Degrees | None
+    wall_time_s: Seconds | None
+    cached: bool
+    run_dir: Text | None
+
+
+class StudyRecord(_Strict):
+    """study.json: the case, every run and its directory, the fidelity reference."""
+
+    kind: Literal["fidelity", "sweep"]
+    case_name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
+    case: dict[str, Any]
+    reference: StudyReference | None
+    conclusion: Text | None
+    runs: Annotated[list[StudyRun], Field(max_length=1_000_000)]
+    run_dirs: Annotated[list[Text], Field(max_length=1_000_000)]
+
+
+def read_study_record(path: Path) -> StudyRecord:
+    """A study folder's record, validated (ReadError naming the first bad key)."""
+    data = read_json_object(path, "study record")
+    try:
+        return StudyRecord.model_validate(data)
+    except ValidationError as err:
+        raise validation_refusal(str(path), "a demcal study record", err) from None
+    except RecursionError:  # pragma: no cover - read_json_object bounds the depth
+        raise ReadError(f"{path}: study record nested too deeply") from None
