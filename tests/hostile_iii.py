@@ -213,6 +213,21 @@ def _forged_study(changes: dict) -> Setup:
     return setup
 
 
+def _target_case_seed(seed: int) -> Setup:
+    """A shape case (the smoke case's own values) whose run.seed is ``seed``."""
+
+    def setup(tmp: Path) -> list[str]:
+        import yaml
+
+        data = yaml.safe_load(Path(SMOKE).read_text())
+        data.setdefault("run", {})["seed"] = seed
+        (tmp / "shape.yaml").write_text(yaml.safe_dump(data))
+        return ["calibrate", SMOKE, "--target-from", "shape.yaml", "--out", "cal",
+                "--runs", "runs"]  # fmt: skip
+
+    return setup
+
+
 def _case_file(text: str) -> Setup:
     def setup(tmp: Path) -> list[str]:
         (tmp / "case.yaml").write_text(text)
@@ -255,6 +270,27 @@ CATALOGUE_III: list[tuple[str, Setup, str]] = [
     ("--target-from a run whose β was edited", _target_run(edit_beta=True), "was edited"),
     ("--target-from a run without the calibration's reading", _target_run(readings=False),
      "holds no β in the calibration's reading fit 0.15-0.85 (its readings: none)"),
+    # 5. check before working: nothing is written and nothing runs first
+    ("calibrate --out ''", lambda t: ["calibrate", SMOKE, "--target", "30", "--out", ""],
+     "argument 6 is empty"),
+    ("calibrate --out a file", lambda t: (Path("f").touch(), ["calibrate", SMOKE, "--target",
+     "30", "--out", "f", "--runs", "runs"])[1], "f: exists and is not a folder"),
+    ("calibrate --runs a file", lambda t: (Path("r").touch(), ["calibrate", SMOKE, "--target",
+     "30", "--out", "cal", "--runs", "r"])[1], "r: exists and is not a folder"),
+    ("run --out a file", lambda t: (Path("f").touch(), ["run", SMOKE, "--out", "f"])[1],
+     "f: exists and is not a folder"),
+    ("study sweep --out a file", lambda t: (Path("f").touch(), ["study", "sweep", SMOKE,
+     "--vary", "material.static_friction.pp=0.3,0.5", "--out", "f", "--runs", "runs"])[1],
+     "f: exists and is not a folder"),
+    ("calibrate --out under /proc", lambda t: ["calibrate", SMOKE, "--target", "30",
+     "--out", "/proc/demcal", "--runs", "runs"], "writes no files under /proc"),
+    ("a seed whose retries pass the top", lambda t: ["calibrate", SMOKE, "--target", "30",
+     "--out", "cal", "--runs", "runs", "--set", "run.seed=999998"], "give run.seed at most"),
+    ("jobs × ranks above a run's ranks", lambda t: ["calibrate", SMOKE, "--target", "30",
+     "--out", "cal", "--runs", "runs", "--jobs", "300", "--oversubscribe"],
+     "300 MPI ranks for a lone run"),
+    ("a --target-from case whose seeds pass the top", _target_case_seed(999_999),
+     "pass the largest seed 999999"),
     # 6. journals and summaries read back are typed
     ("a journal line with NaN for β", _forged_journal('"beta": NaN'),
      "line 2: not a demcal journal entry (run.beta: Input should be a finite number"),

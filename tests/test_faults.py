@@ -16,7 +16,7 @@ import pytest
 from demcal.calibrate.journal import Journal, JournalHeader, StartEntry
 from demcal.case import load_case
 from demcal.core.atomic import write_json_atomic
-from demcal.core.errors import DemcalError, SetupError
+from demcal.core.errors import DemcalError, SetupError, UsageError
 from demcal.run.rundir import FINAL_DUMP, LOG_NAME, RESULT_NAME, RunDir
 from demcal.run.runner import run_case
 
@@ -245,5 +245,6 @@ def test_journal_write_failure_is_clear(tmp_path: Path, monkeypatch):
 def test_unwritable_output_directory(tmp_path: Path):
     blocker = tmp_path / "a_file"
     blocker.write_text("")
-    with pytest.raises(SetupError, match="cannot create the run directory"):
+    # refused before the case is planned: nothing is made under the file
+    with pytest.raises(UsageError, match="a_file is not a writable folder"):
         run_case(load_case(CASES / "smoke.yaml"), blocker / "runs")

@@ -12,9 +12,10 @@ import hashlib
 import json
 import math
 import time
+from pathlib import Path
 from typing import Any
 
-from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint
+from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint, check_ranks, check_seeds
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.journal import (
     Journal,
@@ -35,10 +36,23 @@ from demcal.calibrate.valley_report import (
 )
 from demcal.case import Case
 from demcal.core.errors import UsageError
+from demcal.core.output_paths import output_dir
 from demcal.physics.contact_mechanics import flank_fit_points
 from demcal.run.executor import make_executor
 from demcal.run.profile import check_cores
 from demcal.run.rundir import finished_runs
+
+
+def check_inputs(case: Case, out_dir: Path | None, runs_dir: Path, jobs: int) -> None:
+    """What a calibration checks before it writes or runs anything (UsageError): its
+    folder and the runs folder can be written, its seeds (retries included) stay in
+    range, and a lone run spread over every job stays within the ranks a run may use.
+    The command line calls it before a --target-from case runs too."""
+    if out_dir is not None:
+        output_dir(out_dir)
+    output_dir(runs_dir)
+    check_seeds(case)
+    check_ranks(jobs, case.mpi_ranks)
 
 
 def calibrate(
@@ -52,6 +66,9 @@ def calibrate(
     settings = friction.base.calibration
     if not 0.0 < request.target < 90.0:
         raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
+    # every input is known good before anything is written or run
+    out = request.out_dir or default_out_dir(friction.base.name, request.target)
+    check_inputs(friction.base, out, request.runs_dir, request.jobs)
     if request.executor == "local":
         check_cores(
             request.jobs * friction.base.mpi_ranks,
@@ -62,7 +79,6 @@ def calibrate(
     for warning in warnings:
         if on_progress is not None:
             on_progress(f"warning: {warning}")
-    out = request.out_dir or default_out_dir(friction.base.name, request.target)
     say = on_progress or (lambda _line: None)
     # the executor is checked (and a Dask scheduler reached) before anything is written
     with make_executor(

@@ -17,6 +17,9 @@ from dataclasses import dataclass
 from demcal.calibrate.journal import ActionEntry, Journal, RunRecord
 from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
 from demcal.case import Case
+from demcal.case.model import MAX_MPI_RANKS
+from demcal.case.sections import MAX_SEED
+from demcal.core.errors import UsageError
 from demcal.run.executor import Executor
 from demcal.run.result import RunResult
 from demcal.scene.grain import (
@@ -37,6 +40,35 @@ OnStart = Callable[[Point, int, int], None]
 OnWait = Callable[[int], None]
 # While runs are in flight, the evaluator says so at least this often (wall seconds).
 HEARTBEAT_S = 4.0
+
+
+def highest_seed(case: Case) -> int:
+    """The largest seed a calibration of ``case`` can run: its most seeds at one point
+    from ``run.seed`` on, and a retry's offset on the last of them."""
+    c = case.calibration
+    return case.run.seed + max(c.replicates, c.confirm_seeds, c.scout_seeds) - 1 + RETRY_SEED_OFFSET
+
+
+def check_seeds(case: Case, what: str = "run.seed") -> None:
+    """UsageError, before anything runs, when a calibration's seeds would pass MAX_SEED."""
+    top = highest_seed(case)
+    if top > MAX_SEED:
+        room = MAX_SEED - (top - case.run.seed)
+        raise UsageError(
+            f"{what} {case.run.seed}: a calibration runs seeds up to {top} (its confirmation "
+            f"seeds and a retry's +{RETRY_SEED_OFFSET}), above the largest seed {MAX_SEED}; "
+            f"give run.seed at most {room}"
+        )
+
+
+def check_ranks(jobs: int, mpi_ranks: int) -> None:
+    """UsageError, before anything runs, when a lone run spread over every slot
+    (``jobs`` × ``mpi_ranks`` ranks) would pass the ranks a case may hold."""
+    if jobs * mpi_ranks > MAX_MPI_RANKS:
+        raise UsageError(
+            f"--jobs {jobs} × mpi_ranks {mpi_ranks} = {jobs * mpi_ranks} MPI ranks for a lone "
+            f"run, above the {MAX_MPI_RANKS} a run may use; lower --jobs or mpi_ranks"
+        )
 
 
 @dataclass(frozen=True)

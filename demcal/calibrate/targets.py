@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from demcal.case import Case, load_case
+from demcal.case.sections import MAX_SEED
 from demcal.core.errors import ReadError, UsageError
 from demcal.measure.measurement import reading_of
 from demcal.measure.repose import reading_name
@@ -77,6 +78,11 @@ def target_from_case(
     say = on_progress or (lambda _line: None)
     n = case.calibration.replicates
     seeds = [shape.run.seed + i for i in range(n)]
+    if seeds[-1] > MAX_SEED:  # refused before the first of them runs
+        raise UsageError(
+            f"--target-from {shape.name}: its seeds {seeds[0]}–{seeds[-1]} pass the largest "
+            f"seed {MAX_SEED}; give its run.seed at most {MAX_SEED - n + 1}"
+        )
     wanted = reading_name(reading_of(case))
     say(f"the target: {shape.name}, seeds {seeds[0]}–{seeds[-1]}, read by {wanted}, through "
         "the run cache (a shape's run can take many minutes)")  # fmt: skip

@@ -2,10 +2,10 @@
 `loading`), the ``--set`` language of the command line (`overrides`), and what a
 case costs (`cost`)."""
 
+from demcal.case.calibration_settings import Calibration
 from demcal.case.cost import grain_shape, run_cost
 from demcal.case.loading import load_case, read_case_data
 from demcal.case.model import Case, case_from_dict
-from demcal.case.sections import Calibration
 
 __all__ = [
     "Calibration",

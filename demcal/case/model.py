@@ -14,9 +14,9 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, Field, ValidationError, model_validator
 
+from demcal.case.calibration_settings import Calibration
 from demcal.case.cost import COST_KEYS, MAX_GRAINS, grain_shape, least_heap_grains, run_cost
 from demcal.case.sections import (
-    Calibration,
     Elastic,
     Geometry,
     Material,
@@ -32,6 +32,9 @@ from demcal.core.text import escaped
 RANDOM_CLOSE_PACKING = 0.64
 
 
+MAX_MPI_RANKS = 256  # the most MPI ranks one run may use
+
+
 class Case(_Strict):
     """One flow-box experiment. Immutable; ``model_dump()`` gives the resolved case."""
 
@@ -43,7 +46,7 @@ class Case(_Strict):
     run: Run = Run()
     measure: Measure = Measure()
     calibration: Calibration = Calibration()
-    mpi_ranks: Annotated[int, Field(ge=1, le=256)] = 1
+    mpi_ranks: Annotated[int, Field(ge=1, le=MAX_MPI_RANKS)] = 1
 
     @property
     def bed_volume_m3(self) -> float:

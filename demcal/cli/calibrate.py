@@ -62,7 +62,7 @@ def calibrate_command(
     as_json: JsonOption = False,
 ) -> None:
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
-    from demcal.calibrate.calibration import CalibrationRequest, calibrate
+    from demcal.calibrate.calibration import CalibrationRequest, calibrate, check_inputs
     from demcal.calibrate.many import calibrate_targets
     from demcal.calibrate.targets import resolve_targets
     from demcal.run.executor import executor_kind
@@ -75,6 +75,7 @@ def calibrate_command(
         }
         path = case_source(case_path)
         case = cli_case(path, sets, settings)
+        check_inputs(case, out_dir, runs_dir, jobs)  # before a --target-from case runs
         targets, source = resolve_targets(target, target_from, case, runs_dir, jobs, say)
         request = CalibrationRequest(
             case=case,

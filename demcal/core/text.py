@@ -39,9 +39,11 @@ def comment_lines(lines: Iterable[str], marker: str = "#") -> str:
 
 
 def control_in_arguments(argv: Iterable[str]) -> str | None:
-    """A one-line refusal for the first command-line argument that holds a control
-    character (every path reaches demcal as an argument), or None."""
+    """A one-line refusal for the first command-line argument that is empty or holds a
+    control character (every path reaches demcal as an argument), or None."""
     for number, argument in enumerate(argv, start=1):
+        if argument.strip() == "":  # typer would read an empty path as "." (here)
+            return f"argument {number} is empty; give a path or a value"
         ch = first_control(argument)
         if ch is not None:
             name = CONTROL_NAMES.get(ch) or unicodedata.name(ch, "a control character").lower()

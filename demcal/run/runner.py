@@ -14,6 +14,7 @@ from pathlib import Path
 from demcal import __version__
 from demcal.case import Case
 from demcal.core.errors import CaseError, DumpError, MeasureError
+from demcal.core.output_paths import output_dir
 from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
 from demcal.measure.repose import MEASURE_VERSION
 from demcal.run.launch import Execution, Progress, RunProgress, execute
@@ -39,6 +40,7 @@ def run_case(
     a run that fails has status ``failed``, ``unstable`` or ``not_settled`` and no angle.
     """
     started = time.monotonic()
+    output_dir(out_dir)  # a file, an empty name or a system tree: refused before planning
     scene = plan_scene(case)
     refuse_failing_checks(case, scene)
     rendered = render_run(scene)

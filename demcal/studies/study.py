@@ -22,6 +22,7 @@ import numpy as np
 from demcal.case import Case
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import SetupError
+from demcal.core.output_paths import output_dir
 from demcal.measure.uncertainty import beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
@@ -58,8 +59,10 @@ class StudyRequest:
     scheduler: str | None = None
 
     def folder(self, kind: str) -> Path:
-        """The study folder: ``out_dir``, or studies/NAME_KIND."""
-        return self.out_dir or Path("studies") / f"{self.case.name}_{kind}"
+        """The study folder: ``out_dir``, or studies/NAME_KIND; it and the runs folder
+        are checked (UsageError) before any run starts."""
+        output_dir(self.runs_dir)
+        return output_dir(self.out_dir or Path("studies") / f"{self.case.name}_{kind}")
 
     def executor_pool(self) -> Executor:
         return make_executor(self.executor, self.runs_dir, self.jobs, self.scheduler)
