@@ -354,3 +354,22 @@ def no_hang(seconds: int) -> Iterator[None]:
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
+
+
+# 7. the environment: each entry is (name, argv after `python -m demcal`, how stdout and
+# stderr are set up, what stderr must say (None: stderr is the full device), the exit
+# code). They run as real processes: a closed or full stream is a descriptor's matter.
+LONG_NAME = "a" * 256
+LONG_PATH = "/".join(["b" * 200] * 21)  # 4220 characters, past PATH_MAX
+ENVIRONMENT_III: list[tuple[str, list[str], str, str | None, int]] = [
+    ("stdout is /dev/full", ["deck", SMOKE], "stdout full", "cannot write the output", 2),
+    ("stdout is closed", ["deck", SMOKE], "stdout closed", "standard output is closed", 2),
+    ("stderr is /dev/full", ["run", "missing.yaml"], "stderr full", None, 2),
+    ("an ASCII locale", ["shapes"], "ascii", "", 0),
+    ("an ASCII locale, an error naming β", ["run", "missing-β.yaml"], "ascii",
+     "missing-\\udcce\\udcb2.yaml: cannot read case file", 2),  # argv's bytes, escaped
+    ("a folder name of 256 characters", ["run", SMOKE, "--out", LONG_NAME], "plain",
+     "File name too long", 2),
+    ("a path of over 4096 characters", ["run", SMOKE, "--out", LONG_PATH], "plain",
+     "File name too long", 2),
+]  # fmt: skip

@@ -8,6 +8,8 @@ The catalogue is the table of issue 8; `python -m tests.test_hostile_inputs` pri
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -17,7 +19,14 @@ from demcal.calibrate.folder import CalibrationDir
 from demcal.cli import app
 
 from .conftest import CASES
-from .hostile_iii import CATALOGUE_III, VICTIM, VICTIM_TEXT, no_hang, prepare_scratch
+from .hostile_iii import (
+    CATALOGUE_III,
+    ENVIRONMENT_III,
+    VICTIM,
+    VICTIM_TEXT,
+    no_hang,
+    prepare_scratch,
+)
 
 
 def _alias_bomb(levels: int = 8) -> str:
@@ -503,6 +512,46 @@ def test_hostile_input_iii_is_refused_in_one_line(
     assert after == before  # nothing written: no lock, no journal, no folder
     assert (tmp_path / VICTIM).read_text() == VICTIM_TEXT
     assert not (tmp_path / "pwned").exists()
+
+
+def run_environment(tmp: Path, argv: list[str], streams: str) -> subprocess.CompletedProcess:
+    """``python -m demcal ARGV`` in ``tmp`` with stdout and stderr set up as ``streams``
+    says (stderr is captured unless it is the full device)."""
+    env = {k: v for k, v in os.environ.items() if k != "DASK_SCHEDULER_ADDRESS"}
+    stdout, stderr, close = subprocess.DEVNULL, subprocess.PIPE, None
+    if streams == "stdout full":
+        stdout = open("/dev/full", "w")  # noqa: SIM115 - closed by the child's end
+    elif streams == "stdout closed":
+        close = 1
+    elif streams == "stderr full":
+        stderr = open("/dev/full", "w")  # noqa: SIM115
+    elif streams == "ascii":
+        env |= {"PYTHONIOENCODING": "ascii", "LC_ALL": "C", "PYTHONUTF8": "0"}
+    return subprocess.run(
+        [sys.executable, "-m", "demcal", *argv], cwd=tmp, env=env, stdout=stdout,
+        stderr=stderr, text=True, timeout=HANG_LIMIT_S,
+        preexec_fn=(lambda: os.close(close)) if close is not None else None,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("name", "argv", "streams", "says", "code"),
+    ENVIRONMENT_III,
+    ids=[e[0] for e in ENVIRONMENT_III],
+)
+def test_a_hostile_environment_gets_one_line(tmp_path: Path, name, argv, streams, says, code):
+    done = run_environment(tmp_path, argv, streams)
+    assert done.returncode == code, (name, done.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing written
+    if says is None:
+        return  # stderr is the full device: the exit code speaks
+    lines = done.stderr.strip().splitlines()
+    if code == 0:
+        assert lines == [] or all("Traceback" not in line for line in lines), lines
+        return
+    assert len(lines) == 1 and lines[0].startswith("demcal: error: "), lines
+    assert says in lines[0], lines[0]
+    assert len(lines[0]) < 1000
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ from typer.core import TyperGroup
 from demcal import __version__
 from demcal.cli import calibrate, inspect, outputs, run, study
 from demcal.cli.common import out, say
+from demcal.cli.streams import is_stream_error, os_error_line, prepare_streams, silence
 from demcal.core.text import control_in_arguments
 
 
@@ -24,8 +25,9 @@ class OneLineErrors(TyperGroup):
 
     def main(self, *args: Any, standalone_mode: bool = True, **kwargs: Any) -> Any:
         kwargs["prog_name"] = "demcal"  # also under a test runner, which would say "root"
+        closed = prepare_streams()
         argv = args[0] if args and args[0] is not None else kwargs.get("args")
-        refusal = control_in_arguments(sys.argv[1:] if argv is None else argv)
+        refusal = closed or control_in_arguments(sys.argv[1:] if argv is None else argv)
         if refusal is not None:  # a path's text never reaches a generated file
             say(f"demcal: error: {refusal}")
             if not standalone_mode:
@@ -33,6 +35,7 @@ class OneLineErrors(TyperGroup):
             sys.exit(2)
         try:
             code = super().main(*args, standalone_mode=False, **kwargs)
+            sys.stdout.flush()  # a full stdout fails here, inside the handlers below
         except click_errors.NoArgsIsHelpError as error:  # bare `demcal`: the help
             error.show()
             code = 2
@@ -45,6 +48,11 @@ class OneLineErrors(TyperGroup):
             code = error.exit_code
         except typer.Abort:
             code = 130
+        except OSError as error:  # the environment: a full stdout or disk, a long name
+            if is_stream_error(error):
+                silence(sys.stdout)
+            say(f"demcal: error: {os_error_line(error)}")
+            code = 2
         if not standalone_mode:
             return code
         sys.exit(code if isinstance(code, int) else 0)

@@ -13,6 +13,7 @@ import typer
 from rich.console import Console
 
 from demcal.case import Case, load_case
+from demcal.cli.streams import silence
 from demcal.core.errors import DemcalError, RunInterrupted
 from demcal.run.launch import stop_all_runs
 
@@ -59,8 +60,13 @@ INTERRUPTED_EXIT = 130
 
 
 def say(line: str) -> None:
-    """One progress line on stderr, as it is."""
-    err.print(line, markup=False, highlight=False, soft_wrap=True)
+    """One progress line on stderr, as it is; a stderr that cannot be written (full,
+    closed) is silenced, and the exit code speaks for the command."""
+    try:
+        err.print(line, markup=False, highlight=False, soft_wrap=True)
+        err.file.flush()
+    except OSError:
+        silence(err.file)
 
 
 def _interrupt(signum: int, _frame: object) -> None:
