@@ -228,6 +228,11 @@ def _target_case_seed(seed: int) -> Setup:
     return setup
 
 
+def _dask(address: str) -> Setup:
+    return lambda tmp: ["calibrate", SMOKE, "--target", "30", "--out", "cal", "--runs", "runs",
+                        "--executor", "dask", "--scheduler", address]  # fmt: skip
+
+
 def _case_file(text: str) -> Setup:
     def setup(tmp: Path) -> list[str]:
         (tmp / "case.yaml").write_text(text)
@@ -291,6 +296,11 @@ CATALOGUE_III: list[tuple[str, Setup, str]] = [
      "300 MPI ranks for a lone run"),
     ("a --target-from case whose seeds pass the top", _target_case_seed(999_999),
      "pass the largest seed 999999"),
+    # 8. Dask, bounded: an address is checked before any connection
+    ("a ucx:// scheduler", _dask("ucx://127.0.0.1:8786"), "the scheme must be tcp:// or tls://"),
+    ("a scheduler address without a port", _dask("tcp://127.0.0.1"), "give tcp://HOST:PORT"),
+    ("a broken IPv6 scheduler address", _dask("tcp://[::1"), "not an address"),
+    ("a scheduler port past 65535", _dask("tcp://127.0.0.1:99999"), "not an address"),
     # 6. journals and summaries read back are typed
     ("a journal line with NaN for β", _forged_journal('"beta": NaN'),
      "line 2: not a demcal journal entry (run.beta: Input should be a finite number"),

@@ -554,6 +554,39 @@ def test_a_hostile_environment_gets_one_line(tmp_path: Path, name, argv, streams
     assert len(lines[0]) < 1000
 
 
+def test_a_scheduler_that_never_answers_is_given_up_in_time(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    # a socket that accepts connections (the kernel's backlog) and never speaks Dask
+    import socket
+    import time
+
+    import demcal.run.executor as executor
+
+    monkeypatch.setattr(executor, "DASK_CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(executor, "DASK_GRACE_S", 1.0)
+    monkeypatch.chdir(tmp_path)
+    with socket.socket() as silent:
+        silent.bind(("127.0.0.1", 0))
+        silent.listen(8)
+        address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+        started = time.monotonic()
+        with no_hang(HANG_LIMIT_S):
+            result = runner.invoke(app, ["calibrate", SMOKE, "--target", "30", "--out", "cal",
+                                         "--runs", "runs", "--executor", "dask",
+                                         "--scheduler", address])  # fmt: skip
+        waited = time.monotonic() - started
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    # the connect timeout raised inside the client, or the grace ran out: both one line
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f"demcal: error: --scheduler {address}: ")
+    assert "no Dask scheduler answered" in lines[0]
+    assert "Traceback" not in result.output
+    assert waited < 1.0 + 1.0 + 5.0  # the connect timeout, its grace, and a few seconds
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
 if __name__ == "__main__":
     # python -m tests.test_hostile_inputs [ii|iii]: the catalogue's table from real calls
     import sys

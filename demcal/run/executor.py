@@ -10,15 +10,19 @@ so a calibration resumes the same way whichever executor ran it.
 
 from __future__ import annotations
 
+import logging
 import os
+import threading
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Literal
+from urllib.parse import urlsplit
 
 from demcal.case import Case
 from demcal.core.errors import SetupError, UsageError
+from demcal.core.text import escaped
 from demcal.run.result import RunResult
 from demcal.run.runner import run_case
 
@@ -92,12 +96,7 @@ class DaskExecutor(Executor):
             raise SetupError(
                 "--executor dask needs dask.distributed: pip install 'demcal[dask]'"
             ) from None
-        try:
-            self.client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT_S, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as err:
-            raise SetupError(
-                f"--scheduler {scheduler}: no Dask scheduler answered ({err})"
-            ) from None
+        self.client = _connect(Client, scheduler_address(scheduler))
         self.runs_dir = str(Path(runs_dir).resolve())
         threads = sum(self.client.nthreads().values())
         if threads == 0:
@@ -123,6 +122,63 @@ class DaskExecutor(Executor):
 
     def close(self) -> None:
         self.client.close()
+
+
+# The schemes demcal reaches a scheduler by (distributed's ucx and inproc are not for
+# a cluster demcal drives from a login node).
+SCHEDULER_SCHEMES = ("tcp", "tls")
+# A scheduler that accepts the connection and never answers is given up this much
+# after the connect timeout.
+DASK_GRACE_S = 5.0
+
+
+def scheduler_address(text: str) -> str:
+    """``--scheduler`` checked before any connection: tcp://HOST:PORT or tls://HOST:PORT
+    (UsageError naming what is wrong otherwise)."""
+    shown = escaped(text)[:100]
+    try:
+        parts = urlsplit(text)
+        port = parts.port
+    except ValueError as err:
+        raise UsageError(f"--scheduler {shown}: not an address ({err})") from None
+    if parts.scheme not in SCHEDULER_SCHEMES:
+        raise UsageError(
+            f"--scheduler {shown}: the scheme must be tcp:// or tls:// "
+            f"(got {parts.scheme or 'none'})"
+        )
+    if not parts.hostname or port is None or parts.path not in ("", "/"):
+        raise UsageError(f"--scheduler {shown}: give {parts.scheme}://HOST:PORT")
+    return text
+
+
+def _connect(client_type: Any, address: str) -> Any:
+    """A Dask client of ``address``, or SetupError within the connect timeout and a
+    few seconds: the connection is made on a daemon thread, so that a scheduler that
+    accepts and never answers cannot hold demcal (its half-made client is abandoned,
+    quietly)."""
+    made: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            made["client"] = client_type(
+                address, timeout=DASK_CONNECT_TIMEOUT_S, set_as_default=False
+            )
+        except Exception as err:  # reported below, on the caller's thread
+            made["error"] = err
+
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)  # no teardown tracebacks
+    thread = threading.Thread(target=connect, name="demcal-dask-connect", daemon=True)
+    thread.start()
+    thread.join(DASK_CONNECT_TIMEOUT_S + DASK_GRACE_S)
+    if thread.is_alive():
+        raise SetupError(
+            f"--scheduler {address}: connected, but no Dask scheduler answered within "
+            f"{DASK_CONNECT_TIMEOUT_S + DASK_GRACE_S:g} s"
+        )
+    if "error" in made:
+        reason = escaped(str(made["error"]))[:200]
+        raise SetupError(f"--scheduler {address}: no Dask scheduler answered ({reason})")
+    return made["client"]
 
 
 def executor_kind(name: str) -> ExecutorKind:
