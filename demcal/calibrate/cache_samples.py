@@ -43,6 +43,6 @@ def cache_samples(friction: FrictionCase, runs: list[RunResult]) -> list[Sample]
             or _material(r.case) != wanted
             or friction.wall_values(point) != (m.static_friction.pw, m.rolling_friction.pw)
         ):
-            continue  # fmt: skip
+            continue
         out.append(Sample(point.mu_s, point.mu_r, angles.beta))
     return out

@@ -27,6 +27,7 @@ from demcal.calibrate.journal import (
 )
 from demcal.calibrate.ladder import Ladder
 from demcal.calibrate.outputs import CalibrationOutputs
+from demcal.calibrate.progress import LadderProgress
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
 from demcal.calibrate.rungs import Point, Proposer
 from demcal.calibrate.valley import crossing, guess_start
@@ -64,22 +65,11 @@ def calibrate(
     started = time.monotonic()
     friction = FrictionCase(request.case)
     settings = friction.base.calibration
-    if not 0.0 < request.target < 90.0:
-        raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
-    # every input is known good before anything is written or run
-    out = request.out_dir or default_out_dir(friction.base.name, request.target)
-    check_inputs(friction.base, out, request.runs_dir, request.jobs)
-    if request.executor == "local":
-        check_cores(
-            request.jobs * friction.base.mpi_ranks,
-            request.oversubscribe,
-            f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks}",
-        )
+    out = _checked(request, friction)
+    say = on_progress or (lambda _line: None)
     warnings = scene_warnings(friction.base, request.target)
     for warning in warnings:
-        if on_progress is not None:
-            on_progress(f"warning: {warning}")
-    say = on_progress or (lambda _line: None)
+        say(f"warning: {warning}")
     # the executor is checked (and a Dask scheduler reached) before anything is written
     with make_executor(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
@@ -95,59 +85,68 @@ def calibrate(
                 f"at most {settings.max_runs} LIGGGHTS runs, {executor.slots} at a time, runs "
                 f"in {request.runs_dir}"
             )
-            ladder: Ladder | None = None
-
-            def rung() -> int:  # runs start inside ladder.run(), after it exists
-                return (len(ladder.rungs) if ladder is not None else 0) + 1
-
-            def report_start(point: Point, seed: int, executed: int) -> None:
-                say(
-                    f"rung {rung()}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed {seed}: "
-                    f"started · runs {executed}/{settings.max_runs}"
-                )
-
-            def report_run(point: Point, record: RunRecord, executed: int) -> None:
-                shown = f"{record.beta:.2f}°" if record.beta is not None else record.status
-                wall = "cached" if record.cached else f"{record.simulated_wall_s:.0f} s"
-                say(
-                    f"rung {rung()}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed "
-                    f"{record.seed}: {shown} ({wall}) · runs {executed}/{settings.max_runs}"
-                )
-
-            def report_wait(in_flight: int) -> None:
-                say(
-                    f"rung {rung()}: {in_flight} run(s) in flight · "
-                    f"{time.monotonic() - started:.0f} s elapsed"
-                )
-
+            progress = LadderProgress(say, settings.max_runs, started)
             evaluator = Evaluator(
-                friction, executor, journal, max_runs=settings.max_runs, on_run=report_run,
-                on_start=report_start, on_wait=report_wait,
-            )  # fmt: skip
+                friction,
+                executor,
+                journal,
+                max_runs=settings.max_runs,
+                on_run=progress.finished_run,
+                on_start=progress.started_run,
+                on_wait=progress.waiting,
+            )
             cache = finished_runs(request.runs_dir)
             shared = [r for path in request.shared_journals for r in Journal(path).runs()]
-            start = _surrogate_start(friction, journal, shared, cache, request.target, say)
-            ladder = Ladder(
-                target=request.target,
-                start=start,
-                settings=settings,
-                mu_r_bounds=friction.mu_r_bounds(),
-                mu_r_first_step=friction.mu_r_first_step(),
-                evaluate=evaluator,
-                propose=_proposer(friction, evaluator, shared, cache, request.target),
-                scatter_prior={Point.of(*pair): betas
-                               for pair, betas in betas_by_pair(shared).items()},
-            )  # fmt: skip
+            ladder = _ladder(request, friction, evaluator, shared, cache, say)
+            progress.follow(ladder)
             outcome = ladder.run()
             say(
                 f"the valley: pairs predicted to give {request.target:g}°, "
                 f"up to {settings.valley_checks} of them run for real"
             )
             # the runs made since `cache` was read are this calibration's, in its journal
-            found = run_valley(friction, outcome, cache, evaluator, request.target,
-                               shared)  # fmt: skip
+            found = run_valley(friction, outcome, cache, evaluator, request.target, shared)
             written = CalibrationOutputs(folder, friction, request, evaluator, started)
             return written.write(outcome, warnings, found)
+
+
+def _checked(request: CalibrationRequest, friction: FrictionCase) -> Path:
+    """The calibration folder, once every input is known good (nothing is written or
+    run before): the target, the folders, seeds, ranks and cores."""
+    if not 0.0 < request.target < 90.0:
+        raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
+    out = request.out_dir or default_out_dir(friction.base.name, request.target)
+    check_inputs(friction.base, out, request.runs_dir, request.jobs)
+    if request.executor == "local":
+        check_cores(
+            request.jobs * friction.base.mpi_ranks,
+            request.oversubscribe,
+            f"--jobs {request.jobs} × mpi_ranks {friction.base.mpi_ranks}",
+        )
+    return out
+
+
+def _ladder(
+    request: CalibrationRequest,
+    friction: FrictionCase,
+    evaluator: Evaluator,
+    shared: list[RunRecord],
+    cache: list[Any],
+    say: Progress,
+) -> Ladder:
+    """The ladder from its kept (or surrogate-chosen) start, with the surrogate's
+    proposals and the other targets' seed scatter."""
+    start = _surrogate_start(friction, evaluator.journal, shared, cache, request.target, say)
+    return Ladder(
+        target=request.target,
+        start=start,
+        settings=friction.base.calibration,
+        mu_r_bounds=friction.mu_r_bounds(),
+        mu_r_first_step=friction.mu_r_first_step(),
+        evaluate=evaluator,
+        propose=_proposer(friction, evaluator, shared, cache, request.target),
+        scatter_prior={Point.of(*pair): betas for pair, betas in betas_by_pair(shared).items()},
+    )
 
 
 def _surrogate_start(
@@ -170,13 +169,16 @@ def _surrogate_start(
         return friction.start
     s = friction.base.calibration
     samples = material_samples(friction, journal.runs() + shared, cache)
-    guess = guess_start(samples, (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds(), target,
-                        friction.start)  # fmt: skip
+    guess = guess_start(
+        samples, (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds(), target, friction.start
+    )
     point = friction.start if guess is None else Point.of(guess.mu_s, guess.mu_r)
     if guess is not None:
-        say(f"the run cache knows this material ({len(samples)} runs): the ladder starts at "
+        say(
+            f"the run cache knows this material ({len(samples)} runs): the ladder starts at "
             f"the surrogate's μs {point.mu_s:g}, μr {point.mu_r:g} "
-            f"(predicted ± {guess.beta_sd:.1f}°)")  # fmt: skip
+            f"(predicted ± {guess.beta_sd:.1f}°)"
+        )
     source = "case" if guess is None else "surrogate"
     journal.append(StartEntry(mu_s=point.mu_s, mu_r=point.mu_r, source=source))
     return point

@@ -231,8 +231,14 @@ class Evaluator:
                 betas.append(float(record.beta))
                 used.append(int(record.seed))
                 fits.append(record.beta_fit_stderr)
-        return Stats(point=point, betas=tuple(betas), seeds=tuple(used), failed=failed,
-                     wall_s=wall, fit_stderrs=tuple(fits))  # fmt: skip
+        return Stats(
+            point=point,
+            betas=tuple(betas),
+            seeds=tuple(used),
+            failed=failed,
+            wall_s=wall,
+            fit_stderrs=tuple(fits),
+        )
 
     def _ranks(self, point: Point, seeds: list[int]) -> int:
         """MPI ranks per run: a measurement that needs one new run (a scout, a top-up)

@@ -33,8 +33,17 @@ SUMMARY_NAME = "calibration.json"
 # what demcal before this summary's schema wrote instead: recognised, never read
 LEGACY_SUMMARY_NAME = "result.json"
 SUMMARY_SCHEMA_VERSION = 1
-OUTPUTS = ("ladder.csv", "calibrated.yaml", "report.md", "ladder.png", SUMMARY_NAME,
-           "valley.csv", "valley.png", "material.json", "material.liggghts")  # fmt: skip
+OUTPUTS = (
+    "ladder.csv",
+    "calibrated.yaml",
+    "report.md",
+    "ladder.png",
+    SUMMARY_NAME,
+    "valley.csv",
+    "valley.png",
+    "material.json",
+    "material.liggghts",
+)
 
 
 def summary_checksum(body: dict[str, Any]) -> str:

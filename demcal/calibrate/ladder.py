@@ -141,8 +141,9 @@ class Ladder:
         if t is None or t >= AIM_MAX:
             return step, False
         t = max(t, AIM_MIN)
-        return Point.of(here.mu_s + t * (step.mu_s - here.mu_s),
-                        here.mu_r + t * (step.mu_r - here.mu_r)), True  # fmt: skip
+        return Point.of(
+            here.mu_s + t * (step.mu_s - here.mu_s), here.mu_r + t * (step.mu_r - here.mu_r)
+        ), True
 
     def tolerance(self, stats: Stats) -> float:
         """max(tolerance_deg, 2σ/√n) over the rung's n seeds, σ pooled (`seed_sd`)."""

@@ -84,9 +84,14 @@ def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float
     ):
         part = table[table["accepted"] == accepted]
         ax.errorbar(
-            part["rung"], part["beta_mean"], yerr=stderr[part.index], fmt="o", color=colour,
-            capsize=3, label=label,
-        )  # fmt: skip
+            part["rung"],
+            part["beta_mean"],
+            yerr=stderr[part.index],
+            fmt="o",
+            color=colour,
+            capsize=3,
+            label=label,
+        )
     for _, row in table.iterrows():
         ax.annotate(
             f"{row['mu_s_pp']:.3g}/{row['mu_r_pp']:.3g}",
@@ -153,9 +158,11 @@ def calibration_markdown(
         "| μs_pp | μr_pp | predicted sd (°) | check | β measured | n |",
         "|---|---|---|---|---|---|",
     ]
-    rows = [f"| {v['mu_s_pp']:.4g} | {v['mu_r_pp']:.4g} | {cell(v['predicted_beta_sd_deg'])} "
-            f"| {v['check']} | {cell(v['measured_beta_deg'])} | {v['seeds']} |"
-            for v in valley]  # fmt: skip
+    rows = [
+        f"| {v['mu_s_pp']:.4g} | {v['mu_r_pp']:.4g} | {cell(v['predicted_beta_sd_deg'])} "
+        f"| {v['check']} | {cell(v['measured_beta_deg'])} | {v['seeds']} |"
+        for v in valley
+    ]
     lines += rows or ["No valley: too few distinct pairs of this material yet."]
     # each entry is one line: a path or message in it is escaped, never a line of its own
     return "\n".join(escaped(line) for line in lines) + "\n"

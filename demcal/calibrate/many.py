@@ -19,9 +19,23 @@ from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.formatting import cell
 from demcal.core.text import escaped
 
-COLUMNS = ["target", "status", "beta", "beta_error", "n_seeds", "mu_s_pp", "mu_r_pp",
-           "mu_s_pw", "mu_r_pw", "runs", "ladder_runs", "valley_runs", "wall_time_s", "bound",
-           "directory"]  # fmt: skip
+COLUMNS = [
+    "target",
+    "status",
+    "beta",
+    "beta_error",
+    "n_seeds",
+    "mu_s_pp",
+    "mu_r_pp",
+    "mu_s_pw",
+    "mu_r_pw",
+    "runs",
+    "ladder_runs",
+    "valley_runs",
+    "wall_time_s",
+    "bound",
+    "directory",
+]
 
 
 def target_dir(out: Path, target: float) -> Path:
@@ -40,10 +54,12 @@ def calibrate_targets(
     for target in targets:
         sub = target_dir(out, target)
         summary = calibrate(
-            dataclasses.replace(request, target=target, out_dir=sub,
-                                shared_journals=tuple(journals)),
-            on_progress, run_point,
-        )  # fmt: skip
+            dataclasses.replace(
+                request, target=target, out_dir=sub, shared_journals=tuple(journals)
+            ),
+            on_progress,
+            run_point,
+        )
         journals.append(CalibrationDir(sub).journal_path)
         rows.append({k: summary.get(k) for k in COLUMNS})
     table = pd.DataFrame(rows, columns=COLUMNS)

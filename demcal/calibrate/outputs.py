@@ -81,8 +81,13 @@ class CalibrationOutputs:
         )
         write_valley_csv(self.folder.output("valley.csv"), found.rows)
         if self.request.pictures:
-            plot_valley(self.folder.output("valley.png"), found.surrogate, found.samples,
-                        found.rows, self.request.target)  # fmt: skip
+            plot_valley(
+                self.folder.output("valley.png"),
+                found.surrogate,
+                found.samples,
+                found.rows,
+                self.request.target,
+            )
         answer = [r for r in self.evaluator.journal.runs() if r.point == point.key()]
         case = self.friction.case_at(point)
         write_material_card(self.folder.path, case, summary, answer, str(calibrated))

@@ -84,8 +84,10 @@ def target_from_case(
             f"seed {MAX_SEED}; give its run.seed at most {MAX_SEED - n + 1}"
         )
     wanted = reading_name(reading_of(case))
-    say(f"the target: {shape.name}, seeds {seeds[0]}–{seeds[-1]}, read by {wanted}, through "
-        "the run cache (a shape's run can take many minutes)")  # fmt: skip
+    say(
+        f"the target: {shape.name}, seeds {seeds[0]}–{seeds[-1]}, read by {wanted}, through "
+        "the run cache (a shape's run can take many minutes)"
+    )
     futures = [executor.submit(shape.with_values({"run.seed": s})) for s in seeds]
     betas = []
     for seed, future in zip(seeds, futures, strict=True):
@@ -93,8 +95,11 @@ def target_from_case(
         angles = (result.readings or {}).get(wanted) if result.ok else None
         if angles is not None and angles.beta is not None:
             betas.append(angles.beta)
-        shown = f"{angles.beta:.2f}°" if angles is not None and angles.beta is not None else (
-            result.status)  # fmt: skip
+        shown = (
+            f"{angles.beta:.2f}°"
+            if angles is not None and angles.beta is not None
+            else (result.status)
+        )
         say(f"the target: {shape.name} seed {seed}: {shown} ({result.wall_time_s:.0f} s)")
     if not betas:
         raise UsageError(f"--target-from {shape.name}: no run of it ended ok with a heap")

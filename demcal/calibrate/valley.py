@@ -85,9 +85,11 @@ class Surrogate:
         # the residual variance is floored so that the uncertainty grows away from the runs
         kernel = ConstantKernel(0.3, (0.1, 1e2)) * RBF([0.3, 0.3], (0.05, 10.0))
         self.gp = GaussianProcessRegressor(
-            kernel, alpha=(scatter_deg / self.scale) ** 2 / n, n_restarts_optimizer=3,
+            kernel,
+            alpha=(scatter_deg / self.scale) ** 2 / n,
+            n_restarts_optimizer=3,
             random_state=0,
-        )  # fmt: skip
+        )
         with warnings.catch_warnings():
             # a length scale at its bound means β hardly changes along that axis: an
             # answer, not a fault, so it is not shown to the user
@@ -123,8 +125,11 @@ def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:
         t = (target - mean[i - 1]) / (mean[i] - mean[i - 1]) if mean[i] != mean[i - 1] else 0.0
         crossing = float(mu_r[i - 1] + min(max(t, 0.0), 1.0) * (mu_r[i] - mu_r[i - 1]))
         near = np.nonzero(np.abs(mean - target) <= 2.0 * sd)[0]
-        band = (float(mu_r[near.min()]), float(mu_r[near.max()])) if len(near) else (
-            crossing, crossing)  # fmt: skip
+        band = (
+            (float(mu_r[near.min()]), float(mu_r[near.max()]))
+            if len(near)
+            else (crossing, crossing)
+        )
         points.append(ValleyPoint(float(mu_s), crossing, float(sd[i]), *band))
     return points
 

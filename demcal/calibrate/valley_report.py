@@ -8,6 +8,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -87,8 +88,18 @@ def check_valley(
     checks = {id(p) for p in pick_checks(points, answer_point, how_many)}
     rows = []
     if answer is not None:
-        rows.append(_row(answer.point, math.nan, (math.nan, math.nan), "answer", answer,
-                         target, tolerance, wall_values))  # fmt: skip
+        rows.append(
+            _row(
+                answer.point,
+                math.nan,
+                (math.nan, math.nan),
+                "answer",
+                answer,
+                target,
+                tolerance,
+                wall_values,
+            )
+        )
     for p in points:
         stats = None
         point = Point.of(p.mu_s, p.mu_r)
@@ -97,8 +108,18 @@ def check_valley(
                 stats = evaluate(point, seeds)
             except BudgetExhausted:
                 stats = None
-        rows.append(_row(point, p.beta_sd, (p.mu_r_low, p.mu_r_high), "valley", stats, target,
-                         tolerance, wall_values))  # fmt: skip
+        rows.append(
+            _row(
+                point,
+                p.beta_sd,
+                (p.mu_r_low, p.mu_r_high),
+                "valley",
+                stats,
+                target,
+                tolerance,
+                wall_values,
+            )
+        )
     return rows
 
 
@@ -122,14 +143,17 @@ def _row(
         stderr = error.scatter if math.isfinite(error.scatter) else None
         allowed = max(tolerance, 2.0 * (stderr or 0.0))
         check = "confirmed" if abs(beta - target) <= allowed else "refuted"
-    return ValleyRow(point.mu_s, point.mu_r, mu_s_pw, mu_r_pw, sd, *band, role, check, beta,
-                     stderr, n)  # fmt: skip
+    return ValleyRow(
+        point.mu_s, point.mu_r, mu_s_pw, mu_r_pw, sd, *band, role, check, beta, stderr, n
+    )
 
 
 def row_record(row: ValleyRow) -> dict[str, object]:
     """A row as strict JSON holds it (None where nothing was predicted)."""
-    return {k: None if isinstance(v, float) and not math.isfinite(v) else v
-            for k, v in asdict(row).items()}  # fmt: skip
+    return {
+        k: None if isinstance(v, float) and not math.isfinite(v) else v
+        for k, v in asdict(row).items()
+    }
 
 
 def write_valley_csv(path: Path, rows: list[ValleyRow]) -> Path:
@@ -141,41 +165,23 @@ def write_valley_csv(path: Path, rows: list[ValleyRow]) -> Path:
 
 
 def plot_valley(
-    path: Path, surrogate: Surrogate | None, samples: list[Sample], rows: list[ValleyRow],
+    path: Path,
+    surrogate: Surrogate | None,
+    samples: list[Sample],
+    rows: list[ValleyRow],
     target: float,
-) -> Path:  # fmt: skip
+) -> Path:
     """The predicted β over the friction plane, the target's line with its μr band, the
     runs it was fitted to, the answer, and the checked valley points."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
     if surrogate is not None:
-        s = np.linspace(*surrogate.mu_s_bounds, 60)
-        r = np.linspace(*surrogate.mu_r_bounds, 60)
-        grid_s, grid_r = np.meshgrid(s, r)
-        mean, sd = surrogate.predict(grid_s.ravel(), grid_r.ravel())
-        surface = shown_surface(mean, sd).reshape(grid_s.shape)
-        if surface.count():
-            shown = ax.contourf(grid_s, grid_r, surface, levels=14, cmap="viridis", alpha=0.8)
-            fig.colorbar(shown, ax=ax, label="predicted β (°)")
-        ax.set_facecolor("0.85")  # what is left bare: too far from the runs to predict
-        ax.text(0.01, 0.99, f"grey: predicted sd over {SHOWN_SD_DEG:g}° (far from the runs)",
-                transform=ax.transAxes, fontsize=7, va="top")  # fmt: skip
-    valley = [r for r in rows if r.role == "valley"]
-    if valley:
-        ax.plot([r.mu_s_pp for r in valley], [r.mu_r_pp for r in valley], "w-", lw=2,
-                label=f"predicted β = {target:g}°")  # fmt: skip
-        ax.fill_between([r.mu_s_pp for r in valley], [r.mu_r_pp_low for r in valley],
-                        [r.mu_r_pp_high for r in valley], color="w", alpha=0.25,
-                        label="±2 predicted sd")  # fmt: skip
-    ax.scatter([p.mu_s for p in samples], [p.mu_r for p in samples], s=12, c="k",
-               label="runs in the cache")  # fmt: skip
-    marks = {"answer": ("*", "orange"), "confirmed": ("o", "lime"), "refuted": ("X", "red")}
-    for r in rows:
-        key = "answer" if r.role == "answer" else r.check
-        if key in marks:
-            shape, colour = marks[key]
-            ax.scatter([r.mu_s_pp], [r.mu_r_pp], marker=shape, s=120, c=colour,
-                       edgecolors="k", zorder=5, label=key)  # fmt: skip
+        _draw_surface(fig, ax, surrogate)
+    _draw_valley(ax, [r for r in rows if r.role == "valley"], target)
+    ax.scatter(
+        [p.mu_s for p in samples], [p.mu_r for p in samples], s=12, c="k", label="runs in the cache"
+    )
+    _draw_checks(ax, rows)
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles, strict=True))
     ax.legend(unique.values(), unique.keys(), fontsize=7, loc="upper right")
@@ -184,6 +190,62 @@ def plot_valley(
     ax.set_title("one angle fixes a line: the pairs predicted to give the target", fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def _draw_surface(fig: Any, ax: Any, surrogate: Surrogate) -> None:
+    """The predicted β where the surrogate is sure enough; grey where it is not."""
+    s = np.linspace(*surrogate.mu_s_bounds, 60)
+    r = np.linspace(*surrogate.mu_r_bounds, 60)
+    grid_s, grid_r = np.meshgrid(s, r)
+    mean, sd = surrogate.predict(grid_s.ravel(), grid_r.ravel())
+    surface = shown_surface(mean, sd).reshape(grid_s.shape)
+    if surface.count():
+        shown = ax.contourf(grid_s, grid_r, surface, levels=14, cmap="viridis", alpha=0.8)
+        fig.colorbar(shown, ax=ax, label="predicted β (°)")
+    ax.set_facecolor("0.85")  # what is left bare: too far from the runs to predict
+    ax.text(
+        0.01,
+        0.99,
+        f"grey: predicted sd over {SHOWN_SD_DEG:g}° (far from the runs)",
+        transform=ax.transAxes,
+        fontsize=7,
+        va="top",
+    )
+
+
+def _draw_valley(ax: Any, valley: list[ValleyRow], target: float) -> None:
+    """The pairs predicted to give the target, with the band of ±2 predicted sd."""
+    if not valley:
+        return
+    mu_s = [r.mu_s_pp for r in valley]
+    ax.plot(mu_s, [r.mu_r_pp for r in valley], "w-", lw=2, label=f"predicted β = {target:g}°")
+    ax.fill_between(
+        mu_s,
+        [r.mu_r_pp_low for r in valley],
+        [r.mu_r_pp_high for r in valley],
+        color="w",
+        alpha=0.25,
+        label="±2 predicted sd",
+    )
+
+
+def _draw_checks(ax: Any, rows: list[ValleyRow]) -> None:
+    """The answer and each checked valley point, marked by what its runs said."""
+    marks = {"answer": ("*", "orange"), "confirmed": ("o", "lime"), "refuted": ("X", "red")}
+    for r in rows:
+        key = "answer" if r.role == "answer" else r.check
+        if key in marks:
+            shape, colour = marks[key]
+            ax.scatter(
+                [r.mu_s_pp],
+                [r.mu_r_pp],
+                marker=shape,
+                s=120,
+                c=colour,
+                edgecolors="k",
+                zorder=5,
+                label=key,
+            )
 
 
 def material_samples(
@@ -200,8 +262,11 @@ def material_samples(
 def _spans_the_plane(samples: list[Sample]) -> bool:
     """Enough distinct pairs, and more than one value of each friction, for a surface."""
     pairs = {(s.mu_s, s.mu_r) for s in samples}
-    return (len(pairs) >= MIN_SAMPLES and len({p[0] for p in pairs}) > 1
-            and len({p[1] for p in pairs}) > 1)  # fmt: skip
+    return (
+        len(pairs) >= MIN_SAMPLES
+        and len({p[0] for p in pairs}) > 1
+        and len({p[1] for p in pairs}) > 1
+    )
 
 
 def _probes(answer: Point, friction: FrictionCase) -> list[Point]:
@@ -243,17 +308,10 @@ def run_valley(
     # budget stays spent (the valley is then predicted, not run)
     checked = outcome.status in ("converged", "unreachable") and settings.valley_checks > 0
     if checked:  # the checks, and up to two probes
-        evaluator.max_runs += ((settings.valley_checks + 1) * settings.replicates
-                               + settings.scout_seeds)  # fmt: skip
-    samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
-    for probe in _probes(best.point, friction) if checked and best is not None else []:
-        if _spans_the_plane(samples):
-            break
-        # a ladder that moved one variable only says nothing of the other: probes across
-        # the valley, with the scouts' seeds (they feed the surrogate; they claim nothing)
-        with contextlib.suppress(BudgetExhausted):  # then the valley is left empty
-            evaluator(probe, settings.scout_seeds)
-        samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
+        extra = (settings.valley_checks + 1) * settings.replicates + settings.scout_seeds
+        evaluator.max_runs += extra
+    probes = _probes(best.point, friction) if checked and best is not None else []
+    samples = _probed_samples(friction, evaluator, shared, runs, probes)
     tolerance = outcome.tolerance_deg
     if not math.isfinite(tolerance):
         tolerance = settings.tolerance_deg
@@ -261,18 +319,51 @@ def run_valley(
     points: list[ValleyPoint] = []
     if _spans_the_plane(samples):
         scatter = seed_scatter(list(betas_by_point(outcome.rungs).values()))
-        surrogate = Surrogate(samples, (settings.mu_s_min, settings.mu_s_max),
-                              friction.mu_r_bounds(), scatter)  # fmt: skip
+        surrogate = Surrogate(
+            samples, (settings.mu_s_min, settings.mu_s_max), friction.mu_r_bounds(), scatter
+        )
         points = valley(surrogate, target)
-    # the valley as first traced is kept in the journal: a rerun, whose surrogate also
-    # sees the checks' runs, checks the same points and so repeats no run
+    points = _kept_valley(evaluator, points)
+    # unchecked (a spent budget), every point is a row marked "not run"
+    rows = check_valley(
+        points,
+        best,
+        target,
+        tolerance,
+        evaluator,
+        friction.wall_values,
+        settings.replicates,
+        settings.valley_checks if checked else 0,
+    )
+    return ValleyOutcome(rows, surrogate, samples, evaluator.executed - executed_before)
+
+
+def _probed_samples(
+    friction: FrictionCase,
+    evaluator: Evaluator,
+    shared: Sequence[RunRecord],
+    runs: list[RunResult],
+    probes: list[Point],
+) -> list[Sample]:
+    """The material's samples, with probes run until they span the plane: a ladder that
+    moved one variable only says nothing of the other, so probes across the valley run
+    with the scouts' seeds (they feed the surrogate; they claim nothing)."""
+    samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
+    for probe in probes:
+        if _spans_the_plane(samples):
+            break
+        with contextlib.suppress(BudgetExhausted):  # then the valley is left empty
+            evaluator(probe, friction.base.calibration.scout_seeds)
+        samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
+    return samples
+
+
+def _kept_valley(evaluator: Evaluator, points: list[ValleyPoint]) -> list[ValleyPoint]:
+    """The valley as first traced, kept in the journal: a rerun, whose surrogate also
+    sees the checks' runs, checks the same points and so repeats no run."""
     kept = evaluator.journal.of_kind(ValleyEntry)
     if kept:
-        points = [ValleyPoint(**p.model_dump()) for p in kept[0].points]
-    else:
-        lines = [ValleyPointLine(**{k: float(v) for k, v in asdict(p).items()}) for p in points]
-        evaluator.journal.append(ValleyEntry(points=lines))
-    # unchecked (a spent budget), every point is a row marked "not run"
-    rows = check_valley(points, best, target, tolerance, evaluator, friction.wall_values,
-                        settings.replicates, settings.valley_checks if checked else 0)  # fmt: skip
-    return ValleyOutcome(rows, surrogate, samples, evaluator.executed - executed_before)
+        return [ValleyPoint(**p.model_dump()) for p in kept[0].points]
+    lines = [ValleyPointLine(**{k: float(v) for k, v in asdict(p).items()}) for p in points]
+    evaluator.journal.append(ValleyEntry(points=lines))
+    return points

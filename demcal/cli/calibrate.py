@@ -24,39 +24,46 @@ from demcal.cli.common import (
     user_errors,
 )
 
+TargetOption = Annotated[
+    str | None,
+    typer.Option(help="Angle(s) of repose to match (°): 35, or 35,42,48.4 in one folder."),
+]
+TargetFromOption = Annotated[
+    str | None,
+    typer.Option(
+        help="Take the target from a finished run (RUN_DIR) or run a case "
+        "first (CASE, with the calibration's seeds) and take its mean β."
+    ),
+]
+ToleranceOption = Annotated[
+    float | None,
+    typer.Option(help="Tolerance floor (°); the tolerance is max(this, 2 standard errors)."),
+]
+ReplicatesOption = Annotated[int | None, typer.Option(help="Seeds per rung (default 3).")]
+MaxRunsOption = Annotated[int | None, typer.Option(help="Budget of LIGGGHTS runs (30).")]
+CalibrationOutOption = Annotated[
+    Path | None,
+    typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
+]
+FreshOption = Annotated[bool, typer.Option(metavar="", help="Start over instead of resuming.")]
+OversubscribeOption = Annotated[
+    bool, typer.Option(metavar="", help="Allow jobs × MPI ranks above the core count.")
+]
+
 
 def calibrate_command(
-    target: Annotated[
-        str | None,
-        typer.Option(help="Angle(s) of repose to match (°): 35, or 35,42,48.4 in one folder."),
-    ] = None,
-    target_from: Annotated[
-        str | None,
-        typer.Option(
-            help="Take the target from a finished run (RUN_DIR) or run a case "
-            "first (CASE, with the calibration's seeds) and take its mean β."
-        ),
-    ] = None,
+    target: TargetOption = None,
+    target_from: TargetFromOption = None,
     case_path: CasePath = None,
-    tolerance: Annotated[
-        float | None,
-        typer.Option(help="Tolerance floor (°); the tolerance is max(this, 2 standard errors)."),
-    ] = None,
-    replicates: Annotated[int | None, typer.Option(help="Seeds per rung (default 3).")] = None,
-    max_runs: Annotated[int | None, typer.Option(help="Budget of LIGGGHTS runs (30).")] = None,
+    tolerance: ToleranceOption = None,
+    replicates: ReplicatesOption = None,
+    max_runs: MaxRunsOption = None,
     jobs: JobsOption = 1,
-    out_dir: Annotated[
-        Path | None,
-        typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
-    ] = None,
+    out_dir: CalibrationOutOption = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
-    fresh: Annotated[
-        bool, typer.Option(metavar="", help="Start over instead of resuming.")
-    ] = False,
-    oversubscribe: Annotated[
-        bool, typer.Option(metavar="", help="Allow jobs × MPI ranks above the core count.")
-    ] = False,
+    fresh: FreshOption = False,
+    oversubscribe: OversubscribeOption = False,
     executor: ExecutorOption = "local",
     scheduler: SchedulerOption = None,
     as_json: JsonOption = False,
@@ -95,6 +102,11 @@ def calibrate_command(
             _print_targets(total, as_json)
             return
         summary = calibrate(request, on_progress=say)
+    _print_summary(summary, as_json)
+
+
+def _print_summary(summary: dict, as_json: bool) -> None:
+    """The answer on stdout (JSON, or four lines); exit code 1 unless it converged."""
     if as_json:
         sys.stdout.write(json.dumps(summary, indent=2) + "\n")
     else:
@@ -120,8 +132,10 @@ def _print_targets(total: dict, as_json: bool) -> None:
         sys.stdout.write(json.dumps(total, indent=2) + "\n")
         return
     for r in total["rows"]:
-        out.print(f"{r['target']:g}°: [bold]{r['status']}[/] μs_pp {r['mu_s_pp']:g} "
-                  f"μr_pp {r['mu_r_pp']:g} · {r['runs']} runs")  # fmt: skip
+        out.print(
+            f"{r['target']:g}°: [bold]{r['status']}[/] μs_pp {r['mu_s_pp']:g} "
+            f"μr_pp {r['mu_r_pp']:g} · {r['runs']} runs"
+        )
     out.print(f"  {total['runs']} runs together · folder {total['directory']}", markup=False)
     if any(r["status"] != "converged" for r in total["rows"]):
         raise typer.Exit(1)

@@ -101,8 +101,10 @@ def case_source(path: Path | None) -> Path:
     """The case the command line names, or the reference case, said on stderr first."""
     if path is not None:
         return path
-    say(f"no case given: the packaged reference case {REFERENCE_CASE} "
-        "(the thesis's glass spheres, Table 4.13, read by chord)")  # fmt: skip
+    say(
+        f"no case given: the packaged reference case {REFERENCE_CASE} "
+        "(the thesis's glass spheres, Table 4.13, read by chord)"
+    )
     return Path(REFERENCE_CASE)
 
 

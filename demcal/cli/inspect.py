@@ -117,7 +117,10 @@ def _print_checks(title: str, checks: list[Check]) -> None:
     for c in checks:
         colour = {"pass": "green", "warn": "yellow", "fail": "red"}[c.verdict]
         table.add_row(
-            c.name, f"{c.value:.3g}", f"{c.warn_above:g}", f"{c.fail_above:g}",
+            c.name,
+            f"{c.value:.3g}",
+            f"{c.warn_above:g}",
+            f"{c.fail_above:g}",
             f"[{colour}]{c.verdict}[/]",
-        )  # fmt: skip
+        )
     out.print(table)

@@ -87,9 +87,12 @@ def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: 
         out.print(
             f"  wall time {result.wall_time_s:.1f} s (LIGGGHTS {result.liggghts_wall_s:.1f} s)"
         )
-    lines = {"run directory": result.run_dir, "profiles and fits": pictures.get("profile_png"),
-             "heap picture": pictures.get("heap_png"),
-             "no heap picture:": pictures.get("heap_png_error")}  # fmt: skip
+    lines = {
+        "run directory": result.run_dir,
+        "profiles and fits": pictures.get("profile_png"),
+        "heap picture": pictures.get("heap_png"),
+        "no heap picture:": pictures.get("heap_png_error"),
+    }
     for label, value in lines.items():
         if value:
             out.print(f"  {label} {value}", markup=False, soft_wrap=True)

@@ -24,8 +24,12 @@ def print_angles(
         method = f"fit over {reading.band[0]:g}–{reading.band[1]:g} of the heap height"
     out.print(f"  angle of repose (°), reading: {method}")
     table = Table(box=None, padding=(0, 2))
-    for column, justify in (("flank", "left"), ("front", "right"), ("back", "right"),
-                            ("mean", "right")):  # fmt: skip
+    for column, justify in (
+        ("flank", "left"),
+        ("front", "right"),
+        ("back", "right"),
+        ("mean", "right"),
+    ):
         table.add_column(column, justify=justify)  # type: ignore[arg-type]
     for side in ("left", "right"):
         table.add_row(

@@ -1,4 +1,4 @@
-"""`demcal study sweep | fidelity | validate`: studies over many runs."""
+"""`demcal study sweep | fidelity`: studies over many runs (`validate`: `demcal.cli.validate`)."""
 
 from __future__ import annotations
 
@@ -54,9 +54,13 @@ def sweep_command(
         request = SweepRequest(
             case=cli_case(case_path, sets),
             vary=tuple((key, tuple(values)) for key, values in map(parse_vary, vary)),
-            seeds=seeds, out_dir=out_dir, runs_dir=runs_dir, jobs=jobs,
-            executor=executor_kind(executor), scheduler=scheduler,
-        )  # fmt: skip
+            seeds=seeds,
+            out_dir=out_dir,
+            runs_dir=runs_dir,
+            jobs=jobs,
+            executor=executor_kind(executor),
+            scheduler=scheduler,
+        )
         outcome = run_sweep(request, on_progress=say)
     table = outcome.table
     if as_json:
@@ -67,11 +71,16 @@ def sweep_command(
         shown.add_column(column)
     for _, row in table.iterrows():
         shown.add_row(
-            row["key"], str(row["value"]),
-            *(cell(row[k], ".1f") for k in
-              ("beta_mean", "beta_stderr", "beta_fit_error", "beta_error", "beta_sd")),
-            str(row["n_seeds"]), f"{row['wall_time_s']:.0f}", row["statuses"],
-        )  # fmt: skip
+            row["key"],
+            str(row["value"]),
+            *(
+                cell(row[k], ".1f")
+                for k in ("beta_mean", "beta_stderr", "beta_fit_error", "beta_error", "beta_sd")
+            ),
+            str(row["n_seeds"]),
+            f"{row['wall_time_s']:.0f}",
+            row["statuses"],
+        )
     out.print(shown)
     out.print(f"  {outcome.folder / 'sweep.csv'} · {outcome.folder / 'sweep.png'}", markup=False)
 
@@ -107,10 +116,16 @@ def fidelity_command(
     with user_errors():
         knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob or [])}
         request = FidelityRequest(
-            case=cli_case(case_path, sets), seeds=seeds, reference_seeds=reference_seeds,
-            knobs=knobs or None, out_dir=out_dir,
-            runs_dir=runs_dir, jobs=jobs, executor=executor_kind(executor), scheduler=scheduler,
-        )  # fmt: skip
+            case=cli_case(case_path, sets),
+            seeds=seeds,
+            reference_seeds=reference_seeds,
+            knobs=knobs or None,
+            out_dir=out_dir,
+            runs_dir=runs_dir,
+            jobs=jobs,
+            executor=executor_kind(executor),
+            scheduler=scheduler,
+        )
         outcome = run_fidelity(request, on_progress=say)
     if as_json:
         rows = json.loads(outcome.table.to_json(orient="records"))
@@ -118,33 +133,3 @@ def fidelity_command(
         sys.stdout.write(shown + "\n")
         return
     out.print(read_text(outcome.markdown, "fidelity report", MAX_TABLE_BYTES), markup=False)
-
-
-@study_app.command("validate")
-def validate_command(
-    zhou: Annotated[
-        Path,
-        typer.Option(help="Zhou et al. (2002)'s parameter table, zhou2002_dem_parameters.csv."),
-    ],
-    docs: Annotated[Path, typer.Option(help="Folder of validation.md and its PNG.")] = Path("docs"),
-    seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
-    forma_seeds: Annotated[int, typer.Option(help="Seeds per clump shape.", min=1)] = 2,
-    calibration: Annotated[
-        bool, typer.Option(help="Calibrate the thesis material to 28.9° (chord).")
-    ] = True,
-    jobs: JobsOption = 2,
-    runs_dir: RunsOption = Path("runs"),
-) -> None:
-    """demcal against the thesis and Zhou (2002), each in its own reading: the rolling
-    models, Forma 1-4, Zhou's trends in magnitude, why the numbers differ, and the
-    thesis calibrated in LIGGGHTS terms, written to DOCS/validation.md."""
-    from demcal.studies.study import StudyRuns
-    from demcal.studies.validation import ValidationRequest, validate
-
-    with user_errors():
-        request = ValidationRequest(
-            zhou_csv=zhou, docs=docs, runs_dir=runs_dir, jobs=jobs, seeds=seeds,
-            forma_seeds=forma_seeds, calibrate=calibration,
-        )  # fmt: skip
-        path = validate(request, StudyRuns(say))
-    out.print(str(path), markup=False)

@@ -79,10 +79,13 @@ def check_fits(snapshot: Snapshot, scene: Scene, source: str) -> None:
     x, y, z, _ = spheres(snapshot)
     b, d = scene.box, scene.diameter_m
     outside = (
-        (x < b.x_min - d) | (x > b.x_max + d)
-        | (y < b.y_front - d) | (y > b.y_back + d)
-        | (z < b.catch_z - d) | (z > b.z_top + d)
-    )  # fmt: skip
+        (x < b.x_min - d)
+        | (x > b.x_max + d)
+        | (y < b.y_front - d)
+        | (y > b.y_back + d)
+        | (z < b.catch_z - d)
+        | (z > b.z_top + d)
+    )
     if outside.any():
         raise MeasureError(
             f"{source}: {int(outside.sum())} of {len(x)} spheres lie outside this case's box "

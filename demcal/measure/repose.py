@@ -225,6 +225,24 @@ def _fit_flank(
     )
 
 
+def _refuse_no_heap(heights: np.ndarray, heap_height: float, mean_radius: float, wall: str) -> None:
+    """MeasureError when the profile is no heap: too low to read, or a block that
+    stands high at an end of the plate (the bed did not flow off)."""
+    if heap_height <= MIN_HEAP_HEIGHT_RADII * mean_radius:
+        raise MeasureError(
+            f"no heap at the {wall} wall: the free surface is {heap_height * 1e3:.1f} mm "
+            f"high, less than {MIN_HEAP_HEIGHT_RADII / 2:g} grain diameters"
+        )
+    end_height = max(float(heights[0]), float(heights[-1]))
+    if end_height > max(MAX_END_HEIGHT_FRACTION * heap_height, MIN_BLOCK_END_RADII * mean_radius):
+        raise MeasureError(
+            f"no heap at the {wall} wall: the grains stand {end_height * 1e3:.0f} mm high at "
+            f"an end of the plate, {end_height / heap_height:.0%} of the pile's "
+            f"{heap_height * 1e3:.0f} mm (more than {MAX_END_HEIGHT_FRACTION:.0%}): the bed "
+            "did not flow off into a heap"
+        )
+
+
 def wall_profile(
     x: np.ndarray,
     z: np.ndarray,
@@ -241,19 +259,7 @@ def wall_profile(
     heights = np.where(np.isfinite(heights), heights, 0.0)  # bare plate: height 0
     heap_height = float(heights.max()) if len(heights) else 0.0
     mean_radius = float(np.mean(radius)) if len(radius) else 0.0
-    if heap_height <= MIN_HEAP_HEIGHT_RADII * mean_radius:
-        raise MeasureError(
-            f"no heap at the {wall} wall: the free surface is {heap_height * 1e3:.1f} mm "
-            f"high, less than {MIN_HEAP_HEIGHT_RADII / 2:g} grain diameters"
-        )
-    end_height = max(float(heights[0]), float(heights[-1]))
-    if end_height > max(MAX_END_HEIGHT_FRACTION * heap_height, MIN_BLOCK_END_RADII * mean_radius):
-        raise MeasureError(
-            f"no heap at the {wall} wall: the grains stand {end_height * 1e3:.0f} mm high at "
-            f"an end of the plate, {end_height / heap_height:.0%} of the pile's "
-            f"{heap_height * 1e3:.0f} mm (more than {MAX_END_HEIGHT_FRACTION:.0%}): the bed "
-            "did not flow off into a heap"
-        )
+    _refuse_no_heap(heights, heap_height, mean_radius, wall)
     # Each flank runs from its plate edge inward to where the profile first reaches the
     # top of the band: what lies beyond (a flat top, the dips of a rough crest) is not
     # part of that slope, and the crest need not be at x = 0.

@@ -27,6 +27,7 @@ import yaml
 from demcal import __version__
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.rungs import Point
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import DemcalError, ReadError, SetupError
 from demcal.core.formatting import MISSING, cell
@@ -265,7 +266,31 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
         f"Calibration of {summary.case} to {summary.target:g}°: {summary.status}",
         _subtitle(best_result.versions.liggghts if best_result else None),
     )
-    overview = report.section("Result")
+    _result_section(report.section("Result"), summary)
+    ladder = report.section("The ladder")
+    if (folder / "ladder.csv").exists():
+        ladder.table(_read_csv(folder / "ladder.csv"))
+    ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
+    if runs:
+        journal = pd.DataFrame([r.model_dump() for r in runs])
+        columns = [
+            c
+            for c in ("mu_s", "mu_r", "seed", "status", "beta", "wall_time_s", "cached")
+            if c in journal.columns
+        ]
+        report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
+    if best_result is not None:
+        heap = report.section("The heap at the answer")
+        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0].run_dir)}.")
+        _heap_picture(heap, Path(best[0].run_dir), ours=False)
+    calibrated = calibration.output("calibrated.yaml")
+    if calibrated.exists():
+        report.section("Calibrated case").pre(read_text(calibrated, "case", MAX_TABLE_BYTES))
+    return report
+
+
+def _result_section(overview: Section, summary: CalibrationSummary) -> None:
+    """The answer: its message and warnings, and a table of β and the four frictions."""
     overview.text(summary.message)
     for warning in summary.warnings:
         overview.text(f"Warning: {warning}")
@@ -291,23 +316,6 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
             ]
         )
     )
-    ladder = report.section("The ladder")
-    if (folder / "ladder.csv").exists():
-        ladder.table(_read_csv(folder / "ladder.csv"))
-    ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
-    if runs:
-        journal = pd.DataFrame([r.model_dump() for r in runs])
-        columns = [c for c in ("mu_s", "mu_r", "seed", "status", "beta", "wall_time_s", "cached")
-                   if c in journal.columns]  # fmt: skip
-        report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
-    if best_result is not None:
-        heap = report.section("The heap at the answer")
-        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0].run_dir)}.")
-        _heap_picture(heap, Path(best[0].run_dir), ours=False)
-    calibrated = calibration.output("calibrated.yaml")
-    if calibrated.exists():
-        report.section("Calibrated case").pre(read_text(calibrated, "case", MAX_TABLE_BYTES))
-    return report
 
 
 def study_report(folder: Path, where: _Relative) -> Report:

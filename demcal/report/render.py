@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +17,7 @@ from demcal.measure.repose import ReposeResult, WallProfile
 from demcal.report.scene3d import grains_mesh, pyvista, sphere_glyphs
 from demcal.run.result import RunResult
 from demcal.run.rundir import FINAL_DUMP, RunDir
-from demcal.scene.plan import plan_scene
+from demcal.scene.plan import Scene, plan_scene
 
 
 def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path:
@@ -39,10 +40,19 @@ def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path
             kept = band & (x >= flank.x_from_m * 1e3 - 1e-9) & (x <= flank.x_to_m * 1e3 + 1e-9)
             ax.plot(x[kept], h[kept], "o", ms=3, color=colour)
             xs = np.array([flank.x_from_m, flank.x_to_m])
-            ax.plot(xs * 1e3, (flank.slope * xs + flank.intercept_m) * 1e3, color=colour, lw=2,
-                    label=f"{side} {flank.angle_deg:.1f}° ± {flank.stderr_deg:.1f}")  # fmt: skip
-        ax.axhspan(low * profile.heap_height_m * 1e3, high * profile.heap_height_m * 1e3,
-                   color="tab:green", alpha=0.07)  # fmt: skip
+            ax.plot(
+                xs * 1e3,
+                (flank.slope * xs + flank.intercept_m) * 1e3,
+                color=colour,
+                lw=2,
+                label=f"{side} {flank.angle_deg:.1f}° ± {flank.stderr_deg:.1f}",
+            )
+        ax.axhspan(
+            low * profile.heap_height_m * 1e3,
+            high * profile.heap_height_m * 1e3,
+            color="tab:green",
+            alpha=0.07,
+        )
         ax.set_ylabel(f"{wall} wall: height (mm)")
         ax.legend(loc="upper right", fontsize=8)
         ax.grid(alpha=0.3)
@@ -102,52 +112,14 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
         raise ReadError(f"{folder.path}: no final state to draw ({FINAL_DUMP} is missing)")
     snapshot = read_final_snapshot(folder.final_dump)
     heap = result.heap  # a broken run's heap is drawn, never its angles: it has none
-    why = "" if heap is not None else result.message
-    pv = pyvista()
-    b, d = scene.box, scene.diameter_m
-    cloud = grains_mesh(snapshot)
-    if heap is not None:
-        top = max(profile.heap_height_m for profile in heap.profiles.values())
-        view_x = (b.plate_x_min - 2 * d, b.plate_x_max + 2 * d)
-    else:  # no heap measured (a bed that did not flow, say): every grain, the outlets too
-        top = pile_top_m(snapshot, b.plate_z, 5 * d)
-        view_x = (b.x_min - d, b.x_max + d)
-    below = 2 * d if scene.grain.multisphere else 5 * d  # room for the colour bar
-    view_z = (b.plate_z - below, b.plate_z + top + 3 * d)
+    view_x, view_z = _heap_view(scene, snapshot, heap)
     width = HEAP_PICTURE_WIDTH_PX
     height = int(np.clip(width * (view_z[1] - view_z[0]) / (view_x[1] - view_x[0]), 300, 1200))
-    plotter = pv.Plotter(off_screen=True, window_size=(width, height))
+    plotter = pyvista().Plotter(off_screen=True, window_size=(width, height))
     plotter.set_background("white")
-    # the plate is seen edge-on: draw it as a slab so that it shows
-    plate = pv.Box(bounds=(b.plate_x_min, b.plate_x_max, b.y_front, b.y_back,
-                           b.plate_z - 0.4 * d, b.plate_z))  # fmt: skip
-    plotter.add_mesh(plate, color="#555555")
-    if cloud.n_points:
-        if scene.grain.multisphere:
-            cloud.point_data["body_colour"] = cloud.point_data["body"] % 20
-            plotter.add_mesh(sphere_glyphs(cloud, 12), scalars="body_colour", cmap="tab20",
-                             show_scalar_bar=False)  # fmt: skip
-        else:
-            cloud.point_data["height_mm"] = (cloud.points[:, 2] - b.plate_z) * 1e3
-            plotter.add_mesh(sphere_glyphs(cloud), scalars="height_mm", cmap="viridis",
-                             scalar_bar_args={"title": "height above plate (mm)",
-                                              "color": "black", "vertical": False,
-                                              "position_x": 0.35, "position_y": 0.02,
-                                              "width": 0.3, "height": 0.08})  # fmt: skip
+    _draw_plate_and_grains(plotter, scene, grains_mesh(snapshot))
     if heap is not None:
-        labels, anchors = [], []
-        for offset, (wall, colour) in enumerate((("front", FRONT_COLOUR), ("back", BACK_COLOUR))):
-            profile = heap.profiles[wall]
-            y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
-            for side in ("left", "right"):
-                ends = _flank_line(heap, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
-                ends = [(x, y, z) for x, z in ends]
-                plotter.add_mesh(pv.Line(*ends), color=colour, line_width=5)
-                mid = np.mean(ends, axis=0)
-                anchors.append(mid + np.array([0.0, 0.0, (1.5 if wall == "front" else -1.5) * d]))
-                labels.append(f"{side} {wall} {getattr(heap, f'beta_{side}_{wall}'):.1f}°")
-        plotter.add_point_labels(np.array(anchors), labels, font_size=18, point_size=1,
-                                 shape_opacity=0.7, always_visible=True)  # fmt: skip
+        _draw_flank_lines(plotter, scene, heap)
         # VTK's bundled font has no Greek letters
         title = (
             f"{case.name}, seed {case.run.seed}: beta = {heap.beta:.1f}°"
@@ -155,8 +127,99 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
             "front wall red, back wall blue)"
         )
     else:
-        title = f"{case.name}, seed {case.run.seed}: status {result.status}, no angle ({why})"
+        title = (
+            f"{case.name}, seed {case.run.seed}: status {result.status}, no angle "
+            f"({result.message})"
+        )
     plotter.add_text(title, position="upper_left", font_size=12, color="black")
+    _front_camera(plotter, scene, view_x, view_z)
+    path = target if target is not None else folder.path / "heap.png"
+    try:
+        return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
+    finally:
+        plotter.close()
+
+
+def _heap_view(
+    scene: Scene, snapshot: Snapshot, heap: ReposeResult | None
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The x and z extent the picture shows: the plate and the heap with a margin, or,
+    with no heap measured (a bed that did not flow, say), every grain and the outlets."""
+    b, d = scene.box, scene.diameter_m
+    if heap is not None:
+        top = max(profile.heap_height_m for profile in heap.profiles.values())
+        view_x = (b.plate_x_min - 2 * d, b.plate_x_max + 2 * d)
+    else:
+        top = pile_top_m(snapshot, b.plate_z, 5 * d)
+        view_x = (b.x_min - d, b.x_max + d)
+    below = 2 * d if scene.grain.multisphere else 5 * d  # room for the colour bar
+    return view_x, (b.plate_z - below, b.plate_z + top + 3 * d)
+
+
+def _draw_plate_and_grains(plotter: Any, scene: Scene, cloud: Any) -> None:
+    """The plate as a slab (it is seen edge-on) and the grains as spheres, coloured by
+    height (spheres) or by body (clumps)."""
+    b, d = scene.box, scene.diameter_m
+    pv = pyvista()
+    plate = pv.Box(
+        bounds=(b.plate_x_min, b.plate_x_max, b.y_front, b.y_back, b.plate_z - 0.4 * d, b.plate_z)
+    )
+    plotter.add_mesh(plate, color="#555555")
+    if not cloud.n_points:
+        return
+    if scene.grain.multisphere:
+        cloud.point_data["body_colour"] = cloud.point_data["body"] % 20
+        plotter.add_mesh(
+            sphere_glyphs(cloud, 12), scalars="body_colour", cmap="tab20", show_scalar_bar=False
+        )
+        return
+    cloud.point_data["height_mm"] = (cloud.points[:, 2] - b.plate_z) * 1e3
+    plotter.add_mesh(
+        sphere_glyphs(cloud),
+        scalars="height_mm",
+        cmap="viridis",
+        scalar_bar_args={
+            "title": "height above plate (mm)",
+            "color": "black",
+            "vertical": False,
+            "position_x": 0.35,
+            "position_y": 0.02,
+            "width": 0.3,
+            "height": 0.08,
+        },
+    )
+
+
+def _draw_flank_lines(plotter: Any, scene: Scene, heap: ReposeResult) -> None:
+    """The four fitted flank lines in front of the grains, each labelled with its angle."""
+    b, d = scene.box, scene.diameter_m
+    pv = pyvista()
+    labels, anchors = [], []
+    for offset, (wall, colour) in enumerate((("front", FRONT_COLOUR), ("back", BACK_COLOUR))):
+        profile = heap.profiles[wall]
+        y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
+        for side in ("left", "right"):
+            ends = _flank_line(heap, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
+            ends = [(x, y, z) for x, z in ends]
+            plotter.add_mesh(pv.Line(*ends), color=colour, line_width=5)
+            mid = np.mean(ends, axis=0)
+            anchors.append(mid + np.array([0.0, 0.0, (1.5 if wall == "front" else -1.5) * d]))
+            labels.append(f"{side} {wall} {getattr(heap, f'beta_{side}_{wall}'):.1f}°")
+    plotter.add_point_labels(
+        np.array(anchors),
+        labels,
+        font_size=18,
+        point_size=1,
+        shape_opacity=0.7,
+        always_visible=True,
+    )
+
+
+def _front_camera(
+    plotter: Any, scene: Scene, view_x: tuple[float, float], view_z: tuple[float, float]
+) -> None:
+    """A parallel projection through the front wall, so slopes show as measured."""
+    b, d = scene.box, scene.diameter_m
     camera = plotter.camera
     cx, cz = np.mean(view_x), np.mean(view_z)
     camera.focal_point = (cx, 0.5 * (b.y_front + b.y_back), cz)
@@ -165,11 +228,6 @@ def render_heap(run_dir: str | Path, out: str | Path | None = None) -> Path:
     plotter.enable_parallel_projection()
     camera.parallel_scale = 0.5 * (view_z[1] - view_z[0])
     plotter.reset_camera_clipping_range()
-    path = target if target is not None else folder.path / "heap.png"
-    try:
-        return write_through_temporary(path, lambda tmp: plotter.screenshot(str(tmp)))
-    finally:
-        plotter.close()
 
 
 def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) -> dict[str, str]:

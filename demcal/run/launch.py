@@ -80,6 +80,67 @@ def _kill_group(process: subprocess.Popen[str]) -> None:
         process.wait()
 
 
+@dataclass
+class _ScreenPump:
+    """LIGGGHTS' screen into screen.txt and the log scan, line by line, telling
+    ``on_progress`` of every marker and thermo row (simulated time = step ×
+    ``time_step_s``; spheres on the plate / ``grains_per_atom`` grains)."""
+
+    scan: LogScan
+    on_progress: Progress | None
+    time_step_s: float
+    grains_per_atom: int
+    start: float
+
+    def __call__(self, process: subprocess.Popen[str], screen_fd: int) -> None:
+        scan, in_thermo = self.scan, False
+        assert process.stdout is not None
+        # a screen log planted as a link or a FIFO was refused before LIGGGHTS started
+        with os.fdopen(screen_fd, "w", encoding="utf-8") as screen:
+            for line in process.stdout:
+                screen.write(line)
+                was_step = scan.last_step
+                in_thermo = scan_line(scan, line, in_thermo)
+                if line.startswith("DEMCAL ") or scan.last_step != was_step:
+                    self._tell()
+
+    def _tell(self) -> None:
+        if self.on_progress is None:
+            return
+        scan = self.scan
+        plate = scan.checks[-1].on_plate // self.grains_per_atom if scan.checks else None
+        self.on_progress(
+            RunProgress(
+                stage=scan.stage or "start",
+                simulated_s=scan.last_step * self.time_step_s,
+                on_plate=plate,
+                elapsed_s=time.monotonic() - self.start,
+            )
+        )
+
+
+def _start(command: list[str], run_dir: Path, screen_fd: int) -> subprocess.Popen[str]:
+    """LIGGGHTS in its own session (a process group to stop whole), stdin closed, its
+    screen piped; SetupError when it cannot start."""
+    try:
+        process = subprocess.Popen(
+            command,
+            cwd=run_dir,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            errors="replace",
+            start_new_session=True,
+        )
+    except OSError as err:
+        os.close(screen_fd)
+        raise SetupError(f"cannot start {command[0]!r}: {err.strerror}") from None
+    with _live_lock:
+        _live.add(process)
+    return process
+
+
 def execute(
     command: list[str],
     run_dir: Path,
@@ -98,46 +159,10 @@ def execute(
     scan = LogScan()
     start = time.monotonic()
     screen_fd = replace_owned(run_dir / SCREEN_NAME, "screen log")
-    try:
-        process = subprocess.Popen(
-            command,
-            cwd=run_dir,
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-            errors="replace",
-            start_new_session=True,
-        )
-    except OSError as err:
-        os.close(screen_fd)
-        raise SetupError(f"cannot start {command[0]!r}: {err.strerror}") from None
-    with _live_lock:
-        _live.add(process)
+    process = _start(command, run_dir, screen_fd)
 
-    def pump() -> None:
-        in_thermo = False
-        assert process.stdout is not None
-        # a screen log planted as a link or a FIFO was refused before LIGGGHTS started
-        with os.fdopen(screen_fd, "w", encoding="utf-8") as screen:
-            for line in process.stdout:
-                screen.write(line)
-                was_step = scan.last_step
-                in_thermo = scan_line(scan, line, in_thermo)
-                if on_progress is not None and (
-                    line.startswith("DEMCAL ") or scan.last_step != was_step
-                ):
-                    plate = scan.checks[-1].on_plate // grains_per_atom if scan.checks else None
-                    on_progress(
-                        RunProgress(
-                            stage=scan.stage or "start",
-                            simulated_s=scan.last_step * time_step_s,
-                            on_plate=plate,
-                            elapsed_s=time.monotonic() - start,
-                        )
-                    )
-
-    reader = threading.Thread(target=pump, daemon=True)
+    pump = _ScreenPump(scan, on_progress, time_step_s, grains_per_atom, start)
+    reader = threading.Thread(target=pump, args=(process, screen_fd), daemon=True)
     reader.start()
     timed_out = False
     try:

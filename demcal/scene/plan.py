@@ -151,52 +151,59 @@ class Scene:
         return self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
 
 
-def plan_scene(case: Case) -> Scene:
-    """Derive the run plan from a case."""
-    d = case.particles.diameter_m
-    r = d / 2.0
-    g = case.geometry
-    m = case.material
-    run = case.run
-
-    length = g.box_length_d * d
-    thickness = g.box_thickness_d * d
-    height = g.box_height_d * d
-    plate = g.plate_width_d * d
-    gate = (length - plate) / 2.0
-    catch_z = -g.catch_depth_d * d
-    box = Box(
+def plan_box(case: Case) -> Box:
+    """The flow box in metres, in the frame of docs/flowbox.md (plate centred on x = 0,
+    its top at z = 0, the front wall at y = 0)."""
+    d, g = case.particles.diameter_m, case.geometry
+    length, plate = g.box_length_d * d, g.plate_width_d * d
+    return Box(
         x_min=-length / 2.0,
         x_max=length / 2.0,
         y_front=0.0,
-        y_back=thickness,
-        z_top=height,
+        y_back=g.box_thickness_d * d,
+        z_top=g.box_height_d * d,
         plate_x_min=-plate / 2.0,
         plate_x_max=plate / 2.0,
         plate_z=0.0,
-        gate_width=gate,
-        catch_z=catch_z,
+        gate_width=(length - plate) / 2.0,
+        catch_z=-g.catch_depth_d * d,
     )
-    skin = SKIN_FRACTION_OF_DIAMETER * d
+
+
+@dataclass(frozen=True)
+class Regions:
+    """The regions a run names: the simulation domain, where grains are inserted, the
+    plate's column (grains on the plate) and the box (grains not yet gone)."""
+
+    domain: Region
+    fill: Region
+    on_plate: Region
+    in_box: Region
+
+
+def plan_regions(case: Case, box: Box, skin_m: float) -> Regions:
+    """The regions of ``box``: a domain 2 d beyond it, the fill region one radius and a
+    skin inside the walls (a packed bed's only as high as its layer)."""
+    d = case.particles.diameter_m
     margin = 2.0 * d
     domain = Region(
         x_min=box.x_min - margin,
         x_max=box.x_max + margin,
         y_min=-margin,
-        y_max=thickness + margin,
-        z_min=catch_z - margin,
-        z_max=height + margin,
+        y_max=box.y_back + margin,
+        z_min=box.catch_z - margin,
+        z_max=box.z_top + margin,
     )
-    clearance = r + skin
-    fill_top = g.fill_height_d * d
-    if run.bed == "pack":
-        across = (length - 2.0 * clearance) * (thickness - 2.0 * clearance)
+    clearance = d / 2.0 + skin_m
+    fill_top = case.geometry.fill_height_d * d
+    if case.run.bed == "pack":
+        across = (box.x_max - box.x_min - 2.0 * clearance) * (box.y_back - 2.0 * clearance)
         fill_top = min(fill_top, clearance + packed_layer_height(case, across))
-    fill_region = Region(
+    fill = Region(
         x_min=box.x_min + clearance,
         x_max=box.x_max - clearance,
         y_min=clearance,
-        y_max=thickness - clearance,
+        y_max=box.y_back - clearance,
         z_min=box.plate_z + clearance,
         z_max=fill_top,
     )
@@ -213,27 +220,15 @@ def plan_scene(case: Case) -> Scene:
         x_max=box.x_max,
         y_min=box.y_front,
         y_max=box.y_back,
-        z_min=catch_z,
+        z_min=box.catch_z,
         z_max=domain.z_max,
     )
+    return Regions(domain, fill, on_plate, in_box)
 
-    e = m.elastic
-    grain = plan_grain(case)
-    # the time step is set by the smallest sphere (of a clump, or of the size classes)
-    rayleigh = rayleigh_time_step(
-        grain.smallest_radius_m, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
-    )
-    dt = run.time_step_fraction * rayleigh
-    impact = free_fall_speed(fill_region.z_max - box.plate_z)
-    hertz = hertz_contact_time(
-        grain.smallest_radius_m,
-        case.particles.density_kg_m3,
-        e.youngs_pa,
-        e.poisson_ratio,
-        max(impact, 0.1),
-    )
 
-    contact = plan_contact(case, grain)
+def plan_stages(case: Case, grain: Grain, dt: float) -> Stages:
+    """The stages of a run (fill, settle, gates, rest) in time steps of ``dt``."""
+    run, d = case.run, case.particles.diameter_m
 
     def steps(seconds: float) -> int:
         return max(1, math.ceil(seconds / dt - 1e-9))
@@ -243,7 +238,10 @@ def plan_scene(case: Case) -> Scene:
     fill_s = batch_s if run.bed == "pack" else run.fill_time_s
     gate_steps = steps(run.gate_open_time_s)
     check_steps = steps(run.rest.check_interval_s)
-    stages = Stages(
+    # LIGGGHTS sums kinetic energy over spheres, so a threshold is per sphere (the
+    # product in this order: the golden decks pin its last digit)
+    settle_ke_j = run.settle_ke_ratio * grain.mass_kg / grain.n_spheres * STANDARD_GRAVITY_M_S2 * d
+    return Stages(
         fill_batch_steps=steps(batch_s),
         fill_rate_per_s=case.particles.count / fill_s,
         fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
@@ -258,18 +256,40 @@ def plan_scene(case: Case) -> Scene:
         snapshot_steps=steps(run.snapshot_interval_s) if run.snapshot_interval_s else 0,
         packed_bed=run.bed == "pack",
         settle_still=run.settle == "still",
-        settle_ke_threshold_j=run.settle_ke_ratio
-        * grain.mass_kg
-        / grain.n_spheres
-        * STANDARD_GRAVITY_M_S2
-        * d,
+        settle_ke_threshold_j=settle_ke_j,
         heap_rule=run.rest.rule == "heap",
         # LIGGGHTS counts spheres: a clump that moves counts once per sphere
         heap_tolerance_spheres=run.rest.tolerance_grains * grain.n_spheres,
     )
-    mass = grain.mass_kg
+
+
+def plan_scene(case: Case) -> Scene:
+    """Derive the run plan from a case: the box and its regions, the grain and its
+    contact, the time step (a fraction of the smallest sphere's Rayleigh time,
+    docs/flowbox.md 'Time step') and the stages."""
+    d, run, e = case.particles.diameter_m, case.run, case.material.elastic
+    box = plan_box(case)
+    skin = SKIN_FRACTION_OF_DIAMETER * d
+    regions = plan_regions(case, box, skin)
+    grain = plan_grain(case)
+    # the time step is set by the smallest sphere (of a clump, or of the size classes)
+    rayleigh = rayleigh_time_step(
+        grain.smallest_radius_m, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
+    )
+    dt = run.time_step_fraction * rayleigh
+    impact = free_fall_speed(regions.fill.z_max - box.plate_z)
+    hertz = hertz_contact_time(
+        grain.smallest_radius_m,
+        case.particles.density_kg_m3,
+        e.youngs_pa,
+        e.poisson_ratio,
+        max(impact, 0.1),
+    )
+    contact = plan_contact(case, grain)
+    domain = regions.domain
+    heap_rule = run.rest.rule == "heap"
     return Scene(
-        radius_m=r,
+        radius_m=d / 2.0,
         diameter_m=d,
         count=case.particles.count,
         density_kg_m3=case.particles.density_kg_m3,
@@ -278,25 +298,29 @@ def plan_scene(case: Case) -> Scene:
         contact=contact,
         box=box,
         domain=domain,
-        fill_region=fill_region,
-        on_plate=on_plate,
-        in_box=in_box,
+        fill_region=regions.fill,
+        on_plate=regions.on_plate,
+        in_box=regions.in_box,
         delete_below_z=box.plate_z - DELETE_BELOW_PLATE_D * d,
         skin_m=skin,
         rayleigh_time_s=rayleigh,
         hertz_time_s=hertz,
         time_step_s=dt,
-        stages=stages,
+        stages=plan_stages(case, grain, dt),
         # LIGGGHTS sums kinetic energy over spheres, so the threshold is per sphere
-        ke_threshold_j=run.rest.ke_ratio * mass / grain.n_spheres * STANDARD_GRAVITY_M_S2 * d,
+        ke_threshold_j=run.rest.ke_ratio
+        * grain.mass_kg
+        / grain.n_spheres
+        * STANDARD_GRAVITY_M_S2
+        * d,
         seeds=liggghts_seeds(run.seed),
         class_seeds=size_class_seeds(run.seed, len(grain.size_classes)),
         mpi_ranks=case.mpi_ranks,
         processor_grid=processor_grid(
             case.mpi_ranks, domain.x_max - domain.x_min, domain.y_max - domain.y_min, d
         ),
-        heap_columns=heap_columns(on_plate, run.rest.column_width_d * d)
-        if run.rest.rule == "heap"
+        heap_columns=heap_columns(regions.on_plate, run.rest.column_width_d * d)
+        if heap_rule
         else (),
     )
 
@@ -332,13 +356,17 @@ def plan_cohesion(case: Case, grain: Grain, contact: Contact) -> CohesionPlan | 
         assert cohesion.surface_energy_j_m2 is not None
         r = grain.contact_radius_m
         e_pp = effective_youngs_modulus(
-            contact.youngs_particle_pa, contact.poisson_particle,
-            contact.youngs_particle_pa, contact.poisson_particle,
-        )  # fmt: skip
+            contact.youngs_particle_pa,
+            contact.poisson_particle,
+            contact.youngs_particle_pa,
+            contact.poisson_particle,
+        )
         e_pw = effective_youngs_modulus(
-            contact.youngs_particle_pa, contact.poisson_particle,
-            contact.youngs_wall_pa, contact.poisson_wall,
-        )  # fmt: skip
+            contact.youngs_particle_pa,
+            contact.poisson_particle,
+            contact.youngs_wall_pa,
+            contact.poisson_wall,
+        )
         gamma = cohesion.surface_energy_j_m2
         pp = cohesion_energy_density(gamma.pp, effective_radius(r, r), e_pp)
         pw = cohesion_energy_density(gamma.pw, effective_radius(r, math.inf), e_pw)

@@ -187,11 +187,22 @@ def plot_fidelity(table: pd.DataFrame, reference: dict[str, Any], path: Path) ->
     if math.isfinite(reference["beta_sd"]):
         ax.axhline(reference["beta_sd"], color="0.4", ls="--", lw=1, label="seed scatter (sd)")
     for knob, part in table.groupby("knob", sort=False):
-        ax.errorbar(part["wall_time_s"], part["error_deg"], yerr=part["error_stderr"],
-                    fmt="o-", capsize=3, label=knob)  # fmt: skip
+        ax.errorbar(
+            part["wall_time_s"],
+            part["error_deg"],
+            yerr=part["error_stderr"],
+            fmt="o-",
+            capsize=3,
+            label=knob,
+        )
         for _, row in part.iterrows():
-            ax.annotate(str(row["value"]), (row["wall_time_s"], row["error_deg"]), fontsize=7,
-                        textcoords="offset points", xytext=(3, 3))  # fmt: skip
+            ax.annotate(
+                str(row["value"]),
+                (row["wall_time_s"], row["error_deg"]),
+                fontsize=7,
+                textcoords="offset points",
+                xytext=(3, 3),
+            )
     ax.set_xscale("log")
     ax.set_xlabel("wall time per run (s)")
     ax.set_ylabel("|β − β_ref| (°)")

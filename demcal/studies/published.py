@@ -20,7 +20,8 @@ FORMA_TARGETS = {"thesis_spheres": 28.9, "forma2": 48.4, "forma3": 46.2, "forma4
 
 # Each of Zhou's ranges (zhou2002_dem_parameters.csv symbol): the case values at its
 # low and its high end, on top of cases/zhou2002.yaml ({} is the base case itself).
-# ν stops at 0.45: Zhou's 0.7 is above the 0.5 an isotropic solid allows.
+# ν stops at 0.45: Zhou's 0.7 is above the 0.5 an isotropic solid allows. (fmt: skip
+# below: a table, one range to a row, reads better than the formatter's split.)
 ZHOU_SWEEPS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "d": ("2 → 10 mm", {"particles.diameter_m": 0.002}, {}),
     "mu_r_pp": ("0 → 0.1 mm", {"material.rolling_friction.pp": 0.0},

@@ -24,9 +24,11 @@ from pathlib import Path
 from typing import Any
 
 from demcal.calibrate.calibration import CalibrationRequest, calibrate, default_out_dir
+from demcal.calibrate.folder import CalibrationDir
 from demcal.case import Case, load_case
 from demcal.core.atomic import write_text_atomic
 from demcal.run.executor import RunFunction, make_executor
+from demcal.run.result import RunResult
 from demcal.studies.fidelity import CAREFUL_SETTING
 from demcal.studies.published import (
     FORMA_TARGETS,
@@ -39,6 +41,7 @@ from demcal.studies.validation_report import ReportInputs, plot_validation, repo
 from demcal.studies.validation_tables import (
     CHORD,
     FIT,
+    Link,
     Magnitude,
     Measured,
     Step,
@@ -112,12 +115,81 @@ def plan(seeds: int, forma_seeds: int) -> Plan:
     for symbol, (_, low, high) in ZHOU_SWEEPS.items():
         for end, values in (("low", low), ("high", high)):
             if values:
-                out.add(f"zhou {symbol} {end}", zhou.with_values(values, f"zhou2002 {symbol}"),
-                        seeds)  # fmt: skip
+                out.add(
+                    f"zhou {symbol} {end}", zhou.with_values(values, f"zhou2002 {symbol}"), seeds
+                )
     for name in FORMA_TARGETS:
         if name != "thesis_spheres":
             out.add(name, load_case(name), forma_seeds)
     return out
+
+
+@dataclass(frozen=True)
+class _Results:
+    """The runs of every point of the plan, by name, read as a table asks."""
+
+    runs: dict[str, list[RunResult]]
+
+    def beta(self, name: str, reading: str) -> Measured:
+        return measured(self.runs[name], reading)
+
+    def zhou_end(self, symbol: str, which: str) -> Measured:
+        name = f"zhou {symbol} {which}"
+        return self.beta(name if name in self.runs else "zhou", FIT)
+
+
+def _thesis_chain(results: _Results) -> tuple[list[Link], float]:
+    """The thesis's 28.9° against demcal's, one measured change a row, and the residual."""
+    beta = results.beta
+    steps = [
+        Step(
+            "start",
+            "glass_spheres: Zhou's lengths (LIGGGHTS 0.02 / 0.02), fit, epsd2",
+            beta("glass_spheres", FIT),
+        ),
+        Step(
+            "convention",
+            "EDEM RVD coefficients 0.05 / 0.1 passed unchanged",
+            beta("thesis epsd2", FIT),
+        ),
+        Step("reading", "fit → chord, the thesis's reading", beta("thesis epsd2", CHORD)),
+        Step(
+            "rolling model",
+            "epsd2 → cdt, the LIGGGHTS model nearest EDEM RVD",
+            beta("thesis cdt", CHORD),
+        ),
+        Step(
+            "scene", "demcal's default run → the careful setting", beta("thesis cdt careful", CHORD)
+        ),
+    ]
+    return chain(steps, THESIS_BETA_DEG)
+
+
+def _zhou_chain(results: _Results) -> tuple[list[Link], float]:
+    """Zhou's ≈ 28.1° against demcal's, one measured change a row, and the residual."""
+    beta = results.beta
+    steps = [
+        Step("start", "zhou2002: his lengths, fit, epsd2", beta("zhou", FIT)),
+        Step(
+            "convention",
+            "none: his lengths are his own convention",
+            beta("zhou", FIT),
+            changes=False,
+        ),
+        Step(
+            "reading",
+            "none: fit kept (his reading is not in the sources)",
+            beta("zhou", FIT),
+            changes=False,
+        ),
+        Step(
+            "rolling model",
+            "epsd2 → cdt, the constant directional torque nearest his",
+            beta("zhou cdt", FIT),
+        ),
+        Step("scene", "demcal's default run → the careful setting", beta("zhou cdt careful", FIT)),
+    ]
+    return chain(steps, ZHOU_BETA_DEG)
 
 
 def validate(
@@ -133,45 +205,23 @@ def validate(
     the_plan = plan(request.seeds, request.forma_seeds)
     with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
         grouped = run_points(list(the_plan.points.values()), executor, on_result)
-    results = dict(zip(the_plan.points, grouped, strict=True))
-
-    def beta(name: str, reading: str) -> Measured:
-        return measured(results[name], reading)
-
-    def end(symbol: str, which: str) -> Measured:
-        name = f"zhou {symbol} {which}"
-        return beta(name if name in results else "zhou", FIT)
-
-    magnitudes = [Magnitude(zhou[s], end(s, "low"), end(s, "high")) for s in ZHOU_SWEEPS]
-    thesis_chain = chain([
-        Step("start", "glass_spheres: Zhou's lengths (LIGGGHTS 0.02 / 0.02), fit, epsd2",
-             beta("glass_spheres", FIT)),
-        Step("convention", "EDEM RVD coefficients 0.05 / 0.1 passed unchanged",
-             beta("thesis epsd2", FIT)),
-        Step("reading", "fit → chord, the thesis's reading", beta("thesis epsd2", CHORD)),
-        Step("rolling model", "epsd2 → cdt, the LIGGGHTS model nearest EDEM RVD",
-             beta("thesis cdt", CHORD)),
-        Step("scene", "demcal's default run → the careful setting",
-             beta("thesis cdt careful", CHORD)),
-    ], THESIS_BETA_DEG)  # fmt: skip
-    zhou_chain = chain([
-        Step("start", "zhou2002: his lengths, fit, epsd2", beta("zhou", FIT)),
-        Step("convention", "none: his lengths are his own convention", beta("zhou", FIT),
-             changes=False),
-        Step("reading", "none: fit kept (his reading is not in the sources)", beta("zhou", FIT),
-             changes=False),
-        Step("rolling model", "epsd2 → cdt, the constant directional torque nearest his",
-             beta("zhou cdt", FIT)),
-        Step("scene", "demcal's default run → the careful setting",
-             beta("zhou cdt careful", FIT)),
-    ], ZHOU_BETA_DEG)  # fmt: skip
+    results = _Results(dict(zip(the_plan.points, grouped, strict=True)))
+    beta = results.beta
+    magnitudes = [
+        Magnitude(zhou[s], results.zhou_end(s, "low"), results.zhou_end(s, "high"))
+        for s in ZHOU_SWEEPS
+    ]
     calibration = _calibrate_thesis(request) if request.calibrate else None
     inputs = ReportInputs(
         models={m: (beta(f"thesis {m}", CHORD), beta(f"thesis {m}", FIT)) for m in MODELS},
-        forma={n: beta("thesis epsd2" if n == "thesis_spheres" else n, CHORD)
-               for n in FORMA_TARGETS},
+        forma={
+            n: beta("thesis epsd2" if n == "thesis_spheres" else n, CHORD) for n in FORMA_TARGETS
+        },
         magnitudes=magnitudes,
-        chains={"thesis": (*thesis_chain, THESIS_RESIDUAL), "zhou": (*zhou_chain, ZHOU_RESIDUAL)},
+        chains={
+            "thesis": (*_thesis_chain(results), THESIS_RESIDUAL),
+            "zhou": (*_zhou_chain(results), ZHOU_RESIDUAL),
+        },
         calibration=calibration,
         seeds=request.seeds,
         forma_seeds=request.forma_seeds,
@@ -179,12 +229,20 @@ def validate(
         simulated_wall_s=sum(r.wall_time_s for g in grouped for r in g if not r.cached),
         behind_wall_s={r.run_dir: r.wall_time_s for g in grouped for r in g},
         wall_s=time.monotonic() - started,
-    )  # fmt: skip
+    )
+    return _write_docs(request, inputs, calibration)
+
+
+def _write_docs(
+    request: ValidationRequest, inputs: ReportInputs, calibration: dict[str, Any] | None
+) -> Path:
+    """docs/validation.md, its figure and the calibration's valley picture."""
     request.docs.mkdir(parents=True, exist_ok=True)
     plot_validation(inputs, request.docs / "validation.png")
-    if calibration is not None and (Path(calibration["directory"]) / "valley.png").exists():
-        shutil.copyfile(Path(calibration["directory"]) / "valley.png",
-                        request.docs / "valley_thesis_spheres_28.9deg.png")  # fmt: skip
+    if calibration is not None:
+        valley = CalibrationDir(Path(calibration["directory"])).output("valley.png")
+        if valley.exists():
+            shutil.copyfile(valley, request.docs / "valley_thesis_spheres_28.9deg.png")
     path = request.docs / "validation.md"
     write_text_atomic(path, "\n".join(report_lines(inputs)) + "\n")
     return path
@@ -195,6 +253,12 @@ def _calibrate_thesis(request: ValidationRequest) -> dict[str, Any]:
     case = load_case("thesis_spheres")
     out = request.calibration_dir or default_out_dir(case.name, THESIS_BETA_DEG)
     return calibrate(
-        CalibrationRequest(case=case, target=THESIS_BETA_DEG, source="thesis_spheres",
-                           out_dir=out, runs_dir=request.runs_dir, jobs=request.jobs)
-    )  # fmt: skip
+        CalibrationRequest(
+            case=case,
+            target=THESIS_BETA_DEG,
+            source="thesis_spheres",
+            out_dir=out,
+            runs_dir=request.runs_dir,
+            jobs=request.jobs,
+        )
+    )

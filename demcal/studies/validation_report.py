@@ -51,9 +51,14 @@ def plot_validation(inputs: ReportInputs, path: Path) -> Path:
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4), dpi=100)
     names = list(inputs.forma)
     x = range(len(names))
-    left.errorbar(x, [inputs.forma[n].mean for n in names],
-                  yerr=[inputs.forma[n].stderr for n in names], fmt="o", capsize=3,
-                  label="demcal (chord, mean ± SE)")  # fmt: skip
+    left.errorbar(
+        x,
+        [inputs.forma[n].mean for n in names],
+        yerr=[inputs.forma[n].stderr for n in names],
+        fmt="o",
+        capsize=3,
+        label="demcal (chord, mean ± SE)",
+    )
     left.plot(x, [FORMA_TARGETS[n] for n in names], "s", label="thesis (chord, EDEM)")
     left.set_xticks(list(x), ["Forma 1" if n == "thesis_spheres" else n for n in names])
     left.set_ylabel("β (°)")
@@ -61,10 +66,16 @@ def plot_validation(inputs: ReportInputs, path: Path) -> Path:
     left.grid(alpha=0.3)
     rows = inputs.magnitudes
     y = range(len(rows))
-    right.barh([i + 0.2 for i in y], [m.zhou.change_deg for m in rows], height=0.4,
-               label="Zhou 2002")  # fmt: skip
-    right.barh([i - 0.2 for i in y], [m.change[0] for m in rows], height=0.4,
-               xerr=[m.change[1] for m in rows], label="demcal (fit)")  # fmt: skip
+    right.barh(
+        [i + 0.2 for i in y], [m.zhou.change_deg for m in rows], height=0.4, label="Zhou 2002"
+    )
+    right.barh(
+        [i - 0.2 for i in y],
+        [m.change[0] for m in rows],
+        height=0.4,
+        xerr=[m.change[1] for m in rows],
+        label="demcal (fit)",
+    )
     right.set_yticks(list(y), [m.zhou.symbol for m in rows])
     right.set_xlabel("change of β over Zhou's range (°)")
     right.axvline(0.0, color="0.3", linewidth=0.8)
@@ -110,11 +121,15 @@ def report_lines(inputs: ReportInputs) -> list[str]:
     ]
     for model, (chord, fit) in inputs.models.items():
         gap = cell(chord.mean - THESIS_BETA_DEG)
-        lines.append(f"| {model} | {_beta(chord)} | {_beta(fit)} | {chord.n} of {chord.asked} "
-                     f"| {cell(chord.on_plate, '.0f')} | {gap} |")  # fmt: skip
+        lines.append(
+            f"| {model} | {_beta(chord)} | {_beta(fit)} | {chord.n} of {chord.asked} "
+            f"| {cell(chord.on_plate, '.0f')} | {gap} |"
+        )
     lines += _forma_lines(inputs) + _zhou_lines(inputs)
-    for name, published, title in (("thesis", THESIS_BETA_DEG, "the thesis's"),
-                                   ("zhou", 28.1, "Zhou's ≈")):  # fmt: skip
+    for name, published, title in (
+        ("thesis", THESIS_BETA_DEG, "the thesis's"),
+        ("zhou", 28.1, "Zhou's ≈"),
+    ):
         lines += _chain_lines(inputs.chains[name], published, title)
     lines += _calibration_lines(inputs.calibration)
     return lines
@@ -136,8 +151,10 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
     ]
     for name, beta in inputs.forma.items():
         shown = "Forma 1 (thesis_spheres)" if name == "thesis_spheres" else name
-        lines.append(f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
-                     f"{beta.asked} | {cell(beta.mean - FORMA_TARGETS[name])} |")  # fmt: skip
+        lines.append(
+            f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
+            f"{beta.asked} | {cell(beta.mean - FORMA_TARGETS[name])} |"
+        )
     ours = sorted(inputs.forma, key=lambda n: inputs.forma[n].mean)
     theirs = sorted(FORMA_TARGETS, key=lambda n: FORMA_TARGETS[n])
     means = [b.mean for b in inputs.forma.values() if math.isfinite(b.mean)]
@@ -173,11 +190,16 @@ def _zhou_lines(inputs: ReportInputs) -> list[str]:
     for m in inputs.magnitudes:
         delta, error = m.change
         z = m.zhou
-        theirs = (f"{z.low_deg:g} ± {z.flat_band_deg:g} (flat)" if z.flat_band_deg is not None
-                  else f"{z.low_deg:g} → {z.high_deg:g} ({z.change_deg:+g})")  # fmt: skip
-        lines.append(f"| {z.variable} | {ZHOU_SWEEPS[z.symbol][0]} | {_beta(m.low)} → "
-                     f"{_beta(m.high)} | {cell(delta)} ± {cell(error)} | {theirs} | "
-                     f"{cell(m.ratio)} | {m.verdict} |")  # fmt: skip
+        theirs = (
+            f"{z.low_deg:g} ± {z.flat_band_deg:g} (flat)"
+            if z.flat_band_deg is not None
+            else f"{z.low_deg:g} → {z.high_deg:g} ({z.change_deg:+g})"
+        )
+        lines.append(
+            f"| {z.variable} | {ZHOU_SWEEPS[z.symbol][0]} | {_beta(m.low)} → "
+            f"{_beta(m.high)} | {cell(delta)} ± {cell(error)} | {theirs} | "
+            f"{cell(m.ratio)} | {m.verdict} |"
+        )
     return lines
 
 

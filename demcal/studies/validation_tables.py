@@ -66,8 +66,16 @@ def measured(results: list[RunResult], reading: str) -> Measured:
             betas.append(angles.beta)
             plate.append(r.n_on_plate or 0)
     error = beta_error(betas)
-    return Measured(reading, error.mean, error.scatter, error.n, len(results),
-                    float(np.mean(plate)) if plate else math.nan, flat, tuple(betas))  # fmt: skip
+    return Measured(
+        reading,
+        error.mean,
+        error.scatter,
+        error.n,
+        len(results),
+        float(np.mean(plate)) if plate else math.nan,
+        flat,
+        tuple(betas),
+    )
 
 
 @dataclass(frozen=True)
@@ -137,8 +145,11 @@ class Magnitude:
             flat = abs(delta) <= 2.0 * self.zhou.flat_band_deg + 2.0 * error
             return "flat, as Zhou's" if flat else "not flat"
         same = math.copysign(1.0, delta) == math.copysign(1.0, self.zhou.change_deg)
-        return "same sign" if same and abs(delta) > 2.0 * error else (
-            "opposite sign" if abs(delta) > 2.0 * error else "within the noise")  # fmt: skip
+        return (
+            "same sign"
+            if same and abs(delta) > 2.0 * error
+            else ("opposite sign" if abs(delta) > 2.0 * error else "within the noise")
+        )
 
 
 @dataclass(frozen=True)
