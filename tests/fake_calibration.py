@@ -55,4 +55,4 @@ if __name__ == "__main__":
         case=load_case(case_path), target=target, out_dir=Path(out), pictures=False
     )
     summary = calibrate(request, run_point=lambda case: fake_run(case, delay))
-    print(summary["status"], summary["mu_s_pp"], summary["mu_r_pp"], summary["runs"])
+    print(summary.status, summary.mu_s_pp, summary.mu_r_pp, summary.runs)

@@ -54,3 +54,12 @@ def test_the_surrogate_may_not_read_runs(tmp_path: Path):
     result = _lint(tree)
     assert result.returncode != 0
     assert "the surrogate is a pure model: samples in, predictions out BROKEN" in result.stdout
+
+
+def test_only_the_loader_and_the_cli_parse_key_value_text(tmp_path: Path):
+    tree = _copy(tmp_path)
+    runner = tree / "demcal" / "run" / "runner.py"
+    runner.write_text(runner.read_text() + "\nfrom demcal.case.overrides import apply_override\n")
+    result = _lint(tree)
+    assert result.returncode != 0
+    assert "speak the --set language (key=value text) BROKEN" in result.stdout

@@ -9,11 +9,11 @@ from demcal.calibrate.journal import Journal
 
 def test_smoke_calibration_reaches_its_target(smoke_calibration):
     request, summary = smoke_calibration["request"], smoke_calibration["summary"]
-    assert summary["status"] == "converged", summary["message"]
-    assert abs(summary["beta"] - request.target) <= summary["tolerance_deg"]
-    assert summary["n_seeds"] >= 3
-    assert summary["mu_s_pp"] > 0.4 or summary["mu_r_pp"] > 0.05e-3  # friction was raised
-    assert 0 < summary["runs"] <= 24
+    assert summary.status == "converged", summary.message
+    assert abs(summary.beta - request.target) <= summary.tolerance_deg
+    assert summary.n_seeds >= 3
+    assert summary.mu_s_pp > 0.4 or summary.mu_r_pp > 0.05e-3  # friction was raised
+    assert 0 < summary.runs <= 24
     runs = Journal(request.out_dir / "journal.jsonl").runs()
     assert runs[0].cached is True  # the start point's first seed came from the cache
     assert all(r.run_dir and Path(r.run_dir).is_dir() for r in runs)  # the shared run folders
@@ -25,7 +25,7 @@ def test_smoke_calibration_is_bounded_and_writes_its_valley_and_card(smoke_calib
     card = json.loads((out / "material.json").read_text())
     liggghts = card["liggghts"]
     frictions = [*liggghts["coefficientFriction"], *liggghts["coefficientRollingFriction"]]
-    assert max(frictions) <= 1.0 and summary["mu_s_pw"] == 0.6  # the thesis's wall rule
+    assert max(frictions) <= 1.0 and summary.mu_s_pw == 0.6  # the thesis's wall rule
     assert card["versions"]["liggghts"] and card["seeds"]
     rows = list(csv.DictReader((out / "valley.csv").open()))
     assert len(rows) >= 3

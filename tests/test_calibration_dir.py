@@ -34,33 +34,33 @@ def run_records(out: Path, kind: str = "run") -> list[Any]:
 def test_outputs_of_a_calibration(tmp_path: Path):
     out = tmp_path / "cal"
     summary = calibrate(CalibrationRequest(CASE, 30.0, out_dir=out), run_point=fake_run)
-    assert summary["status"] == "converged"
+    assert summary.status == "converged"
     for name in ("journal.jsonl", "ladder.csv", "calibrated.yaml", "report.md", "ladder.png"):
         assert (out / name).stat().st_size > 0, name
     stored = json.loads((out / "calibration.json").read_text())
     assert stored["schema_version"] == 1 and len(stored["content_sha256"]) == 64
-    assert CalibrationDir(out).read_summary().stored() == json.loads(json.dumps(summary))
+    assert CalibrationDir(out).read_summary() == summary  # the written summary reads back
     rows = list(csv.DictReader((out / "ladder.csv").open()))
     assert rows[0]["role"] == "start" and rows[-1]["role"] == "confirm"
     assert {"rung", "mu_s_pp", "mu_r_pp", "mu_s_pw", "mu_r_pw", "beta_mean"} <= set(rows[0])
     # the calibrated case is a case file with the result, ready for `demcal run`
     calibrated = load_case(out / "calibrated.yaml")
-    assert calibrated.material.static_friction.pp == summary["mu_s_pp"]
-    assert calibrated.material.rolling_friction.pp == summary["mu_r_pp"]
+    assert calibrated.material.static_friction.pp == summary.mu_s_pp
+    assert calibrated.material.rolling_friction.pp == summary.mu_r_pp
     # the thesis's wall rule: μs_pw held, μr_pw following μr_pp (2 × for this case)
     assert calibrated.material.static_friction.pw == 0.6
-    assert calibrated.material.rolling_friction.pw == pytest.approx(2 * summary["mu_r_pp"])
+    assert calibrated.material.rolling_friction.pw == pytest.approx(2 * summary.mu_r_pp)
     assert "converged" in (out / "calibrated.yaml").read_text().splitlines()[0]
-    assert summary["runs"] == len(run_records(out))
+    assert summary.runs == len(run_records(out))
     # the material card: the case's convention and LIGGGHTS coefficients, β ± E, its runs
     card = json.loads((out / "material.json").read_text())
-    assert card["material"]["static_friction"]["pp"] == summary["mu_s_pp"]
-    assert card["liggghts"]["coefficientFriction"] == [summary["mu_s_pp"], 0.6]
+    assert card["material"]["static_friction"]["pp"] == summary.mu_s_pp
+    assert card["liggghts"]["coefficientFriction"] == [summary.mu_s_pp, 0.6]
     assert card["liggghts"]["coefficientRollingFriction"][0] == pytest.approx(
-        summary["mu_r_pp"] / 0.0025
+        summary.mu_r_pp / 0.0025
     )  # Zhou's length ÷ R* between 10 mm spheres
     assert card["rolling_model"] == "epsd2" and card["reading"] == "fit 0.15-0.85"
-    assert card["beta_deg"] == pytest.approx(summary["beta"]) and len(card["seeds"]) >= 3
+    assert card["beta_deg"] == pytest.approx(summary.beta) and len(card["seeds"]) >= 3
     lines = (out / "material.liggghts").read_text()
     assert "coefficientFriction peratomtypepair 2" in lines and "pair_style      gran" in lines
 
@@ -103,7 +103,7 @@ def test_rerun_repeats_no_run(tmp_path: Path):
         CalibrationRequest(CASE, 30.0, out_dir=out, pictures=False), run_point=counting
     )
     assert calls == []
-    assert again["mu_s_pp"] == first["mu_s_pp"] and again["beta"] == first["beta"]
+    assert again.mu_s_pp == first.mu_s_pp and again.beta == first.beta
     assert (out / "ladder.csv").exists() and not (out / "ladder.png").exists()  # no pictures
 
 
@@ -131,17 +131,17 @@ def test_resume_after_kill_9(tmp_path: Path):
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
     done_before = len(run_records(out))
-    assert 5 <= done_before < reference["runs"]
+    assert 5 <= done_before < reference.runs
     # the rest here, without the delay that was there only to kill the first process
     # mid-way: what resumes is the killed process's journal on disk
     resumed = calibrate(
         CalibrationRequest(CASE, 33.0, out_dir=out, pictures=False), run_point=fake_run
     )
-    assert resumed["status"] == reference["status"] == "converged"
-    assert resumed["mu_s_pp"] == reference["mu_s_pp"]
-    assert resumed["mu_r_pp"] == reference["mu_r_pp"]
-    assert resumed["runs"] == reference["runs"]
-    assert resumed["runs_this_session"] == reference["runs"] - done_before
+    assert resumed.status == reference.status == "converged"
+    assert resumed.mu_s_pp == reference.mu_s_pp
+    assert resumed.mu_r_pp == reference.mu_r_pp
+    assert resumed.runs == reference.runs
+    assert resumed.runs_this_session == reference.runs - done_before
     counts = Counter((r.point, r.seed) for r in run_records(out))
     assert max(counts.values()) == 1  # no finished run was repeated
 
@@ -173,7 +173,7 @@ def test_journal_of_another_target_is_refused(tmp_path: Path):
     fresh = calibrate(
         CalibrationRequest(CASE, 31.0, out_dir=out, fresh=True, pictures=False), run_point=fake_run
     )
-    assert fresh["target"] == 31.0
+    assert fresh.target == 31.0
 
 
 def test_failed_runs_are_retried_once_and_never_measured(tmp_path: Path):
@@ -277,7 +277,7 @@ def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
         lines.append,
         fake_run,
     )
-    assert summary["warnings"] == [warning]
+    assert summary.warnings == [warning]
     assert f"warning: {warning}" in lines
     assert warning in (tmp_path / "cal" / "report.md").read_text()
     tall = load_case(CASE_PATH, ["geometry.bed_height_d=16", "particles.count=2700"])
@@ -298,7 +298,7 @@ def test_a_lone_run_takes_the_idle_slots_as_mpi_ranks(tmp_path: Path):
     summary = calibrate(CalibrationRequest(CASE, 40.0, out_dir=tmp_path / "cal", jobs=2,
                                            pictures=False), None,
                         recording)  # fmt: skip
-    assert summary["status"] == "converged"
+    assert summary.status == "converged"
     runs_at = Counter(point for point, _ in calls)
     lone = {point for point, n in runs_at.items() if n == 1}
     assert lone, "the ladder scouted no rung with a single seed"

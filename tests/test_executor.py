@@ -122,11 +122,11 @@ def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, clu
     )  # fmt: skip
     summary = calibrate(request)
     for key in ("status", "beta", "beta_stderr", "mu_s_pp", "mu_r_pp", "n_seeds", "rungs"):
-        assert summary[key] == local[key], key
+        assert getattr(summary, key) == getattr(local, key), key
     runs = Journal(tmp_path / "cal" / "journal.jsonl").runs()
     ladder = {f"{float(r['mu_s_pp']):.6g}/{float(r['mu_r_pp']):.6g}" for r in csv.DictReader(
         (tmp_path / "cal" / "ladder.csv").open())}  # fmt: skip
     assert {r.point for r in runs} <= ladder  # no valley runs
     assert runs and all(r.cached for r in runs)
     assert {r.mpi_ranks for r in runs} == {1}
-    assert summary["runs"] == 0
+    assert summary.runs == 0

@@ -109,7 +109,7 @@ def test_the_report_of_a_calibration(smoke_calibration):
     folder = smoke_calibration["request"].out_dir
     page = Page(write_report(folder).read_text(encoding="utf-8"))
     summary = smoke_calibration["summary"]
-    assert summary["status"] in page.title
+    assert summary.status in page.title
     ladder_rows = (folder / "ladder.csv").read_text().strip().splitlines()
     ladder = next(t for t in page.tables if t and t[0][:2] == ["rung", "role"])
     assert len(ladder) == len(ladder_rows)  # header + one row per rung

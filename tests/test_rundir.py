@@ -132,6 +132,4 @@ def test_no_key_value_text_is_built_inside_the_library():
         if built.search(line)
     ]
     assert offenders == []
-    uses = {p.relative_to(LIBRARY).as_posix() for p in _library_files()
-            if "apply_override(" in p.read_text()}  # fmt: skip
-    assert uses == {"case/overrides.py", "case/loading.py"}
+    # who may parse such text is an import contract (tests/test_architecture.py)

@@ -49,7 +49,7 @@ def test_a_calibration_writes_its_valley_with_two_points_run(tmp_path: Path):
     case = load_case("glass_spheres")
     summary = calibrate(CalibrationRequest(case, 36.0, out_dir=out, runs_dir=tmp_path / "r"),
                         run_point=fake_run)  # fmt: skip
-    assert summary["status"] == "converged", summary["message"]
+    assert summary.status == "converged", summary.message
     rows = list(csv.DictReader((out / "valley.csv").open()))
     assert rows[0]["role"] == "answer" and len(rows) >= 3
     checked = [r for r in rows if r["check"] in ("confirmed", "refuted")]
@@ -150,9 +150,9 @@ def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tm
         summary = calibrate(CalibrationRequest(case, 36.0, out_dir=out, runs_dir=tmp_path / "r"
                                                / surrogate, pictures=False),
                             run_point=fake_run)  # fmt: skip
-        assert summary["status"] == "converged"
-        assert summary["runs"] == summary["ladder_runs"] + summary["valley_runs"]
-        runs[surrogate] = summary["ladder_runs"]
+        assert summary.status == "converged"
+        assert summary.runs == summary.ladder_runs + summary.valley_runs
+        runs[surrogate] = summary.ladder_runs
         proposals = Journal(out / "journal.jsonl").of_kind(ProposalEntry)
         assert bool(proposals) == (surrogate == "true")
         placed = [r["placed_by"] for r in csv.DictReader((out / "ladder.csv").open())]
@@ -179,11 +179,11 @@ def test_a_calibration_that_ends_at_its_start_probes_twice_for_a_valley(tmp_path
     case = load_case("glass_spheres", ["calibration.surrogate=false"])
     summary = calibrate(CalibrationRequest(case, 28.4, out_dir=out, runs_dir=tmp_path / "r",
                                            pictures=False), run_point=fake_run)  # fmt: skip
-    assert summary["status"] == "converged" and summary["mu_s_pp"] == 0.4
+    assert summary.status == "converged" and summary.mu_s_pp == 0.4
     rows = list(csv.DictReader((out / "valley.csv").open()))
     assert len(rows) >= 3
     assert len([r for r in rows if r["check"] in ("confirmed", "refuted")]) >= 3
-    assert summary["valley_runs"] == 2 + 2 * 3  # two one-seed probes, two checks
+    assert summary.valley_runs == 2 + 2 * 3  # two one-seed probes, two checks
 
 
 def test_the_valley_picture_shows_no_angle_over_90_and_nothing_far_from_the_runs():

@@ -23,13 +23,14 @@ from demcal.calibrate.journal import (
     ProposalEntry,
     RunRecord,
     StartEntry,
-    betas_by_pair,
+    run_betas_by_point,
 )
 from demcal.calibrate.ladder import Ladder
 from demcal.calibrate.outputs import CalibrationOutputs
 from demcal.calibrate.progress import LadderProgress
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
 from demcal.calibrate.rungs import Point, Proposer
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.calibrate.valley import crossing, guess_start
 from demcal.calibrate.valley_report import (
     material_samples,
@@ -60,7 +61,7 @@ def calibrate(
     request: CalibrationRequest,
     on_progress: Progress | None = None,
     run_point: RunPoint | None = None,
-) -> dict[str, Any]:
+) -> CalibrationSummary:
     """Run (or resume) a calibration; return the summary written to calibration.json."""
     started = time.monotonic()
     friction = FrictionCase(request.case)
@@ -145,7 +146,7 @@ def _ladder(
         mu_r_first_step=friction.mu_r_first_step(),
         evaluate=evaluator,
         propose=_proposer(friction, evaluator, shared, cache, request.target),
-        scatter_prior={Point.of(*pair): betas for pair, betas in betas_by_pair(shared).items()},
+        scatter_prior=run_betas_by_point(shared),
     )
 
 

@@ -15,6 +15,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 
 from demcal.calibrate.journal import ActionEntry, Journal, RunRecord
+from demcal.calibrate.point import quantised
 from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
 from demcal.case import Case
 from demcal.case.model import MAX_MPI_RANKS
@@ -94,12 +95,12 @@ class FrictionCase:
             if m.rolling_friction.pp
             else ZHOU_ROLLING_WALL_RATIO
         )
-        mu_r_pw = float(f"{min(point.mu_r * r_ratio, self.mu_r_pw_max()):.6g}")
+        mu_r_pw = quantised(min(point.mu_r * r_ratio, self.mu_r_pw_max()))
         if rule == "thesis":
             return m.static_friction.pw, mu_r_pw
         s_ratio = m.static_friction.pw / m.static_friction.pp if m.static_friction.pp else 1.5
         mu_s_pw = min(point.mu_s * s_ratio, self.base.calibration.mu_s_max)
-        return float(f"{mu_s_pw:.6g}"), mu_r_pw
+        return quantised(mu_s_pw), mu_r_pw
 
     def can_spread(self) -> bool:
         """Whether a lone run may take more MPI ranks (`calibration.spread_lone_runs`)."""
@@ -138,7 +139,7 @@ class FrictionCase:
         return wall_rolling_in_convention(self.base, liggghts_pp_rolling(self.base, top))
 
     def _from_liggghts(self, value: float) -> float:
-        return float(f"{pp_rolling_in_convention(self.base, value):.6g}")
+        return quantised(pp_rolling_in_convention(self.base, value))
 
 
 @dataclass(frozen=True)

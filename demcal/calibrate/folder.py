@@ -111,12 +111,11 @@ class CalibrationDir:
             )
         return journal
 
-    def write_summary(self, summary: CalibrationSummary) -> dict[str, Any]:
-        """Write calibration.json atomically, versioned and sealed; the stored form."""
+    def write_summary(self, summary: CalibrationSummary) -> None:
+        """Write calibration.json atomically, versioned and sealed."""
         body = {"schema_version": SUMMARY_SCHEMA_VERSION, **summary.stored()}
         body["content_sha256"] = summary_checksum(body)
         write_json_atomic(self.summary_path, body)
-        return summary.stored()
 
     def read_summary(self) -> CalibrationSummary:
         """The summary, re-validated: ReadError if it is missing (the calibration has not

@@ -21,6 +21,7 @@ from typing import Annotated, Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
+from demcal.calibrate.point import Point, group_by_point
 from demcal.core.errors import ReadError, SetupError
 from demcal.core.inputs import read_text
 from demcal.core.json_files import json_depth, validation_refusal
@@ -136,14 +137,18 @@ _ENTRY: TypeAdapter[Any] = TypeAdapter(JournalEntry)
 E = TypeVar("E")
 
 
-def betas_by_pair(records: list[RunRecord]) -> dict[tuple[float, float], tuple[float, ...]]:
+def run_betas_by_point(records: list[RunRecord]) -> dict[Point, tuple[float, ...]]:
     """β over the seeds of each friction pair of these runs (the ok ones), each run once
     (a seed run again, cached or on other ranks, is the same packing)."""
-    seen: dict[tuple[float, float], dict[int, float]] = {}
-    for r in records:
-        if r.ok and r.beta is not None:
-            seen.setdefault((r.mu_s, r.mu_r), {}).setdefault(r.seed, float(r.beta))
-    return {pair: tuple(by_seed.values()) for pair, by_seed in seen.items()}
+    ok = [r for r in records if r.ok and r.beta is not None]
+    by_point = group_by_point(ok, lambda r: Point.of(r.mu_s, r.mu_r), lambda r: r)
+    out = {}
+    for point, runs in by_point.items():
+        first: dict[int, float] = {}
+        for r in runs:
+            first.setdefault(r.seed, float(r.beta or 0.0))
+        out[point] = tuple(first.values())
+    return out
 
 
 class Journal:

@@ -9,6 +9,7 @@ from typing import Any
 import pandas as pd
 
 from demcal.calibrate.rungs import Outcome, Rung
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.atomic import write_text_atomic
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
@@ -109,26 +110,26 @@ def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float
 
 
 def calibration_markdown(
-    summary: dict[str, Any], table: pd.DataFrame, outcome: Outcome, plot_name: str
+    summary: CalibrationSummary, table: pd.DataFrame, outcome: Outcome, plot_name: str
 ) -> str:
     """report.md of a calibration."""
     lines = [
-        f"# Calibration of {summary['case']} to β = {summary['target']:g}°",
+        f"# Calibration of {summary.case} to β = {summary.target:g}°",
         "",
-        f"**{summary['status']}**: {outcome.message}",
+        f"**{summary.status}**: {outcome.message}",
         "",
-        f"- friction: μs_pp {summary['mu_s_pp']:g}, μr_pp {summary['mu_r_pp']:g}, "
-        f"μs_pw {summary['mu_s_pw']:g}, μr_pw {summary['mu_r_pw']:g} "
-        f"(rolling friction convention `{summary['rolling_friction_convention']}`)",
-        f"- β = {cell(summary['beta'])} ± {cell(summary['beta_error'])}° (E = √(seed² + fit²);"
-        f" seed scatter ± {cell(summary['beta_stderr'])}, flank fits ±"
-        f" {cell(summary['beta_fit_error'])})",
-        f"- LIGGGHTS runs executed: {summary['runs']} ({summary.get('ladder_runs')} for the "
-        f"answer, {summary.get('valley_runs')} checking the valley); wall time "
-        f"{summary['wall_time_s']:.0f} s; a role marked (surrogate) is a rung the surrogate "
+        f"- friction: μs_pp {summary.mu_s_pp:g}, μr_pp {summary.mu_r_pp:g}, "
+        f"μs_pw {summary.mu_s_pw:g}, μr_pw {summary.mu_r_pw:g} "
+        f"(rolling friction convention `{summary.rolling_friction_convention}`)",
+        f"- β = {cell(summary.beta)} ± {cell(summary.beta_error)}° (E = √(seed² + fit²);"
+        f" seed scatter ± {cell(summary.beta_stderr)}, flank fits ±"
+        f" {cell(summary.beta_fit_error)})",
+        f"- LIGGGHTS runs executed: {summary.runs} ({summary.ladder_runs} for the "
+        f"answer, {summary.valley_runs} checking the valley); wall time "
+        f"{summary.wall_time_s:.0f} s; a role marked (surrogate) is a rung the surrogate "
         "placed where it predicted the target",
-        f"- calibrated case: `{summary['calibrated_case']}`",
-        *(f"- warning: {w}" for w in summary.get("warnings", [])),
+        f"- calibrated case: `{summary.calibrated_case}`",
+        *(f"- warning: {w}" for w in summary.warnings),
         "",
         f"![ladder]({plot_name})",
         "",
@@ -144,7 +145,7 @@ def calibration_markdown(
             f"{cell(r['beta_error'])} | {r['n_seeds']} | "
             f"{r['failed_runs']} |"
         )
-    valley = [v for v in summary.get("valley") or [] if v["role"] == "valley"]
+    valley = [v for v in summary.valley if v.role == "valley"]
     lines += [
         "",
         "## The valley",
@@ -159,8 +160,8 @@ def calibration_markdown(
         "|---|---|---|---|---|---|",
     ]
     rows = [
-        f"| {v['mu_s_pp']:.4g} | {v['mu_r_pp']:.4g} | {cell(v['predicted_beta_sd_deg'])} "
-        f"| {v['check']} | {cell(v['measured_beta_deg'])} | {v['seeds']} |"
+        f"| {v.mu_s_pp:.4g} | {v.mu_r_pp:.4g} | {cell(v.predicted_beta_sd_deg)} "
+        f"| {v.check} | {cell(v.measured_beta_deg)} | {v.seeds} |"
         for v in valley
     ]
     lines += rows or ["No valley: too few distinct pairs of this material yet."]

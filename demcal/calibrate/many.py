@@ -61,7 +61,8 @@ def calibrate_targets(
             run_point,
         )
         journals.append(CalibrationDir(sub).journal_path)
-        rows.append({k: summary.get(k) for k in COLUMNS})
+        stored = summary.stored()
+        rows.append({k: stored[k] for k in COLUMNS})
     table = pd.DataFrame(rows, columns=COLUMNS)
     write_text_atomic(out / "targets.csv", table.to_csv(index=False, float_format="%.6g"))
     total = {

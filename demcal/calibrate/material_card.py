@@ -9,6 +9,7 @@ from typing import Any
 
 from demcal import __version__
 from demcal.calibrate.journal import RunRecord
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError
@@ -24,7 +25,9 @@ MATERIAL_JSON = "material.json"
 MATERIAL_LIGGGHTS = "material.liggghts"
 
 
-def material_record(case: Case, summary: dict[str, Any], runs: list[RunRecord]) -> dict[str, Any]:
+def material_record(
+    case: Case, summary: CalibrationSummary, runs: list[RunRecord]
+) -> dict[str, Any]:
     """material.json: the calibrated case's material, its LIGGGHTS coefficients, and β
     ± E over the seeds of the answer's runs (``runs``)."""
     scene = plan_scene(case)
@@ -35,14 +38,14 @@ def material_record(case: Case, summary: dict[str, Any], runs: list[RunRecord]) 
     liggghts = {_liggghts_version(r) for r in ok} - {None}
     return {
         "case": case.name,
-        "status": summary["status"],
-        "target_deg": summary["target"],
+        "status": summary.status,
+        "target_deg": summary.target,
         "reading": reading_name(reading_of(case)),
         "beta_deg": error.mean if error.n else None,
         "beta_error_deg": error.combined if error.n > 1 else None,
         "seeds": [r.seed for r in ok],
         "runs": [r.run_dir for r in ok],
-        "calibration_runs": summary["runs"],
+        "calibration_runs": summary.runs,
         "material": m.model_dump(mode="json"),
         "wall": case.wall.model_dump(mode="json"),
         "rolling_model": rf.model,
@@ -56,7 +59,7 @@ def material_record(case: Case, summary: dict[str, Any], runs: list[RunRecord]) 
             "coefficientRollingViscousDamping": list(c.rolling_damping or []) or None,
             "rollingStiffness": c.rolling_stiffness,
         },
-        "valley": summary.get("valley"),
+        "valley": [v.model_dump(mode="json") for v in summary.valley],
         "versions": {"demcal": __version__, "liggghts": sorted(liggghts) or None},
     }
 
@@ -89,7 +92,7 @@ def material_lines(case: Case, source: str) -> str:
 
 
 def write_material_card(
-    out: Path, case: Case, summary: dict[str, Any], runs: list[RunRecord], source: str
+    out: Path, case: Case, summary: CalibrationSummary, runs: list[RunRecord], source: str
 ) -> None:
     write_json_atomic(out / MATERIAL_JSON, material_record(case, summary, runs))
     write_text_atomic(out / MATERIAL_LIGGGHTS, material_lines(case, source))

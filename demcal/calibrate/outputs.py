@@ -72,8 +72,10 @@ class CalibrationOutputs:
         best = outcome.best
         point = best.stats.point if best else self.friction.start
         calibrated = self._calibrated_case(point, outcome)
-        summary = self._summary(outcome, point, warnings + result_warnings(best), found)
-        summary["calibrated_case"] = str(calibrated)
+        fields = self._summary(outcome, point, warnings + result_warnings(best), found)
+        # typed before anything is written from it: what is written is what `demcal
+        # report` will accept
+        summary = CalibrationSummary.model_validate(fields | {"calibrated_case": str(calibrated)})
         self._ladder_pictures(table, outcome)
         write_text_atomic(
             self.folder.output("report.md"),
@@ -91,8 +93,8 @@ class CalibrationOutputs:
         answer = [r for r in self.evaluator.journal.runs() if r.point == point.key()]
         case = self.friction.case_at(point)
         write_material_card(self.folder.path, case, summary, answer, str(calibrated))
-        # the summary is typed: what is written is what `demcal report` will accept
-        return self.folder.write_summary(CalibrationSummary.model_validate(summary))
+        self.folder.write_summary(summary)
+        return summary
 
     def _calibrated_case(self, point: Point, outcome: Outcome) -> Path:
         """calibrated.yaml: what differs from the reference scene, as a case file holds it,

@@ -1,6 +1,7 @@
-"""What a calibration measures: friction pairs (`Point`), β over seeds at a pair
-(`Stats`), the rungs of the ladder in the order they were measured and how it ended.
-Plain data shared by the ladder (`demcal.calibrate.ladder`), its evaluator and its reports."""
+"""What a calibration measures: friction pairs (`demcal.calibrate.point.Point`), β
+over seeds at a pair (`Stats`), the rungs of the ladder in the order they were
+measured and how it ended. Plain data shared by the ladder (`demcal.calibrate.ladder`),
+its evaluator and its reports."""
 
 from __future__ import annotations
 
@@ -9,27 +10,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
+from demcal.calibrate.point import Point
 from demcal.measure.uncertainty import BetaError, beta_error
-
-
-def _round(value: float) -> float:
-    """Six significant digits, so that a replayed point is the same deck to the letter."""
-    return float(f"{value:.6g}")
-
-
-@dataclass(frozen=True)
-class Point:
-    """A particle–particle friction pair (μr in the case's own convention)."""
-
-    mu_s: float
-    mu_r: float
-
-    @classmethod
-    def of(cls, mu_s: float, mu_r: float) -> Point:
-        return cls(_round(mu_s), _round(mu_r))
-
-    def key(self) -> str:
-        return f"{self.mu_s:.6g}/{self.mu_r:.6g}"
 
 
 @dataclass(frozen=True)

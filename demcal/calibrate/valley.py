@@ -20,7 +20,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel
 
-from demcal.calibrate.rungs import Point
+from demcal.calibrate.point import Point, group_by_point
 from demcal.measure.uncertainty import seed_scatter
 
 VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
@@ -67,10 +67,8 @@ class Surrogate:
         scatter_deg: float,
     ) -> None:
         self.mu_s_bounds, self.mu_r_bounds = mu_s_bounds, mu_r_bounds
-        by_pair: dict[tuple[float, float], list[float]] = {}
-        for sample in samples:
-            by_pair.setdefault((sample.mu_s, sample.mu_r), []).append(sample.beta)
-        pairs = np.array(list(by_pair))
+        by_pair = _betas_by_point(samples)
+        pairs = np.array([(p.mu_s, p.mu_r) for p in by_pair])
         x = self._scaled(pairs[:, 0], pairs[:, 1])
         y = np.array([np.mean(b) for b in by_pair.values()])
         n = np.array([len(b) for b in by_pair.values()], dtype=float)
@@ -148,7 +146,7 @@ def guess_start(
     """Where the ladder should start for ``target`` when the cache already knows the
     material: the valley point nearest the case's own μs, if the samples bracket the
     target (no extrapolation) and the surrogate is sure there; else None."""
-    if len({(s.mu_s, s.mu_r) for s in samples}) < MIN_SAMPLES:
+    if len({Point.of(s.mu_s, s.mu_r) for s in samples}) < MIN_SAMPLES:
         return None
     if not min(s.beta for s in samples) < target < max(s.beta for s in samples):
         return None
@@ -173,10 +171,10 @@ def crossing(
     there (predicted sd ≤ GUESS_MAX_SD_DEG); None with fewer than MIN_SAMPLES pairs,
     without a crossing, where it is unsure, or when the target lies more than two seed
     sd beyond every run's β (no proposal rests on an extrapolated plane)."""
-    pairs = {(s.mu_s, s.mu_r) for s in samples}
-    if len(pairs) < MIN_SAMPLES or (len({p[0] for p in pairs}) < 2 and a.mu_s != b.mu_s):
+    pairs = {Point.of(s.mu_s, s.mu_r) for s in samples}
+    if len(pairs) < MIN_SAMPLES or (len({p.mu_s for p in pairs}) < 2 and a.mu_s != b.mu_s):
         return None  # a surface along μs needs more than one μs
-    if len({p[1] for p in pairs}) < 2 and a.mu_r != b.mu_r:
+    if len({p.mu_r for p in pairs}) < 2 and a.mu_r != b.mu_r:
         return None
     betas = [s.beta for s in samples]
     scatter = seed_scatter(_by_pair(samples))
@@ -197,8 +195,10 @@ def crossing(
     return found
 
 
+def _betas_by_point(samples: list[Sample]) -> dict[Point, list[float]]:
+    return group_by_point(samples, lambda s: Point.of(s.mu_s, s.mu_r), lambda s: s.beta)
+
+
 def _by_pair(samples: list[Sample]) -> list[tuple[float, ...]]:
-    groups: dict[tuple[float, float], list[float]] = {}
-    for s in samples:
-        groups.setdefault((s.mu_s, s.mu_r), []).append(s.beta)
-    return [tuple(g) for g in groups.values()]
+    """Each pair's β over its runs, for the seed scatter."""
+    return [tuple(betas) for betas in _betas_by_point(samples).values()]

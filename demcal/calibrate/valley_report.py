@@ -255,17 +255,18 @@ def material_samples(
     the run cache, as surrogate samples."""
     ok = [r for r in own if r.ok and r.beta is not None]
     seen = {r.run_dir for r in ok if r.run_dir}
+    # the journal's pairs, quantised as the ladder made them (Point.of)
     samples = [Sample(r.mu_s, r.mu_r, float(r.beta)) for r in ok if r.beta is not None]
     return samples + cache_samples(friction, [r for r in runs if r.run_dir not in seen])
 
 
 def _spans_the_plane(samples: list[Sample]) -> bool:
     """Enough distinct pairs, and more than one value of each friction, for a surface."""
-    pairs = {(s.mu_s, s.mu_r) for s in samples}
+    pairs = {Point.of(s.mu_s, s.mu_r) for s in samples}
     return (
         len(pairs) >= MIN_SAMPLES
-        and len({p[0] for p in pairs}) > 1
-        and len({p[1] for p in pairs}) > 1
+        and len({p.mu_s for p in pairs}) > 1
+        and len({p.mu_r for p in pairs}) > 1
     )
 
 

@@ -9,6 +9,7 @@ from typing import Annotated
 
 import typer
 
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.cli.common import (
     CasePath,
     ExecutorOption,
@@ -105,25 +106,25 @@ def calibrate_command(
     _print_summary(summary, as_json)
 
 
-def _print_summary(summary: dict, as_json: bool) -> None:
+def _print_summary(summary: CalibrationSummary, as_json: bool) -> None:
     """The answer on stdout (JSON, or four lines); exit code 1 unless it converged."""
     if as_json:
-        sys.stdout.write(json.dumps(summary, indent=2) + "\n")
+        sys.stdout.write(json.dumps(summary.stored(), indent=2) + "\n")
     else:
-        out.print(f"[bold]{summary['status']}[/]: {summary['message']}")
+        out.print(f"[bold]{summary.status}[/]: {summary.message}")
         out.print(
-            f"  μs_pp {summary['mu_s_pp']:g}  μr_pp {summary['mu_r_pp']:g}  "
-            f"μs_pw {summary['mu_s_pw']:g}  μr_pw {summary['mu_r_pw']:g}"
-            f"  ({summary['rolling_friction_convention']})"
+            f"  μs_pp {summary.mu_s_pp:g}  μr_pp {summary.mu_r_pp:g}  "
+            f"μs_pw {summary.mu_s_pw:g}  μr_pw {summary.mu_r_pw:g}"
+            f"  ({summary.rolling_friction_convention})"
         )
         out.print(
-            f"  runs {summary['runs']} · wall time {summary['wall_time_s']:.0f} s · "
-            f"case {summary['calibrated_case']}",
+            f"  runs {summary.runs} · wall time {summary.wall_time_s:.0f} s · "
+            f"case {summary.calibrated_case}",
             markup=False,
         )
-        for warning in summary["warnings"]:
+        for warning in summary.warnings:
             out.print(f"  warning: {warning}", markup=False)
-    if summary["status"] != "converged":
+    if summary.status != "converged":
         raise typer.Exit(1)
 
 

@@ -25,6 +25,7 @@ from typing import Any
 
 from demcal.calibrate.calibration import CalibrationRequest, calibrate, default_out_dir
 from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.case import Case, load_case
 from demcal.core.atomic import write_text_atomic
 from demcal.run.executor import RunFunction, make_executor
@@ -234,13 +235,13 @@ def validate(
 
 
 def _write_docs(
-    request: ValidationRequest, inputs: ReportInputs, calibration: dict[str, Any] | None
+    request: ValidationRequest, inputs: ReportInputs, calibration: CalibrationSummary | None
 ) -> Path:
     """docs/validation.md, its figure and the calibration's valley picture."""
     request.docs.mkdir(parents=True, exist_ok=True)
     plot_validation(inputs, request.docs / "validation.png")
     if calibration is not None:
-        valley = CalibrationDir(Path(calibration["directory"])).output("valley.png")
+        valley = CalibrationDir(Path(calibration.directory)).output("valley.png")
         if valley.exists():
             shutil.copyfile(valley, request.docs / "valley_thesis_spheres_28.9deg.png")
     path = request.docs / "validation.md"
@@ -248,7 +249,7 @@ def _write_docs(
     return path
 
 
-def _calibrate_thesis(request: ValidationRequest) -> dict[str, Any]:
+def _calibrate_thesis(request: ValidationRequest) -> CalibrationSummary:
     """`demcal calibrate thesis_spheres --target 28.9` through the same run cache."""
     case = load_case("thesis_spheres")
     out = request.calibration_dir or default_out_dir(case.name, THESIS_BETA_DEG)

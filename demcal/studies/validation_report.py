@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
+from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
 from demcal.studies.published import (
@@ -27,7 +27,7 @@ class ReportInputs:
     forma: dict[str, Measured]  # case name: chord
     magnitudes: list[Magnitude]
     chains: dict[str, tuple[list[Link], float, str]]  # name: links, residual, its note
-    calibration: dict[str, Any] | None
+    calibration: CalibrationSummary | None
     seeds: int
     forma_seeds: int
     n_runs: int
@@ -235,7 +235,7 @@ def _chain_lines(found: tuple[list[Link], float, str], published: float, title: 
     return lines
 
 
-def _calibration_lines(summary: dict[str, Any] | None) -> list[str]:
+def _calibration_lines(summary: CalibrationSummary | None) -> list[str]:
 
     lines = ["", f"## The thesis in LIGGGHTS terms: calibrated to {THESIS_BETA_DEG:g}° (chord)", ""]
     if summary is None:
@@ -243,13 +243,13 @@ def _calibration_lines(summary: dict[str, Any] | None) -> list[str]:
     return [
         *lines,
         f"`demcal calibrate thesis_spheres --target {THESIS_BETA_DEG:g}` "
-        f"({summary['directory']}): {summary['status']}, {summary['message']}",
+        f"({summary.directory}): {summary.status}, {summary.message}",
         "",
         "| μs_pp | μr_pp | μs_pw | μr_pw | β chord (°) | ± SE | n | runs |",
         "|---|---|---|---|---|---|---|---|",
-        f"| {summary['mu_s_pp']:g} | {summary['mu_r_pp']:g} | {summary['mu_s_pw']:g} | "
-        f"{summary['mu_r_pw']:g} | {cell(summary.get('beta'))} | "
-        f"{cell(summary.get('beta_stderr'))} | {summary.get('n_seeds')} | {summary['runs']} |",
+        f"| {summary.mu_s_pp:g} | {summary.mu_r_pp:g} | {summary.mu_s_pw:g} | "
+        f"{summary.mu_r_pw:g} | {cell(summary.beta)} | "
+        f"{cell(summary.beta_stderr)} | {summary.n_seeds} | {summary.runs} |",
         "",
         "Rolling friction in the case's convention (EDEM RVD = LIGGGHTS coefficients). One "
         "angle fixes a line, not a pair: the valley the calibration traced (its "
@@ -260,9 +260,9 @@ def _calibration_lines(summary: dict[str, Any] | None) -> list[str]:
         "| μs_pp | μr_pp | check | β measured (°) | n |",
         "|---|---|---|---|---|",
         *(
-            f"| {v['mu_s_pp']:.4g} | {v['mu_r_pp']:.4g} | {v['check']} | "
-            f"{cell(v['measured_beta_deg'])} | {v['seeds']} |"
-            for v in summary.get("valley") or []
-            if v["role"] == "valley"
+            f"| {v.mu_s_pp:.4g} | {v.mu_r_pp:.4g} | {v.check} | "
+            f"{cell(v.measured_beta_deg)} | {v.seeds} |"
+            for v in summary.valley
+            if v.role == "valley"
         ),
     ]
