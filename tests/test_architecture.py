@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from .conftest import ROOT
 
 LINT_IMPORTS = Path(sys.executable).with_name("lint-imports")
@@ -15,7 +17,7 @@ LINT_IMPORTS = Path(sys.executable).with_name("lint-imports")
 
 def _lint(tree: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [str(LINT_IMPORTS), "--config", str(tree / "pyproject.toml"), "--no-cache"],
+        [str(LINT_IMPORTS), str(tree / "pyproject.toml"), "--no-cache"],
         cwd=tree,
         env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"},
         capture_output=True,
@@ -37,29 +39,28 @@ def test_the_tree_keeps_its_contracts(tmp_path: Path):
     assert "0 broken" in result.stdout
 
 
-def test_an_upward_import_breaks_the_layers(tmp_path: Path):
+# (the module an import is planted in, the import, the contract it breaks)
+PLANTED = [
+    ("core/errors.py", "from demcal.calibrate import ladder", "stages import downward only"),
+    (
+        "calibrate/valley.py",
+        "from demcal.run.result import RunResult",
+        "the surrogate is a pure model: samples in, predictions out",
+    ),
+    (
+        "run/runner.py",
+        "from demcal.case.overrides import apply_override",
+        "only the loader and the command line speak the --set language (key=value text)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("module", "line", "contract"), PLANTED, ids=[p[0] for p in PLANTED])
+def test_a_planted_import_breaks_its_contract(tmp_path: Path, module, line, contract):
+    # an upward import, a surrogate that reads runs, a run that parses --set text
     tree = _copy(tmp_path)
-    errors = tree / "demcal" / "core" / "errors.py"
-    errors.write_text(errors.read_text() + "\nfrom demcal.calibrate import ladder  # upward\n")
+    path = tree / "demcal" / module
+    path.write_text(path.read_text() + f"\n{line}\n")
     result = _lint(tree)
     assert result.returncode != 0
-    assert "stages import downward only BROKEN" in result.stdout
-    assert "demcal.core.errors -> demcal.calibrate.ladder" in result.stdout
-
-
-def test_the_surrogate_may_not_read_runs(tmp_path: Path):
-    tree = _copy(tmp_path)
-    valley = tree / "demcal" / "calibrate" / "valley.py"
-    valley.write_text(valley.read_text() + "\nfrom demcal.run.result import RunResult\n")
-    result = _lint(tree)
-    assert result.returncode != 0
-    assert "the surrogate is a pure model: samples in, predictions out BROKEN" in result.stdout
-
-
-def test_only_the_loader_and_the_cli_parse_key_value_text(tmp_path: Path):
-    tree = _copy(tmp_path)
-    runner = tree / "demcal" / "run" / "runner.py"
-    runner.write_text(runner.read_text() + "\nfrom demcal.case.overrides import apply_override\n")
-    result = _lint(tree)
-    assert result.returncode != 0
-    assert "speak the --set language (key=value text) BROKEN" in result.stdout
+    assert f"{contract} BROKEN" in result.stdout

@@ -140,6 +140,17 @@ def write_entry(tmp_path: Path, text: str | None) -> Path:
     return case
 
 
+def assert_one_line(result, name: str, hint: str) -> None:
+    """Exit code 2, one line on stderr that a person can read, naming ``hint``."""
+    assert result.exit_code == 2, (name, result.output)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("demcal: error: ")
+    assert hint in lines[0], lines[0]
+    assert len(lines[0]) < 1000, len(lines[0])
+    assert "Traceback" not in result.output
+
+
 def run_entry(tmp_path: Path, case: Path, extra: list[str]):
     out = tmp_path / "runs"
     return runner.invoke(app, ["run", str(case), "--out", str(out), *extra]), out
@@ -152,12 +163,7 @@ def test_hostile_input_is_refused_in_one_line(tmp_path: Path, name, text, extra,
     case = write_entry(tmp_path, text)
     before = sorted(p.name for p in tmp_path.iterdir())
     result, out = run_entry(tmp_path, case, extra)
-    assert result.exit_code == 2, (name, result.output)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, lines
-    assert lines[0].startswith("demcal: error: ")
-    assert hint in lines[0], lines[0]
-    assert "Traceback" not in result.output
+    assert_one_line(result, name, hint)
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
 
@@ -469,13 +475,7 @@ def test_hostile_input_ii_is_refused_in_one_line(
     argv = setup(tmp_path)
     before = _tree(tmp_path)
     result = runner.invoke(app, argv)
-    assert result.exit_code == 2, (name, result.output)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, lines
-    assert lines[0].startswith("demcal: error: ")
-    assert hint in lines[0], lines[0]
-    assert len(lines[0]) < 1000, len(lines[0])  # one line a person can read
-    assert "Traceback" not in result.output
+    assert_one_line(result, name, hint)
     assert _tree(tmp_path) == before  # nothing written, no lock, no folder
 
 
@@ -503,12 +503,7 @@ def test_hostile_input_iii_is_refused_in_one_line(
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("DASK_SCHEDULER_ADDRESS", raising=False)
     result, before, after = run_iii(tmp_path, setup)
-    assert result.exit_code == 2, (name, result.output)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, lines
-    assert lines[0].startswith("demcal: error: ")
-    assert hint in lines[0], lines[0]
-    assert "Traceback" not in result.output
+    assert_one_line(result, name, hint)
     assert after == before  # nothing written: no lock, no journal, no folder
     assert (tmp_path / VICTIM).read_text() == VICTIM_TEXT
     assert not (tmp_path / "pwned").exists()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import os
 import stat
+from collections.abc import Iterator
 from pathlib import Path
 
 from demcal.core.errors import DemcalError, ReadError
@@ -22,7 +23,7 @@ MAX_CONFIG_BYTES = 100_000
 MAX_DUMP_BYTES = 2_000_000_000
 MAX_TABLE_BYTES = 50_000_000
 MAX_LOG_BYTES = 500_000_000  # LIGGGHTS' screen of a long run, thermo rows and all
-HASH_CHUNK_BYTES = 1 << 20
+CHUNK_BYTES = 1 << 20  # what one read takes
 
 _KINDS = {
     stat.S_ISDIR: "a directory",
@@ -52,11 +53,11 @@ def regular_file(
     return info.st_size
 
 
-def read_bytes(
-    path: str | Path, what: str, max_bytes: int, error: type[DemcalError] = ReadError
-) -> bytes:
-    """The bytes of a regular file (see `regular_file`); never more than ``max_bytes``
-    even if the file grows while it is read."""
+def _chunks(
+    path: str | Path, what: str, max_bytes: int, error: type[DemcalError]
+) -> Iterator[bytes]:
+    """The bytes of a regular file (see `regular_file`) in chunks, never more than
+    ``max_bytes`` in all even if the file grows while it is read."""
     regular_file(path, what, max_bytes, error)
     try:
         # O_NONBLOCK: were a FIFO swapped in after the check, opening it cannot hang
@@ -66,15 +67,24 @@ def read_bytes(
     try:
         if not stat.S_ISREG(os.fstat(fd).st_mode):
             raise error(f"{path}: {what} must be a regular file")
-        with os.fdopen(fd, "rb", closefd=False) as handle:
-            data = handle.read(max_bytes + 1)
+        read = 0
+        while chunk := os.read(fd, CHUNK_BYTES):
+            read += len(chunk)
+            if read > max_bytes:
+                raise error(f"{path}: {what} grew past {max_bytes} bytes while it was read")
+            yield chunk
     except OSError as err:
         raise error(f"{path}: cannot read {what} ({err.strerror})") from None
     finally:
         os.close(fd)
-    if len(data) > max_bytes:
-        raise error(f"{path}: {what} grew past {max_bytes} bytes while it was read")
-    return data
+
+
+def read_bytes(
+    path: str | Path, what: str, max_bytes: int, error: type[DemcalError] = ReadError
+) -> bytes:
+    """The bytes of a regular file (see `regular_file`); never more than ``max_bytes``
+    even if the file grows while it is read."""
+    return b"".join(_chunks(path, what, max_bytes, error))
 
 
 def sha256_of(
@@ -82,25 +92,9 @@ def sha256_of(
 ) -> str:
     """The sha256 of a regular file's bytes (see `regular_file`), read in chunks so that a
     dump of a gigabyte is hashed without being held in memory."""
-    regular_file(path, what, max_bytes, error)
     digest = hashlib.sha256()
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
-    except OSError as err:
-        raise error(f"{path}: cannot read {what} ({err.strerror})") from None
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise error(f"{path}: {what} must be a regular file")
-        read = 0
-        while chunk := os.read(fd, HASH_CHUNK_BYTES):
-            read += len(chunk)
-            if read > max_bytes:
-                raise error(f"{path}: {what} grew past {max_bytes} bytes while it was read")
-            digest.update(chunk)
-    except OSError as err:
-        raise error(f"{path}: cannot read {what} ({err.strerror})") from None
-    finally:
-        os.close(fd)
+    for chunk in _chunks(path, what, max_bytes, error):
+        digest.update(chunk)
     return digest.hexdigest()
 
 
