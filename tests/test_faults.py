@@ -126,10 +126,10 @@ def test_sigint_during_a_calibration_keeps_the_journal_and_resumes(tmp_path: Pat
         capture_output=True,
         text=True,
     )
-    summary = json.loads(resumed.stdout)
-    assert summary.status == "budget_exhausted"
-    assert summary.runs_this_session == 0
-    assert summary.runs == len(records)
+    summary = json.loads(resumed.stdout)  # the --json summary
+    assert summary["status"] == "budget_exhausted"
+    assert summary["runs_this_session"] == 0
+    assert summary["runs"] == len(records)
 
 
 @pytest.mark.parametrize(

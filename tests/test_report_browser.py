@@ -70,7 +70,7 @@ def test_a_run_report_reads_well_in_a_browser(smoke_run, tmp_path: Path):
 
 
 def test_a_calibration_report_reads_well_in_a_browser(smoke_calibration, tmp_path: Path):
-    folder = Path(smoke_calibration["summary"]["directory"])
+    folder = Path(smoke_calibration["summary"].directory)
     page = write_report(folder, tmp_path / "calibration.html")
     assert "The ladder" in page.read_text(encoding="utf-8")
     check_page(page, tmp_path)
