@@ -7,7 +7,7 @@
 # height over half the plate (its eq. 4.3). Rolling friction is EDEM RVD's
 # dimensionless coefficient (torque μ R* F_n, thesis eq. 3.36), which is the cap
 # of LIGGGHTS' epsd2, so 0.05 and 0.1 reach the deck unchanged
-# (../shared/reference/flowbox.md, "Rolling friction: which number reaches
+# (docs/flowbox.md, "Rolling friction: which number reaches
 # LIGGGHTS"). The torque's direction still differs between the models: EDEM RVD
 # acts on each grain's rotation, LIGGGHTS on the relative rotation.
 name: thesis_spheres

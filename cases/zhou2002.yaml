@@ -1,5 +1,5 @@
 # Zhou, Xu, Yu & Zulli (2002)'s base DEM case
-# (../shared/reference/zhou2002_dem_parameters.csv): 2000 spheres of 10 mm, box
+# (tests/data/reference/zhou2002_dem_parameters.csv): 2000 spheres of 10 mm, box
 # 4 d thick, ρ 2500 kg/m³, ν 0.3, e 0.4, μs_pp 0.4 with μs_pw = 1.5 μs_pp, rolling
 # friction as his lengths, μr_pp 0.05 mm with μr_pw = 2 μr_pp (LIGGGHTS 0.02 and
 # 0.02 after ÷ R*).

@@ -6,6 +6,7 @@ from typer.testing import CliRunner
 
 from demcal import __version__
 from demcal.cli import app
+from demcal.run.profile import available_cores
 
 from .conftest import CASES, write
 from .heaps import heap_surface, two_wall_heap
@@ -118,5 +119,28 @@ def test_commands_without_a_case_take_the_reference_case(tmp_path: Path):
                                "--out", str(out), "--runs", str(tmp_path / "runs")])  # fmt: skip
     lines = done.stderr.splitlines()
     assert lines[0].startswith("no case given: the packaged reference case thesis_spheres")
-    assert lines[1].startswith(f"calibrating thesis_spheres to 48.4° in {out}")
+    # a log's progress lines carry a time stamp; the plan line names the cores it uses
+    stamp, plan = lines[1].split("] ", 1)
+    assert stamp.startswith("[") and len(stamp) == len("[HH:MM:SS")
+    assert plan.startswith(f"calibrating thesis_spheres to 48.4° in {out}")
+    assert f"{available_cores()} at a time" in plan  # --jobs defaults to the cores
     assert "demcal calibrate thesis_spheres --target 48.4" in (out / "calibrated.yaml").read_text()
+
+
+def test_init_writes_a_case_to_start_from_and_never_overwrites(tmp_path: Path):
+    from demcal.case import load_case
+
+    path = tmp_path / "mine.yaml"
+    result = runner.invoke(app, ["init", str(path)])
+    assert result.exit_code == 0, result.output
+    case = load_case(path)  # a valid case, commented
+    assert case.name == "my_material" and case.measure.method == "chord"
+    assert "# How a flank angle is read" in path.read_text()
+    path.write_text("name: edited\n")
+    again = runner.invoke(app, ["init", str(path)])
+    assert again.exit_code == 2 and "never overwrites" in again.stderr
+    assert path.read_text() == "name: edited\n"  # the user's file is untouched
+    link = tmp_path / "link.yaml"
+    link.symlink_to(tmp_path / "elsewhere.yaml")  # a dangling link is not followed either
+    assert runner.invoke(app, ["init", str(link)]).exit_code == 2
+    assert not (tmp_path / "elsewhere.yaml").exists()

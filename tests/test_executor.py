@@ -130,3 +130,14 @@ def test_a_calibration_through_dask_replays_the_local_one(smoke_calibration, clu
     assert runs and all(r.cached for r in runs)
     assert {r.mpi_ranks for r in runs} == {1}
     assert summary.runs == 0
+
+
+def test_jobs_default_to_the_cores_over_the_ranks(monkeypatch):
+    from demcal.run import profile
+
+    monkeypatch.setattr(profile, "available_cores", lambda: 8)
+    assert profile.default_jobs(None, 1) == 8
+    assert profile.default_jobs(None, 3) == 2  # two 3-rank runs fit in 8 cores
+    assert profile.default_jobs(None, 16) == 1  # one run, whatever its ranks
+    assert profile.default_jobs(1, 1) == 1  # --jobs 1 still works
+    assert profile.default_jobs(None, 1, "dask") == 1  # a cluster: every worker's thread

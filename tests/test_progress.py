@@ -70,10 +70,48 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
     )  # fmt: skip
     first = said[0][1]
     assert first.startswith("calibrating glass_spheres to 30° in ") and str(tmp_path) in first
-    assert any(line.endswith("started · runs 1/4") for _, line in said)
+    assert any(line.endswith("started · runs 1 of at most 4") for _, line in said)
     times = [t for t, _ in said]
     assert max(b - a for a, b in itertools.pairwise(times)) <= max_gap_s
-    assert any("in flight" in line for _, line in said)  # the heartbeat spoke
+    # the heartbeat spoke of the run in flight (the stand-in tells no stage)
+    assert any("rung 1: seed 1: starting LIGGGHTS · runs 1 of at most 4" in line
+               for _, line in said)  # fmt: skip
+    # after the first run, the time left at its pace
+    assert any("at most" in line and "left (" in line and "s a run)" in line for _, line in said)
+
+
+def test_the_valley_s_checks_are_named_as_such(tmp_path: Path):
+    said: list[str] = []
+    calibrate(
+        CalibrationRequest(load_case(CASES / "smoke.yaml"), 30.0, out_dir=tmp_path / "cal",
+                           runs_dir=tmp_path / "runs", pictures=False),
+        on_progress=said.append,
+        run_point=fake_run,
+    )  # fmt: skip
+    valley = said.index(next(line for line in said if line.startswith("the valley: ")))
+    after = [line for line in said[valley + 1 :] if "seed" in line]
+    assert after and all(line.startswith("valley check: ") for line in after), after
+    assert not any(line.startswith("valley check") for line in said[:valley])
+
+
+@pytest.mark.liggghts
+def test_a_logged_calibration_tells_each_run_in_flight_with_a_timestamp(tmp_path: Path):
+    log = tmp_path / "log.txt"
+    with open(log, "w") as handle:
+        subprocess.run(
+            [sys.executable, "-m", "demcal", "calibrate", str(CASES / "smoke.yaml"),
+             "--target", "40", "--replicates", "1", "--max-runs", "1", "--jobs", "1",
+             "--set", "run.seed=777", "--out", str(tmp_path / "cal"),
+             "--runs", str(tmp_path / "runs")],
+            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=handle, timeout=300,
+        )  # fmt: skip
+    lines = log.read_text().splitlines()
+    assert lines and all(line.startswith("[") and line[9:11] == "] " for line in lines), lines
+    flying = [line for line in lines if "seed 777: " in line and " s simulated" in line]
+    assert flying, lines  # a heartbeat named the run's stage and simulated time
+    assert all("runs 1 of at most 1" in line for line in flying)
+    done = [line for line in lines if "seed 777: " in line and "s a run)" in line]
+    assert done, lines  # the finished run set the pace for the time left
 
 
 def test_a_run_whose_lock_another_demcal_holds_says_whom_it_waits_for(tmp_path: Path):

@@ -86,7 +86,13 @@ def calibrate(
                 f"at most {settings.max_runs} LIGGGHTS runs, {executor.slots} at a time, runs "
                 f"in {request.runs_dir}"
             )
-            progress = LadderProgress(say, settings.max_runs, started)
+            evaluator: Evaluator | None = None
+            progress = LadderProgress(
+                say,
+                lambda: evaluator.max_runs if evaluator is not None else settings.max_runs,
+                executor.slots,
+                started,
+            )
             evaluator = Evaluator(
                 friction,
                 executor,
@@ -105,6 +111,7 @@ def calibrate(
                 f"the valley: pairs predicted to give {request.target:g}°, "
                 f"up to {settings.valley_checks} of them run for real"
             )
+            progress.valley_checks()
             # the runs made since `cache` was read are this calibration's, in its journal
             found = run_valley(friction, outcome, cache, evaluator, request.target, shared)
             written = CalibrationOutputs(folder, friction, request, evaluator, started)

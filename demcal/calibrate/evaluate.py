@@ -22,6 +22,7 @@ from demcal.case.model import MAX_MPI_RANKS
 from demcal.case.sections import MAX_SEED
 from demcal.core.errors import UsageError
 from demcal.run.executor import Executor
+from demcal.run.launch import RunProgress
 from demcal.run.result import RunResult
 from demcal.scene.grain import (
     liggghts_pp_rolling,
@@ -38,7 +39,8 @@ ZHOU_ROLLING_WALL_RATIO = 2.0
 RunPoint = Callable[[Case], RunResult]
 OnRun = Callable[[Point, RunRecord, int], None]
 OnStart = Callable[[Point, int, int], None]
-OnWait = Callable[[int], None]
+# the runs in flight, each seed with how far it has come (None: no word from it yet)
+OnWait = Callable[[list[tuple[int, RunProgress | None]]], None]
 # While runs are in flight, the evaluator says so at least this often (wall seconds).
 HEARTBEAT_S = 4.0
 
@@ -172,6 +174,7 @@ class Evaluator:
         self.on_run = on_run
         self.on_start = on_start
         self.on_wait = on_wait
+        self.in_flight: dict[int, RunProgress | None] = {}  # seed: its latest progress
         self.known: dict[tuple[str, int], RunRecord] = {
             (r.point, int(r.seed)): r for r in journal.runs()
         }
@@ -205,16 +208,18 @@ class Evaluator:
                     self.executed += 1
                     self.executed_now += 1
                     case = self.friction.case_at(point, seed, ranks)
-                    running[self.executor.submit(case)] = seed
+                    self.in_flight[seed] = None
+                    running[self.executor.submit(case, self._watcher(seed))] = seed
                     if self.on_start is not None:
                         self.on_start(point, seed, self.executed)
                 if not running:
                     continue
                 done, _ = wait(running, timeout=HEARTBEAT_S, return_when=FIRST_COMPLETED)
                 if not done and self.on_wait is not None:
-                    self.on_wait(len(running))
+                    self.on_wait([(s, self.in_flight.get(s)) for s in sorted(running.values())])
                 for future in done:
                     seed = running.pop(future)
+                    self.in_flight.pop(seed, None)
                     record = self._record(point, seed, future.result())
                     self._settle(point, seed, record, outcomes, pending, retried, fresh=True)
         finally:
@@ -240,6 +245,15 @@ class Evaluator:
             wall_s=wall,
             fit_stderrs=tuple(fits),
         )
+
+    def _watcher(self, seed: int) -> Callable[[RunProgress], None]:
+        """What a run in flight tells (its stage, simulated time, grains on the plate)."""
+
+        def watch(state: RunProgress) -> None:
+            if seed in self.in_flight:
+                self.in_flight[seed] = state
+
+        return watch
 
     def _ranks(self, point: Point, seeds: list[int]) -> int:
         """MPI ranks per run: a measurement that needs one new run (a scout, a top-up)

@@ -21,9 +21,10 @@ from demcal.cli.common import (
     case_source,
     cli_case,
     out,
-    say,
+    progress_say,
     user_errors,
 )
+from demcal.run.profile import default_jobs
 
 TargetOption = Annotated[
     str | None,
@@ -59,7 +60,7 @@ def calibrate_command(
     tolerance: ToleranceOption = None,
     replicates: ReplicatesOption = None,
     max_runs: MaxRunsOption = None,
-    jobs: JobsOption = 1,
+    jobs: JobsOption = None,
     out_dir: CalibrationOutOption = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
@@ -75,6 +76,7 @@ def calibrate_command(
     from demcal.calibrate.targets import resolve_targets
     from demcal.run.executor import executor_kind
 
+    say = progress_say()
     with user_errors():
         settings = {
             "calibration.tolerance_deg": tolerance,
@@ -83,6 +85,7 @@ def calibrate_command(
         }
         path = case_source(case_path)
         case = cli_case(path, sets, settings)
+        jobs = default_jobs(jobs, case.mpi_ranks, executor)  # the cores, unless told
         check_inputs(case, out_dir, runs_dir, jobs)  # before a --target-from case runs
         targets, source = resolve_targets(target, target_from, case, runs_dir, jobs, say)
         request = CalibrationRequest(

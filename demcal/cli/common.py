@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import contextlib
 import signal
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from datetime import datetime
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -38,7 +39,10 @@ SetOption = Annotated[
 JsonOption = Annotated[
     bool, typer.Option("--json", metavar="", help="Print JSON on stdout, nothing else.")
 ]
-JobsOption = Annotated[int, typer.Option(help="Runs at once.", min=1)]
+JobsOption = Annotated[
+    int | None,
+    typer.Option(help="Runs at once [default: the cores available / the case's MPI ranks].", min=1),
+]
 RunsOption = Annotated[Path, typer.Option("--runs", help="Folder of run directories.")]
 ExecutorOption = Annotated[
     str,
@@ -67,6 +71,14 @@ def say(line: str) -> None:
         err.file.flush()
     except OSError:
         silence(err.file)
+
+
+def progress_say() -> Callable[[str], None]:
+    """``say`` for a command's progress lines: as they are in a terminal, and with a
+    time stamp when stderr is a log (a pipe, a file, CI)."""
+    if err.is_terminal:
+        return say
+    return lambda line: say(f"[{datetime.now():%H:%M:%S}] {line}")
 
 
 def _interrupt(signum: int, _frame: object) -> None:

@@ -1,4 +1,5 @@
-"""`demcal render`, `export`, `report` and `shapes`: pictures, VTK, HTML, the shapes."""
+"""`demcal render`, `export`, `report`, `shapes`, `cases` and `init`: pictures, VTK,
+HTML, the shapes, the packaged cases and a case file to start from."""
 
 from __future__ import annotations
 
@@ -108,3 +109,17 @@ def cases(as_json: JsonOption = False) -> None:
     for row in rows:
         table.add_row(row["name"], row["about"])
     out.print(table)
+
+
+def init(
+    path: Annotated[
+        Path, typer.Argument(help="The case file to write (.yaml); never overwritten.")
+    ] = Path("my_material.yaml"),
+) -> None:
+    """Write a commented case file for your own material: particle size, density,
+    shape, elastic constants, friction in your source's convention, the reading."""
+    from demcal.case.template import write_case_template
+
+    with user_errors():
+        written = write_case_template(path)
+    out.print(f"{written}: edit it, then `demcal check {written}`", markup=False)

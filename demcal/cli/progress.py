@@ -19,12 +19,7 @@ HEARTBEAT_S = 3.5
 
 
 def _describe(state: RunProgress | None) -> str:
-    if state is None:
-        return "starting LIGGGHTS"
-    if state.note is not None:
-        return state.note
-    plate = f" · {state.on_plate} grains on the plate" if state.on_plate is not None else ""
-    return f"{state.stage} · {state.simulated_s:.2f} s simulated{plate}"
+    return "starting LIGGGHTS" if state is None else state.describe()
 
 
 class PlainLines:

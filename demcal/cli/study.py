@@ -26,6 +26,7 @@ from demcal.cli.common import (
 )
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
+from demcal.run.profile import default_jobs
 
 study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
 OutOption = Annotated[Path | None, typer.Option("--out", help="Study folder (default studies/…).")]
@@ -38,7 +39,7 @@ def sweep_command(
     ],
     case_path: CasePath = None,
     seeds: Annotated[int, typer.Option(help="Seeds per value.", min=1)] = 3,
-    jobs: JobsOption = 1,
+    jobs: JobsOption = None,
     out_dir: OutOption = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
@@ -51,13 +52,14 @@ def sweep_command(
     from demcal.studies.sweep import SweepRequest, run_sweep
 
     with user_errors():
+        case = cli_case(case_path, sets)
         request = SweepRequest(
-            case=cli_case(case_path, sets),
+            case=case,
             vary=tuple((key, tuple(values)) for key, values in map(parse_vary, vary)),
             seeds=seeds,
             out_dir=out_dir,
             runs_dir=runs_dir,
-            jobs=jobs,
+            jobs=default_jobs(jobs, case.mpi_ranks, executor),
             executor=executor_kind(executor),
             scheduler=scheduler,
         )
@@ -101,7 +103,7 @@ def fidelity_command(
             "rest-check and dump intervals, MPI ranks, and scale."
         ),
     ] = None,
-    jobs: JobsOption = 1,
+    jobs: JobsOption = None,
     out_dir: OutOption = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
@@ -115,14 +117,15 @@ def fidelity_command(
 
     with user_errors():
         knobs = {key: (values, values[0]) for key, values in map(parse_vary, knob or [])}
+        case = cli_case(case_path, sets)
         request = FidelityRequest(
-            case=cli_case(case_path, sets),
+            case=case,
             seeds=seeds,
             reference_seeds=reference_seeds,
             knobs=knobs or None,
             out_dir=out_dir,
             runs_dir=runs_dir,
-            jobs=jobs,
+            jobs=default_jobs(jobs, case.mpi_ranks, executor),
             executor=executor_kind(executor),
             scheduler=scheduler,
         )

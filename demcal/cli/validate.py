@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from demcal.cli.common import JobsOption, RunsOption, out, say, user_errors
+from demcal.run.profile import default_jobs
 
 
 def validate_command(
@@ -21,7 +22,7 @@ def validate_command(
     calibration: Annotated[
         bool, typer.Option(help="Calibrate the thesis material to 28.9° (chord).")
     ] = True,
-    jobs: JobsOption = 2,
+    jobs: JobsOption = None,
     runs_dir: RunsOption = Path("runs"),
 ) -> None:
     """demcal against the thesis and Zhou (2002), each in its own reading: the rolling
@@ -35,7 +36,7 @@ def validate_command(
             zhou_csv=zhou,
             docs=docs,
             runs_dir=runs_dir,
-            jobs=jobs,
+            jobs=default_jobs(jobs, 1),
             seeds=seeds,
             forma_seeds=forma_seeds,
             calibrate=calibration,

@@ -23,10 +23,13 @@ from urllib.parse import urlsplit
 from demcal.case import Case
 from demcal.core.errors import SetupError, UsageError
 from demcal.core.text import escaped
+from demcal.run.launch import Progress
 from demcal.run.result import RunResult
 from demcal.run.runner import run_case
 
 RunFunction = Callable[[Case], RunResult]
+# a run that reports its progress as it goes (stage, simulated time, grains on the plate)
+WatchedRun = Callable[[Case, Progress], RunResult]
 ExecutorKind = Literal["local", "dask"]
 # How long to wait for a Dask scheduler to answer before saying it is not there.
 DASK_CONNECT_TIMEOUT_S = 20.0
@@ -42,8 +45,9 @@ class Executor(ABC):
         return ranks
 
     @abstractmethod
-    def submit(self, case: Case) -> Future[RunResult]:
-        """Start one run; the future holds its RunResult."""
+    def submit(self, case: Case, on_progress: Progress | None = None) -> Future[RunResult]:
+        """Start one run; the future holds its RunResult. ``on_progress`` hears how far
+        it has come where the executor can tell (a local run; not a Dask worker's)."""
 
     @abstractmethod
     def close(self) -> None:
@@ -59,8 +63,8 @@ class Executor(ABC):
 class LocalExecutor(Executor):
     """``jobs`` runs at once on this machine, through ``run`` (normally run_case)."""
 
-    def __init__(self, run: RunFunction, jobs: int = 1) -> None:
-        self.run = run
+    def __init__(self, run: RunFunction, jobs: int = 1, watched: WatchedRun | None = None) -> None:
+        self.run, self.watched = run, watched
         self.slots = max(1, jobs)
         self._pool = ThreadPoolExecutor(max_workers=self.slots, thread_name_prefix="demcal-run")
 
@@ -68,7 +72,9 @@ class LocalExecutor(Executor):
         # every slot's cores: a single-seed scout then uses the machine, not half of it
         return ranks * self.slots
 
-    def submit(self, case: Case) -> Future[RunResult]:
+    def submit(self, case: Case, on_progress: Progress | None = None) -> Future[RunResult]:
+        if on_progress is not None and self.watched is not None:
+            return self._pool.submit(self.watched, case, on_progress)
         return self._pool.submit(self.run, case)
 
     def close(self) -> None:
@@ -104,7 +110,8 @@ class DaskExecutor(Executor):
             raise SetupError(f"--scheduler {scheduler}: the scheduler has no workers")
         self.slots = max(1, jobs or threads)
 
-    def submit(self, case: Case) -> Future[RunResult]:
+    def submit(self, case: Case, on_progress: Progress | None = None) -> Future[RunResult]:
+        # a worker's progress does not reach here: only its result
         # pure=False: two submissions of one case are two tasks (the run cache, not
         # Dask's, decides what is re-simulated).
         remote = self.client.submit(run_on_worker, case, self.runs_dir, pure=False)
@@ -200,7 +207,13 @@ def make_executor(
     if kind == "local":
         if scheduler is not None:
             raise UsageError("--scheduler is for --executor dask")
-        return LocalExecutor(run or (lambda case: run_case(case, runs_dir)), jobs)
+        if run is not None:
+            return LocalExecutor(run, jobs)
+        return LocalExecutor(
+            lambda case: run_case(case, runs_dir),
+            jobs,
+            watched=lambda case, on_progress: run_case(case, runs_dir, on_progress=on_progress),
+        )
     address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")  # kind is dask
     if not address:
         raise UsageError(

@@ -34,6 +34,13 @@ class RunProgress:
     elapsed_s: float  # wall time since LIGGGHTS started
     note: str | None = None  # what a waiting run waits for (another demcal's lock)
 
+    def describe(self) -> str:
+        """As `demcal run` shows it: stage, simulated time, grains on the plate."""
+        if self.note is not None:
+            return self.note
+        plate = f" · {self.on_plate} grains on the plate" if self.on_plate is not None else ""
+        return f"{self.stage} · {self.simulated_s:.2f} s simulated{plate}"
+
 
 Progress = Callable[[RunProgress], None]
 

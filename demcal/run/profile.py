@@ -99,10 +99,29 @@ def load_profile() -> Profile:
     return Profile(**values)
 
 
+def available_cores() -> int:
+    """The cores this process may run on (its affinity, not the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def default_jobs(jobs: int | None, mpi_ranks: int, executor: str = "local") -> int:
+    """``--jobs`` as given, or by default the runs this machine's cores hold at once
+    (cores over the case's MPI ranks; a Dask executor's default is every worker's
+    thread, which 1 asks for)."""
+    if jobs is not None:
+        return jobs
+    if executor != "local":
+        return 1
+    return max(1, available_cores() // mpi_ranks)
+
+
 def check_cores(ranks: int, oversubscribe: bool, what: str) -> None:
     """Refuse more MPI ranks in flight (``what``: how they add up) than this machine has
     cores, unless ``--oversubscribe`` insists (UsageError)."""
-    cores = os.cpu_count() or 1
+    cores = available_cores()
     if ranks > cores and not oversubscribe:
         raise UsageError(
             f"{what} = {ranks} MPI ranks exceeds the {cores} cores of this machine "

@@ -1,0 +1,35 @@
+"""`demcal init`: a commented case file to start your own material from
+(``templates/case_template.yaml``, shipped with demcal); never over an existing file."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from demcal.core.errors import UsageError
+from demcal.core.inputs import MAX_CASE_BYTES, read_text
+from demcal.core.output_paths import output_file
+from demcal.core.paths import package_data_dir
+
+TEMPLATE_NAME = "case_template.yaml"
+
+
+def case_template() -> str:
+    """The commented case template's text."""
+    return read_text(package_data_dir("templates") / TEMPLATE_NAME, "case template", MAX_CASE_BYTES)
+
+
+def write_case_template(path: str | Path) -> Path:
+    """Write the template to ``path`` (a new .yaml file); UsageError if anything stands
+    there already (a file, a link, a folder): a case of yours is never overwritten."""
+    path = output_file(path, (".yaml", ".yml"))
+    if os.path.lexists(path):
+        raise UsageError(f"{path}: exists; demcal init never overwrites a file (give a new name)")
+    try:
+        # O_EXCL: created here or not at all, even if another file appeared meanwhile
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+    except FileExistsError:
+        raise UsageError(f"{path}: exists; demcal init never overwrites a file") from None
+    with os.fdopen(fd, "w", encoding="utf-8") as handle:
+        handle.write(case_template())
+    return path
