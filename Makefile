@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs browser venv test test-fast lint bench bench-executors bench-stability bench-shapes validate clean
+.PHONY: setup liggghts render-libs browser venv test test-fast lint docs examples bench bench-executors bench-stability bench-shapes validate clean
 
 setup: liggghts render-libs browser venv
 
@@ -44,7 +44,7 @@ venv:
 # Tests run in parallel (pytest-xdist), one worker per core; `make test-fast` leaves out
 # every test that runs LIGGGHTS (marker `liggghts`) and takes well under a minute.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
-test: lint
+test: lint docs
 	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup --durations=10
 
 test-fast: lint
@@ -56,6 +56,10 @@ lint:
 	$(VENV)/bin/ruff format --check demcal tests benchmarks
 	$(VENV)/bin/lint-imports
 
+# the documentation site (mkdocs-material) into build/site; --strict: a broken link fails
+docs:
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+
 # a plain hand-written deck of the reference scene beside demcal's careful and default
 # runs, each on 2 MPI ranks from an empty cache (about 10 min on 2 cores)
 bench:
@@ -66,6 +70,16 @@ bench:
 validate:
 	$(VENV)/bin/demcal study validate --jobs 2 --docs docs \
 		--zhou tests/data/reference/zhou2002_dem_parameters.csv
+
+# docs/examples/: a smoke calibration's summary, material card and HTML report, made by
+# the current code (tests/test_examples.py fails when they no longer match it); 2 min
+EXAMPLES := build/examples
+examples:
+	rm -rf $(EXAMPLES)
+	$(VENV)/bin/demcal calibrate smoke --target 16 --out $(EXAMPLES)/cal --runs $(EXAMPLES)/runs || test -f $(EXAMPLES)/cal/calibration.json
+	mkdir -p docs/examples
+	cp $(EXAMPLES)/cal/calibration.json $(EXAMPLES)/cal/material.json $(EXAMPLES)/cal/material.liggghts docs/examples/
+	$(VENV)/bin/demcal report $(EXAMPLES)/cal --out docs/examples/calibration_report.html
 
 bench-executors:
 	$(PY) benchmarks/bench_executors.py
