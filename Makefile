@@ -71,8 +71,9 @@ validate:
 	$(VENV)/bin/demcal study validate --jobs 2 --docs docs \
 		--zhou tests/data/reference/zhou2002_dem_parameters.csv
 
-# docs/examples/: a smoke calibration's summary, material card and HTML report, made by
-# the current code (tests/test_examples.py fails when they no longer match it); 2 min
+# docs/examples/: a smoke calibration's summary, material card and HTML report, and the
+# reference heap picture of the README, made by the current code (tests/test_examples.py
+# fails when the examples no longer match it); about 3 min on 2 cores
 EXAMPLES := build/examples
 examples:
 	rm -rf $(EXAMPLES)
@@ -80,6 +81,9 @@ examples:
 	mkdir -p docs/examples
 	cp $(EXAMPLES)/cal/calibration.json $(EXAMPLES)/cal/material.json $(EXAMPLES)/cal/material.liggghts docs/examples/
 	$(VENV)/bin/demcal report $(EXAMPLES)/cal --out docs/examples/calibration_report.html
+	$(VENV)/bin/demcal run thesis_spheres --np 2 --out $(EXAMPLES)/runs --json > $(EXAMPLES)/reference.json
+	$(PY) -c "import json, shutil; r = json.load(open('$(EXAMPLES)/reference.json')); \
+		shutil.copy(r['run_dir'] + '/heap.png', 'docs/heap_thesis_spheres.png')"
 
 bench-executors:
 	$(PY) benchmarks/bench_executors.py
