@@ -34,6 +34,8 @@ MAX_DEPTH = 8  # the deepest entry (valley → points → point) is three
 
 Friction = Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)]
 Angle = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+# a measured angle: a flank that leans the other way reads below zero
+MeasuredAngle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
 Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]
 Seconds = Annotated[float, Field(ge=0.0, le=1e9, allow_inf_nan=False)]
 Seed = Annotated[int, Field(ge=0, le=100_000_000)]
@@ -63,7 +65,7 @@ class RunRecord(_Line):
     mu_r: Friction
     seed: Seed
     status: Annotated[str, Field(pattern=r"^[a-z_]{1,32}$")]
-    beta: Angle | None
+    beta: MeasuredAngle | None
     beta_fit_stderr: Degrees | None
     message: Text | None
     wall_time_s: Seconds | None

@@ -14,6 +14,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 Friction = Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)]
 Angle = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+# a measured angle: a flank that leans the other way reads below zero
+MeasuredAngle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
 Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]
 Count = Annotated[int, Field(ge=0, le=10_000_000)]
 Text = Annotated[str, Field(max_length=20_000)]
@@ -35,7 +37,7 @@ class ValleyRecord(_Strict):
     mu_r_pp_high: Friction | None
     role: Literal["answer", "valley"]
     check: Literal["confirmed", "refuted", "no angle", "not run"]
-    measured_beta_deg: Angle | None = None
+    measured_beta_deg: MeasuredAngle | None = None
     measured_stderr_deg: Degrees | None = None
     seeds: Count = 0
 
@@ -50,7 +52,7 @@ class CalibrationSummary(_Strict):
     target: Angle
     target_source: Text
     tolerance_deg: Degrees | None
-    beta: Angle | None
+    beta: MeasuredAngle | None
     beta_stderr: Degrees | None
     beta_fit_error: Degrees | None
     beta_error: Degrees | None

@@ -13,7 +13,8 @@ from demcal.core.errors import ReadError
 from demcal.core.json_files import read_json_object, validation_refusal
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
-Degrees = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+# a measured angle (°): a flank that leans the other way reads below zero
+MeasuredAngle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
 Seconds = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 Text = Annotated[str, Field(max_length=20_000)]
 Scalar = str | int | float | bool | None
@@ -30,7 +31,7 @@ class StudyReference(_Strict):
     model_config = ConfigDict(frozen=True, extra="allow", strict=True, allow_inf_nan=False)
 
     n_seeds: Annotated[int, Field(ge=0)]
-    beta_mean: Degrees
+    beta_mean: MeasuredAngle
     beta_stderr: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
     beta_sd: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
     wall_time_s: Seconds
@@ -43,7 +44,7 @@ class StudyRun(_Strict):
     value: Scalar | Annotated[list[Scalar], Field(max_length=1000)]
     seed: Annotated[int, Field(ge=0)]
     status: Annotated[str, Field(pattern=r"^[a-z_]{1,32}$")]
-    beta: Degrees | None
+    beta: MeasuredAngle | None
     wall_time_s: Seconds | None
     cached: bool
     run_dir: Text | None
