@@ -330,8 +330,8 @@ def study_report(folder: Path, where: _Relative) -> Report:
         ref = meta.reference
         table.text(
             f"Reference (most careful setting, {ref.n_seeds} seeds): β = "
-            f"{ref.beta_mean:.2f} ± {ref.beta_stderr:.2f}° (seed scatter sd "
-            f"{ref.beta_sd:.2f}°), {ref.wall_time_s:.0f} s a run."
+            f"{cell(ref.beta_mean)} ± {cell(ref.beta_stderr)}° (seed scatter sd "
+            f"{cell(ref.beta_sd)}°), {cell(ref.wall_time_s, '.0f')} s a run."
         )
     if meta and meta.conclusion:
         table.text(meta.conclusion)

@@ -30,11 +30,12 @@ class StudyReference(_Strict):
 
     model_config = ConfigDict(frozen=True, extra="allow", strict=True, allow_inf_nan=False)
 
+    # None where the reference had no ok run (its mean was NaN, written as null)
     n_seeds: Annotated[int, Field(ge=0)]
-    beta_mean: MeasuredAngle
-    beta_stderr: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-    beta_sd: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-    wall_time_s: Seconds
+    beta_mean: MeasuredAngle | None
+    beta_stderr: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] | None
+    beta_sd: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] | None
+    wall_time_s: Seconds | None
 
 
 class StudyRun(_Strict):
