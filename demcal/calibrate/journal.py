@@ -26,28 +26,26 @@ from demcal.core.errors import ReadError, SetupError
 from demcal.core.inputs import read_text
 from demcal.core.json_files import json_depth, validation_refusal
 from demcal.core.owned_files import open_owned, refuse_planted
+from demcal.core.record_fields import (
+    Angle,
+    Degrees,
+    Friction,
+    MeasuredAngle,
+    Seconds,
+    StrictRecord,
+    Text,
+)
 
 # A journal line is a few hundred bytes; a million of them is no calibration's.
 MAX_JOURNAL_BYTES = 500_000_000
 MAX_LINE_BYTES = 1_000_000  # a valley line of a few hundred points is ~50 kB
 MAX_DEPTH = 8  # the deepest entry (valley → points → point) is three
 
-Friction = Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)]
-Angle = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
-# a measured angle: a flank that leans the other way reads below zero
-MeasuredAngle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
-Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]
-Seconds = Annotated[float, Field(ge=0.0, le=1e9, allow_inf_nan=False)]
 Seed = Annotated[int, Field(ge=0, le=100_000_000)]
 PointKey = Annotated[str, Field(pattern=r"^[0-9.e+-]{1,24}/[0-9.e+-]{1,24}$")]
-Text = Annotated[str, Field(max_length=20_000)]
 
 
-class _Line(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
-
-
-class JournalHeader(_Line):
+class JournalHeader(StrictRecord):
     """What the journal belongs to: the case (its hash, without the calibration's
     settings) and the target."""
 
@@ -56,7 +54,7 @@ class JournalHeader(_Line):
     target: Angle
 
 
-class RunRecord(_Line):
+class RunRecord(StrictRecord):
     """One finished run of a calibration, as its journal line holds it."""
 
     kind: Literal["run"] = "run"
@@ -83,7 +81,7 @@ class RunRecord(_Line):
         return 0.0 if self.cached else float(self.wall_time_s or 0.0)
 
 
-class StartEntry(_Line):
+class StartEntry(StrictRecord):
     """Where the ladder started (kept, so that a resumed calibration starts there)."""
 
     kind: Literal["start"] = "start"
@@ -91,10 +89,10 @@ class StartEntry(_Line):
     mu_r: Friction
     source: Literal["case", "surrogate"] = Field(alias="from")
 
-    model_config = ConfigDict(frozen=True, extra="forbid", strict=True, populate_by_name=True)
+    model_config = StrictRecord.model_config | ConfigDict(populate_by_name=True)
 
 
-class ProposalEntry(_Line):
+class ProposalEntry(StrictRecord):
     """The surrogate's proposal between two pairs: the fraction t of the way, or none."""
 
     kind: Literal["proposal"] = "proposal"
@@ -103,7 +101,7 @@ class ProposalEntry(_Line):
     t: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)] | None
 
 
-class ActionEntry(_Line):
+class ActionEntry(StrictRecord):
     """Something the evaluation did about a run (a retry with a new seed)."""
 
     kind: Literal["action"] = "action"
@@ -114,7 +112,7 @@ class ActionEntry(_Line):
     message: Text | None
 
 
-class ValleyPointLine(_Line):
+class ValleyPointLine(StrictRecord):
     """One valley point as the journal keeps it (see `demcal.calibrate.valley.ValleyPoint`)."""
 
     mu_s: Friction
@@ -124,7 +122,7 @@ class ValleyPointLine(_Line):
     mu_r_high: Friction
 
 
-class ValleyEntry(_Line):
+class ValleyEntry(StrictRecord):
     """The valley as first traced (kept, so that a rerun checks the same points)."""
 
     kind: Literal["valley"] = "valley"

@@ -10,22 +10,21 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-Friction = Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)]
-Angle = Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
-# a measured angle: a flank that leans the other way reads below zero
-MeasuredAngle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
-Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]
-Count = Annotated[int, Field(ge=0, le=10_000_000)]
-Text = Annotated[str, Field(max_length=20_000)]
+from demcal.core.record_fields import (
+    Angle,
+    Count,
+    Degrees,
+    Friction,
+    MeasuredAngle,
+    Seconds,
+    StrictRecord,
+    Text,
+)
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
-
-
-class ValleyRecord(_Strict):
+class ValleyRecord(StrictRecord):
     """One row of the valley (see `demcal.calibrate.valley_report.ValleyRow`)."""
 
     mu_s_pp: Friction
@@ -42,7 +41,7 @@ class ValleyRecord(_Strict):
     seeds: Count = 0
 
 
-class CalibrationSummary(_Strict):
+class CalibrationSummary(StrictRecord):
     """The answer of one calibration: its status, β with its error, the four frictions,
     the runs it took and where its outputs are."""
 
@@ -67,12 +66,12 @@ class CalibrationSummary(_Strict):
     valley_runs: Count
     runs_this_session: Count
     rungs: Count
-    wall_time_s: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+    wall_time_s: Seconds
     calibrated_case: Text
     directory: Text
     warnings: Annotated[list[Text], Field(max_length=100)]
     bound: Annotated[str, Field(max_length=200)]
-    valley: Annotated[list[ValleyRecord], Field(max_length=10_000)] = []
+    valley: list[ValleyRecord] = Field(default_factory=list, max_length=10_000)
 
     def stored(self) -> dict[str, Any]:
         """The summary as calibration.json holds it (without its version and checksum)."""

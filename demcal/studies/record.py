@@ -7,28 +7,20 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field, ValidationError
 
 from demcal.core.errors import ReadError
 from demcal.core.json_files import read_json_object, validation_refusal
+from demcal.core.record_fields import MeasuredAngle, Seconds, StrictRecord, Text
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-# a measured angle (°): a flank that leans the other way reads below zero
-MeasuredAngle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
-Seconds = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-Text = Annotated[str, Field(max_length=20_000)]
 Scalar = str | int | float | bool | None
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", strict=True, allow_inf_nan=False)
-
-
-class StudyReference(_Strict):
+class StudyReference(StrictRecord):
     """The fidelity study's most careful setting: the columns the report quotes (the
     point's other columns are kept as they are)."""
 
-    model_config = ConfigDict(frozen=True, extra="allow", strict=True, allow_inf_nan=False)
+    model_config = StrictRecord.model_config | ConfigDict(extra="allow")
 
     # None where the reference had no ok run (its mean was NaN, written as null)
     n_seeds: Annotated[int, Field(ge=0)]
@@ -38,7 +30,7 @@ class StudyReference(_Strict):
     wall_time_s: Seconds | None
 
 
-class StudyRun(_Strict):
+class StudyRun(StrictRecord):
     """One run of a study, as study.json lists it."""
 
     key: Text
@@ -51,7 +43,7 @@ class StudyRun(_Strict):
     run_dir: Text | None
 
 
-class StudyRecord(_Strict):
+class StudyRecord(StrictRecord):
     """study.json: the case, every run and its directory, the fidelity reference."""
 
     kind: Literal["fidelity", "sweep"]
