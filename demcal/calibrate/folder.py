@@ -23,10 +23,10 @@ from pydantic import ValidationError
 from demcal.calibrate.journal import Journal, JournalHeader
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.atomic import write_json_atomic
-from demcal.core.errors import ReadError, SetupError, UsageError
+from demcal.core.errors import ReadError, UsageError
 from demcal.core.json_files import read_json_object, validation_refusal
 from demcal.core.locks import folder_lock
-from demcal.core.owned_files import refuse_link
+from demcal.core.owned_files import create_folder
 
 JOURNAL_NAME = "journal.jsonl"
 SUMMARY_NAME = "calibration.json"
@@ -78,14 +78,8 @@ class CalibrationDir:
         return os.path.lexists(self.journal_path)
 
     def create(self) -> None:
-        """Make the folder (SetupError if it cannot be made, or is a planted link)."""
-        refuse_link(self.path, "calibration folder")
-        try:
-            self.path.mkdir(parents=True, exist_ok=True)
-        except OSError as err:
-            raise SetupError(
-                f"{self.path}: cannot create the calibration directory ({err.strerror})"
-            ) from None
+        """Make the folder (`demcal.core.owned_files.create_folder`)."""
+        create_folder(self.path, "calibration folder")
 
     def lock(self) -> contextlib.AbstractContextManager[None]:
         """The folder's lock: one calibration at a time (another is refused at once)."""

@@ -140,13 +140,16 @@ E = TypeVar("E")
 def run_betas_by_point(records: list[RunRecord]) -> dict[Point, tuple[float, ...]]:
     """β over the seeds of each friction pair of these runs (the ok ones), each run once
     (a seed run again, cached or on other ranks, is the same packing)."""
-    ok = [r for r in records if r.ok and r.beta is not None]
-    by_point = group_by_point(ok, lambda r: Point.of(r.mu_s, r.mu_r), lambda r: r)
+    measured = [(r, r.beta) for r in records if r.ok and r.beta is not None]
+    by_point = group_by_point(
+        measured, lambda m: Point.of(m[0].mu_s, m[0].mu_r), lambda m: (m[0].seed, m[1])
+    )
+    # the first β of each seed, in the order the seeds came
     out = {}
-    for point, runs in by_point.items():
+    for point, seeded in by_point.items():
         first: dict[int, float] = {}
-        for r in runs:
-            first.setdefault(r.seed, float(r.beta or 0.0))
+        for seed, beta in seeded:
+            first.setdefault(seed, beta)
         out[point] = tuple(first.values())
     return out
 

@@ -14,6 +14,7 @@ from demcal.core.atomic import write_text_atomic
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
 from demcal.core.text import escaped
+from demcal.measure.uncertainty import BETA_COLUMNS
 
 LADDER_COLUMNS = [
     "rung",
@@ -24,12 +25,7 @@ LADDER_COLUMNS = [
     "mu_r_pp",
     "mu_s_pw",
     "mu_r_pw",
-    "beta_mean",
-    "beta_stderr",
-    "beta_sd",
-    "beta_fit_error",
-    "beta_error",
-    "n_seeds",
+    *BETA_COLUMNS,
     "failed_runs",
     "wall_time_s",
 ]

@@ -146,7 +146,7 @@ def guess_start(
     """Where the ladder should start for ``target`` when the cache already knows the
     material: the valley point nearest the case's own μs, if the samples bracket the
     target (no extrapolation) and the surrogate is sure there; else None."""
-    if len({Point.of(s.mu_s, s.mu_r) for s in samples}) < MIN_SAMPLES:
+    if len(sample_points(samples)) < MIN_SAMPLES:
         return None
     if not min(s.beta for s in samples) < target < max(s.beta for s in samples):
         return None
@@ -171,7 +171,7 @@ def crossing(
     there (predicted sd ≤ GUESS_MAX_SD_DEG); None with fewer than MIN_SAMPLES pairs,
     without a crossing, where it is unsure, or when the target lies more than two seed
     sd beyond every run's β (no proposal rests on an extrapolated plane)."""
-    pairs = {Point.of(s.mu_s, s.mu_r) for s in samples}
+    pairs = sample_points(samples)
     if len(pairs) < MIN_SAMPLES or (len({p.mu_s for p in pairs}) < 2 and a.mu_s != b.mu_s):
         return None  # a surface along μs needs more than one μs
     if len({p.mu_r for p in pairs}) < 2 and a.mu_r != b.mu_r:
@@ -193,6 +193,11 @@ def crossing(
     if sd[i] > GUESS_MAX_SD_DEG or not 0.0 < found < 1.0:
         return None
     return found
+
+
+def sample_points(samples: list[Sample]) -> set[Point]:
+    """The distinct friction pairs the samples were run at."""
+    return {Point.of(s.mu_s, s.mu_r) for s in samples}
 
 
 def _betas_by_point(samples: list[Sample]) -> dict[Point, list[float]]:

@@ -17,7 +17,14 @@ from demcal.calibrate.cache_samples import cache_samples
 from demcal.calibrate.evaluate import Evaluator, FrictionCase
 from demcal.calibrate.journal import RunRecord, ValleyEntry, ValleyPointLine
 from demcal.calibrate.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
-from demcal.calibrate.valley import MIN_SAMPLES, Sample, Surrogate, ValleyPoint, valley
+from demcal.calibrate.valley import (
+    MIN_SAMPLES,
+    Sample,
+    Surrogate,
+    ValleyPoint,
+    sample_points,
+    valley,
+)
 from demcal.core.figures import pyplot, save_figure
 from demcal.measure.uncertainty import seed_scatter
 from demcal.run.result import RunResult
@@ -262,7 +269,7 @@ def material_samples(
 
 def _spans_the_plane(samples: list[Sample]) -> bool:
     """Enough distinct pairs, and more than one value of each friction, for a surface."""
-    pairs = {Point.of(s.mu_s, s.mu_r) for s in samples}
+    pairs = sample_points(samples)
     return (
         len(pairs) >= MIN_SAMPLES
         and len({p.mu_s for p in pairs}) > 1

@@ -99,3 +99,17 @@ def refuse_link(path: str | Path, what: str) -> None:
     folder itself, not a way into another)."""
     if os.path.islink(path):
         raise _refusal(Path(path), what)
+
+
+def create_folder(path: str | Path, what: str) -> None:
+    """Make the folder ``path`` (and its parents) that demcal will write into:
+    SetupError if a link was planted in its place (a folder of demcal's is never a way
+    into another), or if it cannot be made or written."""
+    path = Path(path)
+    refuse_link(path, what)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SetupError(f"{path}: cannot create the {what} ({err.strerror})") from None
+    if not os.access(path, os.W_OK):
+        raise SetupError(f"{path}: the {what} is not writable")

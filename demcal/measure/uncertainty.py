@@ -16,6 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# The columns every multi-seed β is shown with, in `BetaError.columns` order.
+BETA_COLUMNS = ("beta_mean", "beta_stderr", "beta_sd", "beta_fit_error", "beta_error", "n_seeds")
+
 
 @dataclass(frozen=True)
 class BetaError:
@@ -37,14 +40,8 @@ class BetaError:
     def columns(self, mean_key: str = "beta_mean") -> dict[str, float | int]:
         """The table columns every multi-seed β is shown with (sweeps, ladders, the
         calibration's result): mean, seed standard error, sd, fit error, E, seeds."""
-        return {
-            mean_key: self.mean,
-            "beta_stderr": self.scatter,
-            "beta_sd": self.sd,
-            "beta_fit_error": self.fit,
-            "beta_error": self.combined,
-            "n_seeds": self.n,
-        }
+        values = (self.mean, self.scatter, self.sd, self.fit, self.combined, self.n)
+        return dict(zip((mean_key, *BETA_COLUMNS[1:]), values, strict=True))
 
 
 def beta_error(betas: Sequence[float], fit_stderrs: Sequence[float | None] = ()) -> BetaError:

@@ -24,7 +24,7 @@ from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError, SetupError
 from demcal.core.inputs import MAX_DUMP_BYTES, MAX_TABLE_BYTES, read_text, sha256_of
 from demcal.core.locks import folder_lock
-from demcal.core.owned_files import refuse_link
+from demcal.core.owned_files import create_folder, refuse_link
 from demcal.run.launch import SCREEN_NAME
 from demcal.run.result import RESULT_SCHEMA_VERSION, RunResult, stored_checksum
 from demcal.scene.deck import RenderedRun, render_run
@@ -93,17 +93,8 @@ class RunDir:
         return sorted(self.path.glob(SERIES_DUMPS))
 
     def create(self) -> None:
-        """Make the folder (SetupError if it cannot be made or written, or if a link
-        was planted in its place: a run folder is never a way into another)."""
-        refuse_link(self.path, "run folder")
-        try:
-            self.path.mkdir(parents=True, exist_ok=True)
-        except OSError as err:
-            raise SetupError(
-                f"{self.path.parent}: cannot create the run directory ({err.strerror})"
-            ) from None
-        if not os.access(self.path, os.W_OK):
-            raise SetupError(f"{self.path}: run directory is not writable")
+        """Make the folder (`demcal.core.owned_files.create_folder`)."""
+        create_folder(self.path, "run folder")
 
     def lock(
         self, wait_s: float, on_wait: Callable[[str], None] | None = None

@@ -23,7 +23,7 @@ from demcal.case import Case
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import SetupError
 from demcal.core.output_paths import output_dir
-from demcal.measure.uncertainty import beta_error
+from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
 from demcal.studies.record import StudyRecord
@@ -32,12 +32,7 @@ STUDY_NAME = "study.json"
 SUMMARY_COLUMNS = [
     "key",
     "value",
-    "beta_mean",
-    "beta_stderr",
-    "beta_sd",
-    "beta_fit_error",
-    "beta_error",
-    "n_seeds",
+    *BETA_COLUMNS,
     "n_on_plate_mean",
     "wall_time_s",
     "simulated_time_s",
