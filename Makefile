@@ -80,6 +80,9 @@ examples:
 	$(VENV)/bin/demcal calibrate smoke --target 16 --out $(EXAMPLES)/cal --runs $(EXAMPLES)/runs || test -f $(EXAMPLES)/cal/calibration.json
 	mkdir -p docs/examples
 	cp $(EXAMPLES)/cal/calibration.json $(EXAMPLES)/cal/material.json $(EXAMPLES)/cal/material.liggghts docs/examples/
+	@# the card names its runs' folders as absolute paths: shipped, they are the repository's
+	$(PY) -c "import os, pathlib; p = pathlib.Path('docs/examples/material.json'); \
+		p.write_text(p.read_text().replace(os.getcwd() + '/', ''))"
 	$(VENV)/bin/demcal report $(EXAMPLES)/cal --out docs/examples/calibration_report.html
 	$(VENV)/bin/demcal run thesis_spheres --np 2 --out $(EXAMPLES)/runs --json > $(EXAMPLES)/reference.json
 	$(PY) -c "import json, shutil; r = json.load(open('$(EXAMPLES)/reference.json')); \
