@@ -1,4 +1,5 @@
-# Forma 4 of Santos (2013): 4-sphere clumps inscribed in a 10 mm diameter (see
+# Forma 4 of Santos (2013): 4-sphere clumps inscribed in a 10 mm diameter, the
+# smallest sphere of 2.0 mm radius as the thesis's Rayleigh time implies (see
 # `demcal shapes`), 4000 of them as in the thesis, under the thesis's sphere
 # conditions as it flowed them (Table 4.13: glass, e 0.5 / 0.25, μs 0.4 / 0.6, EDEM
 # RVD rolling friction 0.05 / 0.1, which pass to LIGGGHTS unchanged).

@@ -72,7 +72,7 @@ def test_shipped_cases_load():
         ),
         ({"geometry": {"plate_width_d": 40}}, "geometry", "box_length_d"),
         ({"particles": {"count": 5000}}, "particles.count", "bed_height_d"),
-        ({"material": {"elastic": {"youngs_modulus_pa": 1e6}}}, "material.elastic", "5e+06"),
+        ({"material": {"elastic": {"youngs_modulus_pa": 5e4}}}, "material.elastic", "1e+05"),
         (
             {"material": {"elastic": {"youngs_modulus_pa": 1e8, "shear_modulus_pa": 4e7}}},
             "material.elastic",

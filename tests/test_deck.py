@@ -17,7 +17,8 @@ from .conftest import CASES
 
 GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres.in.flowbox"
 # The careful setting renders, byte for byte, the deck every run had before the faster
-# defaults (pinned at 0d8fb84), so careful runs keep their run keys and cache.
+# defaults (pinned at 0d8fb84), with the settled bed's dump added on 2026-12-20 (the
+# one line every deck gained then; it changes nothing of the trajectory).
 CAREFUL_GOLDEN = CASES.parent / "tests" / "golden" / "glass_spheres_careful.in.flowbox"
 CAREFUL = [f"{key}={value}" for key, value in CAREFUL_SETTING.items()]
 

@@ -87,7 +87,7 @@ CATALOGUE: list[tuple[str, str | None, list[str], str]] = [
         [],
         "not both",
     ),
-    ("Young's modulus below the SI floor", "wall: {youngs_modulus_pa: 1.0e6}\n", [], "5e+06"),
+    ("Young's modulus below demcal's floor", "wall: {youngs_modulus_pa: 5.0e4}\n", [], "1e+05"),
     ("run shorter than its stages", "run: {max_time_s: 2.0}\n", [], "max_time_s"),
     ("reversed band", "measure: {band: [0.9, 0.1]}\n", [], "low < high"),
     ("unknown reading", "measure: {method: eyeball}\n", [], "measure.method"),
@@ -402,7 +402,7 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
      "/sys", None),
     # malformed folders handed to report, render or calibrate
     ("a result whose beta is 'abc'",
-     lambda t: ["report", _fake_run_dir(t, result='{"schema_version": 1, "case": {},'
+     lambda t: ["report", _fake_run_dir(t, result='{"schema_version": 2, "case": {},'
                 ' "beta": "abc"}')], "not a demcal run result", None),
     ("a truncated result", lambda t: ["render", _fake_run_dir(t, result='{"beta": ')],
      "unreadable or truncated", None),

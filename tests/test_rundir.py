@@ -74,7 +74,7 @@ def test_a_result_that_is_no_run_result_is_refused(tmp_path: Path):
     folder.create()
     for text, hint in [
         ("[1, 2]", "not a demcal run result"),
-        ('{"case": {}, "schema_version": 1}', "not a demcal run result"),
+        ('{"case": {}, "schema_version": 2}', "not a demcal run result"),
         ('{"beta": ', "unreadable or truncated"),
     ]:
         folder.result_path.write_text(text)

@@ -83,8 +83,32 @@ def test_forma2_is_exact_and_inscribed():
 def test_envelopes_are_about_10_mm():
     for name in ("forma1", "forma2", "forma3"):
         assert bounding_diameter(list(SHAPES[name].spheres)) <= 0.010 + 1e-12
-    # the documented exception: Forma 4 is 2.4 % wider to keep its surface
-    assert bounding_diameter(list(SHAPES["forma4"].spheres)) == pytest.approx(0.01024, abs=5e-5)
+    # the documented exceptions: Forma 4 is 1.2 % wider, the equal-sphere one 2.4 %
+    assert bounding_diameter(list(SHAPES["forma4"].spheres)) == pytest.approx(0.01012, abs=5e-5)
+    assert bounding_diameter(list(SHAPES["forma4_equal"].spheres)) == pytest.approx(
+        0.01024, abs=5e-5
+    )
+
+
+@pytest.mark.parametrize("name", ["forma4", "forma4_equal"])
+def test_both_forma4_keep_the_thesis_volume_surface_and_sphericity_within_1_percent(name):
+    row = reference()["forma4"]
+    g = SHAPES[name].geometry()
+    assert g.volume_m3 * 1e9 == pytest.approx(float(row["volume_mm3"]), rel=0.01)
+    assert g.surface_m2 * 1e6 == pytest.approx(float(row["surface_mm2"]), rel=0.01)
+    assert g.sphericity == pytest.approx(float(row["sphericity"]), rel=0.01)
+
+
+def test_forma4_has_the_thesis_smallest_sphere_and_its_rayleigh_time():
+    # the thesis's Rayleigh times (Appendix A) scale with the smallest radius: Forma 2
+    # and 3 have 3 mm spheres at 5.59e-5 s, so Forma 4's 3.72e-5 s is a 2.0 mm sphere
+    rows = reference()
+    implied = 3.0e-3 * float(rows["forma4"]["rayleigh_time_s"]) / float(
+        rows["forma2"]["rayleigh_time_s"]
+    )
+    assert SHAPES["forma4"].smallest_radius_m == pytest.approx(2.0e-3, abs=0.1e-3)
+    assert SHAPES["forma4"].smallest_radius_m == pytest.approx(implied, abs=0.1e-3)
+    assert SHAPES["forma4_equal"].smallest_radius_m == pytest.approx(2.556e-3)
 
 
 def test_sphericity_of_a_cube_like_volume():
@@ -96,6 +120,6 @@ def test_shapes_command_json():
     result = CliRunner().invoke(app, ["shapes", "--json"])
     assert result.exit_code == 0
     rows = {row["shape"]: row for row in json.loads(result.stdout)}
-    assert set(rows) == {"forma1", "forma2", "forma3", "forma4"}
+    assert set(rows) == {"forma1", "forma2", "forma3", "forma4", "forma4_equal"}
     assert rows["forma3"]["n_spheres"] == 3
     assert {"volume_mm3", "surface_mm2", "sphericity"} <= set(rows["forma4"])

@@ -17,7 +17,7 @@ from .pictures import BACK_BLUE, FRONT_RED, count_near, picture_stats
 STABILITY = CASES / "stability"
 REFUSED = {
     "bed_too_large.yaml": "particles.count",
-    "youngs_below_floor.yaml": "accepts in SI units",
+    "youngs_below_floor.yaml": r"below demcal's floor of 1e\+05 Pa",
     "restitution_low.yaml": "greater than 0.05",
 }
 FAILS_BEFORE_RUNNING = {"time_step_1_rayleigh.yaml", "time_step_5_rayleigh.yaml"}

@@ -17,6 +17,7 @@ from pydantic import BaseModel, Field, ValidationError, model_validator
 from demcal.case.calibration_settings import Calibration
 from demcal.case.cost import COST_KEYS, MAX_GRAINS, grain_shape, least_heap_grains, run_cost
 from demcal.case.sections import (
+    THESIS_END_TIME_S,
     Elastic,
     Geometry,
     Material,
@@ -66,6 +67,16 @@ class Case(_Strict):
         why = run_cost(self).refusal()
         if why is not None:
             raise ValueError(f"this run would need {why}; lower the cost through {COST_KEYS}")
+        return self
+
+    @model_validator(mode="after")
+    def _thesis_knows_the_shape(self) -> Case:
+        if self.run.protocol == "thesis" and self.particles.shape not in THESIS_END_TIME_S:
+            raise ValueError(
+                f"run.protocol: thesis has an end time for {sorted(THESIS_END_TIME_S)}, not "
+                f"for shape {self.particles.shape}; use run.rest.rule: fixed_time with "
+                "run.max_time_s"
+            )
         return self
 
     @model_validator(mode="after")

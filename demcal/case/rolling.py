@@ -51,6 +51,12 @@ class RollingFriction(_Strict):
     ``epsd3`` (epsd with k_r = ``stiffness`` · k_n μr² R*²). ``viscous_damping`` is
     required for epsd and epsd3 and refused for the others; ``stiffness`` is epsd3's
     only (default 2.25, epsd's value; LIGGGHTS needs ≥ 1 in SI units).
+
+    ``torsion_torque``: LIGGGHTS' rolling models subtract the relative spin about the
+    contact normal (torsion) before applying the torque, unless ``torsionTorque on``
+    (src/rolling_model_epsd2.h); with ``true`` the whole relative rotation is resisted.
+    At the front and back walls the normal is the axis grains roll about going down a
+    flank (docs/flowbox.md, 'Procedure').
     """
 
     convention: Literal["length_m", "liggghts", "edem_rvd", "edem_standard"]
@@ -59,6 +65,7 @@ class RollingFriction(_Strict):
     pw: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
     viscous_damping: ViscousDamping | None = None
     stiffness: Annotated[float, Field(ge=1, le=1000, allow_inf_nan=False)] | None = None
+    torsion_torque: bool = False
 
     @field_validator("convention", mode="before")
     @classmethod

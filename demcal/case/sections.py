@@ -16,9 +16,12 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from demcal.case.rolling import RollingFriction
 from demcal.physics.contact_mechanics import youngs_modulus_from_shear
 
-# LIGGGHTS 3.8 refuses a Young's modulus below 5e6 Pa in SI units (it would make
-# the soft-sphere overlap too large for its neighbour lists).
+# LIGGGHTS 3.8 refuses a Young's modulus below 5e6 Pa in SI units unless the deck says
+# `soft_particles yes` (src/global_properties.cpp); the scene adds it only then
+# (`demcal.scene.contact.Contact.soft`). Below this floor the overlap of a 10 mm grain
+# under its own bed's weight passes a few per cent of its radius: not a DEM solid.
 LIGGGHTS_MIN_YOUNGS_MODULUS_PA = 5.0e6
+MIN_YOUNGS_MODULUS_PA = 1.0e5
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -82,11 +85,11 @@ class Elastic(_Strict):
     def _one_modulus(self) -> Elastic:
         if self.shear_modulus_pa is not None and self.youngs_modulus_pa is not None:
             raise ValueError("give shear_modulus_pa or youngs_modulus_pa, not both")
-        if self.youngs_pa < LIGGGHTS_MIN_YOUNGS_MODULUS_PA:
+        if self.youngs_pa < MIN_YOUNGS_MODULUS_PA:
             raise ValueError(
-                f"Young's modulus {self.youngs_pa:.3g} Pa is below the "
-                f"{LIGGGHTS_MIN_YOUNGS_MODULUS_PA:g}"
-                " Pa that LIGGGHTS 3.8 accepts in SI units"
+                f"Young's modulus {self.youngs_pa:.3g} Pa is below demcal's floor of "
+                f"{MIN_YOUNGS_MODULUS_PA:.0e} Pa (below {LIGGGHTS_MIN_YOUNGS_MODULUS_PA:.0e} Pa "
+                "the deck runs LIGGGHTS with soft_particles yes)"
             )
         return self
 
@@ -104,6 +107,18 @@ class Elastic(_Strict):
         return self.youngs_pa / (2.0 * (1.0 + self.poisson_ratio))
 
 
+# The thesis's simulated end time by shape (Santos 2013, Appendix A), and its settling
+# time with the gates closed (docs/flowbox.md, 'Procedure').
+THESIS_END_TIME_S = {
+    "sphere": 7.0,
+    "forma1": 7.0,
+    "forma2": 5.0,
+    "forma3": 5.0,
+    "forma4": 4.0,
+    "forma4_equal": 4.0,
+}
+THESIS_SETTLE_TIME_S = 1.0
+
 Coordinate = Annotated[float, Field(ge=-1, le=1, allow_inf_nan=False)]
 MAX_CLUMP_SPHERES = 50
 
@@ -120,14 +135,16 @@ class ClumpSphere(_Strict):
 class Particles(_Strict):
     """The grains (thesis Table 4.13: 2000 glass spheres of 10 mm).
 
-    ``shape``: ``sphere``; a library clump ``forma1``–``forma4`` (Santos 2013, see
-    `demcal shapes`), scaled from its 10 mm envelope to ``diameter_m``; or ``custom``
-    with ``clump``, a list of spheres that must lie within ``diameter_m`` / 2 of the
-    clump's origin. ``size_sd_fraction`` is σ/R of a normal size distribution of
-    spheres (the thesis's cohesive runs: 0.05).
+    ``shape``: ``sphere``; a library clump ``forma1``–``forma4`` or ``forma4_equal``
+    (Santos 2013, see `demcal shapes`), scaled from its 10 mm envelope to
+    ``diameter_m``; or ``custom`` with ``clump``, a list of spheres that must lie
+    within ``diameter_m`` / 2 of the clump's origin. ``size_sd_fraction`` is σ/R of a
+    normal size distribution of spheres (the thesis's cohesive runs: 0.05).
     """
 
-    shape: Literal["sphere", "forma1", "forma2", "forma3", "forma4", "custom"] = "sphere"
+    shape: Literal["sphere", "forma1", "forma2", "forma3", "forma4", "forma4_equal", "custom"] = (
+        "sphere"
+    )
     diameter_m: Annotated[float, Field(ge=1e-5, le=1.0, allow_inf_nan=False)] = 0.010
     count: Annotated[int, Field(ge=1)] = 2000
     density_kg_m3: Annotated[float, Field(ge=1.0, le=25_000, allow_inf_nan=False)] = 2500.0
@@ -274,10 +291,16 @@ class Run(_Strict):
     latest; ``fixed_time`` settles for ``settle_time_s``. The defaults were chosen by
     the fidelity studies (docs/fidelity_glass_spheres.md, docs/fidelity_thesis_spheres.md);
     above a static friction of 1, give 0.4 Rayleigh times (`demcal check` warns).
+
+    ``protocol``: ``at_rest`` (the default) runs the heap to rest by ``rest.rule``;
+    ``thesis`` is Santos (2013)'s: settle for 1 s with the gates closed, then stop at
+    the thesis's fixed simulated end time for the shape (Appendix A: 7 s spheres, 5 s
+    Forma 2 and 3, 4 s Forma 4; ``THESIS_END_TIME_S``), at rest or not.
     """
 
     time_step_fraction: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.5
     unsafe_time_step: bool = False
+    protocol: Literal["at_rest", "thesis"] = "at_rest"
     bed: Literal["pack", "rain"] = "rain"
     settle: Literal["still", "fixed_time"] = "still"
     settle_ke_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1.0e-3
@@ -325,11 +348,13 @@ class Measure(_Strict):
 
     ``fit``: least squares over the free-surface points whose height above the plate
     lies in ``band`` (fractions of the heap height), which leaves out the toe shoulder
-    and the flat top. ``chord``: the thesis reading, tan β = crest height / distance
-    from crest to plate edge.
+    and the flat top. ``chord``: tan β = crest height / distance from the crest's edge
+    to the plate's end. ``half_plate``: tan β = crest height / half the plate, the
+    thesis's worked example (its eq. 4.3), which cannot exceed atan(2 bed height /
+    plate width), 38.7° on the reference bed (docs/validation.md, 'Which reading').
     """
 
-    method: Literal["fit", "chord"] = "fit"
+    method: Literal["fit", "chord", "half_plate"] = "fit"
     band: Annotated[
         tuple[
             Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False, strict=True)],

@@ -14,6 +14,7 @@ from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, us
 
 if TYPE_CHECKING:
     from demcal.case import Case
+    from demcal.measure.bed import BedNumbers
     from demcal.run.result import RunResult
 
 
@@ -63,6 +64,16 @@ def run(
         raise typer.Exit(1)
 
 
+def bed_line(bed: BedNumbers) -> str:
+    """The run's other numbers in one line (demcal.measure.bed)."""
+    return (
+        f"retained {bed.retained_fraction:.1%} of the mass · settled bed "
+        f"{bed.bed_bulk_density_kg_m3:.0f} kg/m³, porosity {bed.bed_porosity:.3f} (central "
+        f"region; whole bed {bed.bed_porosity_whole:.3f}) · heap "
+        f"{bed.heap_bulk_density_kg_m3:.0f} kg/m³, porosity {bed.heap_porosity:.3f}"
+    )
+
+
 def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: float) -> None:
     from demcal.cli.show import print_angles
 
@@ -78,6 +89,8 @@ def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: 
             f" · simulated {result.simulated_time_s or 0.0:.2f} s · Δt {result.time_step_s:.3g} s"
             f" ({case.run.time_step_fraction:g} T_R)"
         )
+        if result.bed is not None:
+            out.print(f"  {bed_line(result.bed)}", markup=False)
     if result.cached:
         out.print(
             f"  cached: this call took {call_s:.1f} s; the run took {result.wall_time_s:.1f} s "

@@ -11,6 +11,7 @@ import numpy as np
 
 from demcal.case import Case
 from demcal.core.errors import MeasureError
+from demcal.measure.bed import BedNumbers, Container, Grains, measure_bed
 from demcal.measure.dump import Snapshot, read_final_snapshot
 from demcal.measure.repose import (
     Frame,
@@ -22,9 +23,10 @@ from demcal.measure.repose import (
 )
 from demcal.scene.plan import Scene
 
-# Fit bands every result also reads, beside the case's own reading and the chord: the
-# default, and one above the shoulder of 1–2 grains along the plate edges.
-COMPARISON_BANDS = ((0.15, 0.85), (0.3, 0.85))
+# Fit bands every result also reads, beside the case's own reading and the two chords:
+# the default, one above the shoulder of 1–2 grains along the plate edges, and the
+# flank's upper part (a line drawn along the steep top of a flank, below its crest).
+COMPARISON_BANDS = ((0.15, 0.85), (0.3, 0.85), (0.5, 0.9))
 
 
 def frame_of(scene: Scene) -> Frame:
@@ -52,10 +54,10 @@ def reading_of(case: Case) -> Reading:
 
 def comparison_readings(case: Case) -> list[Reading]:
     """The case's own reading first, then the others every result carries for
-    comparison: fits over COMPARISON_BANDS and the thesis's chord."""
+    comparison: fits over COMPARISON_BANDS, the chord and the half-plate chord."""
     own = reading_of(case)
     readings = [own, *(replace(own, method="fit", band=b) for b in COMPARISON_BANDS)]
-    readings.append(replace(own, method="chord"))
+    readings += [replace(own, method="chord"), replace(own, method="half_plate")]
     unique: dict[str, Reading] = {}
     for reading in readings:
         unique.setdefault(reading_name(reading), reading)
@@ -96,21 +98,59 @@ def check_fits(snapshot: Snapshot, scene: Scene, source: str) -> None:
 
 @dataclass(frozen=True)
 class Measurement:
-    """The heap in the case's reading, and every comparison reading of it by name."""
+    """The heap in the case's reading, every comparison reading of it by name, and the
+    run's other numbers (None when only a final state was measured)."""
 
     snapshot: Snapshot
     heap: ReposeResult
     readings: dict[str, dict[str, object]]
+    bed: BedNumbers | None = None
 
 
-def measure_snapshot(snapshot: Snapshot, case: Case, scene: Scene) -> Measurement:
-    """Measure a final state as ``case`` reads it (MeasureError if there is no heap)."""
+def container_of(scene: Scene) -> Container:
+    """Where a planned scene's bed lies, for `demcal.measure.bed`."""
+    b = scene.box
+    return Container(
+        x_min=b.x_min,
+        x_max=b.x_max,
+        y_front=b.y_front,
+        y_back=b.y_back,
+        base_z=b.plate_z,
+        plate_x_min=b.plate_x_min,
+        plate_x_max=b.plate_x_max,
+        diameter_m=scene.diameter_m,
+    )
+
+
+def grains_of(snapshot: Snapshot, scene: Scene) -> Grains:
+    """The spheres of a snapshot, with their clumps."""
+    return Grains(*spheres(snapshot), body=bodies(snapshot, scene))
+
+
+def measure_snapshot(
+    snapshot: Snapshot, case: Case, scene: Scene, settled: Snapshot | None = None
+) -> Measurement:
+    """Measure a final state as ``case`` reads it (MeasureError if there is no heap);
+    with the ``settled`` bed, the run's other numbers too."""
     frame, grains, body = frame_of(scene), spheres(snapshot), bodies(snapshot, scene)
     heap = measure_heap(*grains, frame, reading_of(case), body)
     others = compare_readings(*grains, frame, comparison_readings(case), body)
-    return Measurement(snapshot=snapshot, heap=heap, readings=others)
+    bed = None
+    if settled is not None:
+        bed = measure_bed(
+            grains_of(settled, scene),
+            grains_of(snapshot, scene),
+            container_of(scene),
+            scene.grain.volume_m3,
+            scene.density_kg_m3,
+        )
+    return Measurement(snapshot=snapshot, heap=heap, readings=others, bed=bed)
 
 
-def measure_dump(path: Path, case: Case, scene: Scene) -> Measurement:
-    """Read a final dump and measure it (DumpError, MeasureError)."""
-    return measure_snapshot(read_final_snapshot(path), case, scene)
+def measure_dump(
+    path: Path, case: Case, scene: Scene, settled_path: Path | None = None
+) -> Measurement:
+    """Read a final dump (and the settled bed's, when given) and measure them
+    (DumpError, MeasureError)."""
+    settled = read_final_snapshot(settled_path) if settled_path is not None else None
+    return measure_snapshot(read_final_snapshot(path), case, scene, settled)

@@ -25,7 +25,9 @@ MIN_FLANK_POINTS = 3
 # Raised whenever the rules of measure_heap change, so that cached runs measured by
 # older rules are measured again (runner.reread) instead of being trusted.
 # 2: a bed that stands over the plate's ends is no heap (MAX_END_HEIGHT_FRACTION).
-MEASURE_VERSION = 2
+# 3: the half-plate chord and the upper-flank fit among the readings, and the bed's
+# and heap's other numbers (demcal.measure.bed) in every result
+MEASURE_VERSION = 3
 # The angles a measurement reports, in degrees.
 ANGLE_KEYS = (
     "beta",
@@ -69,14 +71,17 @@ class Frame:
 
 @dataclass(frozen=True)
 class Reading:
-    """How flank angles are read: ``fit`` over a height band, or the thesis ``chord``.
+    """How flank angles are read: ``fit`` over a height band; ``chord``, crest height over
+    the run from the crest's edge to the plate's end; ``half_plate``, crest height over
+    half the plate (the thesis's eq. 4.3 and Table 4.11: tan β = y / (x/2), which gives
+    both flanks of one wall the same angle).
 
     ``band`` is (low, high) as fractions of the heap height; ``slab_width_m`` the depth
     of the layer against each wall whose grains make that wall's profile (centres within
     it); ``bin_width_m`` the spacing of the profile.
     """
 
-    method: Literal["fit", "chord"] = "fit"
+    method: Literal["fit", "chord", "half_plate"] = "fit"
     band: tuple[float, float] = (0.15, 0.85)
     slab_width_m: float = 0.010
     bin_width_m: float = 0.005
@@ -331,13 +336,18 @@ def measure_heap(
         for name, mask in (("front", front), ("back", back))
     }
 
-    def angle(flank: Flank) -> float:
+    half_plate = (frame.plate_x_max - frame.plate_x_min) / 2.0
+
+    def angle(profile: WallProfile, side: str) -> float:
+        if reading.method == "half_plate":
+            return math.degrees(math.atan(profile.heap_height_m / half_plate))
+        flank: Flank = getattr(profile, side)
         return flank.angle_deg if reading.method == "fit" else flank.chord_deg
 
-    lf = angle(profiles["front"].left)
-    lb = angle(profiles["back"].left)
-    rf = angle(profiles["front"].right)
-    rb = angle(profiles["back"].right)
+    lf = angle(profiles["front"], "left")
+    lb = angle(profiles["back"], "left")
+    rf = angle(profiles["front"], "right")
+    rb = angle(profiles["back"], "right")
     left, right, beta = four_sided_mean(lf, lb, rf, rb)
     return ReposeResult(
         beta_left_front=lf,
@@ -354,9 +364,9 @@ def measure_heap(
 
 
 def reading_name(reading: Reading) -> str:
-    """A reading's short name: ``fit 0.15-0.85`` or ``chord``."""
-    if reading.method == "chord":
-        return "chord"
+    """A reading's short name: ``fit 0.15-0.85``, ``chord`` or ``half_plate``."""
+    if reading.method != "fit":
+        return reading.method
     return f"fit {reading.band[0]:g}-{reading.band[1]:g}"
 
 

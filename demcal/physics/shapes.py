@@ -9,10 +9,18 @@ The clumps below are chosen so that their union reproduces those figures:
   and 54π = 169.65 mm², 9 mm long.
 - Forma 3: three spheres of 3 mm radius on an equilateral triangle of side 3.21 mm,
   9.71 mm across.
-- Forma 4: four spheres of 2.556 mm radius on a regular tetrahedron of edge 4.19 mm.
-  It is 10.24 mm across, 2.4 % over the stated 10 mm: a regular tetrahedron that
-  fits the 10 mm exactly (r = 2.6 mm) has the right volume but 4 % too little
-  surface, and the surface sets the sphericity.
+- Forma 4: three spheres of 2.77 mm radius on an equilateral triangle of side 3.556 mm
+  and a fourth of 2.0 mm radius on its axis, 4.07 mm above the triangle's plane:
+  259.6 mm³ (−0.3 %), 242.9 mm² (−0.45 %), ψ 0.810, 10.12 mm across. The smallest
+  radius is the thesis's: its Rayleigh time for Forma 4, 3.72e-5 s against 5.59e-5 s
+  for the 3 mm spheres of Forma 2 and 3 (Appendix A; the Rayleigh time scales with the
+  radius), puts it at 3 × 3.72/5.59 = 2.0 mm. Found by least squares on volume and
+  surface with the smallest radius held at 2.0 mm (a cone of four was the simplest
+  arrangement that meets both within 1 %).
+- ``forma4_equal``: the earlier Forma 4, four spheres of 2.556 mm radius on a regular
+  tetrahedron of edge 4.19 mm, 10.24 mm across. Its volume and surface are the
+  thesis's, but its smallest sphere (2.556 mm) is not, so its time step is 1.28 times
+  the thesis's.
 
 `clump_geometry` gives a union's volume and surface. It is exact (inclusion–exclusion
 over pairs: lens volumes and spherical caps, Weisstein's formulas) when no point lies
@@ -186,6 +194,14 @@ def _tetrahedron(radius: float, edge: float) -> tuple[Sphere, ...]:
     return tuple(Sphere(k * a, k * b, k * c, radius) for a, b, c in corners)
 
 
+def _capped_triangle(
+    radius: float, side: float, cap_radius: float, height: float
+) -> tuple[Sphere, ...]:
+    """Three spheres of ``radius`` on a triangle in z = 0 and one of ``cap_radius`` on
+    its axis at z = ``height``."""
+    return (*_triangle(radius, side), Sphere(0.0, 0.0, height, cap_radius))
+
+
 MM = 1e-3
 # The library's shapes are all inscribed in a 10 mm diameter; a case scales them to
 # its particles.diameter_m.
@@ -226,6 +242,12 @@ SHAPES: dict[str, Shape] = {
     ),
     "forma4": Shape(
         "forma4",
+        _capped_triangle(2.77 * MM, 3.556 * MM, 2.0 * MM, 4.07 * MM),
+        "three spheres of 2.77 mm radius (triangle side 3.556 mm) capped by one of 2.0 mm",
+        (260.41785, 243.96045, 0.81),
+    ),
+    "forma4_equal": Shape(
+        "forma4_equal",
         _tetrahedron(2.556 * MM, 4.19 * MM),
         "four spheres of 2.556 mm radius, tetrahedron edge 4.19 mm",
         (260.41785, 243.96045, 0.81),

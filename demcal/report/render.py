@@ -69,7 +69,15 @@ def _flank_line(
     heap: ReposeResult, profile: WallProfile, side: str, plate_z: float, x_min: float, x_max: float
 ) -> list[tuple[float, float]]:
     """The (x, z) ends of the line a flank was read by: its fit over the kept points, or
-    for the chord, plate edge to crest."""
+    for the chord, plate edge to crest; for the half-plate chord, plate edge to the
+    crest's height over the plate's centre."""
+    if heap.reading.method == "half_plate":
+        top, middle = plate_z + profile.heap_height_m, (x_min + x_max) / 2.0
+        return (
+            [(x_min, plate_z), (middle, top)]
+            if side == "left"
+            else [(middle, top), (x_max, plate_z)]
+        )
     if heap.reading.method == "chord":
         top = plate_z + profile.heap_height_m
         if side == "left":

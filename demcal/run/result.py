@@ -18,12 +18,14 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from demcal.case import Case
+from demcal.measure.bed import BedNumbers
 from demcal.measure.repose import ANGLE_KEYS, Frame, Reading, ReposeResult
 from demcal.scene.checks import Check
 
 # Raised whenever a field is added, removed or changes its meaning; a result written
 # under another version is never reused (the run is simply run again).
-RESULT_SCHEMA_VERSION = 1
+# 2: the settled bed's dump and the run's other numbers (``bed``)
+RESULT_SCHEMA_VERSION = 2
 
 Status = Literal["ok", "failed", "unstable", "not_settled"]
 
@@ -86,11 +88,13 @@ class RunResult(Angles):
     ``remeasured`` describe this call, not the run, and are not stored.
     """
 
-    schema_version: Literal[1] = RESULT_SCHEMA_VERSION
+    schema_version: Literal[2] = RESULT_SCHEMA_VERSION
     status: Status
     message: str
     heap: ReposeResult | None = None
     readings: dict[str, ReadingAngles] | None = None
+    # retained grains, the bed's and the heap's bulk density and porosity
+    bed: BedNumbers | None = None
     measure_version: int
     checks_before: tuple[Check, ...] | None = None
     checks: tuple[Check, ...] | None = None
@@ -122,6 +126,7 @@ class RunResult(Angles):
     # heap, not at rest, unstable). A crash, a kill or a time-out is run again.
     reproducible: bool = False
     final_dump_sha256: str | None = None
+    settled_dump_sha256: str | None = None
     content_sha256: str = ""
     cached: bool = Field(default=False, exclude=True)
     remeasured: bool = Field(default=False, exclude=True)

@@ -25,6 +25,7 @@ def measured_fields(measured: Measurement) -> dict[str, object]:
         "beta_fit_stderr": heap.beta_fit_stderr,
         "heap": heap,
         "readings": {name: ReadingAngles(**v) for name, v in measured.readings.items()},
+        "bed": measured.bed,
     }
 
 
@@ -71,9 +72,10 @@ def as_read_by(result: RunResult, case: Case, scene: Scene) -> RunResult:
         "measure_version": MEASURE_VERSION,
     }
     try:
-        measured = measure_dump(RunDir(result.path).final_dump, case, scene)
+        folder = RunDir(result.path)
+        measured = measure_dump(folder.final_dump, case, scene, folder.settled_dump)
     except (MeasureError, DumpError) as err:
-        update |= dict.fromkeys((*ANGLE_KEYS, "beta_fit_stderr", "heap", "readings"))
+        update |= dict.fromkeys((*ANGLE_KEYS, "beta_fit_stderr", "heap", "readings", "bed"))
         update |= {"status": "failed", "message": f"measurement: {err}"}
         return result.model_copy(update=update)
     update |= measured_fields(measured)

@@ -34,6 +34,7 @@ RESULT_NAME = "result.json"
 LOG_NAME = "log.liggghts"
 DUMP_FOLDER = "dump"
 FINAL_DUMP = f"{DUMP_FOLDER}/final.dump"
+SETTLED_DUMP = f"{DUMP_FOLDER}/settled.dump"  # the bed just before the gates open
 SERIES_DUMPS = f"{DUMP_FOLDER}/series.*.dump"
 # LIGGGHTS writes this when it is killed mid-run; a rerun must not find it.
 RESTART_LEFTOVERS = "restart_forced_liggghts_*.data"
@@ -86,6 +87,10 @@ class RunDir:
         return self.path / FINAL_DUMP
 
     @property
+    def settled_dump(self) -> Path:
+        return self.path / SETTLED_DUMP
+
+    @property
     def screen(self) -> Path:
         return self.path / SCREEN_NAME
 
@@ -127,7 +132,8 @@ class RunDir:
         a crash, kill or time-out (run again).
 
         Re-checked on every load: the schema version, the result's own checksum, the
-        rendered files against the run key, and the final dump against its checksum.
+        rendered files against the run key, and the final and settled dumps against
+        their checksums.
         """
         if not self.result_path.exists():
             return None, None
@@ -144,6 +150,9 @@ class RunDir:
         kept_dump = result.ok or result.final_dump_sha256 is not None
         if kept_dump and file_sha256(self.final_dump) != result.final_dump_sha256:
             return None, f"{self.final_dump} is missing or was changed"
+        settled = result.settled_dump_sha256
+        if settled is not None and file_sha256(self.settled_dump) != settled:
+            return None, f"{self.settled_dump} is missing or was changed"
         # where the run is now: a runs folder copied or moved keeps its results usable
         return result.model_copy(update={"run_dir": str(self.path)}), None
 

@@ -110,7 +110,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
     fields: dict[str, object] = {}
     if finding.status == "ok":
         try:
-            measured = measure_dump(folder.final_dump, case, scene)
+            measured = measure_dump(folder.final_dump, case, scene, folder.settled_dump)
         except (MeasureError, DumpError) as err:
             finding = Finding("failed", f"measurement: {err}")
         else:
@@ -157,5 +157,6 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
         files=(),
         reproducible=ran_to_end,
         final_dump_sha256=file_sha256(folder.final_dump) if ok or ran_to_end else None,
+        settled_dump_sha256=file_sha256(folder.settled_dump) if ok else None,
         **fields,
     )

@@ -10,8 +10,10 @@ from dataclasses import dataclass
 from demcal.case import Case
 from demcal.scene.grain import Grain, liggghts_rolling_coefficients
 
-# Above this (SI units) LIGGGHTS needs `hard_particles yes`.
+# Above this (SI units) LIGGGHTS needs `hard_particles yes`, below the other
+# `soft_particles yes` (src/global_properties.cpp).
 LIGGGHTS_MAX_YOUNGS_MODULUS_PA = 1.0e9
+LIGGGHTS_MIN_YOUNGS_MODULUS_PA = 5.0e6
 
 
 class RollingModelName(enum.Enum):
@@ -43,6 +45,8 @@ class Contact:
     rolling_damping: tuple[float, float] | None = None
     # rollingStiffness, epsd3's k_r prefactor
     rolling_stiffness: float | None = None
+    # torsionTorque on: the rolling torque also resists the spin about the normal
+    torsion_torque: bool = False
 
     @property
     def rolling_friction(self) -> bool:
@@ -55,6 +59,12 @@ class Contact:
         modulus above 1e9 Pa in SI units without it (src/global_properties.cpp), and
         real glass (63 GPa) is above."""
         return max(self.youngs_particle_pa, self.youngs_wall_pa) > LIGGGHTS_MAX_YOUNGS_MODULUS_PA
+
+    @property
+    def soft(self) -> bool:
+        """Whether the deck needs ``soft_particles yes``: LIGGGHTS 3.8 refuses a Young's
+        modulus below 5e6 Pa in SI units without it (Zhou 2002's is 2.16e6 Pa)."""
+        return min(self.youngs_particle_pa, self.youngs_wall_pa) < LIGGGHTS_MIN_YOUNGS_MODULUS_PA
 
 
 def plan_contact(case: Case, grain: Grain) -> Contact:
@@ -77,4 +87,5 @@ def plan_contact(case: Case, grain: Grain) -> Contact:
         rolling_model=RollingModelName(rf.model),
         rolling_damping=None if damping is None else (damping.pp, damping.pw),
         rolling_stiffness=rf.rolling_stiffness,
+        torsion_torque=rf.torsion_torque,
     )

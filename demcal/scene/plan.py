@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 from demcal.case import Case
+from demcal.case.sections import THESIS_END_TIME_S, THESIS_SETTLE_TIME_S
 from demcal.physics.contact_mechanics import (
     STANDARD_GRAVITY_M_S2,
     cohesion_energy_density,
@@ -241,21 +242,23 @@ def plan_stages(case: Case, grain: Grain, dt: float) -> Stages:
     # LIGGGHTS sums kinetic energy over spheres, so a threshold is per sphere (the
     # product in this order: the golden decks pin its last digit)
     settle_ke_j = run.settle_ke_ratio * grain.mass_kg / grain.n_spheres * STANDARD_GRAVITY_M_S2 * d
+    thesis = run.protocol == "thesis"  # a fixed settle and a fixed end (Run's docstring)
+    settle_s = THESIS_SETTLE_TIME_S if thesis else run.settle_time_s
     return Stages(
         fill_batch_steps=steps(batch_s),
         fill_rate_per_s=case.particles.count / fill_s,
         fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
-        settle_steps=steps(run.settle_time_s) if run.settle_time_s > 0 else 0,
+        settle_steps=steps(settle_s) if settle_s > 0 else 0,
         gate_steps=gate_steps,
         gate_drop_speed_m_s=GATE_DROP_D * d / (gate_steps * dt),
         check_steps=check_steps,
         hold_checks=max(1, math.ceil(run.rest.hold_time_s / (check_steps * dt) - 1e-9)),
-        max_time_s=run.max_time_s,
+        max_time_s=THESIS_END_TIME_S[case.particles.shape] if thesis else run.max_time_s,
         thermo_steps=check_steps,
-        fixed_end=run.rest.rule == "fixed_time",
+        fixed_end=thesis or run.rest.rule == "fixed_time",
         snapshot_steps=steps(run.snapshot_interval_s) if run.snapshot_interval_s else 0,
         packed_bed=run.bed == "pack",
-        settle_still=run.settle == "still",
+        settle_still=run.settle == "still" and not thesis,
         settle_ke_threshold_j=settle_ke_j,
         heap_rule=run.rest.rule == "heap",
         # LIGGGHTS counts spheres: a clump that moves counts once per sphere

@@ -17,6 +17,8 @@ THESIS_RETAINED = 602  # of 2000 spheres left on the plate
 ZHOU_BETA_DEG = 28.1  # Zhou et al. (2002), base case, as the thesis quotes it
 # The shapes and the thesis's angles for them (Forma 1 is the sphere).
 FORMA_TARGETS = {"thesis_spheres": 28.9, "forma2": 48.4, "forma3": 46.2, "forma4": 51.3}
+# The shapes run under the thesis's conditions: its four, and demcal's earlier Forma 4.
+FORMA_CASES = (*FORMA_TARGETS, "forma4_equal")
 
 # Each of Zhou's ranges (zhou2002_dem_parameters.csv symbol): the case values at its
 # low and its high end, on top of cases/zhou2002.yaml ({} is the base case itself).
@@ -41,8 +43,23 @@ ZHOU_SWEEPS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "nu": ("0.1 → 0.45 (his 0.1 → 0.7)",
            {"material.elastic.poisson_ratio": 0.1, "wall.poisson_ratio": 0.1},
            {"material.elastic.poisson_ratio": 0.45, "wall.poisson_ratio": 0.45}),
-    "E": ("5e6 (LIGGGHTS' floor) → 1e8 Pa", {},
-          {"material.elastic.youngs_modulus_pa": 1e8, "wall.youngs_modulus_pa": 1e8}),
+    # his low end keeps the base's time step (the travel per step limits it, not the
+    # Rayleigh time); his high end at 0.5 T_R (stiff: the Rayleigh time limits it)
+    "E": ("1e5 → 1e8 Pa",
+          {"material.elastic.youngs_modulus_pa": 1e5, "wall.youngs_modulus_pa": 1e5,
+           "run.time_step_fraction": 0.2 * (1e5 / 2.16e6) ** 0.5},
+          {"material.elastic.youngs_modulus_pa": 1e8, "wall.youngs_modulus_pa": 1e8,
+           "run.time_step_fraction": 0.5}),
     "e": ("0.1 → 0.8", {"material.restitution.pp": 0.1, "material.restitution.pw": 0.1},
           {"material.restitution.pp": 0.8, "material.restitution.pw": 0.8}),
+}  # fmt: skip
+# Zhou's base ties the wall values to the particle's (his Table 4.1: μs_pw = 1.5 μs_pp,
+# μr_pw = 2 μr_pp): the same ranges with the wall value following, by that ratio.
+ZHOU_TIED_SWEEPS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
+    "mu_r_pp": ("0 → 0.1 mm, μr_pw = 2 μr_pp",
+                {"material.rolling_friction.pp": 0.0, "material.rolling_friction.pw": 0.0},
+                {"material.rolling_friction.pp": 0.1e-3, "material.rolling_friction.pw": 0.2e-3}),
+    "mu_s_pp": ("0 → 0.6, μs_pw = 1.5 μs_pp",
+                {"material.static_friction.pp": 0.0, "material.static_friction.pw": 0.0},
+                {"material.static_friction.pp": 0.6, "material.static_friction.pw": 0.9}),
 }  # fmt: skip

@@ -32,10 +32,12 @@ from demcal.run.executor import RunFunction, make_executor
 from demcal.run.result import RunResult
 from demcal.studies.fidelity import CAREFUL_SETTING
 from demcal.studies.published import (
+    FORMA_CASES,
     FORMA_TARGETS,
     THESIS_BETA_DEG,
     ZHOU_BETA_DEG,
     ZHOU_SWEEPS,
+    ZHOU_TIED_SWEEPS,
 )
 from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
 from demcal.studies.validation_report import ReportInputs, plot_validation, report_lines
@@ -103,25 +105,54 @@ def careful(case: Case) -> Case:
     return case.with_values(dict(CAREFUL_SETTING), f"{case.name} careful")
 
 
-def plan(seeds: int, forma_seeds: int) -> Plan:
+# The parts of the validation, cheapest first: a call may run some of them (``--parts``)
+# and its report names the rest as not run. Hours on 2 cores from an empty cache:
+# spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
+PARTS = ("spheres", "zhou", "shapes", "zhou_sweeps", "calibration")
+# Snapshots of the runs that draw β over time (docs/beta_over_time.png), simulated s.
+SNAPSHOT_INTERVAL_S = 0.25
+WIDE_BOX = ZHOU_SWEEPS["w"][2]  # 24 d thick, 12 000 grains
+TORSION = {"material.rolling_friction.torsion_torque": True}
+
+
+def series(case: Case) -> Case:
+    """The case at rest with snapshots every SNAPSHOT_INTERVAL_S (the same trajectory:
+    a dump changes nothing of the run)."""
+    return case.with_values({"run.snapshot_interval_s": SNAPSHOT_INTERVAL_S}, f"{case.name} series")
+
+
+def thesis_protocol(case: Case) -> Case:
+    """The case stopped at the thesis's end time (`run.protocol: thesis`)."""
+    return case.with_values({"run.protocol": "thesis"}, f"{case.name} thesis protocol")
+
+
+def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
     thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
     out = Plan()
-    for model in MODELS:
-        out.add(f"thesis {model}", with_model(thesis, model), seeds)
-    out.add("glass_spheres", load_case("glass_spheres"), seeds)
-    out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
-    out.add("zhou", zhou, seeds)
-    out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
-    out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
-    for symbol, (_, low, high) in ZHOU_SWEEPS.items():
-        for end, values in (("low", low), ("high", high)):
-            if values:
-                out.add(
-                    f"zhou {symbol} {end}", zhou.with_values(values, f"zhou2002 {symbol}"), seeds
-                )
-    for name in FORMA_TARGETS:
-        if name != "thesis_spheres":
-            out.add(name, load_case(name), forma_seeds)
+    if "spheres" in parts:
+        for model in MODELS:
+            out.add(f"thesis {model}", with_model(thesis, model), seeds)
+        out.add("glass_spheres", load_case("glass_spheres"), seeds)
+        out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
+        out.add("thesis_spheres series", series(thesis), seeds)
+        out.add("thesis_spheres thesis", thesis_protocol(thesis), seeds)
+    if "zhou" in parts:
+        out.add("zhou", zhou, seeds)
+        out.add("zhou torsion", zhou.with_values(TORSION), seeds)
+        out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
+        out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
+    if "shapes" in parts:
+        for name in FORMA_CASES[1:]:
+            out.add(f"{name} series", series(load_case(name)), forma_seeds)
+            out.add(f"{name} thesis", thesis_protocol(load_case(name)), forma_seeds)
+    if "zhou_sweeps" in parts:
+        for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS)):
+            for symbol, (_, low, high) in sweeps.items():
+                for end, values in (("low", low), ("high", high)):
+                    if values:
+                        edited = zhou.with_values(values, f"zhou2002 {symbol}")
+                        out.add(f"{prefix} {symbol} {end}", edited, seeds)
+        out.add("zhou w high torsion", zhou.with_values({**WIDE_BOX, **TORSION}), seeds)
     return out
 
 
