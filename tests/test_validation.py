@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from demcal.case import Case, load_case
+from demcal.measure.bed import BedNumbers
 from demcal.run.result import ReadingAngles, RunResult
 from demcal.scene.deck import render_deck
 from demcal.scene.plan import plan_scene
@@ -15,6 +16,7 @@ from demcal.studies.validation import MODELS, ValidationRequest, plan, validate
 from demcal.studies.validation_tables import (
     CHORD,
     FIT,
+    HALF_PLATE,
     Magnitude,
     Measured,
     Step,
@@ -29,11 +31,30 @@ from .fake_calibration import fake_result
 ZHOU_CSV = REFERENCE / "zhou2002_dem_parameters.csv"
 
 
-def read_as(case: Case, fit: float, chord: float, on_plate: int = 600) -> RunResult:
-    """A result no simulator made, with a fit and a chord reading."""
-    readings = {FIT: ReadingAngles(beta=fit), CHORD: ReadingAngles(beta=chord)}
+def bed_numbers(retained: int = 600, porosity: float = 0.40) -> BedNumbers:
+    """The other numbers of a run no simulator made (2000 grains of 0.5 g)."""
+    return BedNumbers(
+        retained_grains=retained, total_grains=2000, retained_mass_kg=retained * 5e-4,
+        total_mass_kg=1.0, retained_fraction=retained / 2000,
+        bed_bulk_density_kg_m3=2500 * (1 - porosity), bed_porosity=porosity,
+        bed_region_m=(-0.17, 0.17, 0.01, 0.03, 0.01, 0.11), bed_height_m=0.115,
+        bed_bulk_density_whole_kg_m3=2500 * (1 - porosity - 0.05),
+        bed_porosity_whole=porosity + 0.05, heap_bulk_density_kg_m3=2500 * (1 - porosity - 0.1),
+        heap_porosity=porosity + 0.1, heap_volume_m3=4e-4,
+    )  # fmt: skip
+
+
+def read_as(
+    case: Case, fit: float, chord: float, on_plate: int = 600, half_plate: float | None = None
+) -> RunResult:
+    """A result no simulator made, with a fit, a chord and a half-plate reading."""
+    readings = {
+        FIT: ReadingAngles(beta=fit, beta_left=fit - 1, beta_right=fit + 1),
+        CHORD: ReadingAngles(beta=chord, beta_left=chord - 1, beta_right=chord + 1),
+        HALF_PLATE: ReadingAngles(beta=half_plate if half_plate is not None else fit + 2),
+    }
     return fake_result(case, beta=fit).model_copy(
-        update={"readings": readings, "n_on_plate": on_plate}
+        update={"readings": readings, "n_on_plate": on_plate, "bed": bed_numbers(on_plate)}
     )
 
 
@@ -96,9 +117,18 @@ def test_the_plan_reuses_the_packaged_cases_and_sets_each_model():
         assert case.material.rolling_friction.model == model and case.run.seed == 3
         assert f"rolling_friction {model}" in render_deck(plan_scene(case))
     assert points["zhou w high"].cases[0].particles.count == 12000  # the bed keeps its height
-    assert len(points["forma3"].cases) == 2
+    assert len(points["forma3 series"].cases) == 2
+    assert points["forma4_equal thesis"].cases[0].run.protocol == "thesis"
+    assert points["forma2 series"].cases[1].run.snapshot_interval_s == 0.25
     careful = points["thesis cdt careful"].cases[0]
     assert careful.run.time_step_fraction == 0.2 and careful.run.rest.rule == "kinetic"
+    assert points["thesis cdt careful thesis"].cases[0].run.protocol == "thesis"
+    assert points["zhou torsion"].cases[0].material.rolling_friction.torsion_torque
+    assert points["zhou"].cases[0].material.elastic.youngs_pa == 2.16e6
+    tied = points["zhou tied mu_s_pp high"].cases[0].material.static_friction
+    assert tied.pw == pytest.approx(1.5 * tied.pp)
+    only = plan(seeds=3, forma_seeds=2, parts=("spheres",)).points
+    assert "thesis epsd2" in only and not any(n.startswith(("zhou", "forma")) for n in only)
 
 
 def test_validation_report_from_given_results(tmp_path: Path):
@@ -107,20 +137,30 @@ def test_validation_report_from_given_results(tmp_path: Path):
         rolling = case.material.rolling_friction
         fit = 20.0 + 0.2 * case.run.seed + 5.0 * (rolling.convention == "edem_rvd")
         fit += 2.0 * (rolling.model == "cdt") + 0.5 * (case.run.time_step_fraction == 0.2)
+        fit += 1.0 * (case.run.protocol == "thesis")
         return read_as(case, fit, fit + 4.0)
 
     request = ValidationRequest(zhou_csv=ZHOU_CSV, docs=tmp_path / "docs",
                                 runs_dir=tmp_path / "runs", jobs=1, calibrate=False)  # fmt: skip
     text = validate(request, run_point=run_point).read_text()
-    for title in ("each rolling model", "Forma 1–4", "Zhou's trends in magnitude",
-                  "Why the numbers differ: the thesis's 28.9°", "Why the numbers differ: Zhou's",
-                  "Not run in this call"):  # fmt: skip
+    for title in ("Which reading can produce", "each rolling model", "stopping times",
+                  "Forma 1–4", "Forma 4's spheres", "other numbers", "Zhou's own material",
+                  "Zhou's trends in magnitude", "wall value tied", "## Torsion",
+                  "Why the numbers differ: the thesis's spheres, 28.9°",
+                  "Why the numbers differ: the thesis's forma2, 48.4°",
+                  "Why the numbers differ: Zhou's", "Every part ran"):  # fmt: skip
         assert title in text
     assert "| epsd2 | 29.40 ± 0.12 | 25.40 ± 0.12 | 3 of 3 | 600 | 0.50 |" in text
     assert "| cdt | 31.40 ± 0.12 | 27.40 ± 0.12 | 3 of 3 | 600 | 2.50 |" in text
-    # glass_spheres fit 20.4 → +5 (convention) → +4 (chord) → +2 (cdt) → +0.5 (careful)
-    assert "Gap from the first row to 28.9°: 8.50° = (+5.00) + (+4.00) + (+2.00) + (+0.50)" in text
-    assert "residual (-3.00)" in text
+    # glass_spheres fit 20.4 → +5 (convention) → +2 (half-plate chord) → +2 (cdt) → +0.5
+    # (careful) → +1 (the thesis's stopping time)
+    gap = "Gap from the first row to 28.9°: 8.50° = (+5.00) + (+2.00) + (+2.00) + (+0.50) + (+1.00)"
+    assert gap in text and "residual (-2.00)" in text
+    # the spheres' thesis numbers can come from the half-plate chord, the clumps' cannot
+    assert "| Forma 1 (spheres) | 28.7 / 29.1 / 28.9 | yes |" in text
+    assert "| forma2 | 44.1 / 52.7 / 48.4 | no |" in text
+    # central bed 40 %, whole bed 45 %, heap 50 %: the whole bed is nearest 45.89 %
+    assert "| 45.89 % | whole bed (-0.9 points) |" in text
     assert (tmp_path / "docs" / "validation.png").stat().st_size > 10_000
 
 

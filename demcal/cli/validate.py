@@ -18,7 +18,15 @@ def validate_command(
     ],
     docs: Annotated[Path, typer.Option(help="Folder of validation.md and its PNG.")] = Path("docs"),
     seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
-    forma_seeds: Annotated[int, typer.Option(help="Seeds per clump shape.", min=1)] = 2,
+    forma_seeds: Annotated[int, typer.Option(help="Seeds per clump shape.", min=1)] = 3,
+    parts: Annotated[
+        str,
+        typer.Option(
+            help="The parts to run, comma-separated: spheres, zhou, shapes, zhou_sweeps, "
+            "calibration (hours on 2 cores from an empty cache: about 1, 1, 8, 4 and 0.5); "
+            "the report names the parts not run."
+        ),
+    ] = "spheres,zhou,shapes,zhou_sweeps,calibration",
     calibration: Annotated[
         bool, typer.Option(help="Calibrate the thesis material to 28.9° (chord).")
     ] = True,
@@ -28,10 +36,18 @@ def validate_command(
     """demcal against the thesis and Zhou (2002), each in its own reading: the rolling
     models, Forma 1-4, Zhou's trends in magnitude, why the numbers differ, and the
     thesis calibrated in LIGGGHTS terms, written to DOCS/validation.md."""
+    from demcal.core.errors import UsageError
     from demcal.studies.study import StudyRuns
     from demcal.studies.validation import ValidationRequest, validate
+    from demcal.studies.validation_plan import PARTS
 
     with user_errors():
+        chosen = tuple(p.strip() for p in parts.split(",") if p.strip())
+        unknown = sorted(set(chosen) - set(PARTS))
+        if unknown or not chosen:
+            raise UsageError(
+                f"--parts: {', '.join(unknown) or 'none given'}; choose from {', '.join(PARTS)}"
+            )
         request = ValidationRequest(
             zhou_csv=zhou,
             docs=docs,
@@ -40,6 +56,7 @@ def validate_command(
             seeds=seeds,
             forma_seeds=forma_seeds,
             calibrate=calibration,
+            parts=tuple(p for p in PARTS if p in chosen),
         )
         path = validate(request, StudyRuns(say))
     out.print(str(path), markup=False)

@@ -28,6 +28,7 @@ from scipy.spatial import cKDTree
 
 from demcal.core.errors import MeasureError
 from demcal.measure.repose import free_surface_profile
+from demcal.measure.uncertainty import beta_error
 
 END_MARGIN_D = 3.0
 WALL_MARGIN_D = 1.0
@@ -67,6 +68,27 @@ class Container:
     plate_x_min: float
     plate_x_max: float
     diameter_m: float
+
+
+# The other numbers a study tabulates (mean and standard error over seeds), by name.
+OBSERVABLES = (
+    "retained_fraction",
+    "bed_bulk_density_kg_m3",
+    "bed_porosity",
+    "bed_porosity_whole",
+    "heap_bulk_density_kg_m3",
+    "heap_porosity",
+)
+
+
+def observable_columns(numbers: list[BedNumbers]) -> dict[str, float]:
+    """``<name>_mean`` and ``<name>_stderr`` (standard error over the runs) of each of
+    OBSERVABLES; NaN without runs, a standard error of NaN from one."""
+    columns: dict[str, float] = {}
+    for name in OBSERVABLES:
+        error = beta_error([getattr(n, name) for n in numbers])  # any quantity's mean ± se
+        columns[f"{name}_mean"], columns[f"{name}_stderr"] = error.mean, error.scatter
+    return columns
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ Sources: Santos (2013), the thesis (Tables 4.17 and 4.18, Appendix A); Zhou et a
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from demcal.studies.fidelity import THESIS_UNCERTAINTY
@@ -19,6 +20,34 @@ ZHOU_BETA_DEG = 28.1  # Zhou et al. (2002), base case, as the thesis quotes it
 FORMA_TARGETS = {"thesis_spheres": 28.9, "forma2": 48.4, "forma3": 46.2, "forma4": 51.3}
 # The shapes run under the thesis's conditions: its four, and demcal's earlier Forma 4.
 FORMA_CASES = (*FORMA_TARGETS, "forma4_equal")
+
+
+@dataclass(frozen=True)
+class ThesisRun:
+    """One of the thesis's runs per shape (Santos 2013, Appendix A): grains left on the
+    plate of the total, the porosity it printed beside them (of the bed or of the heap,
+    it does not say), its fixed end time (s), and β_E, β_D and β (°)."""
+
+    retained: int
+    total: int
+    porosity: float  # a fraction
+    end_time_s: float
+    beta_left: float
+    beta_right: float
+    beta: float
+
+
+# tests/data/reference/thesis_shape_runs.csv, by demcal's case name (a test compares them)
+THESIS_SHAPE_RUNS = {
+    "thesis_spheres": ThesisRun(602, 2000, 0.4589, 7.0, 28.7, 29.1, 28.9),
+    "forma2": ThesisRun(2413, 5200, 0.4326, 5.0, 44.1, 52.7, 48.4),
+    "forma3": ThesisRun(1951, 4200, 0.4297, 5.0, 44.6, 47.8, 46.2),
+    "forma4": ThesisRun(2043, 4000, 0.4607, 4.0, 47.2, 55.3, 51.25),
+}
+# The thesis's image reading: ±1 pixel is 1.31 % of β (docs/flowbox.md, 'Uncertainty').
+THESIS_PIXEL_ERROR = 0.0131
+# Before its gates opened the thesis filled for about 1 s and settled for 1 s.
+THESIS_GATES_AT_S = 2.0
 
 # Each of Zhou's ranges (zhou2002_dem_parameters.csv symbol): the case values at its
 # low and its high end, on top of cases/zhou2002.yaml ({} is the base case itself).

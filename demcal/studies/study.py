@@ -23,6 +23,7 @@ from demcal.case import Case
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import SetupError
 from demcal.core.output_paths import output_dir
+from demcal.measure.bed import observable_columns
 from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
@@ -116,7 +117,8 @@ def run_points(
 
 def summarise(point: StudyPoint, results: list[RunResult]) -> dict[str, Any]:
     """A point's row: β mean, standard error and spread over its ok runs, the flank
-    fits' error of the mean and the two combined (demcal.measure.uncertainty)."""
+    fits' error of the mean and the two combined (demcal.measure.uncertainty), and the
+    run's other numbers with their standard errors (demcal.measure.bed)."""
     ok = [r for r in results if r.ok and r.beta is not None]
     error = beta_error([r.beta for r in ok if r.beta is not None], [r.beta_fit_stderr for r in ok])
     plate = [r.n_on_plate for r in ok if r.n_on_plate]
@@ -127,6 +129,7 @@ def summarise(point: StudyPoint, results: list[RunResult]) -> dict[str, Any]:
         "key": point.key,
         "value": point.value,
         **error.columns(),
+        **observable_columns([r.bed for r in ok if r.bed is not None]),
         "n_on_plate_mean": _mean(plate),
         "wall_time_s": _mean(walls),
         "simulated_time_s": _mean([r.simulated_time_s or 0.0 for r in timed]),

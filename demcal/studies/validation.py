@@ -19,31 +19,34 @@ from __future__ import annotations
 
 import shutil
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from demcal.calibrate.calibration import CalibrationRequest, calibrate, default_out_dir
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.summary import CalibrationSummary
-from demcal.case import Case, load_case
+from demcal.case import load_case
 from demcal.core.atomic import write_text_atomic
 from demcal.run.executor import RunFunction, make_executor
 from demcal.run.result import RunResult
-from demcal.studies.fidelity import CAREFUL_SETTING
 from demcal.studies.published import (
     FORMA_CASES,
     FORMA_TARGETS,
     THESIS_BETA_DEG,
+    THESIS_SHAPE_RUNS,
     ZHOU_BETA_DEG,
     ZHOU_SWEEPS,
     ZHOU_TIED_SWEEPS,
 )
-from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
+from demcal.studies.study import OnResult, run_points
+from demcal.studies.validation_like import compared_reading
+from demcal.studies.validation_plan import MODELS, PARTS, plan
 from demcal.studies.validation_report import ReportInputs, plot_validation, report_lines
+from demcal.studies.validation_series import beta_over_time, plot_beta_over_time
 from demcal.studies.validation_tables import (
     CHORD,
     FIT,
+    HALF_PLATE,
     Link,
     Magnitude,
     Measured,
@@ -53,22 +56,18 @@ from demcal.studies.validation_tables import (
     zhou_ranges,
 )
 
-# η_r of epsd and epsd3: Ai et al. (2011) recommend 0.3 for the viscous rolling damping.
-ROLLING_DAMPING = {"pp": 0.3, "pw": 0.3}
-MODELS: dict[str, dict[str, Any]] = {
-    "epsd2": {},
-    "cdt": {},
-    "epsd": {"viscous_damping": ROLLING_DAMPING},
-    "epsd3": {"viscous_damping": ROLLING_DAMPING},  # stiffness 2.25: epsd's own
-}
 # What a chain's residual holds: the differences no LIGGGHTS run can switch off.
 THESIS_RESIDUAL = (
     "not measurable in LIGGGHTS: EDEM RVD's torque direction (each grain's rotation, not the "
     "relative one) and EDEM's contact code, the thesis's screenshot chord"
 )
 ZHOU_RESIDUAL = (
-    "not measurable here: his E = 2.16e6 Pa (below LIGGGHTS' floor), his rolling torque's "
-    "direction and code, his reading"
+    "not measurable here: his rolling torque's direction and code, his reading (his E is "
+    "his own since 2026-12-20: `soft_particles yes`)"
+)
+FORMA_RESIDUAL = (
+    "not measurable in LIGGGHTS: EDEM RVD's torque direction and contact code, the clump "
+    "(the thesis gives no sphere centres), the thesis's screenshot reading"
 )
 
 
@@ -79,81 +78,10 @@ class ValidationRequest:
     runs_dir: Path = Path("runs")
     jobs: int = 2
     seeds: int = 3
-    forma_seeds: int = 2
+    forma_seeds: int = 3
     calibrate: bool = True
     calibration_dir: Path | None = None
-
-
-@dataclass
-class Plan:
-    """Every point of the study by name, in the order they are run."""
-
-    points: dict[str, StudyPoint] = field(default_factory=dict)
-
-    def add(self, name: str, case: Case, seeds: int) -> None:
-        self.points[name] = seeded_point(case, "validation", name, seeds)
-
-
-def with_model(case: Case, model: str) -> Case:
-    rolling = case.material.rolling_friction.model_dump(mode="json")
-    rolling.update({"model": model, "viscous_damping": None, **MODELS[model]})
-    return case.with_values({"material.rolling_friction": rolling}, f"{case.name} {model}")
-
-
-def careful(case: Case) -> Case:
-    """The case at the careful setting (demcal.studies.fidelity: the old, slower defaults)."""
-    return case.with_values(dict(CAREFUL_SETTING), f"{case.name} careful")
-
-
-# The parts of the validation, cheapest first: a call may run some of them (``--parts``)
-# and its report names the rest as not run. Hours on 2 cores from an empty cache:
-# spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
-PARTS = ("spheres", "zhou", "shapes", "zhou_sweeps", "calibration")
-# Snapshots of the runs that draw β over time (docs/beta_over_time.png), simulated s.
-SNAPSHOT_INTERVAL_S = 0.25
-WIDE_BOX = ZHOU_SWEEPS["w"][2]  # 24 d thick, 12 000 grains
-TORSION = {"material.rolling_friction.torsion_torque": True}
-
-
-def series(case: Case) -> Case:
-    """The case at rest with snapshots every SNAPSHOT_INTERVAL_S (the same trajectory:
-    a dump changes nothing of the run)."""
-    return case.with_values({"run.snapshot_interval_s": SNAPSHOT_INTERVAL_S}, f"{case.name} series")
-
-
-def thesis_protocol(case: Case) -> Case:
-    """The case stopped at the thesis's end time (`run.protocol: thesis`)."""
-    return case.with_values({"run.protocol": "thesis"}, f"{case.name} thesis protocol")
-
-
-def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
-    thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
-    out = Plan()
-    if "spheres" in parts:
-        for model in MODELS:
-            out.add(f"thesis {model}", with_model(thesis, model), seeds)
-        out.add("glass_spheres", load_case("glass_spheres"), seeds)
-        out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
-        out.add("thesis_spheres series", series(thesis), seeds)
-        out.add("thesis_spheres thesis", thesis_protocol(thesis), seeds)
-    if "zhou" in parts:
-        out.add("zhou", zhou, seeds)
-        out.add("zhou torsion", zhou.with_values(TORSION), seeds)
-        out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
-        out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
-    if "shapes" in parts:
-        for name in FORMA_CASES[1:]:
-            out.add(f"{name} series", series(load_case(name)), forma_seeds)
-            out.add(f"{name} thesis", thesis_protocol(load_case(name)), forma_seeds)
-    if "zhou_sweeps" in parts:
-        for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS)):
-            for symbol, (_, low, high) in sweeps.items():
-                for end, values in (("low", low), ("high", high)):
-                    if values:
-                        edited = zhou.with_values(values, f"zhou2002 {symbol}")
-                        out.add(f"{prefix} {symbol} {end}", edited, seeds)
-        out.add("zhou w high torsion", zhou.with_values({**WIDE_BOX, **TORSION}), seeds)
-    return out
+    parts: tuple[str, ...] = PARTS
 
 
 @dataclass(frozen=True)
@@ -163,20 +91,23 @@ class _Results:
     runs: dict[str, list[RunResult]]
 
     def beta(self, name: str, reading: str) -> Measured:
-        return measured(self.runs[name], reading)
+        """β of a point in a reading (a point not run: no runs, asked 0)."""
+        return measured(self.runs.get(name, []), reading)
 
-    def zhou_end(self, symbol: str, which: str) -> Measured:
-        name = f"zhou {symbol} {which}"
-        return self.beta(name if name in self.runs else "zhou", FIT)
+    def zhou_end(self, sweeps: dict, symbol: str, which: str, prefix: str) -> Measured:
+        """β at one end of one of Zhou's ranges: the base case where the range's end is
+        the base, else that end's runs (none when it was not run)."""
+        values = sweeps[symbol][1 if which == "low" else 2]
+        return self.beta(f"{prefix} {symbol} {which}" if values else "zhou", FIT)
 
 
 def _thesis_chain(results: _Results) -> tuple[list[Link], float]:
     """The thesis's 28.9° against demcal's, one measured change a row, and the residual."""
-    beta = results.beta
+    beta, read = results.beta, HALF_PLATE  # the thesis's own reading for its spheres
     steps = [
         Step(
             "start",
-            "glass_spheres: Zhou's lengths (LIGGGHTS 0.02 / 0.02), fit, epsd2",
+            "glass_spheres: Zhou's lengths (LIGGGHTS 0.02 / 0.02), fit, epsd2, at rest",
             beta("glass_spheres", FIT),
         ),
         Step(
@@ -184,36 +115,48 @@ def _thesis_chain(results: _Results) -> tuple[list[Link], float]:
             "EDEM RVD coefficients 0.05 / 0.1 passed unchanged",
             beta("thesis epsd2", FIT),
         ),
-        Step("reading", "fit → chord, the thesis's reading", beta("thesis epsd2", CHORD)),
+        Step("reading", "fit → half-plate chord, the thesis's eq. 4.3", beta("thesis epsd2", read)),
         Step(
             "rolling model",
             "epsd2 → cdt, the LIGGGHTS model nearest EDEM RVD",
-            beta("thesis cdt", CHORD),
+            beta("thesis cdt", read),
         ),
         Step(
-            "scene", "demcal's default run → the careful setting", beta("thesis cdt careful", CHORD)
+            "scene", "demcal's default run → the careful setting", beta("thesis cdt careful", read)
+        ),
+        Step(
+            "stopping time",
+            "at rest → the thesis's 7 s (`run.protocol: thesis`)",
+            beta("thesis cdt careful thesis", read),
         ),
     ]
     return chain(steps, THESIS_BETA_DEG)
+
+
+def _forma_chain(results: _Results, name: str) -> tuple[list[Link], float]:
+    """A thesis clump's angle against demcal's: the reading, then the stopping time."""
+    reading = compared_reading(results.runs, name)
+    steps = [
+        Step(
+            "start",
+            f"{name}: Table 4.13's conditions, fit, epsd2, at rest",
+            results.beta(f"{name} series", FIT),
+        ),
+        Step("reading", f"fit → {reading}", results.beta(f"{name} series", reading)),
+        Step(
+            "stopping time",
+            f"at rest → the thesis's {THESIS_SHAPE_RUNS[name].end_time_s:g} s",
+            results.beta(f"{name} thesis", reading),
+        ),
+    ]
+    return chain(steps, THESIS_SHAPE_RUNS[name].beta)
 
 
 def _zhou_chain(results: _Results) -> tuple[list[Link], float]:
     """Zhou's ≈ 28.1° against demcal's, one measured change a row, and the residual."""
     beta = results.beta
     steps = [
-        Step("start", "zhou2002: his lengths, fit, epsd2", beta("zhou", FIT)),
-        Step(
-            "convention",
-            "none: his lengths are his own convention",
-            beta("zhou", FIT),
-            changes=False,
-        ),
-        Step(
-            "reading",
-            "none: fit kept (his reading is not in the sources)",
-            beta("zhou", FIT),
-            changes=False,
-        ),
+        Step("start", "zhou2002: his E 2.16e6 Pa, his lengths, fit, epsd2", beta("zhou", FIT)),
         Step(
             "rolling model",
             "epsd2 → cdt, the constant directional torque nearest his",
@@ -229,31 +172,50 @@ def validate(
     on_result: OnResult | None = None,
     run_point: RunFunction | None = None,
 ) -> Path:
-    """Run (or reuse) every point, calibrate the thesis material to 28.9° (chord), and
-    write docs/validation.md with its figure. ``run_point`` replaces LIGGGHTS for the
+    """Run (or reuse) every point of the parts asked for, calibrate the thesis material
+    to 28.9° (chord) if asked, and write docs/validation.md with its figures; what a
+    part not run would show is named as not run. ``run_point`` replaces LIGGGHTS for the
     report's own tests."""
     started = time.monotonic()
     zhou = zhou_ranges(request.zhou_csv)
-    the_plan = plan(request.seeds, request.forma_seeds)
+    the_plan = plan(request.seeds, request.forma_seeds, request.parts)
     with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
         grouped = run_points(list(the_plan.points.values()), executor, on_result)
     results = _Results(dict(zip(the_plan.points, grouped, strict=True)))
-    beta = results.beta
-    magnitudes = [
-        Magnitude(zhou[s], results.zhou_end(s, "low"), results.zhou_end(s, "high"))
-        for s in ZHOU_SWEEPS
-    ]
-    calibration = _calibrate_thesis(request) if request.calibrate else None
+    magnitudes = {
+        prefix: [
+            Magnitude(
+                zhou[s],
+                results.zhou_end(sweeps, s, "low", prefix),
+                results.zhou_end(sweeps, s, "high", prefix),
+            )
+            for s in sweeps
+        ]
+        for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS))
+    }
+    calibration = (
+        _calibrate_thesis(request) if request.calibrate and "calibration" in request.parts else None
+    )
+    chains = {
+        "thesis": (*_thesis_chain(results), THESIS_RESIDUAL),
+        **{
+            n: (*_forma_chain(results, n), FORMA_RESIDUAL)
+            for n in FORMA_TARGETS
+            if n != "thesis_spheres"
+        },
+        "zhou": (*_zhou_chain(results), ZHOU_RESIDUAL),
+    }
     inputs = ReportInputs(
-        models={m: (beta(f"thesis {m}", CHORD), beta(f"thesis {m}", FIT)) for m in MODELS},
+        models={
+            m: (results.beta(f"thesis {m}", CHORD), results.beta(f"thesis {m}", FIT))
+            for m in MODELS
+        },
         forma={
-            n: beta("thesis epsd2" if n == "thesis_spheres" else n, CHORD) for n in FORMA_TARGETS
+            n: results.beta(f"{n} thesis", compared_reading(results.runs, n)) for n in FORMA_TARGETS
         },
-        magnitudes=magnitudes,
-        chains={
-            "thesis": (*_thesis_chain(results), THESIS_RESIDUAL),
-            "zhou": (*_zhou_chain(results), ZHOU_RESIDUAL),
-        },
+        magnitudes=magnitudes["zhou"],
+        tied=magnitudes["zhou tied"],
+        chains=chains,
         calibration=calibration,
         seeds=request.seeds,
         forma_seeds=request.forma_seeds,
@@ -261,6 +223,8 @@ def validate(
         simulated_wall_s=sum(r.wall_time_s for g in grouped for r in g if not r.cached),
         behind_wall_s={r.run_dir: r.wall_time_s for g in grouped for r in g},
         wall_s=time.monotonic() - started,
+        runs=results.runs,
+        parts=request.parts,
     )
     return _write_docs(request, inputs, calibration)
 
@@ -271,6 +235,21 @@ def _write_docs(
     """docs/validation.md, its figure and the calibration's valley picture."""
     request.docs.mkdir(parents=True, exist_ok=True)
     plot_validation(inputs, request.docs / "validation.png")
+    series = [
+        drawn
+        for n in FORMA_CASES
+        if (runs := [r for r in inputs.runs.get(f"{n} series", []) if r.ok])
+        and (drawn := beta_over_time(runs[0])).times_s
+    ]
+    if series:
+        chosen = {
+            n: compared_reading(inputs.runs, n if n in THESIS_SHAPE_RUNS else "forma4")
+            for n in FORMA_CASES
+        }
+        ends = {
+            n: THESIS_SHAPE_RUNS.get(n, THESIS_SHAPE_RUNS["forma4"]).end_time_s for n in FORMA_CASES
+        }
+        plot_beta_over_time(series, ends, chosen, request.docs / "beta_over_time.png")
     if calibration is not None:
         valley = CalibrationDir(Path(calibration.directory)).output("valley.png")
         if valley.exists():

@@ -3,20 +3,36 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
+from demcal.run.result import RunResult
 from demcal.studies.published import (
     FORMA_TARGETS,
     THESIS_BAND_DEG,
     THESIS_BETA_DEG,
     THESIS_RETAINED,
+    ZHOU_BETA_DEG,
     ZHOU_SWEEPS,
 )
+from demcal.studies.validation_like import (
+    forma4_lines,
+    other_number_lines,
+    reading_lines,
+    stopping_lines,
+)
+from demcal.studies.validation_plan import PARTS
 from demcal.studies.validation_tables import Link, Magnitude, Measured
+from demcal.studies.validation_zhou import (
+    ZHOU_TREND_TITLES,
+    material_lines,
+    torsion_lines,
+    trend_lines,
+)
 
 
 @dataclass(frozen=True)
@@ -24,8 +40,9 @@ class ReportInputs:
     """Everything docs/validation.md is written from."""
 
     models: dict[str, tuple[Measured, Measured]]  # model: (chord, fit)
-    forma: dict[str, Measured]  # case name: chord
+    forma: dict[str, Measured]  # case name: at the thesis's end, in its compared reading
     magnitudes: list[Magnitude]
+    tied: list[Magnitude]  # Zhou's ranges with the wall value tied to the particle's
     chains: dict[str, tuple[list[Link], float, str]]  # name: links, residual, its note
     calibration: CalibrationSummary | None
     seeds: int
@@ -34,6 +51,8 @@ class ReportInputs:
     simulated_wall_s: float
     behind_wall_s: dict[str, float]
     wall_s: float
+    runs: Mapping[str, list[RunResult]]
+    parts: tuple[str, ...]
 
 
 def _beta(m: Measured) -> str:
@@ -87,29 +106,40 @@ def plot_validation(inputs: ReportInputs, path: Path) -> Path:
 
 def report_lines(inputs: ReportInputs) -> list[str]:
     """docs/validation.md, line by line."""
-
+    not_run = [part for part in PARTS if part not in inputs.parts]
     lines = [
         "# Validation against the thesis and Zhou et al. (2002)",
         "",
         "Written by `make validate` (`demcal study validate`, demcal.studies.validation): "
-        f"{inputs.n_runs} runs through the run cache. This call took "
-        f"{inputs.wall_s / 60:.1f} min, of which {inputs.simulated_wall_s / 60:.1f} min of "
-        f"runs (summed over the jobs) were not in the cache; the {len(inputs.behind_wall_s)} "
-        f"distinct runs behind it took {sum(inputs.behind_wall_s.values()) / 60:.1f} min "
-        "of run wall time when they were made, on 2 cores with two serial runs at a time.",
+        f"{inputs.n_runs} runs through the run cache (parts: {', '.join(inputs.parts)}). "
+        f"This call took {inputs.wall_s / 60:.1f} min, of which "
+        f"{inputs.simulated_wall_s / 60:.1f} min of runs (summed over the jobs) were not in "
+        f"the cache; the {len(inputs.behind_wall_s)} distinct runs behind it took "
+        f"{sum(inputs.behind_wall_s.values()) / 60:.1f} min of run wall time when they were "
+        "made, on 2 cores with two serial runs at a time.",
+        "",
+        (
+            f"Parts not run in this call: {', '.join(not_run)} (`demcal study validate "
+            "--parts ...`); their rows say so."
+            if not_run
+            else "Every part ran."
+        ),
         "",
         "Every β is a mean over seeds ± its standard error over seeds (n seeds given), in "
-        "the reading named. A number from a paper is compared only in that paper's own "
-        "reading, with its coefficients converted by its own model's definition: the thesis "
-        "read a chord (crest height over half the plate) and ran EDEM RVD coefficients, "
-        "which pass to LIGGGHTS unchanged; Zhou's rolling friction is a length (÷ R*).",
+        "the reading named. A number from a paper is compared only in a reading and a "
+        "protocol that can produce it (next section), with its coefficients converted by "
+        "its own model's definition: the thesis ran EDEM RVD coefficients, which pass to "
+        "LIGGGHTS unchanged; Zhou's rolling friction is a length (÷ R*).",
+    ]
+    lines += reading_lines(inputs.runs)
+    lines += [
         "",
         "## The thesis material under each rolling model",
         "",
         "`cases/thesis_spheres.yaml` (Table 4.13; μr 0.05 / 0.1 as EDEM RVD coefficients), "
-        f"{inputs.seeds} seeds per model; epsd and epsd3 with η_r = 0.3 (epsd3 at its "
+        f"{inputs.seeds} seeds per model, at rest; epsd and epsd3 with η_r = 0.3 (epsd3 at its "
         f"default stiffness 2.25, which is epsd's). The thesis: {THESIS_BETA_DEG:g}° ± "
-        f"{THESIS_BAND_DEG:.2f} (chord), {THESIS_RETAINED} of 2000 spheres left on the plate.",
+        f"{THESIS_BAND_DEG:.2f}, {THESIS_RETAINED} of 2000 spheres left on the plate.",
         "",
         "Made by: `demcal run thesis_spheres --seed S --set material.rolling_friction.model=M` "
         "(S = 1, 2, 3; for epsd and epsd3 also `--set "
@@ -125,10 +155,22 @@ def report_lines(inputs: ReportInputs) -> list[str]:
             f"| {model} | {_beta(chord)} | {_beta(fit)} | {chord.n} of {chord.asked} "
             f"| {cell(chord.on_plate, '.0f')} | {gap} |"
         )
-    lines += _forma_lines(inputs) + _zhou_lines(inputs)
+    lines += stopping_lines(inputs.runs) + _forma_lines(inputs) + forma4_lines(inputs.runs)
+    lines += other_number_lines(inputs.runs) + material_lines(inputs.runs)
+    for (sweeps, title), rows in zip(
+        ZHOU_TREND_TITLES, (inputs.magnitudes, inputs.tied), strict=True
+    ):
+        lines += trend_lines(rows, sweeps, inputs.seeds, title)
+        if sweeps is ZHOU_SWEEPS:
+            lines += [
+                "",
+                "![Forma 1–4 against the thesis; β's change over Zhou's ranges](validation.png)",
+            ]
+    lines += torsion_lines(inputs.runs)
     for name, published, title in (
-        ("thesis", THESIS_BETA_DEG, "the thesis's"),
-        ("zhou", 28.1, "Zhou's ≈"),
+        ("thesis", THESIS_BETA_DEG, "the thesis's spheres,"),
+        *((n, FORMA_TARGETS[n], f"the thesis's {n},") for n in FORMA_TARGETS if n in inputs.chains),
+        ("zhou", ZHOU_BETA_DEG, "Zhou's ≈"),
     ):
         lines += _chain_lines(inputs.chains[name], published, title)
     lines += _calibration_lines(inputs.calibration)
@@ -141,12 +183,14 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
         "",
         "## Forma 1–4 under the thesis's conditions",
         "",
-        "Table 4.13's conditions (EDEM RVD coefficients 0.05 / 0.1, epsd2), read by chord; "
-        f"Forma 1 is the sphere ({inputs.seeds} seeds), Forma 2–4 the clumps "
-        f"({inputs.forma_seeds} seeds each) at the thesis's counts. Made by: `demcal run "
-        "formaN --seed S` (one serial run each, two at a time).",
+        "Table 4.13's conditions (EDEM RVD coefficients 0.05 / 0.1, epsd2) at the thesis's "
+        "end times (`run.protocol: thesis`), each in the reading its thesis number is "
+        f"compared in (Forma 1, the sphere: half-plate chord; the clumps: chord); "
+        f"{inputs.seeds} seeds for the sphere, {inputs.forma_seeds} for each clump, at the "
+        "thesis's counts. Made by: `demcal run formaN --seed S --set run.protocol=thesis` "
+        "(one serial run each, two at a time).",
         "",
-        "| shape | thesis (°) | demcal chord (°) | n | demcal − thesis (°) |",
+        "| shape | thesis (°) | demcal (°) | n | demcal − thesis (°) |",
         "|---|---|---|---|---|",
     ]
     for name, beta in inputs.forma.items():
@@ -169,40 +213,6 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
     return lines
 
 
-def _zhou_lines(inputs: ReportInputs) -> list[str]:
-    lines = [
-        "",
-        "## Zhou's trends in magnitude",
-        "",
-        "`cases/zhou2002.yaml`, one parameter at a time from his base case to each end of "
-        f"his range, {inputs.seeds} seeds per end, fit reading, his lengths (convention "
-        "`length_m`), epsd2. Ratio: demcal's change of β "
-        "over the range divided by his. Made by: `demcal run zhou2002 --seed S --set KEY=VALUE` "
-        "for each end (the keys and values in demcal.studies.published.ZHOU_SWEEPS).",
-        "",
-        "![Forma 1–4 against the thesis; β's change over Zhou's ranges](validation.png)",
-        "",
-        "| parameter | range run | demcal β at the ends (°) | demcal change (°) | Zhou (°) "
-        "| ratio | verdict |",
-        "|---|---|---|---|---|---|---|",
-    ]
-
-    for m in inputs.magnitudes:
-        delta, error = m.change
-        z = m.zhou
-        theirs = (
-            f"{z.low_deg:g} ± {z.flat_band_deg:g} (flat)"
-            if z.flat_band_deg is not None
-            else f"{z.low_deg:g} → {z.high_deg:g} ({z.change_deg:+g})"
-        )
-        lines.append(
-            f"| {z.variable} | {ZHOU_SWEEPS[z.symbol][0]} | {_beta(m.low)} → "
-            f"{_beta(m.high)} | {cell(delta)} ± {cell(error)} | {theirs} | "
-            f"{cell(m.ratio)} | {m.verdict} |"
-        )
-    return lines
-
-
 def _chain_lines(found: tuple[list[Link], float, str], published: float, title: str) -> list[str]:
     links, residual, note = found
     lines = [
@@ -211,7 +221,8 @@ def _chain_lines(found: tuple[list[Link], float, str], published: float, title: 
         "",
         "Each row changes one factor from the row above and gives β after it and the "
         "measured change (± combined standard error); the residual is what no row "
-        "measured, so the rows add up to the gap. The runs are those of the tables above; "
+        "measured, so the rows add up to the gap. A row whose runs were not made in this "
+        "call reads —. The runs are those of the tables above; "
         "the careful setting adds `--set run.time_step_fraction=0.2 --set run.bed=rain --set "
         "run.settle=fixed_time --set run.rest.rule=kinetic` "
         "(demcal.studies.fidelity.CAREFUL_SETTING).",

@@ -19,7 +19,9 @@ from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
 
 CHORD = "chord"
+HALF_PLATE = "half_plate"
 FIT = "fit 0.15-0.85"
+UPPER_FIT = "fit 0.5-0.9"
 
 
 @dataclass(frozen=True)
@@ -56,14 +58,16 @@ class Measured:
         return self.mean - other.mean, math.hypot(self.stderr, other.stderr)
 
 
-def measured(results: list[RunResult], reading: str) -> Measured:
-    """β of ``results`` in ``reading`` (a name from `demcal.measure.repose.reading_name`)."""
+def measured(results: list[RunResult], reading: str, angle: str = "beta") -> Measured:
+    """β (or another of `demcal.measure.repose.ANGLE_KEYS`, ``angle``) of ``results`` in
+    ``reading`` (a name from `demcal.measure.repose.reading_name`)."""
     betas, plate = [], []
     flat = sum(1 for r in results if r.status == "failed" and "no heap" in (r.message or ""))
     for r in results:
         angles = (r.readings or {}).get(reading) if r.ok else None
-        if angles is not None and angles.beta is not None:
-            betas.append(angles.beta)
+        value = getattr(angles, angle) if angles is not None else None
+        if value is not None:
+            betas.append(value)
             plate.append(r.n_on_plate or 0)
     error = beta_error(betas)
     return Measured(
@@ -183,3 +187,20 @@ def chain(steps: list[Step], published_deg: float) -> tuple[list[Link], float]:
         delta, error = after.beta.minus(before.beta) if after.changes else (0.0, 0.0)
         links.append(Link(after.factor, after.setting, after.beta.mean, delta, error))
     return links, published_deg - steps[-1].beta.mean
+
+
+@dataclass(frozen=True)
+class Observed:
+    """One of the run's other numbers (`demcal.measure.bed.OBSERVABLES`) over seeds."""
+
+    name: str
+    mean: float
+    stderr: float
+    n: int
+
+
+def observed(results: list[RunResult], name: str) -> Observed:
+    """The mean and standard error over the ok runs of one of a run's other numbers."""
+    values = [getattr(r.bed, name) for r in results if r.ok and r.bed is not None]
+    error = beta_error(values)
+    return Observed(name, error.mean, error.scatter, error.n)

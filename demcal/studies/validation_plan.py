@@ -1,0 +1,99 @@
+"""What `demcal study validate` runs: its points by name, in parts (``--parts``), each a
+packaged case with the edits that make it one setting of one comparison."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from demcal.case import Case, load_case
+from demcal.studies.fidelity import CAREFUL_SETTING
+from demcal.studies.published import FORMA_CASES, ZHOU_SWEEPS, ZHOU_TIED_SWEEPS
+from demcal.studies.study import StudyPoint, seeded_point
+
+# η_r of epsd and epsd3: Ai et al. (2011) recommend 0.3 for the viscous rolling damping.
+ROLLING_DAMPING = {"pp": 0.3, "pw": 0.3}
+MODELS: dict[str, dict[str, Any]] = {
+    "epsd2": {},
+    "cdt": {},
+    "epsd": {"viscous_damping": ROLLING_DAMPING},
+    "epsd3": {"viscous_damping": ROLLING_DAMPING},  # stiffness 2.25: epsd's own
+}
+
+
+@dataclass
+class Plan:
+    """Every point of the study by name, in the order they are run."""
+
+    points: dict[str, StudyPoint] = field(default_factory=dict)
+
+    def add(self, name: str, case: Case, seeds: int) -> None:
+        self.points[name] = seeded_point(case, "validation", name, seeds)
+
+
+def with_model(case: Case, model: str) -> Case:
+    rolling = case.material.rolling_friction.model_dump(mode="json")
+    rolling.update({"model": model, "viscous_damping": None, **MODELS[model]})
+    return case.with_values({"material.rolling_friction": rolling}, f"{case.name} {model}")
+
+
+def careful(case: Case) -> Case:
+    """The case at the careful setting (demcal.studies.fidelity: the old, slower defaults)."""
+    return case.with_values(dict(CAREFUL_SETTING), f"{case.name} careful")
+
+
+# The parts of the validation, cheapest first: a call may run some of them (``--parts``)
+# and its report names the rest as not run. Hours on 2 cores from an empty cache:
+# spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
+PARTS = ("spheres", "zhou", "shapes", "zhou_sweeps", "calibration")
+# Snapshots of the runs that draw β over time (docs/beta_over_time.png), simulated s.
+SNAPSHOT_INTERVAL_S = 0.25
+WIDE_BOX = ZHOU_SWEEPS["w"][2]  # 24 d thick, 12 000 grains
+# LIGGGHTS' floor without soft_particles, which this case ran until 2026-12-20
+FLOOR_E = {"material.elastic.youngs_modulus_pa": 5e6, "wall.youngs_modulus_pa": 5e6}
+TORSION = {"material.rolling_friction.torsion_torque": True}
+
+
+def series(case: Case) -> Case:
+    """The case at rest with snapshots every SNAPSHOT_INTERVAL_S (the same trajectory:
+    a dump changes nothing of the run)."""
+    return case.with_values({"run.snapshot_interval_s": SNAPSHOT_INTERVAL_S}, f"{case.name} series")
+
+
+def thesis_protocol(case: Case) -> Case:
+    """The case stopped at the thesis's end time (`run.protocol: thesis`)."""
+    return case.with_values({"run.protocol": "thesis"}, f"{case.name} thesis protocol")
+
+
+def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
+    thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
+    out = Plan()
+    if "spheres" in parts:
+        for model in MODELS:
+            out.add(f"thesis {model}", with_model(thesis, model), seeds)
+        out.add("glass_spheres", load_case("glass_spheres"), seeds)
+        out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
+        out.add("thesis_spheres series", series(thesis), seeds)
+        out.add("thesis_spheres thesis", thesis_protocol(thesis), seeds)
+        out.add(
+            "thesis cdt careful thesis", thesis_protocol(careful(with_model(thesis, "cdt"))), seeds
+        )
+    if "zhou" in parts:
+        out.add("zhou", zhou, seeds)
+        out.add("zhou torsion", zhou.with_values(TORSION), seeds)
+        out.add("zhou E 5e6", zhou.with_values(FLOOR_E, "zhou2002 at 5e6 Pa"), seeds)
+        out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
+        out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
+    if "shapes" in parts:
+        for name in FORMA_CASES[1:]:
+            out.add(f"{name} series", series(load_case(name)), forma_seeds)
+            out.add(f"{name} thesis", thesis_protocol(load_case(name)), forma_seeds)
+    if "zhou_sweeps" in parts:
+        for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS)):
+            for symbol, (_, low, high) in sweeps.items():
+                for end, values in (("low", low), ("high", high)):
+                    if values:
+                        edited = zhou.with_values(values, f"zhou2002 {symbol}")
+                        out.add(f"{prefix} {symbol} {end}", edited, seeds)
+        out.add("zhou w high torsion", zhou.with_values({**WIDE_BOX, **TORSION}), seeds)
+    return out
