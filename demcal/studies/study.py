@@ -23,7 +23,7 @@ from demcal.case import Case
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import SetupError
 from demcal.core.output_paths import output_dir
-from demcal.measure.bed import observable_columns
+from demcal.measure.bed import OBSERVABLES, observable_columns
 from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
@@ -34,6 +34,7 @@ SUMMARY_COLUMNS = [
     "key",
     "value",
     *BETA_COLUMNS,
+    *(f"{name}_{part}" for name in OBSERVABLES for part in ("mean", "stderr")),
     "n_on_plate_mean",
     "wall_time_s",
     "simulated_time_s",

@@ -1,0 +1,109 @@
+"""Whether two observables of one run pin a friction pair (μs, μr): the angle between
+their iso-lines, and the region of pairs consistent with both targets.
+
+Each observable y_k(μs, μr) has an iso-line through a pair; near it, y_k changes by
+∇y_k · δ for a step δ in the plane. Two targets y_1 = t_1, y_2 = t_2 cross at a pair
+when their iso-lines are not parallel; with J the 2 × 2 matrix of the two gradients,
+an error e in the observables moves the crossing by J⁻¹ e, so measured means with
+standard errors σ_1, σ_2 put the pair in the ellipse of covariance
+C = J⁻¹ diag(σ_1², σ_2²) J⁻ᵀ (a linearisation: good while the ellipse is small against
+the curvature of the surfaces). The 95 % region is the ellipse scaled by
+√χ²₂(0.95) = 2.45. Pure numbers: no runs, no files.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import chi2
+
+CONFIDENCE = 0.95
+# An iso-line angle below this (°) is taken as parallel: J is then too close to singular
+# for a linear region to mean anything.
+MIN_CROSSING_DEG = 1.0
+
+
+@dataclass(frozen=True)
+class Region:
+    """The pairs consistent with two targets: the crossing, its covariance in
+    (μs, μr), and the 95 % ellipse's half-widths along μs and μr and its semi-axes."""
+
+    mu_s: float
+    mu_r: float
+    covariance: tuple[tuple[float, float], tuple[float, float]]
+    half_width_mu_s: float
+    half_width_mu_r: float
+    semi_axes: tuple[float, float]
+    orientation_deg: float  # of the major axis, from the μs axis in the (μs, μr) plane
+
+    def contains(self, mu_s: float, mu_r: float) -> bool:
+        """Whether a pair lies inside the 95 % ellipse."""
+        d = np.array([mu_s - self.mu_s, mu_r - self.mu_r])
+        c = np.array(self.covariance)
+        return float(d @ np.linalg.solve(c, d)) <= chi2.ppf(CONFIDENCE, 2)
+
+    def ellipse(self, points: int = 100) -> np.ndarray:
+        """(points × 2) pairs on the 95 % ellipse, for a picture."""
+        values, vectors = np.linalg.eigh(np.array(self.covariance))
+        k = math.sqrt(chi2.ppf(CONFIDENCE, 2))
+        t = np.linspace(0.0, 2.0 * math.pi, points)
+        circle = np.column_stack([np.cos(t), np.sin(t)]) * k * np.sqrt(np.maximum(values, 0))
+        return circle @ vectors.T + np.array([self.mu_s, self.mu_r])
+
+
+def crossing_angle_deg(gradient_a: np.ndarray, gradient_b: np.ndarray) -> float:
+    """The angle between two iso-lines (°, 0 parallel to 90 square), that is between the
+    two gradients, folded into [0, 90]. NaN when a gradient is zero."""
+    a, b = np.asarray(gradient_a, float), np.asarray(gradient_b, float)
+    norms = float(np.linalg.norm(a) * np.linalg.norm(b))
+    if norms == 0.0 or not math.isfinite(norms):
+        return math.nan
+    cos = min(1.0, abs(float(a @ b)) / norms)
+    return math.degrees(math.acos(cos))
+
+
+def consistent_region(
+    mu_s: float,
+    mu_r: float,
+    gradient_a: np.ndarray,
+    gradient_b: np.ndarray,
+    stderr_a: float,
+    stderr_b: float,
+) -> Region | None:
+    """The 95 % region of pairs around the crossing (``mu_s``, ``mu_r``) consistent with
+    both targets, each observable's mean known to its standard error; None when the
+    iso-lines are parallel (within MIN_CROSSING_DEG)."""
+    angle = crossing_angle_deg(gradient_a, gradient_b)
+    if not math.isfinite(angle) or angle < MIN_CROSSING_DEG:
+        return None
+    jacobian = np.vstack([np.asarray(gradient_a, float), np.asarray(gradient_b, float)])
+    inverse = np.linalg.inv(jacobian)
+    cov = inverse @ np.diag([stderr_a**2, stderr_b**2]) @ inverse.T
+    k = math.sqrt(chi2.ppf(CONFIDENCE, 2))
+    values, vectors = np.linalg.eigh(cov)
+    major = vectors[:, int(np.argmax(values))]
+    return Region(
+        mu_s=mu_s,
+        mu_r=mu_r,
+        covariance=((float(cov[0, 0]), float(cov[0, 1])), (float(cov[1, 0]), float(cov[1, 1]))),
+        half_width_mu_s=k * math.sqrt(cov[0, 0]),
+        half_width_mu_r=k * math.sqrt(cov[1, 1]),
+        semi_axes=(k * math.sqrt(max(values.max(), 0.0)), k * math.sqrt(max(values.min(), 0.0))),
+        orientation_deg=math.degrees(math.atan2(major[1], major[0])),
+    )
+
+
+def pins_the_pair(
+    region: Region | None, mu_s_bounds: tuple[float, float], mu_r_bounds: tuple[float, float]
+) -> bool:
+    """Whether a region pins the pair within the bounds: it exists and its 95 % extent
+    along each friction is under a quarter of that friction's bound range (a region
+    wider than that is a segment of the valley, not a pair)."""
+    if region is None:
+        return False
+    return (
+        region.half_width_mu_s < (mu_s_bounds[1] - mu_s_bounds[0]) / 8.0
+        and region.half_width_mu_r < (mu_r_bounds[1] - mu_r_bounds[0]) / 8.0
+    )

@@ -1,0 +1,215 @@
+"""`demcal study sensitivity`: β and the run's other numbers over a μs × μr grid, their
+slopes, and whether each pair of observables pins the friction pair
+(docs/two_observables.md).
+
+Every grid pair is run at ``seeds`` seeds through the run cache. Each observable gets
+the calibration's own surrogate (`demcal.calibrate.valley.Surrogate`: a plane and a
+Gaussian process over the pairs' means, the pooled seed scatter as its noise); its
+gradient is the surrogate's, by central differences. At each grid pair the angle
+between two observables' iso-lines and the region consistent with both
+(`demcal.calibrate.identifiability`, each known to its seed sd over √5, the 5 seeds a
+calibration's answer carries) say whether that pair of observables separates μs from μr.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from demcal.calibrate.identifiability import (
+    Region,
+    consistent_region,
+    crossing_angle_deg,
+    pins_the_pair,
+)
+from demcal.calibrate.valley import Sample, Surrogate
+from demcal.case import Case
+from demcal.measure.uncertainty import seed_scatter
+from demcal.run.executor import Executor
+from demcal.run.result import RunResult
+from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
+
+MU_S_KEY, MU_R_KEY = "material.static_friction.pp", "material.rolling_friction.pp"
+# The observables a pair is judged by, and how each is read off a run (porosity is
+# 1 − ρ_bed / ρ_grain: the bed's bulk density's twin, not a third number).
+OBSERVED = {
+    "beta": "β (°)",
+    "bed_bulk_density_kg_m3": "settled bed's bulk density (kg/m³)",
+    "retained_fraction": "retained mass fraction",
+}
+PAIRS = (
+    ("beta", "bed_bulk_density_kg_m3"),
+    ("beta", "retained_fraction"),
+    ("bed_bulk_density_kg_m3", "retained_fraction"),
+)
+ANSWER_SEEDS = 5  # seeds a calibration's answer carries: its observables' error is sd/√5
+
+
+def value_of(result: RunResult, name: str) -> float | None:
+    """One observable of an ok run (β in the case's reading, or one of the bed's)."""
+    if not result.ok:
+        return None
+    if name == "beta":
+        return result.beta
+    return getattr(result.bed, name) if result.bed is not None else None
+
+
+def grid_points(case: Case, mu_s: list[float], mu_r: list[float], seeds: int) -> list[StudyPoint]:
+    """A study point per grid pair (every pair validated before anything runs)."""
+    return [
+        seeded_point(
+            case.with_values({MU_S_KEY: s, MU_R_KEY: r}, f"{case.name} at μs {s:g}, μr {r:g}"),
+            "grid",
+            (s, r),
+            seeds,
+        )
+        for s, r in itertools.product(mu_s, mu_r)
+    ]
+
+
+@dataclass(frozen=True)
+class Observable:
+    """One observable over the grid: its surrogate and pooled seed sd (one run's)."""
+
+    name: str
+    surrogate: Surrogate
+    seed_sd: float
+    means: dict[tuple[float, float], tuple[float, float, int]]  # pair: mean, se, n
+
+    def gradient(self, mu_s: float, mu_r: float) -> np.ndarray:
+        """(∂/∂μs, ∂/∂μr) of the surrogate's mean, by central differences."""
+        (s0, s1), (r0, r1) = self.surrogate.mu_s_bounds, self.surrogate.mu_r_bounds
+        hs, hr = 0.01 * (s1 - s0), 0.01 * (r1 - r0)
+        s = np.array([mu_s + hs, mu_s - hs, mu_s, mu_s])
+        r = np.array([mu_r, mu_r, mu_r + hr, mu_r - hr])
+        value, _ = self.surrogate.predict(s, r)
+        return np.array([(value[0] - value[1]) / (2 * hs), (value[2] - value[3]) / (2 * hr)])
+
+
+def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult]]) -> Observable:
+    """The surrogate of one observable over the grid's runs."""
+    samples, per_pair, means = [], [], {}
+    for point, results in zip(points, grouped, strict=True):
+        values = [v for r in results if (v := value_of(r, name)) is not None]
+        mu_s, mu_r = point.value
+        samples += [Sample(mu_s, mu_r, v) for v in values]
+        per_pair.append(tuple(values))
+        n = len(values)
+        se = float(np.std(values, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+        means[(mu_s, mu_r)] = (float(np.mean(values)) if n else math.nan, se, n)
+    sd = seed_scatter(per_pair)
+    pairs = list(means)
+    bounds_s = (min(p[0] for p in pairs), max(p[0] for p in pairs))
+    bounds_r = (min(p[1] for p in pairs), max(p[1] for p in pairs))
+    return Observable(name, Surrogate(samples, bounds_s, bounds_r, sd), sd, means)
+
+
+@dataclass(frozen=True)
+class PairVerdict:
+    """Whether two observables pin the pair at one grid pair."""
+
+    names: tuple[str, str]
+    mu_s: float
+    mu_r: float
+    angle_deg: float
+    region: Region | None
+    pins: bool
+
+
+def judge(a: Observable, b: Observable, mu_s: float, mu_r: float) -> PairVerdict:
+    """The iso-line angle of ``a`` and ``b`` at a pair, and their 95 % region there."""
+    ga, gb = a.gradient(mu_s, mu_r), b.gradient(mu_s, mu_r)
+    se_a, se_b = (o.seed_sd / math.sqrt(ANSWER_SEEDS) for o in (a, b))
+    region = consistent_region(mu_s, mu_r, ga, gb, se_a, se_b)
+    bounds = (a.surrogate.mu_s_bounds, a.surrogate.mu_r_bounds)
+    return PairVerdict(
+        (a.name, b.name),
+        mu_s,
+        mu_r,
+        crossing_angle_deg(ga, gb),
+        region,
+        pins_the_pair(region, *bounds),
+    )
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    """The grid study: each observable, and each pair of observables judged at every
+    grid pair."""
+
+    case: Case
+    observables: dict[str, Observable]
+    verdicts: list[PairVerdict]
+    runs: int
+
+    def table(self) -> pd.DataFrame:
+        """A row per grid pair: each observable's mean, standard error and gradient."""
+        rows = []
+        for pair in next(iter(self.observables.values())).means:
+            row: dict[str, float] = {"mu_s_pp": pair[0], "mu_r_pp": pair[1]}
+            for name, o in self.observables.items():
+                mean, se, n = o.means[pair]
+                slope_s, slope_r = o.gradient(*pair)
+                row |= {
+                    f"{name}_mean": mean,
+                    f"{name}_stderr": se,
+                    f"{name}_n": n,
+                    f"d_{name}_d_mu_s": slope_s,
+                    f"d_{name}_d_mu_r": slope_r,
+                }
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+def sensitivity(
+    case: Case,
+    mu_s: list[float],
+    mu_r: list[float],
+    seeds: int,
+    executor: Executor,
+    on_result: OnResult | None = None,
+) -> Sensitivity:
+    """Run the grid and judge every pair of observables at every grid pair."""
+    points = grid_points(case, mu_s, mu_r, seeds)
+    grouped = run_points(points, executor, on_result)
+    observables = {name: observable(name, points, grouped) for name in OBSERVED}
+    verdicts = [
+        judge(observables[a], observables[b], s, r)
+        for a, b in PAIRS
+        for s, r in itertools.product(mu_s, mu_r)
+    ]
+    return Sensitivity(case, observables, verdicts, sum(len(p.cases) for p in points))
+
+
+def plot_iso_lines(study: Sensitivity, path: Path, at: tuple[float, float]) -> Path:
+    """β's and the bed's bulk density's iso-lines over the plane in one picture, the
+    grid's pairs, and the 95 % region of the two at ``at``."""
+    from demcal.core.figures import pyplot, save_figure
+
+    plt = pyplot()
+    beta, rho = study.observables["beta"], study.observables["bed_bulk_density_kg_m3"]
+    (s0, s1), (r0, r1) = beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds
+    s, r = np.meshgrid(np.linspace(s0, s1, 60), np.linspace(r0, r1, 60))
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=100)
+    for o, colour in ((beta, "#1f4e79"), (rho, "#b5462f")):
+        z = o.surrogate.predict(s.ravel(), r.ravel())[0].reshape(s.shape)
+        lines = ax.contour(s, r, z, levels=8, colors=colour, linewidths=1.0)
+        ax.clabel(lines, fontsize=7, fmt="%.4g")
+        ax.plot([], [], color=colour, label=OBSERVED[o.name])
+    pairs = np.array(list(beta.means))
+    ax.plot(pairs[:, 0], pairs[:, 1], "k.", label="grid pairs (runs)")
+    verdict = judge(beta, rho, *at)
+    if verdict.region is not None:
+        edge = verdict.region.ellipse()
+        ax.plot(edge[:, 0], edge[:, 1], color="0.2", linestyle="--", label="95 % region at 5 seeds")
+    ax.set_xlabel("μs particle–particle")
+    ax.set_ylabel("μr particle–particle (case's convention)")
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title(f"{study.case.name}: iso-lines of β and of the bed's bulk density", fontsize=9)
+    fig.tight_layout()
+    return save_figure(fig, path)

@@ -1,0 +1,180 @@
+"""`demcal study sensitivity`'s folder and docs/two_observables.md: the grid study run
+through the run cache, its table, picture and page of verdicts
+(`demcal.studies.sensitivity` measures)."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from demcal.case import Case
+from demcal.core.atomic import write_text_atomic
+from demcal.core.formatting import cell
+from demcal.run.executor import make_executor
+from demcal.studies.sensitivity import (
+    OBSERVED,
+    PAIRS,
+    Sensitivity,
+    judge,
+    plot_iso_lines,
+    sensitivity,
+)
+from demcal.studies.study import OnResult
+
+SPEC = {"beta": ".2f", "bed_bulk_density_kg_m3": ".1f", "retained_fraction": ".4f"}
+
+
+def _mean_se(study: Sensitivity, name: str, pair: tuple[float, float]) -> str:
+    mean, se, _ = study.observables[name].means[pair]
+    return f"{cell(mean, SPEC[name])} ± {cell(se, SPEC[name])}"
+
+
+def report_lines(
+    study: Sensitivity, command: str, at: tuple[float, float], wall_min: float
+) -> list[str]:
+    """The page, line by line; ``at`` is the case's own pair (the verdict's centre)."""
+    obs = study.observables
+    pairs = list(next(iter(obs.values())).means)
+    lines = [
+        "# One experiment, two numbers: does the flow box pin μs and μr?",
+        "",
+        f"Written by `{command}` ({study.runs} runs through the run cache; this call took "
+        f"{wall_min:.1f} min on 2 cores). One angle fixes a line in the (μs, μr) plane; "
+        "the same run also gives the settled bed's bulk density (before the gates open) "
+        "and the mass left on the plate (`demcal.measure.bed`). This page asks, with "
+        f"numbers, whether either pins the pair on `{study.case.name}` (μs_pw, μr_pw fixed "
+        "at the case's; μr in the case's convention).",
+        "",
+        "## The grid",
+        "",
+        "Mean ± standard error over seeds at each pair (β in the case's reading, "
+        f"{study.case.measure.method}).",
+        "",
+        "| μs_pp | μr_pp | " + " | ".join(OBSERVED.values()) + " | seeds |",
+        "|---|---|" + "---|" * len(OBSERVED) + "---|",
+    ]
+    for pair in pairs:
+        shown = " | ".join(_mean_se(study, name, pair) for name in OBSERVED)
+        lines.append(f"| {pair[0]:g} | {pair[1]:g} | {shown} | {obs['beta'].means[pair][2]} |")
+    lines += [
+        "",
+        "One run's seed scatter (pooled sd over the grid): "
+        + ", ".join(f"{OBSERVED[n]} {cell(o.seed_sd, SPEC[n])}" for n, o in obs.items())
+        + ".",
+        "",
+        "## Slopes at the case's pair",
+        "",
+        f"At μs_pp = {at[0]:g}, μr_pp = {at[1]:g}, from each observable's surrogate (the "
+        "calibration's: a plane and a Gaussian process over the grid's means). Over the "
+        "bound ranges (Δμs, Δμr of the grid) the change is the slope times the range; set "
+        "against one run's seed sd.",
+        "",
+        "| observable | ∂/∂μs | ∂/∂μr | change over the grid's μs range / seed sd "
+        "| over its μr range / seed sd |",
+        "|---|---|---|---|---|",
+    ]
+    (s0, s1), (r0, r1) = obs["beta"].surrogate.mu_s_bounds, obs["beta"].surrogate.mu_r_bounds
+    for name, o in obs.items():
+        g = o.gradient(*at)
+        sd = o.seed_sd if o.seed_sd > 0 else math.nan  # no scatter: no ratio to show
+        lines.append(
+            f"| {OBSERVED[name]} | {g[0]:.4g} | {g[1]:.4g} | "
+            f"{cell(abs(g[0]) * (s1 - s0) / sd, '.1f')} | "
+            f"{cell(abs(g[1]) * (r1 - r0) / sd, '.1f')} |"
+        )
+    lines += [
+        "",
+        "## Do two observables separate μs from μr?",
+        "",
+        "At every grid pair: the angle between the two observables' iso-lines (0°: "
+        "parallel, they fix the same line; 90°: square), and the 95 % region of pairs "
+        "consistent with both when each is known to its seed sd over √5 (the 5 seeds a "
+        "calibration's answer carries), as half-widths along μs and μr. A pair is pinned "
+        "when both half-widths are under an eighth of the grid's range "
+        "(`demcal.calibrate.identifiability.pins_the_pair`).",
+        "",
+        "![iso-lines of β and of the settled bed's bulk density](two_observables.png)",
+        "",
+    ]
+    for a, b in PAIRS:
+        verdicts = [v for v in study.verdicts if v.names == (a, b)]
+        lines += [
+            f"### {OBSERVED[a]} with {OBSERVED[b]}",
+            "",
+            "| μs_pp | μr_pp | iso-line angle (°) | ± μs (95 %) | ± μr (95 %) | pinned |",
+            "|---|---|---|---|---|---|",
+        ]
+        for v in verdicts:
+            r = v.region
+            lines.append(
+                f"| {v.mu_s:g} | {v.mu_r:g} | {cell(v.angle_deg, '.1f')} | "
+                f"{cell(r.half_width_mu_s if r else math.nan, '.3f')} | "
+                f"{cell(r.half_width_mu_r if r else math.nan, '.3f')} | "
+                f"{'yes' if v.pins else 'no'} |"
+            )
+        pinned = sum(v.pins for v in verdicts)
+        angles = np.array([v.angle_deg for v in verdicts], dtype=float)
+        angles = angles[np.isfinite(angles)] if np.isfinite(angles).any() else np.full(1, math.nan)
+        own = judge(obs[a], obs[b], *at)
+        lines += [
+            "",
+            f"Pinned at {pinned} of {len(verdicts)} grid pairs; iso-line angle median "
+            f"{cell(float(np.median(angles)), '.1f')}° (range "
+            f"{cell(float(np.min(angles)), '.1f')}–{cell(float(np.max(angles)), '.1f')}°). "
+            f"At the case's pair: {cell(own.angle_deg, '.1f')}°, "
+            + (
+                f"± {own.region.half_width_mu_s:.3f} in μs and ± {own.region.half_width_mu_r:.3f} "
+                f"in μr: {'pinned' if own.pins else 'not pinned'}."
+                if own.region is not None
+                else "parallel: not pinned."
+            ),
+            "",
+        ]
+    return lines
+
+
+@dataclass(frozen=True)
+class SensitivityRequest:
+    case: Case
+    mu_s: tuple[float, ...]
+    mu_r: tuple[float, ...]
+    seeds: int
+    out_dir: Path
+    runs_dir: Path
+    jobs: int
+    docs: Path | None = None
+
+
+def run_sensitivity(request: SensitivityRequest, on_result: OnResult | None = None) -> Path:
+    """The grid study into its folder (sensitivity.csv, two_observables.png and .md),
+    and into DOCS when asked; the page's path."""
+
+    started = time.monotonic()
+    with make_executor("local", request.runs_dir, request.jobs, None, None) as executor:
+        study = sensitivity(
+            request.case, list(request.mu_s), list(request.mu_r), request.seeds, executor, on_result
+        )
+    at = (request.case.material.static_friction.pp, request.case.material.rolling_friction.pp)
+    command = (
+        f"demcal study sensitivity {request.case.name} --mu-s "
+        + ",".join(f"{v:g}" for v in request.mu_s)
+        + " --mu-r "
+        + ",".join(f"{v:g}" for v in request.mu_r)
+        + f" --seeds {request.seeds}"
+    )
+    page = None
+    for folder in (request.out_dir, request.docs):
+        if folder is None:
+            continue
+        folder.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(folder / "sensitivity.csv", study.table().to_csv(index=False))
+        plot_iso_lines(study, folder / "two_observables.png", at)
+        lines = report_lines(study, command, at, (time.monotonic() - started) / 60)
+        page = folder / "two_observables.md"
+        write_text_atomic(page, "\n".join(lines) + "\n")
+    assert page is not None
+    return page

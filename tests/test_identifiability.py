@@ -1,0 +1,49 @@
+"""Two observables' iso-lines and the region of pairs consistent with both targets, on
+surfaces of known gradient."""
+
+import math
+
+import numpy as np
+import pytest
+
+from demcal.calibrate.identifiability import (
+    consistent_region,
+    crossing_angle_deg,
+    pins_the_pair,
+)
+
+
+def test_crossing_angle_of_known_gradients():
+    assert crossing_angle_deg(np.array([1.0, 0.0]), np.array([0.0, 3.0])) == pytest.approx(90.0)
+    assert crossing_angle_deg(np.array([1.0, 1.0]), np.array([-2.0, -2.0])) == pytest.approx(0.0, abs=1e-5)
+    assert crossing_angle_deg(np.array([1.0, 0.0]), np.array([1.0, 1.0])) == pytest.approx(45.0)
+    assert math.isnan(crossing_angle_deg(np.zeros(2), np.array([1.0, 0.0])))
+
+
+def test_the_95_percent_region_covers_the_true_pair_95_percent_of_the_time():
+    # β = 30 + 20 μs + 40 μr and ρ = 1500 − 300 μs − 200 μr: the truth at (0.5, 0.1);
+    # each target read with its standard error, the pair solved from the two readings
+    g_beta, g_rho = np.array([20.0, 40.0]), np.array([-300.0, -200.0])
+    truth = np.array([0.5, 0.1])
+    se_beta, se_rho = 0.4, 6.0
+    rng = np.random.default_rng(1)
+    jacobian = np.vstack([g_beta, g_rho])
+    inside, draws = 0, 4000
+    for _ in range(draws):
+        error = rng.normal(0.0, [se_beta, se_rho])
+        found = truth + np.linalg.solve(jacobian, error)
+        region = consistent_region(*found, g_beta, g_rho, se_beta, se_rho)
+        inside += region.contains(*truth)
+    assert inside / draws == pytest.approx(0.95, abs=0.012)
+
+
+def test_parallel_iso_lines_give_no_region_and_a_wide_region_does_not_pin_the_pair():
+    assert consistent_region(0.5, 0.1, np.array([1.0, 2.0]), np.array([2.0, 4.0]), 0.1, 0.1) is None
+    assert not pins_the_pair(None, (0.05, 1.0), (0.0, 0.4))
+    # nearly parallel: the region stretches along the valley far beyond the bounds
+    wide = consistent_region(0.5, 0.1, np.array([20.0, 40.0]), np.array([21.0, 40.0]), 0.4, 0.4)
+    assert wide is not None and wide.half_width_mu_s > 0.5
+    assert not pins_the_pair(wide, (0.05, 1.0), (0.0, 0.4))
+    square = consistent_region(0.5, 0.1, np.array([20.0, 0.0]), np.array([0.0, 200.0]), 0.2, 0.2)
+    assert square.half_width_mu_s == pytest.approx(2.448 * 0.2 / 20.0, rel=1e-3)
+    assert pins_the_pair(square, (0.05, 1.0), (0.0, 0.4))

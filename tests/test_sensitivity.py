@@ -1,0 +1,75 @@
+"""The sensitivity study's own logic on a model surface with known gradients: its
+slopes, its iso-line angles, its verdicts and its page (a model stands in for LIGGGHTS
+only to check the arithmetic; the runs themselves are LIGGGHTS' in make validate)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from demcal.case import Case, load_case
+from demcal.run.executor import make_executor
+from demcal.studies.sensitivity import judge, sensitivity
+from demcal.studies.sensitivity_report import SensitivityRequest, run_sensitivity
+
+from .fake_calibration import fake_result
+from .test_validation import bed_numbers
+
+
+def surface(case: Case, rho_slope_r: float = -600.0) -> tuple[float, float]:
+    """β and the bed's bulk density of a model material, with seed noise."""
+    mu_s, mu_r = case.material.static_friction.pp, case.material.rolling_friction.pp
+    noise = np.random.default_rng(case.run.seed * 7919 + int(mu_s * 1e3) + int(mu_r * 1e5))
+    beta = 20.0 + 15.0 * mu_s + 60.0 * mu_r + noise.normal(0.0, 0.5)
+    rho = 1550.0 - 150.0 * mu_s + rho_slope_r * mu_r + noise.normal(0.0, 3.0)
+    return beta, rho
+
+
+def model_run(case: Case, rho_slope_r: float = -600.0):
+    beta, rho = surface(case, rho_slope_r)
+    bed = dataclasses.replace(bed_numbers(), bed_bulk_density_kg_m3=rho)
+    return fake_result(case, beta=beta).model_copy(update={"bed": bed})
+
+
+def test_slopes_and_iso_line_angle_of_a_model_surface(tmp_path):
+    case = load_case("thesis_spheres")
+    with make_executor("local", tmp_path, 1, None, model_run) as executor:
+        study = sensitivity(case, [0.2, 0.4, 0.6, 0.8], [0.02, 0.05, 0.1, 0.2], 3, executor)
+    beta, rho = study.observables["beta"], study.observables["bed_bulk_density_kg_m3"]
+    assert beta.gradient(0.5, 0.1) == pytest.approx([15.0, 60.0], rel=0.2)
+    assert rho.gradient(0.5, 0.1) == pytest.approx([-150.0, -600.0], rel=0.2)
+    assert beta.seed_sd == pytest.approx(0.5, rel=0.35)
+    # ∇β ∥ (15, 60), ∇ρ ∥ (−150, −600): the same direction, parallel iso-lines
+    verdict = judge(beta, rho, 0.4, 0.05)
+    assert verdict.angle_deg < 10.0 and not verdict.pins
+
+
+def test_a_material_whose_density_follows_mu_s_only_is_pinned(tmp_path):
+    case = load_case("thesis_spheres")
+    flat_in_mu_r = lambda c: model_run(c, rho_slope_r=0.0)  # noqa: E731
+    with make_executor("local", tmp_path, 1, None, flat_in_mu_r) as executor:
+        study = sensitivity(case, [0.2, 0.4, 0.6, 0.8], [0.02, 0.05, 0.1, 0.2], 3, executor)
+    verdict = judge(
+        study.observables["beta"], study.observables["bed_bulk_density_kg_m3"], 0.4, 0.05
+    )
+    expected = math.degrees(math.atan2(60.0, 15.0))  # ∇β (15, 60) against ∇ρ (−150, 0)
+    assert verdict.angle_deg == pytest.approx(expected, abs=8.0)
+    assert verdict.pins and verdict.region.half_width_mu_s < 0.1
+
+
+def test_the_page_names_its_command_and_each_verdict(tmp_path, monkeypatch):
+    import demcal.studies.sensitivity_report as report
+
+    real = report.make_executor
+    monkeypatch.setattr(report, "make_executor", lambda *a: real(*a[:4], model_run))
+    request = SensitivityRequest(
+        case=load_case("thesis_spheres"), mu_s=(0.2, 0.5, 0.8), mu_r=(0.02, 0.1, 0.2), seeds=3,
+        out_dir=tmp_path / "study", runs_dir=tmp_path / "runs", jobs=1, docs=tmp_path / "docs",
+    )  # fmt: skip
+    page = run_sensitivity(request).read_text()
+    assert "`demcal study sensitivity thesis_spheres --mu-s 0.2,0.5,0.8 --mu-r 0.02,0.1,0.2" in page
+    assert "### β (°) with settled bed's bulk density (kg/m³)" in page
+    assert "Pinned at 0 of 9 grid pairs" in page
+    assert (tmp_path / "docs" / "two_observables.png").stat().st_size > 10_000
+    assert (tmp_path / "study" / "sensitivity.csv").read_text().startswith("mu_s_pp,mu_r_pp,")
