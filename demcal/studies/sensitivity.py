@@ -2,8 +2,10 @@
 slopes, and whether each pair of observables pins the friction pair
 (docs/two_observables.md).
 
-Every grid pair is run at ``seeds`` seeds through the run cache. Each observable gets
-the calibration's own surrogate (`demcal.calibrate.valley.Surrogate`: a plane and a
+The grid is the plane a calibration of the case moves in: the wall values follow its
+wall rule (by default μs_pw fixed, μr_pw = μr_pp × the case's ratio). Every grid pair
+is run at ``seeds`` seeds through the run cache. Each observable gets the
+calibration's own surrogate (`demcal.calibrate.valley.Surrogate`: a plane and a
 Gaussian process over the pairs' means, the pooled seed scatter as its noise); its
 gradient is the surrogate's, by central differences. At each grid pair the angle
 between two observables' iso-lines and the region consistent with both
@@ -21,12 +23,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from demcal.calibrate.evaluate import FrictionCase
 from demcal.calibrate.identifiability import (
     Region,
     consistent_region,
     crossing_angle_deg,
     pins_the_pair,
 )
+from demcal.calibrate.point import Point
 from demcal.calibrate.valley import Sample, Surrogate
 from demcal.case import Case
 from demcal.measure.uncertainty import seed_scatter
@@ -34,7 +38,6 @@ from demcal.run.executor import Executor
 from demcal.run.result import RunResult
 from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
 
-MU_S_KEY, MU_R_KEY = "material.static_friction.pp", "material.rolling_friction.pp"
 # The observables a pair is judged by, and how each is read off a run (porosity is
 # 1 − ρ_bed / ρ_grain: the bed's bulk density's twin, not a third number).
 OBSERVED = {
@@ -60,14 +63,12 @@ def value_of(result: RunResult, name: str) -> float | None:
 
 
 def grid_points(case: Case, mu_s: list[float], mu_r: list[float], seeds: int) -> list[StudyPoint]:
-    """A study point per grid pair (every pair validated before anything runs)."""
+    """A study point per grid pair, the wall values following the case's calibration
+    wall rule (`demcal.calibrate.evaluate.FrictionCase`): the plane a calibration of
+    this case moves in. Every pair is validated before anything runs."""
+    friction = FrictionCase(case)
     return [
-        seeded_point(
-            case.with_values({MU_S_KEY: s, MU_R_KEY: r}, f"{case.name} at μs {s:g}, μr {r:g}"),
-            "grid",
-            (s, r),
-            seeds,
-        )
+        seeded_point(friction.case_at(Point.of(s, r)), "grid", (s, r), seeds)
         for s, r in itertools.product(mu_s, mu_r)
     ]
 
