@@ -12,9 +12,15 @@ D = 0.010
 RHO = 2500.0
 SIMPLE_CUBIC = math.pi / 6  # solid fraction of a simple cubic packing of spheres
 BOX = Container(
-    x_min=-0.20, x_max=0.20, y_front=0.0, y_back=0.04, base_z=0.0,
-    plate_x_min=-0.15, plate_x_max=0.15, diameter_m=D,
-)  # fmt: skip
+    x_min=-0.20,
+    x_max=0.20,
+    y_front=0.0,
+    y_back=0.04,
+    base_z=0.0,
+    plate_x_min=-0.15,
+    plate_x_max=0.15,
+    diameter_m=D,
+)
 
 
 def cubic(x_from: float, x_to: float, layers: int) -> Grains:
@@ -74,9 +80,12 @@ def test_a_looser_bed_reads_a_higher_porosity():
 def test_a_clump_counts_once_and_carries_its_own_mass():
     # two clumps of two overlapping spheres; the union's volume is given, not the sum
     grains = Grains(
-        np.array([0.0, 0.003, 0.05, 0.053]), np.full(4, 0.02), np.full(4, 0.01),
-        np.full(4, 0.003), body=np.array([7, 7, 9, 9]),
-    )  # fmt: skip
+        np.array([0.0, 0.003, 0.05, 0.053]),
+        np.full(4, 0.02),
+        np.full(4, 0.01),
+        np.full(4, 0.003),
+        body=np.array([7, 7, 9, 9]),
+    )
     union = 1.9085e-7
     masses = grain_masses(grains, union, RHO)
     assert masses.sum() == pytest.approx(2 * union * RHO)

@@ -66,7 +66,7 @@ def test_the_thesis_protocol_renders_the_thesis_end_time_and_a_fixed_settle():
 
 def test_the_thesis_protocol_needs_a_shape_the_thesis_ran():
     clump = [{"x_m": 0, "y_m": 0, "z_m": 0, "radius_m": 0.004}]
-    with pytest.raises(CaseError, match="run.protocol: thesis"):
+    with pytest.raises(CaseError, match=r"run\.protocol: thesis"):
         case_from_dict(
             {"particles": {"shape": "custom", "clump": clump}, "run": {"protocol": "thesis"}}
         )

@@ -15,7 +15,9 @@ from demcal.calibrate.identifiability import (
 
 def test_crossing_angle_of_known_gradients():
     assert crossing_angle_deg(np.array([1.0, 0.0]), np.array([0.0, 3.0])) == pytest.approx(90.0)
-    assert crossing_angle_deg(np.array([1.0, 1.0]), np.array([-2.0, -2.0])) == pytest.approx(0.0, abs=1e-5)
+    assert crossing_angle_deg(np.array([1.0, 1.0]), np.array([-2.0, -2.0])) == pytest.approx(
+        0.0, abs=1e-5
+    )
     assert crossing_angle_deg(np.array([1.0, 0.0]), np.array([1.0, 1.0])) == pytest.approx(45.0)
     assert math.isnan(crossing_angle_deg(np.zeros(2), np.array([1.0, 0.0])))
 

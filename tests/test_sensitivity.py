@@ -64,9 +64,15 @@ def test_the_page_names_its_command_and_each_verdict(tmp_path, monkeypatch):
     real = report.make_executor
     monkeypatch.setattr(report, "make_executor", lambda *a: real(*a[:4], model_run))
     request = SensitivityRequest(
-        case=load_case("thesis_spheres"), mu_s=(0.2, 0.5, 0.8), mu_r=(0.02, 0.1, 0.2), seeds=3,
-        out_dir=tmp_path / "study", runs_dir=tmp_path / "runs", jobs=1, docs=tmp_path / "docs",
-    )  # fmt: skip
+        case=load_case("thesis_spheres"),
+        mu_s=(0.2, 0.5, 0.8),
+        mu_r=(0.02, 0.1, 0.2),
+        seeds=3,
+        out_dir=tmp_path / "study",
+        runs_dir=tmp_path / "runs",
+        jobs=1,
+        docs=tmp_path / "docs",
+    )
     page = run_sensitivity(request).read_text()
     assert "`demcal study sensitivity thesis_spheres --mu-s 0.2,0.5,0.8 --mu-r 0.02,0.1,0.2" in page
     assert "### β (°) with settled bed's bulk density (kg/m³)" in page

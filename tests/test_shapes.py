@@ -103,8 +103,8 @@ def test_forma4_has_the_thesis_smallest_sphere_and_its_rayleigh_time():
     # the thesis's Rayleigh times (Appendix A) scale with the smallest radius: Forma 2
     # and 3 have 3 mm spheres at 5.59e-5 s, so Forma 4's 3.72e-5 s is a 2.0 mm sphere
     rows = reference()
-    implied = 3.0e-3 * float(rows["forma4"]["rayleigh_time_s"]) / float(
-        rows["forma2"]["rayleigh_time_s"]
+    implied = (
+        3.0e-3 * float(rows["forma4"]["rayleigh_time_s"]) / float(rows["forma2"]["rayleigh_time_s"])
     )
     assert SHAPES["forma4"].smallest_radius_m == pytest.approx(2.0e-3, abs=0.1e-3)
     assert SHAPES["forma4"].smallest_radius_m == pytest.approx(implied, abs=0.1e-3)

@@ -34,14 +34,21 @@ ZHOU_CSV = REFERENCE / "zhou2002_dem_parameters.csv"
 def bed_numbers(retained: int = 600, porosity: float = 0.40) -> BedNumbers:
     """The other numbers of a run no simulator made (2000 grains of 0.5 g)."""
     return BedNumbers(
-        retained_grains=retained, total_grains=2000, retained_mass_kg=retained * 5e-4,
-        total_mass_kg=1.0, retained_fraction=retained / 2000,
-        bed_bulk_density_kg_m3=2500 * (1 - porosity), bed_porosity=porosity,
-        bed_region_m=(-0.17, 0.17, 0.01, 0.03, 0.01, 0.11), bed_height_m=0.115,
+        retained_grains=retained,
+        total_grains=2000,
+        retained_mass_kg=retained * 5e-4,
+        total_mass_kg=1.0,
+        retained_fraction=retained / 2000,
+        bed_bulk_density_kg_m3=2500 * (1 - porosity),
+        bed_porosity=porosity,
+        bed_region_m=(-0.17, 0.17, 0.01, 0.03, 0.01, 0.11),
+        bed_height_m=0.115,
         bed_bulk_density_whole_kg_m3=2500 * (1 - porosity - 0.05),
-        bed_porosity_whole=porosity + 0.05, heap_bulk_density_kg_m3=2500 * (1 - porosity - 0.1),
-        heap_porosity=porosity + 0.1, heap_volume_m3=4e-4,
-    )  # fmt: skip
+        bed_porosity_whole=porosity + 0.05,
+        heap_bulk_density_kg_m3=2500 * (1 - porosity - 0.1),
+        heap_porosity=porosity + 0.1,
+        heap_volume_m3=4e-4,
+    )
 
 
 def read_as(
@@ -70,8 +77,11 @@ def test_zhou_ranges_from_the_reference_table():
 
 def test_beta_per_reading_leaves_out_failed_runs():
     case = load_case("thesis_spheres")
-    runs = [read_as(case, 30.0, 34.0, 600), read_as(case, 32.0, 36.0, 620),
-            fake_result(case, status="failed")]  # fmt: skip
+    runs = [
+        read_as(case, 30.0, 34.0, 600),
+        read_as(case, 32.0, 36.0, 620),
+        fake_result(case, status="failed"),
+    ]
     chord = measured(runs, CHORD)
     assert (chord.mean, chord.n, chord.asked, chord.on_plate) == (35.0, 2, 3, 610.0)
     assert chord.stderr == pytest.approx(1.0)  # sd √2 over √2 seeds
@@ -84,8 +94,12 @@ def _m(mean: float, stderr: float = 0.5) -> Measured:
 
 
 def test_a_chain_adds_up_to_the_published_value():
-    steps = [Step("start", "a", _m(20.0)), Step("convention", "b", _m(31.0)),
-             Step("reading", "c", _m(35.0)), Step("model", "d", _m(33.5))]  # fmt: skip
+    steps = [
+        Step("start", "a", _m(20.0)),
+        Step("convention", "b", _m(31.0)),
+        Step("reading", "c", _m(35.0)),
+        Step("model", "d", _m(33.5)),
+    ]
     links, residual = chain(steps, 28.9)
     assert [link.delta for link in links[1:]] == [11.0, 4.0, -1.5]
     assert residual == pytest.approx(28.9 - 33.5)
@@ -140,15 +154,30 @@ def test_validation_report_from_given_results(tmp_path: Path):
         fit += 1.0 * (case.run.protocol == "thesis")
         return read_as(case, fit, fit + 4.0)
 
-    request = ValidationRequest(zhou_csv=ZHOU_CSV, docs=tmp_path / "docs",
-                                runs_dir=tmp_path / "runs", jobs=1, calibrate=False)  # fmt: skip
+    request = ValidationRequest(
+        zhou_csv=ZHOU_CSV,
+        docs=tmp_path / "docs",
+        runs_dir=tmp_path / "runs",
+        jobs=1,
+        calibrate=False,
+    )
     text = validate(request, run_point=run_point).read_text()
-    for title in ("Which reading can produce", "each rolling model", "stopping times",
-                  "Forma 1–4", "Forma 4's spheres", "other numbers", "Zhou's own material",
-                  "Zhou's trends in magnitude", "wall value tied", "## Torsion",
-                  "Why the numbers differ: the thesis's spheres, 28.9°",
-                  "Why the numbers differ: the thesis's forma2, 48.4°",
-                  "Why the numbers differ: Zhou's", "Every part ran"):  # fmt: skip
+    for title in (
+        "Which reading can produce",
+        "each rolling model",
+        "stopping times",
+        "Forma 1–4",
+        "Forma 4's spheres",
+        "other numbers",
+        "Zhou's own material",
+        "Zhou's trends in magnitude",
+        "wall value tied",
+        "## Torsion",
+        "Why the numbers differ: the thesis's spheres, 28.9°",
+        "Why the numbers differ: the thesis's forma2, 48.4°",
+        "Why the numbers differ: Zhou's",
+        "Every part ran",
+    ):
         assert title in text
     assert "| epsd2 | 29.40 ± 0.12 | 25.40 ± 0.12 | 3 of 3 | 600 | 0.50 |" in text
     assert "| cdt | 31.40 ± 0.12 | 27.40 ± 0.12 | 3 of 3 | 600 | 2.50 |" in text

@@ -28,21 +28,30 @@ def _material(case: Case) -> dict[str, Any]:
     return data
 
 
-def cache_samples(friction: FrictionCase, runs: list[RunResult]) -> list[Sample]:
-    """The ok runs of ``friction``'s material whose wall values follow its wall rule, β
-    read as the calibration reads it."""
+def cache_samples(
+    friction: FrictionCase, runs: list[RunResult], observable: str = "beta"
+) -> list[Sample]:
+    """The ok runs of ``friction``'s material whose wall values follow its wall rule: β
+    read as the calibration reads it, or another of the run's numbers (``observable``,
+    one of `demcal.measure.bed.OBSERVABLES`), as the sample's value."""
     wanted, reading = _material(friction.base), reading_name(reading_of(friction.base))
     out = []
     for r in runs:
         m = r.case.material
         point = Point.of(m.static_friction.pp, m.rolling_friction.pp)
-        angles = (r.readings or {}).get(reading)
+        value = _value(r, reading, observable)
         if (
-            angles is None
-            or angles.beta is None
+            value is None
             or _material(r.case) != wanted
             or friction.wall_values(point) != (m.static_friction.pw, m.rolling_friction.pw)
         ):
             continue
-        out.append(Sample(point.mu_s, point.mu_r, angles.beta))
+        out.append(Sample(point.mu_s, point.mu_r, value))
     return out
+
+
+def _value(result: RunResult, reading: str, observable: str) -> float | None:
+    if observable != "beta":
+        return getattr(result.bed, observable) if result.ok and result.bed is not None else None
+    angles = (result.readings or {}).get(reading)
+    return angles.beta if angles is not None else None

@@ -62,7 +62,16 @@ def calibrate(
     on_progress: Progress | None = None,
     run_point: RunPoint | None = None,
 ) -> CalibrationSummary:
-    """Run (or resume) a calibration; return the summary written to calibration.json."""
+    """Run (or resume) a calibration; return the summary written to calibration.json.
+    With a second target (``request.second``) μs and μr are both unknowns
+    (`demcal.calibrate.joint`)."""
+    if request.second is not None:
+        from demcal.calibrate.joint_outputs import calibrate_joint
+
+        friction = FrictionCase(request.case)
+        _checked(request, friction)
+        header = _header(friction.base, request.target, request)
+        return calibrate_joint(request, header, on_progress, run_point)
     started = time.monotonic()
     friction = FrictionCase(request.case)
     settings = friction.base.calibration
@@ -123,7 +132,7 @@ def _checked(request: CalibrationRequest, friction: FrictionCase) -> Path:
     run before): the target, the folders, seeds, ranks and cores."""
     if not 0.0 < request.target < 90.0:
         raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
-    out = request.out_dir or default_out_dir(friction.base.name, request.target)
+    out = request.out_dir or default_out_dir(friction.base.name, request.target, request.second)
     check_inputs(friction.base, out, request.runs_dir, request.jobs)
     if request.executor == "local":
         check_cores(
@@ -252,9 +261,14 @@ def scene_warnings(case: Case, target: float) -> list[str]:
     ]
 
 
-def _header(case: Case, target: float) -> JournalHeader:
+def _header(case: Case, target: float, request: CalibrationRequest | None = None) -> JournalHeader:
     # The ladder settings (budget, replicates, tolerance) may change between calls:
     # every journaled run stays a valid measurement of its point and seed.
     scene = case.model_dump(mode="json", exclude={"calibration"})
     text = json.dumps(scene, sort_keys=True, default=str)
-    return JournalHeader(case_sha256=hashlib.sha256(text.encode()).hexdigest(), target=target)
+    second = request.second if request is not None else None
+    return JournalHeader(
+        case_sha256=hashlib.sha256(text.encode()).hexdigest(),
+        target=target,
+        second=f"{second.observable} {second.value:g}" if second is not None else None,
+    )

@@ -144,6 +144,10 @@ class FrictionCase:
         return quantised(pp_rolling_in_convention(self.base, value))
 
 
+# The run's other numbers a journal keeps beside β (RunRecord's optional fields).
+JOURNALED_OBSERVABLES = ("bed_bulk_density_kg_m3", "bed_porosity", "retained_fraction")
+
+
 @dataclass(frozen=True)
 class Attempt:
     """A replicate's outcome: its last run, the wall time its runs cost now, and how
@@ -274,7 +278,7 @@ class Evaluator:
         return not record.ok and retry not in self.known
 
     def _record(self, point: Point, seed: int, result: RunResult) -> RunRecord:
-        beta = result.beta
+        beta, bed = result.beta, result.bed
         record = RunRecord(
             point=point.key(),
             mu_s=point.mu_s,
@@ -288,6 +292,11 @@ class Evaluator:
             run_dir=result.run_dir,
             mpi_ranks=result.mpi_ranks,
             cached=result.cached,
+            **(
+                {name: getattr(bed, name) for name in JOURNALED_OBSERVABLES}
+                if bed is not None and result.ok
+                else {}
+            ),
         )
         self.journal.append(record)
         self.known[(point.key(), seed)] = record

@@ -98,7 +98,11 @@ class CalibrationDir:
         old, _ = journal.read()
         if old is None:
             journal.append(header)
-        elif old.case_sha256 != header.case_sha256 or f"{old.target:.6g}" != f"{header.target:.6g}":
+        elif (
+            old.case_sha256 != header.case_sha256
+            or f"{old.target:.6g}" != f"{header.target:.6g}"
+            or old.second != header.second
+        ):
             raise UsageError(
                 f"{self.journal_path} belongs to another calibration (target {old.target:g}°, "
                 "or another case); pass --fresh to start over or choose another --out"

@@ -14,6 +14,7 @@ the curvature of the surfaces). The 95 % region is the ellipse scaled by
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,6 +52,26 @@ class Region:
         t = np.linspace(0.0, 2.0 * math.pi, points)
         circle = np.column_stack([np.cos(t), np.sin(t)]) * k * np.sqrt(np.maximum(values, 0))
         return circle @ vectors.T + np.array([self.mu_s, self.mu_r])
+
+
+Predict = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def gradient(
+    predict: Predict,
+    mu_s: float,
+    mu_r: float,
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+) -> np.ndarray:
+    """(∂/∂μs, ∂/∂μr) of a model's mean (``predict(μs, μr) -> (mean, sd)``) by central
+    differences of 1 % of each bound range."""
+    hs = 0.01 * (mu_s_bounds[1] - mu_s_bounds[0])
+    hr = 0.01 * (mu_r_bounds[1] - mu_r_bounds[0])
+    s = np.array([mu_s + hs, mu_s - hs, mu_s, mu_s])
+    r = np.array([mu_r, mu_r, mu_r + hr, mu_r - hr])
+    value, _ = predict(s, r)
+    return np.array([(value[0] - value[1]) / (2 * hs), (value[2] - value[3]) / (2 * hr)])
 
 
 def crossing_angle_deg(gradient_a: np.ndarray, gradient_b: np.ndarray) -> float:

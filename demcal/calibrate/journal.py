@@ -52,6 +52,8 @@ class JournalHeader(StrictRecord):
     kind: Literal["header"] = "header"
     case_sha256: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
     target: Angle
+    # a second target (`demcal.calibrate.joint`), as "observable value"; None for β alone
+    second: Annotated[str, Field(max_length=80)] | None = None
 
 
 class RunRecord(StrictRecord):
@@ -70,6 +72,13 @@ class RunRecord(StrictRecord):
     run_dir: Text | None
     mpi_ranks: Annotated[int, Field(ge=1, le=100_000)] | None
     cached: bool
+    # the run's other numbers (demcal.measure.bed), for a calibration to two targets;
+    # absent from journals written before them
+    bed_bulk_density_kg_m3: Annotated[float, Field(ge=0, le=30_000, allow_inf_nan=False)] | None = (
+        None
+    )
+    bed_porosity: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] | None = None
+    retained_fraction: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] | None = None
 
     @property
     def ok(self) -> bool:

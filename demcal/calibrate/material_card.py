@@ -60,6 +60,10 @@ def material_record(
             "rollingStiffness": c.rolling_stiffness,
         },
         "valley": [v.model_dump(mode="json") for v in summary.valley],
+        "targets": [t.model_dump(mode="json") for t in summary.targets],
+        "identifiability": (
+            summary.identifiability.model_dump(mode="json") if summary.identifiability else None
+        ),
         "versions": {"demcal": __version__, "liggghts": sorted(liggghts) or None},
     }
 
@@ -87,7 +91,10 @@ def material_lines(case: Case, source: str) -> str:
         ]
     )
     return (
-        header + ("hard_particles  yes\n" if scene.contact.hard else "") + render_materials(scene)
+        header
+        + ("hard_particles  yes\n" if scene.contact.hard else "")
+        + ("soft_particles  yes\n" if scene.contact.soft else "")
+        + render_materials(scene)
     )
 
 

@@ -55,6 +55,33 @@ def result_warnings(best: Rung | None) -> list[str]:
     ]
 
 
+def write_calibrated_case(
+    folder: CalibrationDir,
+    friction: FrictionCase,
+    request: CalibrationRequest,
+    point: Point,
+    status: str,
+    message: str,
+) -> Path:
+    """calibrated.yaml: what differs from the reference scene, as a case file holds it,
+    under one comment line per value."""
+    path = folder.output("calibrated.yaml")
+    data = friction.case_at(point).model_dump(mode="json", exclude_defaults=True)
+    second = request.second
+    asked = f"--target {request.target:g}" + (
+        f" with {second.observable} {second.value:g}" if second is not None else ""
+    )
+    comment = comment_lines(
+        [
+            f"demcal calibrate {request.source} {asked}: {status}",
+            f"target from: {request.target_source}",
+            message,
+        ]
+    )
+    write_text_atomic(path, comment + yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+    return path
+
+
 @dataclass(frozen=True)
 class CalibrationOutputs:
     """The writer of one calibration's outputs, once its ladder and valley are done."""
@@ -97,20 +124,9 @@ class CalibrationOutputs:
         return summary
 
     def _calibrated_case(self, point: Point, outcome: Outcome) -> Path:
-        """calibrated.yaml: what differs from the reference scene, as a case file holds it,
-        under one comment line per value."""
-        path = self.folder.output("calibrated.yaml")
-        data = self.friction.case_at(point).model_dump(mode="json", exclude_defaults=True)
-        comment = comment_lines(
-            [
-                f"demcal calibrate {self.request.source} --target {self.request.target:g}: "
-                f"{outcome.status}",
-                f"target from: {self.request.target_source}",
-                outcome.message,
-            ]
+        return write_calibrated_case(
+            self.folder, self.friction, self.request, point, outcome.status, outcome.message
         )
-        write_text_atomic(path, comment + yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
-        return path
 
     def _summary(
         self, outcome: Outcome, point: Point, warnings: list[str], found: ValleyOutcome

@@ -12,6 +12,15 @@ from demcal.run.executor import ExecutorKind
 
 
 @dataclass(frozen=True)
+class SecondTarget:
+    """A target beside β from the same run (`demcal.measure.bed`): ``observable`` is
+    ``bed_bulk_density_kg_m3``, ``bed_porosity`` or ``retained_fraction``."""
+
+    observable: str
+    value: float
+
+
+@dataclass(frozen=True)
 class CalibrationRequest:
     """What the user asked for (CLI options override the case's ``calibration`` section)."""
 
@@ -31,10 +40,14 @@ class CalibrationRequest:
     target_source: str = "given"
     shared_journals: tuple[Path, ...] = ()
     pictures: bool = True  # ladder.png and valley.png (tests of the logic go without)
+    # a second target: then μs and μr are both unknowns (`demcal.calibrate.joint`)
+    second: SecondTarget | None = None
 
 
 Progress = Callable[[str], None]
 
 
-def default_out_dir(name: str, target: float) -> Path:
-    return Path("calibrations") / f"{name}_{target:g}deg"
+def default_out_dir(name: str, target: float, second: SecondTarget | None = None) -> Path:
+    if second is None:
+        return Path("calibrations") / f"{name}_{target:g}deg"
+    return Path("calibrations") / f"{name}_{target:g}deg_{second.observable}_{second.value:g}"

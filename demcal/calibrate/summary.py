@@ -41,11 +41,44 @@ class ValleyRecord(StrictRecord):
     seeds: Count = 0
 
 
+class TargetRecord(StrictRecord):
+    """One target of a calibration and what its answer measured (``observable``: ``beta``
+    or one of `demcal.measure.bed.OBSERVABLES`; values in its unit)."""
+
+    observable: Annotated[str, Field(pattern=r"^[a-z_0-9]{1,40}$")]
+    label: Text
+    unit: Annotated[str, Field(max_length=20)]
+    target: Annotated[float, Field(allow_inf_nan=False)]
+    measured: Annotated[float, Field(allow_inf_nan=False)] | None
+    stderr: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
+    tolerance: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
+    seed_sd: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
+
+
+class IdentifiabilityRecord(StrictRecord):
+    """Whether two targets pin the friction pair (`demcal.calibrate.identifiability`):
+    the angle between their iso-lines where they cross, the 95 % region of pairs
+    consistent with both, and the segment of the valley consistent with both when the
+    region is not closed."""
+
+    crossing_angle_deg: Annotated[float, Field(ge=0, le=90, allow_inf_nan=False)] | None
+    mu_s_pp: Friction
+    mu_r_pp: Friction
+    half_width_mu_s: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
+    half_width_mu_r: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
+    covariance: tuple[float, float, float, float] | None
+    pinned: bool
+    failing: Text | None
+    segment: Annotated[list[tuple[Friction, Friction]], Field(max_length=10_000)] = Field(
+        default_factory=list
+    )
+
+
 class CalibrationSummary(StrictRecord):
     """The answer of one calibration: its status, β with its error, the four frictions,
     the runs it took and where its outputs are."""
 
-    status: Literal["converged", "unreachable", "budget_exhausted", "failed"]
+    status: Literal["converged", "unreachable", "budget_exhausted", "failed", "not_identifiable"]
     message: Text
     case: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
     target: Angle
@@ -72,6 +105,10 @@ class CalibrationSummary(StrictRecord):
     warnings: Annotated[list[Text], Field(max_length=100)]
     bound: Annotated[str, Field(max_length=200)]
     valley: list[ValleyRecord] = Field(default_factory=list, max_length=10_000)
+    # a calibration to two targets (β and one of the bed's numbers): each target with
+    # what the answer measured, and whether the two pin the pair
+    targets: list[TargetRecord] = Field(default_factory=list, max_length=10)
+    identifiability: IdentifiabilityRecord | None = None
 
     def stored(self) -> dict[str, Any]:
         """The summary as calibration.json holds it (without its version and checksum)."""

@@ -256,15 +256,17 @@ def _draw_checks(ax: Any, rows: list[ValleyRow]) -> None:
 
 
 def material_samples(
-    friction: FrictionCase, own: list[RunRecord], runs: list[RunResult]
+    friction: FrictionCase, own: list[RunRecord], runs: list[RunResult], observable: str = "beta"
 ) -> list[Sample]:
     """The calibration's own runs (its journal) and every other run of the material in
-    the run cache, as surrogate samples."""
-    ok = [r for r in own if r.ok and r.beta is not None]
+    the run cache, as surrogate samples of β (or of another of the journaled numbers,
+    ``observable``)."""
+    ok = [r for r in own if r.ok and getattr(r, observable) is not None]
     seen = {r.run_dir for r in ok if r.run_dir}
     # the journal's pairs, quantised as the ladder made them (Point.of)
-    samples = [Sample(r.mu_s, r.mu_r, float(r.beta)) for r in ok if r.beta is not None]
-    return samples + cache_samples(friction, [r for r in runs if r.run_dir not in seen])
+    samples = [Sample(r.mu_s, r.mu_r, float(getattr(r, observable))) for r in ok]
+    others = [r for r in runs if r.run_dir not in seen]
+    return samples + cache_samples(friction, others, observable)
 
 
 def _spans_the_plane(samples: list[Sample]) -> bool:

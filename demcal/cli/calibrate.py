@@ -9,6 +9,7 @@ from typing import Annotated
 
 import typer
 
+from demcal.calibrate.request import SecondTarget
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.cli.common import (
     CasePath,
@@ -47,6 +48,21 @@ CalibrationOutOption = Annotated[
     Path | None,
     typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
 ]
+BulkDensityOption = Annotated[
+    float | None,
+    typer.Option(
+        "--bulk-density",
+        help="Also match the settled bed's bulk density (kg/m³): μs and μr both unknown.",
+    ),
+]
+PorosityOption = Annotated[
+    float | None,
+    typer.Option(help="Also match the settled bed's porosity, in (0.26, 0.9)."),
+]
+RetainedOption = Annotated[
+    float | None,
+    typer.Option(help="Also match the mass fraction left on the plate, in (0, 1)."),
+]
 FreshOption = Annotated[bool, typer.Option(metavar="", help="Start over instead of resuming.")]
 OversubscribeOption = Annotated[
     bool, typer.Option(metavar="", help="Allow jobs × MPI ranks above the core count.")
@@ -57,6 +73,9 @@ def calibrate_command(
     target: TargetOption = None,
     target_from: TargetFromOption = None,
     case_path: CasePath = None,
+    bulk_density: BulkDensityOption = None,
+    porosity: PorosityOption = None,
+    retained: RetainedOption = None,
     tolerance: ToleranceOption = None,
     replicates: ReplicatesOption = None,
     max_runs: MaxRunsOption = None,
@@ -70,14 +89,18 @@ def calibrate_command(
     scheduler: SchedulerOption = None,
     as_json: JsonOption = False,
 ) -> None:
-    """Find μs and μr whose β matches TARGET: the friction ladder, resumable."""
+    """Find μs and μr whose β matches TARGET: the friction ladder, resumable. With a
+    second target (--bulk-density, --porosity or --retained) both frictions are
+    unknowns, and the answer says whether the two targets pin them."""
     from demcal.calibrate.calibration import CalibrationRequest, calibrate, check_inputs
+    from demcal.calibrate.joint import check_second
     from demcal.calibrate.many import calibrate_targets
     from demcal.calibrate.targets import resolve_targets
     from demcal.run.executor import executor_kind
 
     say = progress_say()
     with user_errors():
+        second = _second_target(bulk_density, porosity, retained, target, target_from)
         settings = {
             "calibration.tolerance_deg": tolerance,
             "calibration.replicates": replicates,
@@ -87,6 +110,8 @@ def calibrate_command(
         case = cli_case(path, sets, settings)
         jobs = default_jobs(jobs, case.mpi_ranks, executor)  # the cores, unless told
         check_inputs(case, out_dir, runs_dir, jobs)  # before a --target-from case runs
+        if second is not None:
+            check_second(case, second)
         targets, source = resolve_targets(target, target_from, case, runs_dir, jobs, say)
         request = CalibrationRequest(
             case=case,
@@ -100,6 +125,7 @@ def calibrate_command(
             executor=executor_kind(executor),
             scheduler=scheduler,
             target_source=source,
+            second=second,
         )
         if len(targets) > 1:
             total = calibrate_targets(request, targets, on_progress=say)
@@ -107,6 +133,38 @@ def calibrate_command(
             return
         summary = calibrate(request, on_progress=say)
     _print_summary(summary, as_json)
+
+
+def _second_target(
+    bulk_density: float | None,
+    porosity: float | None,
+    retained: float | None,
+    target: str | None,
+    target_from: str | None,
+) -> SecondTarget | None:
+    """The second target, if one was given (UsageError for two, or for one beside
+    --target-from or several angles)."""
+    from demcal.core.errors import UsageError
+
+    given = {
+        name: value
+        for name, value in (
+            ("bed_bulk_density_kg_m3", bulk_density),
+            ("bed_porosity", porosity),
+            ("retained_fraction", retained),
+        )
+        if value is not None
+    }
+    if not given:
+        return None
+    if len(given) > 1:
+        raise UsageError("give one of --bulk-density, --porosity and --retained, not several")
+    if target_from is not None:
+        raise UsageError("a second target goes with --target, not with --target-from")
+    if target is not None and "," in target:
+        raise UsageError("a second target goes with one --target angle, not several")
+    ((name, value),) = given.items()
+    return SecondTarget(name, value)
 
 
 def _print_summary(summary: CalibrationSummary, as_json: bool) -> None:
@@ -125,6 +183,10 @@ def _print_summary(summary: CalibrationSummary, as_json: bool) -> None:
             f"case {summary.calibrated_case}",
             markup=False,
         )
+        for t in summary.targets:
+            unit = f" {t.unit}" if t.unit else ""
+            measured = "—" if t.measured is None else f"{t.measured:.4g} ± {t.stderr or 0:.2g}"
+            out.print(f"  {t.label}: target {t.target:g}{unit}, measured {measured}", markup=False)
         for warning in summary.warnings:
             out.print(f"  warning: {warning}", markup=False)
     if summary.status != "converged":

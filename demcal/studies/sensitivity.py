@@ -28,6 +28,7 @@ from demcal.calibrate.identifiability import (
     Region,
     consistent_region,
     crossing_angle_deg,
+    gradient,
     pins_the_pair,
 )
 from demcal.calibrate.point import Point
@@ -84,12 +85,8 @@ class Observable:
 
     def gradient(self, mu_s: float, mu_r: float) -> np.ndarray:
         """(∂/∂μs, ∂/∂μr) of the surrogate's mean, by central differences."""
-        (s0, s1), (r0, r1) = self.surrogate.mu_s_bounds, self.surrogate.mu_r_bounds
-        hs, hr = 0.01 * (s1 - s0), 0.01 * (r1 - r0)
-        s = np.array([mu_s + hs, mu_s - hs, mu_s, mu_s])
-        r = np.array([mu_r, mu_r, mu_r + hr, mu_r - hr])
-        value, _ = self.surrogate.predict(s, r)
-        return np.array([(value[0] - value[1]) / (2 * hs), (value[2] - value[3]) / (2 * hr)])
+        model = self.surrogate
+        return gradient(model.predict, mu_s, mu_r, model.mu_s_bounds, model.mu_r_bounds)
 
 
 def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult]]) -> Observable:

@@ -1,0 +1,208 @@
+"""`demcal calibrate --target B --bulk-density R` (or ``--porosity``, ``--retained``):
+μs and μr both unknown, pinned by two numbers of the same flow-box run.
+
+One angle fixes a line in the (μs, μr) plane (the valley); a second number of the same
+run whose iso-lines cross that line fixes a point. The search:
+
+1. A design of ``DESIGN_POINTS`` pairs (the case's own and a 2 × 2 factorial at a
+   quarter and three quarters of the bounds) at ``DESIGN_SEEDS`` seeds each, unless the
+   run cache already knows the material at ``DESIGN_POINTS`` pairs or more.
+2. A surrogate per observable (`demcal.calibrate.valley.Surrogate`, over the
+   calibration's runs and the cache's) proposes the pair where both predicted means
+   meet their targets (least squares in units of each one's seed sd).
+3. There, the two iso-lines' angle and the 95 % region of pairs consistent with both
+   at ``ANSWER_SEEDS`` seeds (`demcal.calibrate.identifiability`) decide whether the
+   targets pin a pair at all: if not, the status is ``not_identifiable``, with the
+   angle, the observable whose iso-lines run along β's, and the segment of the valley
+   consistent with both.
+4. The proposal is run at ``ANSWER_SEEDS`` seeds; it is the answer when each
+   observable's mean lies within its own tolerance: β's max(tolerance_deg, 2σ/√n), the
+   other's 2σ/√n, σ each one's pooled seed sd. Otherwise its runs join the samples and
+   step 2 proposes again, up to ``MAX_PROPOSALS`` times within the run budget.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from demcal.calibrate.evaluate import FrictionCase
+from demcal.calibrate.identifiability import (
+    Region,
+    consistent_region,
+    crossing_angle_deg,
+    gradient,
+    pins_the_pair,
+)
+from demcal.calibrate.journal import RunRecord
+from demcal.calibrate.point import Point, group_by_point
+from demcal.calibrate.request import SecondTarget
+from demcal.calibrate.valley import Sample, Surrogate, sample_points
+from demcal.case import Case
+from demcal.core.errors import UsageError
+from demcal.measure.uncertainty import beta_error, seed_scatter
+
+DESIGN_FRACTIONS = (0.25, 0.75)
+DESIGN_SEEDS = 2
+DESIGN_POINTS = 5
+ANSWER_SEEDS = 5
+MAX_PROPOSALS = 3
+MAX_JOINT_RUNS = 20  # the goal on thesis_spheres: an answer in 20 runs
+SEARCH_POINTS = 81  # the grid a proposal is searched on, per friction
+POROSITY_RANGE = (0.26, 0.9)  # below random close packing's 0.36 … a loose bed's
+# Each second observable: its label, unit, option and table format.
+SECOND_OBSERVABLES = {
+    "bed_bulk_density_kg_m3": ("the settled bed's bulk density", "kg/m³", "--bulk-density", ".1f"),
+    "bed_porosity": ("the settled bed's porosity", "", "--porosity", ".4f"),
+    "retained_fraction": ("the retained mass fraction", "", "--retained", ".4f"),
+}
+
+
+def check_second(case: Case, second: SecondTarget) -> None:
+    """UsageError naming the option and what is valid, before anything is written."""
+    option = SECOND_OBSERVABLES[second.observable][2]
+    value, rho = second.value, case.particles.density_kg_m3
+    if not math.isfinite(value):
+        raise UsageError(f"{option} {value}: not a number")
+    if second.observable == "bed_bulk_density_kg_m3" and not 0.0 < value < rho:
+        raise UsageError(
+            f"{option} {value:g}: a bulk density lies in (0, {rho:g}) kg/m³, below the "
+            "particle density particles.density_kg_m3"
+        )
+    if second.observable == "bed_porosity" and not POROSITY_RANGE[0] < value < POROSITY_RANGE[1]:
+        raise UsageError(f"{option} {value:g}: a bed's porosity lies in {POROSITY_RANGE}")
+    if second.observable == "retained_fraction" and not 0.0 < value < 1.0:
+        raise UsageError(f"{option} {value:g}: a fraction of the mass lies in (0, 1)")
+
+
+def design(friction: FrictionCase) -> list[Point]:
+    """The case's own pair and a 2 × 2 factorial inside the bounds."""
+    s = friction.base.calibration
+    (s0, s1), (r0, r1) = (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds()
+    corners = [
+        Point.of(s0 + a * (s1 - s0), r0 + b * (r1 - r0))
+        for a, b in itertools.product(DESIGN_FRACTIONS, DESIGN_FRACTIONS)
+    ]
+    return [friction.start, *corners]
+
+
+def observed(records: list[RunRecord], observable: str) -> list[float]:
+    """One observable over the ok runs of ``records`` (β or a journaled bed number)."""
+    return [float(v) for r in records if r.ok and (v := getattr(r, observable)) is not None]
+
+
+@dataclass(frozen=True)
+class Model:
+    """One observable's surrogate, its pooled seed sd (one run's) and its target."""
+
+    observable: str
+    surrogate: Surrogate
+    seed_sd: float
+    target: float
+
+    def gradient(self, point: Point) -> np.ndarray:
+        m = self.surrogate
+        return gradient(m.predict, point.mu_s, point.mu_r, m.mu_s_bounds, m.mu_r_bounds)
+
+
+def fit_model(
+    observable: str,
+    samples: list[Sample],
+    target: float,
+    bounds: tuple[tuple[float, float], tuple[float, float]],
+) -> Model:
+    by_pair = group_by_point(samples, lambda s: Point.of(s.mu_s, s.mu_r), lambda s: s.beta)
+    sd = seed_scatter([tuple(v) for v in by_pair.values()])
+    return Model(observable, Surrogate(samples, *bounds, sd), sd, target)
+
+
+def enough_samples(samples: list[Sample]) -> bool:
+    pairs = sample_points(samples)
+    return (
+        len(pairs) >= DESIGN_POINTS
+        and len({p.mu_s for p in pairs}) > 1
+        and len({p.mu_r for p in pairs}) > 1
+    )
+
+
+def propose(beta: Model, other: Model) -> tuple[Point, float]:
+    """The pair where both predicted means meet their targets best, and its misfit
+    (the sum of squares in units of each one's seed sd)."""
+    (s0, s1), (r0, r1) = beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds
+    s, r = np.meshgrid(np.linspace(s0, s1, SEARCH_POINTS), np.linspace(r0, r1, SEARCH_POINTS))
+    misfit = np.zeros(s.size)
+    for m in (beta, other):
+        mean, _ = m.surrogate.predict(s.ravel(), r.ravel())
+        misfit += ((mean - m.target) / max(m.seed_sd, 1e-9)) ** 2
+    best = int(np.argmin(misfit))
+    return Point.of(float(s.ravel()[best]), float(r.ravel()[best])), float(misfit[best])
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Whether the two targets pin the pair where they are predicted to meet."""
+
+    point: Point
+    angle_deg: float
+    region: Region | None
+    pinned: bool
+    failing: str | None
+    segment: tuple[tuple[float, float], ...]
+
+
+def judge(beta: Model, other: Model, point: Point) -> Verdict:
+    """The iso-lines' angle and the 95 % region at ``point`` (each observable known to its
+    seed sd over √ANSWER_SEEDS), and when they do not pin a pair the segment of pairs
+    the surrogates predict consistent with both."""
+    gb, go = beta.gradient(point), other.gradient(point)
+    se = [m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other)]
+    region = consistent_region(point.mu_s, point.mu_r, gb, go, *se)
+    bounds = (beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds)
+    pinned = pins_the_pair(region, *bounds)
+    failing = None if pinned else other.observable
+    segment = () if pinned else consistent_segment(beta, other)
+    return Verdict(point, crossing_angle_deg(gb, go), region, pinned, failing, segment)
+
+
+def consistent_segment(beta: Model, other: Model) -> tuple[tuple[float, float], ...]:
+    """Along β's valley (for each μs of a grid, the μr nearest its target), the pairs
+    where the other observable's prediction lies within 2 of its answer's standard
+    errors (and the surrogate's own sd) of its target."""
+    (s0, s1), (r0, r1) = beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds
+    mu_r = np.linspace(r0, r1, SEARCH_POINTS)
+    out = []
+    for mu_s in np.linspace(s0, s1, 41):
+        mean, _ = beta.surrogate.predict(np.full_like(mu_r, mu_s), mu_r)
+        i = int(np.argmin(np.abs(mean - beta.target)))
+        if abs(mean[i] - beta.target) > 2.0 * beta.seed_sd / math.sqrt(ANSWER_SEEDS):
+            continue  # β's valley does not pass this μs within the bounds
+        value, sd = other.surrogate.predict(np.array([mu_s]), np.array([mu_r[i]]))
+        band = 2.0 * math.hypot(other.seed_sd / math.sqrt(ANSWER_SEEDS), float(sd[0]))
+        if abs(float(value[0]) - other.target) <= band:
+            out.append((float(mu_s), float(mu_r[i])))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Measured:
+    """One observable at the proposal over its seeds, and its tolerance."""
+
+    mean: float
+    stderr: float
+    n: int
+    tolerance: float
+
+    def within(self, target: float) -> bool:
+        return self.n > 0 and abs(self.mean - target) <= self.tolerance
+
+
+def measured_at(records: list[RunRecord], observable: str, model: Model, floor: float) -> Measured:
+    """The proposal's mean, its standard error and the tolerance max(floor, 2σ/√n)."""
+    values = observed(records, observable)
+    error = beta_error(values)
+    n = error.n
+    tolerance = max(floor, 2.0 * model.seed_sd / math.sqrt(n)) if n else math.nan
+    return Measured(error.mean, error.scatter, n, tolerance)

@@ -1,0 +1,212 @@
+"""The search of a calibration to two targets (`demcal.calibrate.joint` says how), in
+its calibration folder: design, proposals, the verdict, the summary."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from demcal.calibrate.evaluate import BudgetExhausted, Evaluator, FrictionCase
+from demcal.calibrate.joint import (
+    ANSWER_SEEDS,
+    DESIGN_SEEDS,
+    MAX_PROPOSALS,
+    Measured,
+    Model,
+    Verdict,
+    design,
+    enough_samples,
+    fit_model,
+    judge,
+    measured_at,
+    propose,
+)
+from demcal.calibrate.point import Point
+from demcal.calibrate.request import SecondTarget
+from demcal.calibrate.valley_report import material_samples
+from demcal.run.result import RunResult
+
+Say = Callable[[str], None]
+# Beyond this misfit (in seed sds squared, summed over both) the targets lie outside
+# what the bounds reach: no pair to run.
+UNREACHABLE_MISFIT = 2 * 3.0**2
+
+
+@dataclass
+class JointOutcome:
+    """Where a joint search ended: its status and message, the answer (or the last
+    proposal), what was measured there, the verdict, the models and every pair run."""
+
+    status: str = "budget_exhausted"
+    message: str = ""
+    point: Point | None = None
+    beta: Measured | None = None
+    other: Measured | None = None
+    verdict: Verdict | None = None
+    models: tuple[Model, Model] | None = None
+    pairs: list[tuple[Point, str]] = field(default_factory=list)  # pair, role
+
+
+@dataclass
+class JointSearch:
+    """One search over an evaluator (its journal holds every run)."""
+
+    friction: FrictionCase
+    evaluator: Evaluator
+    target: float
+    second: SecondTarget
+    cache: list[RunResult]
+    say: Say
+
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        s = self.friction.base.calibration
+        return (s.mu_s_min, s.mu_s_max), self.friction.mu_r_bounds()
+
+    def models(self) -> tuple[Model, Model]:
+        """Both surrogates over the calibration's runs and the cache's."""
+        own = self.evaluator.journal.runs()
+        samples = {
+            name: material_samples(self.friction, own, self.cache, name)
+            for name in ("beta", self.second.observable)
+        }
+        targets = {"beta": self.target, self.second.observable: self.second.value}
+        beta, other = (fit_model(n, samples[n], targets[n], self.bounds()) for n in samples)
+        return beta, other
+
+    def run(self) -> JointOutcome:
+        outcome = JointOutcome()
+        try:
+            self._design(outcome)
+            for _ in range(MAX_PROPOSALS):
+                if self._propose_and_check(outcome):
+                    return outcome
+            outcome.message = (
+                f"no pair within both tolerances after {MAX_PROPOSALS} proposals "
+                f"({self.evaluator.executed} runs)"
+            )
+        except BudgetExhausted:
+            outcome.message = f"the budget of {self.evaluator.max_runs} runs ran out"
+        return outcome
+
+    def _design(self, outcome: JointOutcome) -> None:
+        own = self.evaluator.journal.runs()
+        known = material_samples(self.friction, own, self.cache, self.second.observable)
+        if enough_samples(known):
+            self.say(f"the run cache knows this material at {len(known)} runs: no design runs")
+            return
+        points = design(self.friction)
+        self.say(f"design: {len(points)} pairs at {DESIGN_SEEDS} seeds each")
+        for point in points:
+            self.evaluator(point, DESIGN_SEEDS)
+            outcome.pairs.append((point, "design"))
+
+    def _propose_and_check(self, outcome: JointOutcome) -> bool:
+        """One proposal; True when the search has ended (an answer or a verdict)."""
+        beta, other = outcome.models = self.models()
+        point, misfit = propose(beta, other)
+        outcome.point = point
+        if misfit > UNREACHABLE_MISFIT:
+            outcome.status = "unreachable"
+            outcome.message = (
+                f"within the bounds the surrogates reach the two targets no closer than "
+                f"{math.sqrt(misfit / 2):.1f} seed sd each (best μs {point.mu_s:g}, "
+                f"μr {point.mu_r:g})"
+            )
+            return True
+        verdict = outcome.verdict = judge(beta, other, point)
+        if not verdict.pinned:
+            outcome.status = "not_identifiable"
+            outcome.message = _not_identifiable(verdict)
+            return True
+        self.say(
+            f"proposal μs {point.mu_s:g}, μr {point.mu_r:g}: iso-lines cross at "
+            f"{verdict.angle_deg:.0f}°, run at {ANSWER_SEEDS} seeds"
+        )
+        self.evaluator(point, ANSWER_SEEDS)
+        outcome.pairs.append((point, "proposal"))
+        records = [r for r in self.evaluator.journal.runs() if r.point == point.key()]
+        floor = self.friction.base.calibration.tolerance_deg
+        outcome.beta = measured_at(records, "beta", beta, floor)
+        outcome.other = measured_at(records, self.second.observable, other, 0.0)
+        if outcome.beta.within(self.target) and outcome.other.within(self.second.value):
+            outcome.status = "converged"
+            outcome.message = (
+                f"β = {outcome.beta.mean:.2f} ± {outcome.beta.stderr:.2f}° and "
+                f"{self.second.observable} = {outcome.other.mean:.4g} ± "
+                f"{outcome.other.stderr:.2g} over {outcome.beta.n} seeds, each within its "
+                f"tolerance ({outcome.beta.tolerance:.2f}°, {outcome.other.tolerance:.3g})"
+            )
+            return True
+        return False
+
+
+def _not_identifiable(verdict: Verdict) -> str:
+    region = verdict.region
+    width = (
+        f"the region consistent with both spans ± {region.half_width_mu_s:.3g} in μs and "
+        f"± {region.half_width_mu_r:.3g} in μr"
+        if region is not None
+        else "the iso-lines are parallel"
+    )
+    ends = (
+        f"; the valley is consistent with both from μs {verdict.segment[0][0]:.3g}, μr "
+        f"{verdict.segment[0][1]:.3g} to μs {verdict.segment[-1][0]:.3g}, μr "
+        f"{verdict.segment[-1][1]:.3g}"
+        if verdict.segment
+        else ""
+    )
+    return (
+        f"{verdict.failing} does not separate μs from μr here: its iso-lines cross β's at "
+        f"{verdict.angle_deg:.1f}°, and {width}{ends}"
+    )
+
+
+def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -> dict[str, Any]:
+    """The parts of a CalibrationSummary only a joint search has, and its answer."""
+    from demcal.calibrate.joint import SECOND_OBSERVABLES
+
+    label, unit, _, _ = SECOND_OBSERVABLES[search.second.observable]
+    beta_model, other_model = outcome.models or (None, None)
+    targets = [
+        _target("beta", "β", "°", search.target, outcome.beta, beta_model),
+        _target(
+            search.second.observable, label, unit, search.second.value, outcome.other, other_model
+        ),
+    ]
+    v = outcome.verdict
+    ident = None
+    if v is not None:
+        r = v.region
+        ident = {
+            "crossing_angle_deg": v.angle_deg if math.isfinite(v.angle_deg) else None,
+            "mu_s_pp": v.point.mu_s,
+            "mu_r_pp": v.point.mu_r,
+            "half_width_mu_s": r.half_width_mu_s if r else None,
+            "half_width_mu_r": r.half_width_mu_r if r else None,
+            "covariance": tuple(x for row in r.covariance for x in row) if r else None,
+            "pinned": v.pinned,
+            "failing": v.failing,
+            "segment": list(v.segment),
+        }
+    return {"targets": targets, "identifiability": ident, "wall_time_s": time.monotonic() - started}
+
+
+def _target(
+    observable: str, label: str, unit: str, target: float, m: Measured | None, model: Model | None
+) -> dict[str, Any]:
+    def finite(x: float | None) -> float | None:
+        return x if x is not None and math.isfinite(x) else None
+
+    return {
+        "observable": observable,
+        "label": label,
+        "unit": unit,
+        "target": target,
+        "measured": finite(m.mean) if m else None,
+        "stderr": finite(m.stderr) if m else None,
+        "tolerance": finite(m.tolerance) if m else None,
+        "seed_sd": finite(model.seed_sd) if model else None,
+    }

@@ -1,0 +1,121 @@
+"""A calibration to two targets on a model material: it finds a hidden pair and states
+a region that holds it, says not_identifiable when the two iso-lines run together, and
+refuses bad second targets in one line."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from demcal.calibrate.calibration import calibrate
+from demcal.calibrate.identifiability import Region
+from demcal.calibrate.request import CalibrationRequest, SecondTarget
+from demcal.case import load_case
+from demcal.cli import app
+
+from .fake_joint import ModelMaterial
+
+HIDDEN = (0.5, 0.15)
+
+
+def request_for(tmp_path, material: ModelMaterial, second: str = "bed_bulk_density_kg_m3"):
+    target = material.beta(*HIDDEN)
+    value = material.rho(*HIDDEN)
+    return CalibrationRequest(
+        case=load_case("thesis_spheres"),
+        target=target,
+        out_dir=tmp_path / "cal",
+        runs_dir=tmp_path / "runs",
+        pictures=False,
+        second=SecondTarget(second, value),
+    )
+
+
+def test_a_hidden_pair_is_found_and_its_region_holds_it(tmp_path):
+    material = ModelMaterial()
+    summary = calibrate(request_for(tmp_path, material), run_point=material.run)
+    assert summary.status == "converged", summary.message
+    assert summary.runs <= 20
+    ident = summary.identifiability
+    assert ident.pinned and 40.0 < ident.crossing_angle_deg < 60.0
+    c = ident.covariance
+    region = Region(
+        ident.mu_s_pp,
+        ident.mu_r_pp,
+        ((c[0], c[1]), (c[2], c[3])),
+        ident.half_width_mu_s,
+        ident.half_width_mu_r,
+        (0.0, 0.0),
+        0.0,
+    )
+    assert region.contains(*HIDDEN)
+    beta, rho = summary.targets
+    assert (beta.observable, rho.observable) == ("beta", "bed_bulk_density_kg_m3")
+    assert abs(beta.measured - beta.target) <= beta.tolerance
+    assert abs(rho.measured - rho.target) <= rho.tolerance
+    stored = json.loads((tmp_path / "cal" / "calibration.json").read_text())
+    assert stored["targets"][1]["target"] == pytest.approx(material.rho(*HIDDEN))
+    card = json.loads((tmp_path / "cal" / "material.json").read_text())
+    assert card["identifiability"]["pinned"] is True
+    assert "bed_bulk_density_kg_m3" in (tmp_path / "cal" / "ladder.csv").read_text()
+    assert "Do the two targets pin the pair?" in (tmp_path / "cal" / "report.md").read_text()
+
+
+def test_iso_lines_that_run_together_are_not_identifiable_within_ten_runs(tmp_path):
+    # ∇ρ = (−200, −667) against ∇β = (12, 40): the two lines all but coincide
+    material = ModelMaterial(rho_mu_r=-666.7)
+    summary = calibrate(request_for(tmp_path, material), run_point=material.run)
+    assert summary.status == "not_identifiable"
+    assert summary.runs <= 10
+    assert "bed_bulk_density_kg_m3 does not separate μs from μr" in summary.message
+    assert summary.identifiability.crossing_angle_deg < 10.0
+    assert summary.identifiability.segment  # the stretch of the valley consistent with both
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "says"),
+    [
+        ("--bulk-density", "2500", "below the particle density"),
+        ("--bulk-density", "-3", "(0, 2500)"),
+        ("--porosity", "0.2", "(0.26, 0.9)"),
+        ("--porosity", "0.95", "(0.26, 0.9)"),
+        ("--retained", "1.0", "(0, 1)"),
+        ("--retained", "0", "(0, 1)"),
+    ],
+)
+def test_a_bad_second_target_is_refused_in_one_line_and_nothing_is_written(
+    tmp_path, option, value, says
+):
+    out = tmp_path / "cal"
+    result = CliRunner().invoke(
+        app,
+        [
+            "calibrate",
+            "thesis_spheres",
+            "--target",
+            "30",
+            option,
+            value,
+            "--out",
+            str(out),
+            "--runs",
+            str(tmp_path / "runs"),
+        ],
+    )
+    assert result.exit_code == 2
+    assert says in result.output and len(result.output.strip().splitlines()) == 1
+    assert not out.exists() and not (tmp_path / "runs").exists()
+
+
+def test_two_second_targets_or_one_with_target_from_are_refused(tmp_path):
+    for extra in (
+        ["--target", "30", "--bulk-density", "1500", "--porosity", "0.4"],
+        ["--target-from", "thesis_spheres", "--retained", "0.3"],
+        ["--target", "30,35", "--retained", "0.3"],
+    ):
+        result = CliRunner().invoke(
+            app, ["calibrate", "thesis_spheres", *extra, "--out", str(tmp_path / "cal")]
+        )
+        assert result.exit_code == 2, result.output
+        assert len(result.output.strip().splitlines()) == 1
+    assert not (tmp_path / "cal").exists()
