@@ -47,6 +47,7 @@ def test_a_hidden_pair_is_found_and_its_region_holds_it(tmp_path):
         ident.half_width_mu_r,
         (0.0, 0.0),
         0.0,
+        ident.level,
     )
     assert region.contains(*HIDDEN)
     beta, rho = summary.targets

@@ -8,7 +8,10 @@ an error e in the observables moves the crossing by J⁻¹ e, so measured means 
 standard errors σ_1, σ_2 put the pair in the ellipse of covariance
 C = J⁻¹ diag(σ_1², σ_2²) J⁻ᵀ (a linearisation: good while the ellipse is small against
 the curvature of the surfaces). The 95 % region is the ellipse scaled by
-√χ²₂(0.95) = 2.45. Pure numbers: no runs, no files.
+√χ²₂(0.95) = 2.45 when σ_1, σ_2 are known, or by √(2 F₂,ν(0.95)) when they are seed
+scatters estimated with ν degrees of freedom (2.86 at ν = 10): a scatter from a few
+seeds is often low, and the region must hold all the same. Pure numbers: no runs, no
+files.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.stats import chi2
+from scipy.stats import f as f_dist
 
 CONFIDENCE = 0.95
 # An iso-line angle below this (°) is taken as parallel: J is then too close to singular
@@ -38,17 +42,18 @@ class Region:
     half_width_mu_r: float
     semi_axes: tuple[float, float]
     orientation_deg: float  # of the major axis, from the μs axis in the (μs, μr) plane
+    level: float = math.sqrt(chi2.ppf(CONFIDENCE, 2))  # the ellipse's scale, k
 
     def contains(self, mu_s: float, mu_r: float) -> bool:
         """Whether a pair lies inside the 95 % ellipse."""
         d = np.array([mu_s - self.mu_s, mu_r - self.mu_r])
         c = np.array(self.covariance)
-        return float(d @ np.linalg.solve(c, d)) <= chi2.ppf(CONFIDENCE, 2)
+        return float(d @ np.linalg.solve(c, d)) <= self.level**2
 
     def ellipse(self, points: int = 100) -> np.ndarray:
         """(points × 2) pairs on the 95 % ellipse, for a picture."""
         values, vectors = np.linalg.eigh(np.array(self.covariance))
-        k = math.sqrt(chi2.ppf(CONFIDENCE, 2))
+        k = self.level
         t = np.linspace(0.0, 2.0 * math.pi, points)
         circle = np.column_stack([np.cos(t), np.sin(t)]) * k * np.sqrt(np.maximum(values, 0))
         return circle @ vectors.T + np.array([self.mu_s, self.mu_r])
@@ -92,17 +97,19 @@ def consistent_region(
     gradient_b: np.ndarray,
     stderr_a: float,
     stderr_b: float,
+    dof: int | None = None,
 ) -> Region | None:
     """The 95 % region of pairs around the crossing (``mu_s``, ``mu_r``) consistent with
-    both targets, each observable's mean known to its standard error; None when the
-    iso-lines are parallel (within MIN_CROSSING_DEG)."""
+    both targets, each observable's mean known to its standard error (estimated with
+    ``dof`` degrees of freedom, or known when None); None when the iso-lines are
+    parallel (within MIN_CROSSING_DEG)."""
     angle = crossing_angle_deg(gradient_a, gradient_b)
     if not math.isfinite(angle) or angle < MIN_CROSSING_DEG:
         return None
     jacobian = np.vstack([np.asarray(gradient_a, float), np.asarray(gradient_b, float)])
     inverse = np.linalg.inv(jacobian)
     cov = inverse @ np.diag([stderr_a**2, stderr_b**2]) @ inverse.T
-    k = math.sqrt(chi2.ppf(CONFIDENCE, 2))
+    k = region_level(dof)
     values, vectors = np.linalg.eigh(cov)
     major = vectors[:, int(np.argmax(values))]
     return Region(
@@ -113,7 +120,15 @@ def consistent_region(
         half_width_mu_r=k * math.sqrt(cov[1, 1]),
         semi_axes=(k * math.sqrt(max(values.max(), 0.0)), k * math.sqrt(max(values.min(), 0.0))),
         orientation_deg=math.degrees(math.atan2(major[1], major[0])),
+        level=k,
     )
+
+
+def region_level(dof: int | None) -> float:
+    """The 95 % ellipse's scale k: √χ²₂ for known errors, √(2 F₂,ν) for estimated ones."""
+    if dof is None or dof <= 0:
+        return math.sqrt(chi2.ppf(CONFIDENCE, 2))
+    return math.sqrt(2.0 * f_dist.ppf(CONFIDENCE, 2, dof))
 
 
 def pins_the_pair(

@@ -4,9 +4,9 @@
 One angle fixes a line in the (μs, μr) plane (the valley); a second number of the same
 run whose iso-lines cross that line fixes a point. The search:
 
-1. A design of ``DESIGN_POINTS`` pairs (the case's own and a 2 × 2 factorial at a
-   quarter and three quarters of the bounds) at ``DESIGN_SEEDS`` seeds each, unless the
-   run cache already knows the material at ``DESIGN_POINTS`` pairs or more.
+1. A design of ``DESIGN_POINTS`` pairs (a 2 × 2 factorial at a quarter and three
+   quarters of the bounds) at ``DESIGN_SEEDS`` seeds each, unless the run cache already
+   knows the material at ``DESIGN_POINTS`` pairs or more.
 2. A surrogate per observable (`demcal.calibrate.valley.Surrogate`, over the
    calibration's runs and the cache's) proposes the pair where both predicted means
    meet their targets (least squares in units of each one's seed sd).
@@ -15,14 +15,17 @@ run whose iso-lines cross that line fixes a point. The search:
    targets pin a pair at all: if not, the status is ``not_identifiable``, with the
    angle, the observable whose iso-lines run along β's, and the segment of the valley
    consistent with both.
-4. The proposal is run at ``ANSWER_SEEDS`` seeds; it is the answer when each
-   observable's mean lies within its own tolerance: β's max(tolerance_deg, 2σ/√n), the
-   other's 2σ/√n, σ each one's pooled seed sd. Otherwise its runs join the samples and
-   step 2 proposes again, up to ``MAX_PROPOSALS`` times within the run budget.
+4. The proposal is scouted at ``SCOUT_SEEDS`` seeds, and if each observable's mean lies
+   within its own tolerance (β's max(tolerance_deg, 2σ/√n), the other's 2σ/√n, σ each
+   one's pooled seed sd) topped up to ``ANSWER_SEEDS``; it is the answer when both are
+   still within. Otherwise its runs join the samples and step 2 proposes again, up to
+   ``MAX_PROPOSALS`` times within the run budget; a pair proposed again gets
+   ``TOP_UP_SEEDS`` more seeds.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -43,13 +46,16 @@ from demcal.calibrate.request import SecondTarget
 from demcal.calibrate.valley import Sample, Surrogate, sample_points
 from demcal.case import Case
 from demcal.core.errors import UsageError
-from demcal.measure.uncertainty import beta_error, seed_scatter
+from demcal.measure.uncertainty import beta_error, scatter_dof, seed_scatter
 
 DESIGN_FRACTIONS = (0.25, 0.75)
 DESIGN_SEEDS = 2
-DESIGN_POINTS = 5
+DESIGN_POINTS = 4
 ANSWER_SEEDS = 5
-MAX_PROPOSALS = 3
+SCOUT_SEEDS = 3  # a proposal is scouted first; only one within both tolerances gets 5
+TOP_UP_SEEDS = 2  # a pair proposed again gets this many more seeds, up to MAX_SEEDS
+MAX_SEEDS = 10
+MAX_PROPOSALS = 4
 MAX_JOINT_RUNS = 20  # the goal on thesis_spheres: an answer in 20 runs
 SEARCH_POINTS = 81  # the grid a proposal is searched on, per friction
 POROSITY_RANGE = (0.26, 0.9)  # below random close packing's 0.36 … a loose bed's
@@ -79,14 +85,14 @@ def check_second(case: Case, second: SecondTarget) -> None:
 
 
 def design(friction: FrictionCase) -> list[Point]:
-    """The case's own pair and a 2 × 2 factorial inside the bounds."""
+    """A 2 × 2 factorial inside the bounds (the case's own pair is not needed: the
+    proposals run where the targets are)."""
     s = friction.base.calibration
     (s0, s1), (r0, r1) = (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds()
-    corners = [
+    return [
         Point.of(s0 + a * (s1 - s0), r0 + b * (r1 - r0))
         for a, b in itertools.product(DESIGN_FRACTIONS, DESIGN_FRACTIONS)
     ]
-    return [friction.start, *corners]
 
 
 def observed(records: list[RunRecord], observable: str) -> list[float]:
@@ -102,10 +108,16 @@ class Model:
     surrogate: Surrogate
     seed_sd: float
     target: float
+    dof: int  # of the pooled seed sd
 
     def gradient(self, point: Point) -> np.ndarray:
         m = self.surrogate
         return gradient(m.predict, point.mu_s, point.mu_r, m.mu_s_bounds, m.mu_r_bounds)
+
+    def predicted_sd(self, point: Point) -> float:
+        """The surrogate's own standard deviation at a pair."""
+        _, sd = self.surrogate.predict(np.array([point.mu_s]), np.array([point.mu_r]))
+        return float(sd[0])
 
 
 def fit_model(
@@ -115,8 +127,9 @@ def fit_model(
     bounds: tuple[tuple[float, float], tuple[float, float]],
 ) -> Model:
     by_pair = group_by_point(samples, lambda s: Point.of(s.mu_s, s.mu_r), lambda s: s.beta)
-    sd = seed_scatter([tuple(v) for v in by_pair.values()])
-    return Model(observable, Surrogate(samples, *bounds, sd), sd, target)
+    groups = [tuple(v) for v in by_pair.values()]
+    sd = seed_scatter(groups)
+    return Model(observable, Surrogate(samples, *bounds, sd), sd, target, scatter_dof(groups))
 
 
 def enough_samples(samples: list[Sample]) -> bool:
@@ -154,17 +167,49 @@ class Verdict:
 
 
 def judge(beta: Model, other: Model, point: Point) -> Verdict:
-    """The iso-lines' angle and the 95 % region at ``point`` (each observable known to its
-    seed sd over √ANSWER_SEEDS), and when they do not pin a pair the segment of pairs
-    the surrogates predict consistent with both."""
+    """The iso-lines' angle and the 95 % region at ``point``, and when they do not pin a
+    pair the segment of pairs the surrogates predict consistent with both.
+
+    Whether the targets can pin a pair is the material's question: it is judged with
+    each observable known to its seed sd over √ANSWER_SEEDS. The region stated with the
+    answer adds each surrogate's own sd at the point: the answer is where the
+    surrogates put the targets, so their error moves it as much as the seeds do."""
     gb, go = beta.gradient(point), other.gradient(point)
-    se = [m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other)]
-    region = consistent_region(point.mu_s, point.mu_r, gb, go, *se)
+    seeds = [m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other)]
+    stated = [
+        math.hypot(se, m.predicted_sd(point)) for se, m in zip(seeds, (beta, other), strict=True)
+    ]
     bounds = (beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds)
-    pinned = pins_the_pair(region, *bounds)
+    pinned = pins_the_pair(consistent_region(point.mu_s, point.mu_r, gb, go, *seeds), *bounds)
+    region = consistent_region(point.mu_s, point.mu_r, gb, go, *stated)
     failing = None if pinned else other.observable
     segment = () if pinned else consistent_segment(beta, other)
     return Verdict(point, crossing_angle_deg(gb, go), region, pinned, failing, segment)
+
+
+def measured_region(
+    beta: Model, other: Model, point: Point, measured: tuple[Measured, Measured]
+) -> Region | None:
+    """The 95 % region once a pair has been measured: centred where the local linear
+    model through the measured means meets both targets (the pair moved by
+    J⁻¹ (target − mean)), its covariance from each observable's seed sd over √n."""
+    gb, go = beta.gradient(point), other.gradient(point)
+    region = consistent_region(
+        point.mu_s,
+        point.mu_r,
+        gb,
+        go,
+        *(m.seed_sd / math.sqrt(max(x.n, 1)) for m, x in zip((beta, other), measured, strict=True)),
+        dof=min(beta.dof, other.dof),
+    )
+    if region is None:
+        return None
+    shift = np.linalg.solve(
+        np.vstack([gb, go]), [beta.target - measured[0].mean, other.target - measured[1].mean]
+    )
+    return dataclasses.replace(
+        region, mu_s=point.mu_s + float(shift[0]), mu_r=point.mu_r + float(shift[1])
+    )
 
 
 def consistent_segment(beta: Model, other: Model) -> tuple[tuple[float, float], ...]:

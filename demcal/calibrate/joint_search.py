@@ -3,6 +3,7 @@ its calibration folder: design, proposals, the verdict, the summary."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -14,6 +15,9 @@ from demcal.calibrate.joint import (
     ANSWER_SEEDS,
     DESIGN_SEEDS,
     MAX_PROPOSALS,
+    MAX_SEEDS,
+    SCOUT_SEEDS,
+    TOP_UP_SEEDS,
     Measured,
     Model,
     Verdict,
@@ -22,6 +26,7 @@ from demcal.calibrate.joint import (
     fit_model,
     judge,
     measured_at,
+    measured_region,
     propose,
 )
 from demcal.calibrate.point import Point
@@ -123,24 +128,44 @@ class JointSearch:
             return True
         self.say(
             f"proposal μs {point.mu_s:g}, μr {point.mu_r:g}: iso-lines cross at "
-            f"{verdict.angle_deg:.0f}°, run at {ANSWER_SEEDS} seeds"
+            f"{verdict.angle_deg:.0f}°, scouted at {SCOUT_SEEDS} seeds"
         )
-        self.evaluator(point, ANSWER_SEEDS)
         outcome.pairs.append((point, "proposal"))
+        # a pair proposed again gets more seeds: the same seeds would only say the same
+        known = len({r.seed for r in self.evaluator.journal.runs() if r.point == point.key()})
+        first = SCOUT_SEEDS if known == 0 else min(known + TOP_UP_SEEDS, MAX_SEEDS)
+        for seeds in sorted({first, max(first, ANSWER_SEEDS)}):
+            within = self._within(outcome, point, seeds, beta, other)
+            assert outcome.beta is not None and outcome.other is not None
+            region = measured_region(beta, other, point, (outcome.beta, outcome.other))
+            outcome.verdict = dataclasses.replace(verdict, region=region)
+            if not within:
+                return False
+        return self._converged(outcome)
+
+    def _within(
+        self, outcome: JointOutcome, point: Point, seeds: int, beta: Model, other: Model
+    ) -> bool:
+        """Run ``point`` at ``seeds`` seeds; whether both observables are within."""
+        self.evaluator(point, seeds)
         records = [r for r in self.evaluator.journal.runs() if r.point == point.key()]
+        records = [r for r in records if r.seed < self.evaluator.first_seed + seeds]
         floor = self.friction.base.calibration.tolerance_deg
         outcome.beta = measured_at(records, "beta", beta, floor)
         outcome.other = measured_at(records, self.second.observable, other, 0.0)
-        if outcome.beta.within(self.target) and outcome.other.within(self.second.value):
-            outcome.status = "converged"
-            outcome.message = (
-                f"β = {outcome.beta.mean:.2f} ± {outcome.beta.stderr:.2f}° and "
-                f"{self.second.observable} = {outcome.other.mean:.4g} ± "
-                f"{outcome.other.stderr:.2g} over {outcome.beta.n} seeds, each within its "
-                f"tolerance ({outcome.beta.tolerance:.2f}°, {outcome.other.tolerance:.3g})"
-            )
-            return True
-        return False
+        return outcome.beta.within(self.target) and outcome.other.within(self.second.value)
+
+    def _converged(self, outcome: JointOutcome) -> bool:
+        """The answer: both observables within their tolerances at ANSWER_SEEDS seeds."""
+        b, o = outcome.beta, outcome.other
+        assert b is not None and o is not None
+        outcome.status = "converged"
+        outcome.message = (
+            f"β = {b.mean:.2f} ± {b.stderr:.2f}° and {self.second.observable} = "
+            f"{o.mean:.4g} ± {o.stderr:.2g} over {b.n} seeds, each within its tolerance "
+            f"({b.tolerance:.2f}°, {o.tolerance:.3g})"
+        )
+        return True
 
 
 def _not_identifiable(verdict: Verdict) -> str:
@@ -182,11 +207,12 @@ def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -
         r = v.region
         ident = {
             "crossing_angle_deg": v.angle_deg if math.isfinite(v.angle_deg) else None,
-            "mu_s_pp": v.point.mu_s,
-            "mu_r_pp": v.point.mu_r,
+            "mu_s_pp": r.mu_s if r else v.point.mu_s,
+            "mu_r_pp": r.mu_r if r else v.point.mu_r,
             "half_width_mu_s": r.half_width_mu_s if r else None,
             "half_width_mu_r": r.half_width_mu_r if r else None,
             "covariance": tuple(x for row in r.covariance for x in row) if r else None,
+            "level": r.level if r else None,
             "pinned": v.pinned,
             "failing": v.failing,
             "segment": list(v.segment),

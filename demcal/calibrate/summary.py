@@ -62,11 +62,14 @@ class IdentifiabilityRecord(StrictRecord):
     region is not closed."""
 
     crossing_angle_deg: Annotated[float, Field(ge=0, le=90, allow_inf_nan=False)] | None
-    mu_s_pp: Friction
-    mu_r_pp: Friction
+    # the region's centre (the answer moved by the local linear model to where both
+    # targets are met), its 95 % half-widths, covariance (row by row) and scale k
+    mu_s_pp: Annotated[float, Field(allow_inf_nan=False)]
+    mu_r_pp: Annotated[float, Field(allow_inf_nan=False)]
     half_width_mu_s: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
     half_width_mu_r: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
     covariance: tuple[float, float, float, float] | None
+    level: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
     pinned: bool
     failing: Text | None
     segment: Annotated[list[tuple[Friction, Friction]], Field(max_length=10_000)] = Field(
