@@ -84,6 +84,36 @@ def check_second(case: Case, second: SecondTarget) -> None:
         raise UsageError(f"{option} {value:g}: a fraction of the mass lies in (0, 1)")
 
 
+def second_target(
+    bulk_density: float | None,
+    porosity: float | None,
+    retained: float | None,
+    target: str | None,
+    target_from: str | None,
+) -> SecondTarget | None:
+    """The second target, if one was given (UsageError for two, or for one beside
+    --target-from or several angles)."""
+    given = {
+        name: value
+        for name, value in (
+            ("bed_bulk_density_kg_m3", bulk_density),
+            ("bed_porosity", porosity),
+            ("retained_fraction", retained),
+        )
+        if value is not None
+    }
+    if not given:
+        return None
+    if len(given) > 1:
+        raise UsageError("give one of --bulk-density, --porosity and --retained, not several")
+    if target_from is not None:
+        raise UsageError("a second target goes with --target, not with --target-from")
+    if target is not None and "," in target:
+        raise UsageError("a second target goes with one --target angle, not several")
+    ((name, value),) = given.items()
+    return SecondTarget(name, value)
+
+
 def design(friction: FrictionCase) -> list[Point]:
     """A 2 × 2 factorial inside the bounds (the case's own pair is not needed: the
     proposals run where the targets are)."""

@@ -13,7 +13,7 @@ from typer._click import exceptions as click_errors  # typer 0.29 carries its ow
 from typer.core import TyperGroup
 
 from demcal import __version__
-from demcal.cli import calibrate, inspect, outputs, run, study, validate
+from demcal.cli import calibrate, inspect, outputs, run, sensitivity, study, validate
 from demcal.cli.common import out, say
 from demcal.cli.streams import is_stream_error, os_error_line, prepare_streams, silence
 from demcal.core.text import control_in_arguments
@@ -97,4 +97,5 @@ app.command("shapes")(outputs.shapes)
 app.command("cases")(outputs.cases)
 app.command("init")(outputs.init)
 study.study_app.command("validate")(validate.validate_command)
+study.study_app.command("sensitivity")(sensitivity.sensitivity_command)
 app.add_typer(study.study_app, name="study")

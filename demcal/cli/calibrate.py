@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from demcal.calibrate.request import SecondTarget
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.cli.calibrate_output import print_summary, print_targets
 from demcal.cli.common import (
     CasePath,
     ExecutorOption,
@@ -21,7 +18,6 @@ from demcal.cli.common import (
     SetOption,
     case_source,
     cli_case,
-    out,
     progress_say,
     user_errors,
 )
@@ -93,14 +89,14 @@ def calibrate_command(
     second target (--bulk-density, --porosity or --retained) both frictions are
     unknowns, and the answer says whether the two targets pin them."""
     from demcal.calibrate.calibration import CalibrationRequest, calibrate, check_inputs
-    from demcal.calibrate.joint import check_second
+    from demcal.calibrate.joint import check_second, second_target
     from demcal.calibrate.many import calibrate_targets
     from demcal.calibrate.targets import resolve_targets
     from demcal.run.executor import executor_kind
 
     say = progress_say()
     with user_errors():
-        second = _second_target(bulk_density, porosity, retained, target, target_from)
+        second = second_target(bulk_density, porosity, retained, target, target_from)
         settings = {
             "calibration.tolerance_deg": tolerance,
             "calibration.replicates": replicates,
@@ -129,79 +125,7 @@ def calibrate_command(
         )
         if len(targets) > 1:
             total = calibrate_targets(request, targets, on_progress=say)
-            _print_targets(total, as_json)
+            print_targets(total, as_json)
             return
         summary = calibrate(request, on_progress=say)
-    _print_summary(summary, as_json)
-
-
-def _second_target(
-    bulk_density: float | None,
-    porosity: float | None,
-    retained: float | None,
-    target: str | None,
-    target_from: str | None,
-) -> SecondTarget | None:
-    """The second target, if one was given (UsageError for two, or for one beside
-    --target-from or several angles)."""
-    from demcal.core.errors import UsageError
-
-    given = {
-        name: value
-        for name, value in (
-            ("bed_bulk_density_kg_m3", bulk_density),
-            ("bed_porosity", porosity),
-            ("retained_fraction", retained),
-        )
-        if value is not None
-    }
-    if not given:
-        return None
-    if len(given) > 1:
-        raise UsageError("give one of --bulk-density, --porosity and --retained, not several")
-    if target_from is not None:
-        raise UsageError("a second target goes with --target, not with --target-from")
-    if target is not None and "," in target:
-        raise UsageError("a second target goes with one --target angle, not several")
-    ((name, value),) = given.items()
-    return SecondTarget(name, value)
-
-
-def _print_summary(summary: CalibrationSummary, as_json: bool) -> None:
-    """The answer on stdout (JSON, or four lines); exit code 1 unless it converged."""
-    if as_json:
-        sys.stdout.write(json.dumps(summary.stored(), indent=2) + "\n")
-    else:
-        out.print(f"[bold]{summary.status}[/]: {summary.message}")
-        out.print(
-            f"  μs_pp {summary.mu_s_pp:g}  μr_pp {summary.mu_r_pp:g}  "
-            f"μs_pw {summary.mu_s_pw:g}  μr_pw {summary.mu_r_pw:g}"
-            f"  ({summary.rolling_friction_convention})"
-        )
-        out.print(
-            f"  runs {summary.runs} · wall time {summary.wall_time_s:.0f} s · "
-            f"case {summary.calibrated_case}",
-            markup=False,
-        )
-        for t in summary.targets:
-            unit = f" {t.unit}" if t.unit else ""
-            measured = "—" if t.measured is None else f"{t.measured:.4g} ± {t.stderr or 0:.2g}"
-            out.print(f"  {t.label}: target {t.target:g}{unit}, measured {measured}", markup=False)
-        for warning in summary.warnings:
-            out.print(f"  warning: {warning}", markup=False)
-    if summary.status != "converged":
-        raise typer.Exit(1)
-
-
-def _print_targets(total: dict, as_json: bool) -> None:
-    if as_json:
-        sys.stdout.write(json.dumps(total, indent=2) + "\n")
-        return
-    for r in total["rows"]:
-        out.print(
-            f"{r['target']:g}°: [bold]{r['status']}[/] μs_pp {r['mu_s_pp']:g} "
-            f"μr_pp {r['mu_r_pp']:g} · {r['runs']} runs"
-        )
-    out.print(f"  {total['runs']} runs together · folder {total['directory']}", markup=False)
-    if any(r["status"] != "converged" for r in total["rows"]):
-        raise typer.Exit(1)
+    print_summary(summary, as_json)

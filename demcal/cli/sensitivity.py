@@ -1,0 +1,75 @@
+"""`demcal study sensitivity`: β and the run's other numbers over a μs × μr grid, and
+whether two of them pin the friction pair (two_observables.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from demcal.cli.common import (
+    CasePath,
+    JobsOption,
+    RunsOption,
+    SetOption,
+    cli_case,
+    out,
+    say,
+    user_errors,
+)
+from demcal.cli.study import OutOption
+from demcal.run.profile import default_jobs
+
+
+def _floats(text: str, option: str) -> tuple[float, ...]:
+    from demcal.core.errors import UsageError
+
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise UsageError(
+            f"{option}: {text!r} is not a list of numbers (e.g. 0.2,0.4,0.6)"
+        ) from None
+    if len(values) < 3 or len(set(values)) != len(values):
+        raise UsageError(f"{option}: give at least three distinct values, got {text!r}")
+    return values
+
+
+def sensitivity_command(
+    case_path: CasePath = None,
+    mu_s: Annotated[
+        str, typer.Option("--mu-s", help="μs particle–particle values, comma-separated.")
+    ] = "0.2,0.4,0.6,0.8",
+    mu_r: Annotated[
+        str,
+        typer.Option("--mu-r", help="μr particle–particle values (the case's convention)."),
+    ] = "0.02,0.05,0.1,0.2",
+    seeds: Annotated[int, typer.Option(help="Seeds per pair.", min=3)] = 3,
+    docs: Annotated[
+        Path | None, typer.Option(help="Also write two_observables.md and its PNG here.")
+    ] = None,
+    jobs: JobsOption = None,
+    out_dir: OutOption = None,
+    runs_dir: RunsOption = Path("runs"),
+    sets: SetOption = None,
+) -> None:
+    """β, the settled bed's bulk density and the retained mass over a μs × μr grid, and
+    whether each pair of them pins the friction pair (two_observables.md)."""
+    from demcal.studies.sensitivity_report import SensitivityRequest, run_sensitivity
+    from demcal.studies.study import StudyRuns
+
+    with user_errors():
+        case = cli_case(case_path, sets)
+        request = SensitivityRequest(
+            case=case,
+            mu_s=_floats(mu_s, "--mu-s"),
+            mu_r=_floats(mu_r, "--mu-r"),
+            seeds=seeds,
+            out_dir=out_dir or Path("studies") / f"sensitivity_{case.name}",
+            runs_dir=runs_dir,
+            jobs=default_jobs(jobs, case.mpi_ranks),
+            docs=docs,
+        )
+        page = run_sensitivity(request, StudyRuns(say))
+    out.print(str(page), markup=False)
