@@ -199,7 +199,7 @@ def stopping_lines(runs: Runs) -> list[str]:
         "",
         "β against simulated time after the gates open (seed 1 of each shape at rest, a "
         "snapshot every 0.25 s, every reading; bold: the reading compared with the thesis; "
-        "dashed: the thesis's end time less demcal's gate time).",
+        "dashed: where the thesis stopped, its end time less its 2 s of fill and settle).",
     ]
     return lines
 

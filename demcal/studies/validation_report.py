@@ -195,30 +195,36 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
     ]
     for name, beta in inputs.forma.items():
         shown = "Forma 1 (thesis_spheres)" if name == "thesis_spheres" else name
+        if beta.asked == 0:
+            lines.append(f"| {shown} | {FORMA_TARGETS[name]:g} | not run in this call | | |")
+            continue
         lines.append(
             f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
             f"{beta.asked} | {cell(beta.mean - FORMA_TARGETS[name])} |"
         )
-    ours = sorted(inputs.forma, key=lambda n: inputs.forma[n].mean)
-    theirs = sorted(FORMA_TARGETS, key=lambda n: FORMA_TARGETS[n])
-    means = [b.mean for b in inputs.forma.values() if math.isfinite(b.mean)]
-    spread = max(means) - min(means) if means else math.nan
-    target_spread = max(FORMA_TARGETS.values()) - min(FORMA_TARGETS.values())
+    ran = [n for n, b in inputs.forma.items() if math.isfinite(b.mean)]
+    if len(ran) < 2:
+        return [*lines, "", "Order and spread: fewer than two shapes were run in this call."]
+    ours = sorted(ran, key=lambda n: inputs.forma[n].mean)
+    theirs = sorted(ran, key=lambda n: FORMA_TARGETS[n])
+    means = [inputs.forma[n].mean for n in ran]
+    target_spread = max(FORMA_TARGETS[n] for n in ran) - min(FORMA_TARGETS[n] for n in ran)
     lines += [
         "",
         f"Order, lowest to highest: demcal {', '.join(ours)}; thesis {', '.join(theirs)} "
         f"({'the same' if ours == theirs else 'not the same'}). Spread: demcal "
-        f"{cell(spread)}°, thesis {target_spread:.1f}°.",
+        f"{cell(max(means) - min(means))}°, thesis {target_spread:.1f}°.",
     ]
     return lines
 
 
 def _chain_lines(found: tuple[list[Link], float, str], published: float, title: str) -> list[str]:
     links, residual, note = found
+    heading = ["", f"## Why the numbers differ: {title} {published:g}°", ""]
+    if not math.isfinite(links[0].beta):
+        return [*heading, "Not run in this call (its part's runs were not made)."]
     lines = [
-        "",
-        f"## Why the numbers differ: {title} {published:g}°",
-        "",
+        *heading,
         "Each row changes one factor from the row above and gives β after it and the "
         "measured change (± combined standard error); the residual is what no row "
         "measured, so the rows add up to the gap. A row whose runs were not made in this "

@@ -15,6 +15,7 @@ from demcal.measure.repose import compare_readings
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.plan import plan_scene
+from demcal.studies.published import THESIS_GATES_AT_S
 
 
 @dataclass(frozen=True)
@@ -69,15 +70,22 @@ def beta_over_time(result: RunResult) -> Series:
         shown = {n: float(v["beta"]) for n, v in readings.items() if v.get("beta") is not None}
         times.append(time_s - gates)
         betas.append(shown)
-    return Series(case.name, result.seed, gates, tuple(times), tuple(betas))
+    order = sorted(range(len(times)), key=times.__getitem__)  # file names sort as text
+    return Series(
+        case.name,
+        result.seed,
+        gates,
+        tuple(times[i] for i in order),
+        tuple(betas[i] for i in order),
+    )
 
 
 def plot_beta_over_time(
     series: list[Series], ends_s: dict[str, float], chosen: dict[str, str], path: Path
 ) -> Path:
     """One panel per shape: β in every reading against the time since the gates opened,
-    the reading compared with the thesis drawn bold, and the thesis's end time marked
-    (its end time less demcal's own gate time)."""
+    the reading compared with the thesis drawn bold, and the time after its gates at
+    which the thesis stopped (its end time less its 2 s of fill and settle) marked."""
     plt = pyplot()
     fig, axes = plt.subplots(1, len(series), figsize=(3.2 * len(series), 3.4), dpi=100, sharey=True)
     for ax, run in zip(axes if len(series) > 1 else [axes], series, strict=True):
@@ -94,7 +102,7 @@ def plot_beta_over_time(
                 label=name + (" (compared)" if bold else ""),
             )
         if run.shape in ends_s:
-            ax.axvline(ends_s[run.shape] - run.gates_at_s, color="0.3", linestyle="--")
+            ax.axvline(ends_s[run.shape] - THESIS_GATES_AT_S, color="0.3", linestyle="--")
         ax.set_title(f"{run.shape} seed {run.seed}", fontsize=9)
         ax.set_xlabel("time after the gates opened (s)")
         ax.grid(alpha=0.3)
