@@ -3,8 +3,11 @@
 # 40 d × 4 d × 40 d Zhou box with a 30 d plate. The reference case of demcal.
 #
 # Compared with: the thesis's β = 28.9° ± 1.49 (Table 4.17 run 1, Forma 1), 602 of
-# 2000 spheres left on the plate, read as the thesis read it: a chord, crest
-# height over half the plate (its eq. 4.3). Rolling friction is EDEM RVD's
+# 2000 spheres left on the plate, porosity 45.89 %. This case reads by chord (crest
+# height over the run from the crest's edge to the plate's end), which can reach the
+# thesis's clump angles too (46-51°); the thesis's own reading of these spheres is the
+# half-plate chord (its eq. 4.3), `--set measure.method=half_plate`, which cannot
+# exceed 38.7° on this bed (docs/validation.md, "Which reading"). Rolling friction is EDEM RVD's
 # dimensionless coefficient (torque μ R* F_n, thesis eq. 3.36), which is the cap
 # of LIGGGHTS' epsd2, so 0.05 and 0.1 reach the deck unchanged
 # (docs/flowbox.md, "Rolling friction: which number reaches

@@ -1,6 +1,7 @@
 """A real calibration with LIGGGHTS: cases/smoke.yaml to a few degrees above its baseline."""
 
 import csv
+import dataclasses
 import json
 from pathlib import Path
 
@@ -35,3 +36,34 @@ def test_smoke_calibration_is_bounded_and_writes_its_valley_and_card(smoke_calib
     assert len(checked) == 2
     assert all(r["check"] in ("confirmed", "refuted") and int(r["seeds"]) >= 1 for r in checked)
     assert "pair_style      gran" in (out / "material.liggghts").read_text()
+
+
+def test_smoke_joint_calibration_reads_both_numbers_off_real_runs(smoke_calibration, shared_runs):
+    """A calibration to β and the settled bed's bulk density on LIGGGHTS: its runs carry
+    both numbers, and its summary states a verdict on whether they pin the pair."""
+    import numpy as np
+
+    from demcal.calibrate.calibration import calibrate
+    from demcal.calibrate.request import SecondTarget
+
+    request, summary = smoke_calibration["request"], smoke_calibration["summary"]
+    answer = [
+        r
+        for r in Journal(request.out_dir / "journal.jsonl").runs()
+        if r.ok and (r.mu_s, r.mu_r) == (summary.mu_s_pp, summary.mu_r_pp)
+    ]
+    density = float(np.mean([r.bed_bulk_density_kg_m3 for r in answer]))
+    joint = dataclasses.replace(
+        request,
+        case=request.case.with_values({"calibration.max_runs": 10}),
+        out_dir=request.out_dir.parent / "joint",
+        second=SecondTarget("bed_bulk_density_kg_m3", density),
+    )
+    found = calibrate(joint)
+    assert found.status in ("converged", "not_identifiable", "budget_exhausted"), found.message
+    assert found.runs <= 10
+    runs = Journal(joint.out_dir / "journal.jsonl").runs()
+    assert runs and all(0.3 < r.bed_porosity < 0.6 for r in runs if r.ok), found.message
+    assert {t.observable for t in found.targets} == {"beta", "bed_bulk_density_kg_m3"}
+    assert found.identifiability is not None
+    assert 0.0 <= found.identifiability.crossing_angle_deg <= 90.0

@@ -121,3 +121,24 @@ def test_two_mpi_ranks(tmp_path: Path):
     assert result.status == "ok", result.message
     assert "processors      2 1 1" in (Path(result.run_dir) / "in.flowbox").read_text()
     assert 3.0 < result.beta < 45.0
+
+
+def test_the_settled_beds_dump_changes_nothing_of_the_run(smoke_run, tmp_path: Path):
+    """Every deck writes the settled bed before the gates open; the same deck without that
+    line ends in the same final state, byte for byte (a dump moves no grain)."""
+    import subprocess
+
+    from demcal.run.rundir import SETTLED_DUMP
+
+    run = Path(smoke_run.run_dir)
+    without = tmp_path / "without"
+    shutil.copytree(run / "meshes", without / "meshes")
+    (without / "dump").mkdir()
+    deck = (run / "in.flowbox").read_text()
+    assert "dump/settled.dump" in deck and (run / SETTLED_DUMP).stat().st_size > 0
+    (without / "in.flowbox").write_text(
+        "".join(line for line in deck.splitlines(True) if "settled.dump" not in line)
+    )
+    subprocess.run(["liggghts", "-in", "in.flowbox"], cwd=without, check=True, capture_output=True)
+    assert (without / FINAL_DUMP).read_bytes() == (run / FINAL_DUMP).read_bytes()
+    assert smoke_run.bed is not None and 0.3 < smoke_run.bed.bed_porosity < 0.6

@@ -162,13 +162,20 @@ def fit_model(
     return Model(observable, Surrogate(samples, *bounds, sd), sd, target, scatter_dof(groups))
 
 
-def enough_samples(samples: list[Sample]) -> bool:
+def enough_samples(
+    samples: list[Sample], bounds: tuple[tuple[float, float], tuple[float, float]]
+) -> bool:
+    """Whether known runs can stand in for the design: DESIGN_POINTS pairs or more that
+    spread over half of each friction's bound range at least (a ladder that moved one
+    friction leaves the other's slope unknown, and its iso-lines would look parallel)."""
     pairs = sample_points(samples)
-    return (
-        len(pairs) >= DESIGN_POINTS
-        and len({p.mu_s for p in pairs}) > 1
-        and len({p.mu_r for p in pairs}) > 1
+    if len(pairs) < DESIGN_POINTS:
+        return False
+    spans = (
+        (max(p.mu_s for p in pairs) - min(p.mu_s for p in pairs)) / (bounds[0][1] - bounds[0][0]),
+        (max(p.mu_r for p in pairs) - min(p.mu_r for p in pairs)) / (bounds[1][1] - bounds[1][0]),
     )
+    return min(spans) >= 0.5
 
 
 def propose(beta: Model, other: Model) -> tuple[Point, float]:

@@ -31,6 +31,7 @@ from demcal.calibrate.joint import (
 )
 from demcal.calibrate.point import Point
 from demcal.calibrate.request import SecondTarget
+from demcal.calibrate.valley import MIN_SAMPLES, sample_points
 from demcal.calibrate.valley_report import material_samples
 from demcal.run.result import RunResult
 
@@ -94,12 +95,29 @@ class JointSearch:
             )
         except BudgetExhausted:
             outcome.message = f"the budget of {self.evaluator.max_runs} runs ran out"
+            if outcome.verdict is None:
+                self._verdict_so_far(outcome)
         return outcome
+
+    def _verdict_so_far(self, outcome: JointOutcome) -> None:
+        """Where the runs made so far put the targets, and whether the two pin a pair
+        there: said even when the budget ran out before a proposal could be run."""
+        own = self.evaluator.journal.runs()
+        samples = material_samples(self.friction, own, self.cache, self.second.observable)
+        if len(sample_points(samples)) < MIN_SAMPLES:
+            return
+        beta, other = outcome.models = self.models()
+        outcome.point, _ = propose(beta, other)
+        outcome.verdict = judge(beta, other, outcome.point)
+        outcome.message += (
+            f"; where the runs so far put both targets (μs {outcome.point.mu_s:g}, μr "
+            f"{outcome.point.mu_r:g}) their iso-lines cross at {outcome.verdict.angle_deg:.1f}°"
+        )
 
     def _design(self, outcome: JointOutcome) -> None:
         own = self.evaluator.journal.runs()
         known = material_samples(self.friction, own, self.cache, self.second.observable)
-        if enough_samples(known):
+        if enough_samples(known, self.bounds()):
             self.say(f"the run cache knows this material at {len(known)} runs: no design runs")
             return
         points = design(self.friction)
