@@ -33,6 +33,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Validation:
       - Against the thesis and Zhou: validation.md
+      - Two observables, one pair: two_observables.md
       - The thesis's workflow: thesis_workflow.md
       - Fidelity, thesis spheres: fidelity_thesis_spheres.md
       - Fidelity, glass spheres: fidelity_glass_spheres.md

@@ -46,8 +46,9 @@ def report_lines(
         f"{wall_min:.1f} min on 2 cores). One angle fixes a line in the (μs, μr) plane; "
         "the same run also gives the settled bed's bulk density (before the gates open) "
         "and the mass left on the plate (`demcal.measure.bed`). This page asks, with "
-        f"numbers, whether either pins the pair on `{study.case.name}` (μs_pw, μr_pw fixed "
-        "at the case's; μr in the case's convention).",
+        f"numbers, whether either pins the pair on `{study.case.name}`, in the plane its "
+        f"calibration moves in (wall rule `{study.case.calibration.wall_rule}`: the wall values "
+        "follow the pair as `demcal calibrate` moves them; μr in the case's convention).",
         "",
         "## The grid",
         "",
