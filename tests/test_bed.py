@@ -7,27 +7,19 @@ import numpy as np
 import pytest
 
 from demcal.measure.bed import Container, Grains, grain_masses, measure_bed, solid_fraction
+from demcal.measure.repose import Frame
 
 D = 0.010
 RHO = 2500.0
 SIMPLE_CUBIC = math.pi / 6  # solid fraction of a simple cubic packing of spheres
-BOX = Container(
-    x_min=-0.20,
-    x_max=0.20,
-    y_front=0.0,
-    y_back=0.04,
-    base_z=0.0,
-    plate_x_min=-0.15,
-    plate_x_max=0.15,
-    diameter_m=D,
-)
+BOX = Container(Frame.reference(), x_min=-0.20, x_max=0.20, diameter_m=D)
 
 
 def cubic(x_from: float, x_to: float, layers: int) -> Grains:
     """Spheres of diameter D on a simple cubic lattice filling x × the box's thickness."""
     xs = np.arange(x_from + D / 2, x_to, D)
-    ys = np.arange(BOX.y_front + D / 2, BOX.y_back, D)
-    zs = BOX.base_z + D / 2 + D * np.arange(layers)
+    ys = np.arange(BOX.frame.y_front + D / 2, BOX.frame.y_back, D)
+    zs = BOX.frame.plate_z + D / 2 + D * np.arange(layers)
     x, y, z = (a.ravel() for a in np.meshgrid(xs, ys, zs, indexing="ij"))
     return Grains(x, y, z, np.full(x.size, D / 2))
 

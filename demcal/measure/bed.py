@@ -27,7 +27,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from demcal.core.errors import MeasureError
-from demcal.measure.repose import free_surface_profile
+from demcal.measure.repose import Frame, free_surface_profile
 from demcal.measure.uncertainty import beta_error
 
 END_MARGIN_D = 3.0
@@ -58,15 +58,12 @@ class Grains:
 
 @dataclass(frozen=True)
 class Container:
-    """Where the bed lies (m): the box's inner walls and the base (the plate's top)."""
+    """Where the bed lies (m): the measurement frame (the plate, its top the base, and
+    the front and back walls) and the end walls, with the grain diameter."""
 
+    frame: Frame
     x_min: float
     x_max: float
-    y_front: float
-    y_back: float
-    base_z: float
-    plate_x_min: float
-    plate_x_max: float
     diameter_m: float
 
 
@@ -156,31 +153,29 @@ def measure_bed(
     density_kg_m3: float,
 ) -> BedNumbers:
     """The other numbers of one run (module docstring), from its settled and final states."""
-    d = box.diameter_m
-    thickness = box.y_back - box.y_front
+    d, f = box.diameter_m, box.frame
+    thickness = f.y_back - f.y_front
     bed_mass = grain_masses(settled, grain_volume_m3, density_kg_m3)
-    in_bed = settled.z > box.base_z
-    tops = surface_heights(settled, in_bed, box.x_min, box.x_max, box.base_z, COLUMN_D * d)
+    in_bed = settled.z > f.plate_z
+    tops = surface_heights(settled, in_bed, box.x_min, box.x_max, f.plate_z, COLUMN_D * d)
     bed_height = float(tops.mean())
     region = (
         box.x_min + END_MARGIN_D * d,
         box.x_max - END_MARGIN_D * d,
-        box.y_front + WALL_MARGIN_D * d,
-        box.y_back - WALL_MARGIN_D * d,
-        box.base_z + SURFACE_MARGIN_D * d,
-        box.base_z + bed_height - SURFACE_MARGIN_D * d,
+        f.y_front + WALL_MARGIN_D * d,
+        f.y_back - WALL_MARGIN_D * d,
+        f.plate_z + SURFACE_MARGIN_D * d,
+        f.plate_z + bed_height - SURFACE_MARGIN_D * d,
     )
     phi = solid_fraction(settled, region)
     total_mass = float(bed_mass[in_bed].sum())
     whole = total_mass / ((box.x_max - box.x_min) * thickness * bed_height)
 
     final_mass = grain_masses(final, grain_volume_m3, density_kg_m3)
-    on_plate = (final.z > box.base_z) & (final.x >= box.plate_x_min) & (final.x <= box.plate_x_max)
+    on_plate = (final.z > f.plate_z) & (final.x >= f.plate_x_min) & (final.x <= f.plate_x_max)
     retained_mass = float(final_mass[on_plate].sum())
-    heap = surface_heights(
-        final, on_plate, box.plate_x_min, box.plate_x_max, box.base_z, COLUMN_D * d
-    )
-    heap_volume = thickness * float(heap.sum()) * (box.plate_x_max - box.plate_x_min) / len(heap)
+    heap = surface_heights(final, on_plate, f.plate_x_min, f.plate_x_max, f.plate_z, COLUMN_D * d)
+    heap_volume = thickness * float(heap.sum()) * (f.plate_x_max - f.plate_x_min) / len(heap)
     heap_density = retained_mass / heap_volume if heap_volume > 0 else 0.0
     return BedNumbers(
         retained_grains=final.count(on_plate),

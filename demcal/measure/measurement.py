@@ -110,16 +110,7 @@ class Measurement:
 def container_of(scene: Scene) -> Container:
     """Where a planned scene's bed lies, for `demcal.measure.bed`."""
     b = scene.box
-    return Container(
-        x_min=b.x_min,
-        x_max=b.x_max,
-        y_front=b.y_front,
-        y_back=b.y_back,
-        base_z=b.plate_z,
-        plate_x_min=b.plate_x_min,
-        plate_x_max=b.plate_x_max,
-        diameter_m=scene.diameter_m,
-    )
+    return Container(frame_of(scene), b.x_min, b.x_max, scene.diameter_m)
 
 
 def grains_of(snapshot: Snapshot, scene: Scene) -> Grains:
