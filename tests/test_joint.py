@@ -8,6 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from demcal.calibrate.calibration import calibrate
+from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.identifiability import Region
 from demcal.calibrate.request import CalibrationRequest, SecondTarget
 from demcal.case import load_case
@@ -54,12 +55,17 @@ def test_a_hidden_pair_is_found_and_its_region_holds_it(tmp_path):
     assert (beta.observable, rho.observable) == ("beta", "bed_bulk_density_kg_m3")
     assert abs(beta.measured - beta.target) <= beta.tolerance
     assert abs(rho.measured - rho.target) <= rho.tolerance
+    assert CalibrationDir(tmp_path / "cal").read_summary() == summary  # read back, typed
     stored = json.loads((tmp_path / "cal" / "calibration.json").read_text())
     assert stored["targets"][1]["target"] == pytest.approx(material.rho(*HIDDEN))
     card = json.loads((tmp_path / "cal" / "material.json").read_text())
     assert card["identifiability"]["pinned"] is True
     assert "bed_bulk_density_kg_m3" in (tmp_path / "cal" / "ladder.csv").read_text()
     assert "Do the two targets pin the pair?" in (tmp_path / "cal" / "report.md").read_text()
+    from demcal.report.html import write_report
+
+    page = write_report(tmp_path / "cal").read_text()  # `demcal report` shows both targets
+    assert "Two targets" in page and "bed_bulk_density_kg_m3" in page
 
 
 def test_iso_lines_that_run_together_are_not_identifiable_within_ten_runs(tmp_path):
@@ -71,6 +77,7 @@ def test_iso_lines_that_run_together_are_not_identifiable_within_ten_runs(tmp_pa
     assert "bed_bulk_density_kg_m3 does not separate μs from μr" in summary.message
     assert summary.identifiability.crossing_angle_deg < 10.0
     assert summary.identifiability.segment  # the stretch of the valley consistent with both
+    assert CalibrationDir(tmp_path / "cal").read_summary() == summary
 
 
 @pytest.mark.parametrize(

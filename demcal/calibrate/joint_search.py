@@ -229,11 +229,11 @@ def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -
             "mu_r_pp": r.mu_r if r else v.point.mu_r,
             "half_width_mu_s": r.half_width_mu_s if r else None,
             "half_width_mu_r": r.half_width_mu_r if r else None,
-            "covariance": tuple(x for row in r.covariance for x in row) if r else None,
+            "covariance": [x for row in r.covariance for x in row] if r else None,
             "level": r.level if r else None,
             "pinned": v.pinned,
             "failing": v.failing,
-            "segment": list(v.segment),
+            "segment": [list(pair) for pair in v.segment],
         }
     return {"targets": targets, "identifiability": ident, "wall_time_s": time.monotonic() - started}
 

@@ -68,13 +68,19 @@ class IdentifiabilityRecord(StrictRecord):
     mu_r_pp: Annotated[float, Field(allow_inf_nan=False)]
     half_width_mu_s: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
     half_width_mu_r: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
-    covariance: tuple[float, float, float, float] | None
+    covariance: (
+        Annotated[
+            list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=4, max_length=4)
+        ]
+        | None
+    )
     level: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
     pinned: bool
     failing: Text | None
-    segment: Annotated[list[tuple[Friction, Friction]], Field(max_length=10_000)] = Field(
-        default_factory=list
-    )
+    segment: Annotated[
+        list[Annotated[list[Friction], Field(min_length=2, max_length=2)]],
+        Field(max_length=10_000),
+    ] = Field(default_factory=list)
 
 
 class CalibrationSummary(StrictRecord):

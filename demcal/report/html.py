@@ -191,6 +191,19 @@ def _heap_picture(section: Section, run_dir: Path, ours: bool) -> None:
         section.image(target, caption)
 
 
+def _targets_section(section: Section, summary: CalibrationSummary, folder: Path) -> None:
+    """Each target with what the answer measured, and whether the two pin the pair."""
+    section.table(pd.DataFrame([t.model_dump() for t in summary.targets]))
+    ident = summary.identifiability
+    if ident is not None:
+        section.text(
+            f"Iso-lines cross at {ident.crossing_angle_deg}°; the 95 % region is centred at "
+            f"μs {ident.mu_s_pp:.4g}, μr {ident.mu_r_pp:.4g}, ± {ident.half_width_mu_s} in μs "
+            f"and ± {ident.half_width_mu_r} in μr: {'pinned' if ident.pinned else 'not pinned'}."
+        )
+    section.image(folder / "valley.png", "Both observables' iso-lines, the runs, the region.")
+
+
 def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Relative) -> None:
     summary = report.section("Result")
     rows: list[tuple[str, Any]] = [
@@ -215,6 +228,16 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
         ),
         ("grains on the plate", result.n_on_plate),
         ("grains requested", result.n_requested),
+        *(
+            (label, getattr(result.bed, key) if result.bed is not None else None)
+            for label, key in (
+                ("retained mass fraction", "retained_fraction"),
+                ("settled bed's bulk density, central (kg/m³)", "bed_bulk_density_kg_m3"),
+                ("settled bed's porosity, central", "bed_porosity"),
+                ("settled bed's porosity, whole bed", "bed_porosity_whole"),
+                ("heap's porosity", "heap_porosity"),
+            )
+        ),
         ("simulated time (s)", result.simulated_time_s),
         ("wall time (s)", result.wall_time_s),
         ("LIGGGHTS wall time (s)", result.liggghts_wall_s),
@@ -267,6 +290,8 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
         _subtitle(best_result.versions.liggghts if best_result else None),
     )
     _result_section(report.section("Result"), summary)
+    if summary.targets:
+        _targets_section(report.section("Two targets"), summary, folder)
     ladder = report.section("The ladder")
     if (folder / "ladder.csv").exists():
         ladder.table(_read_csv(folder / "ladder.csv"))
