@@ -73,7 +73,11 @@ def test_the_page_names_its_command_and_each_verdict(tmp_path, monkeypatch):
         jobs=1,
         docs=tmp_path / "docs",
     )
+    kept = "\n<!-- not written by demcal study sensitivity: kept as it is -->\nA calibration.\n"
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "two_observables.md").write_text("old page\n" + kept)
     page = run_sensitivity(request).read_text()
+    assert page.endswith(kept) and "old page" not in page
     assert "`demcal study sensitivity thesis_spheres --mu-s 0.2,0.5,0.8 --mu-r 0.02,0.1,0.2" in page
     assert "### β (°) with settled bed's bulk density (kg/m³)" in page
     assert "Pinned at 0 of 9 grid pairs" in page

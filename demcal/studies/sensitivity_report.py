@@ -14,6 +14,7 @@ import numpy as np
 from demcal.case import Case
 from demcal.core.atomic import write_text_atomic
 from demcal.core.formatting import cell
+from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.run.executor import make_executor
 from demcal.studies.sensitivity import (
     OBSERVED,
@@ -138,6 +139,20 @@ def report_lines(
     return lines
 
 
+# Below this line a page keeps what was written there by hand (a calibration, a
+# benchmark): the study rewrites only what is above it.
+KEPT_MARKER = "<!-- not written by demcal study sensitivity: kept as it is -->"
+
+
+def kept_tail(page: Path) -> str:
+    """The part of an existing page from KEPT_MARKER on ('' when there is none)."""
+    if not page.is_file():
+        return ""
+    text = read_text(page, "page", MAX_TABLE_BYTES)
+    at = text.find(KEPT_MARKER)
+    return "" if at < 0 else "\n" + text[at:]
+
+
 @dataclass(frozen=True)
 class SensitivityRequest:
     case: Case
@@ -176,6 +191,6 @@ def run_sensitivity(request: SensitivityRequest, on_result: OnResult | None = No
         plot_iso_lines(study, folder / "two_observables.png", at)
         lines = report_lines(study, command, at, (time.monotonic() - started) / 60)
         page = folder / "two_observables.md"
-        write_text_atomic(page, "\n".join(lines) + "\n")
+        write_text_atomic(page, "\n".join(lines) + "\n" + kept_tail(page))
     assert page is not None
     return page
