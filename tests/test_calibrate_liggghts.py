@@ -40,7 +40,8 @@ def test_smoke_calibration_is_bounded_and_writes_its_valley_and_card(smoke_calib
 
 def test_smoke_joint_calibration_reads_both_numbers_off_real_runs(smoke_calibration, shared_runs):
     """A calibration to β and the settled bed's bulk density on LIGGGHTS: its runs carry
-    both numbers, and its summary states a verdict on whether they pin the pair."""
+    both numbers, and its summary states a verdict on whether they pin the pair (a
+    budget of 5 runs: the design's first three pairs, then the verdict from them)."""
     import numpy as np
 
     from demcal.calibrate.calibration import calibrate
@@ -55,13 +56,13 @@ def test_smoke_joint_calibration_reads_both_numbers_off_real_runs(smoke_calibrat
     density = float(np.mean([r.bed_bulk_density_kg_m3 for r in answer]))
     joint = dataclasses.replace(
         request,
-        case=request.case.with_values({"calibration.max_runs": 10}),
+        case=request.case.with_values({"calibration.max_runs": 5}),
         out_dir=request.out_dir.parent / "joint",
         second=SecondTarget("bed_bulk_density_kg_m3", density),
     )
     found = calibrate(joint)
     assert found.status in ("converged", "not_identifiable", "budget_exhausted"), found.message
-    assert found.runs <= 10
+    assert found.runs <= 5
     runs = Journal(joint.out_dir / "journal.jsonl").runs()
     assert runs and all(0.3 < r.bed_porosity < 0.6 for r in runs if r.ok), found.message
     assert {t.observable for t in found.targets} == {"beta", "bed_bulk_density_kg_m3"}

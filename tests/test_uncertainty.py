@@ -90,7 +90,14 @@ def test_a_finished_run_is_read_again_under_another_reading(smoke_run):
     same = run_case(load_case(CASES / "smoke.yaml"), runs)
     assert same.beta == smoke_run.beta and not same.remeasured
     assert smoke_run.beta_fit_stderr > 0
-    assert set(smoke_run.readings) == {"fit 0.15-0.85", "fit 0.3-0.85", "chord"}
+    assert set(smoke_run.readings) == {
+        "fit 0.15-0.85",
+        "fit 0.3-0.85",
+        "fit 0.5-0.9",
+        "chord",
+        "half_plate",
+    }
+    assert chord.bed == smoke_run.bed  # read again from the settled and final dumps
 
 
 def test_a_run_measured_by_older_rules_is_measured_again(smoke_run, monkeypatch):
