@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from demcal.calibrate.evaluate import Evaluator, FrictionCase
+from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.joint import SECOND_OBSERVABLES, check_second, observed
 from demcal.calibrate.joint_search import JointOutcome, JointSearch, summary_fields
@@ -35,7 +35,7 @@ def calibrate_joint(
     request: CalibrationRequest,
     header: JournalHeader,
     on_progress: Progress | None = None,
-    run_point: Any = None,
+    run_point: RunPoint | None = None,
 ) -> CalibrationSummary:
     """Run (or resume) a calibration to β and a second target; the summary written."""
     assert request.second is not None
