@@ -58,7 +58,9 @@ MAX_SEEDS = 10
 MAX_PROPOSALS = 4
 MAX_JOINT_RUNS = 20  # the goal on thesis_spheres: an answer in 20 runs
 SEARCH_POINTS = 81  # the grid a proposal is searched on, per friction
-POROSITY_RANGE = (0.26, 0.9)  # below random close packing's 0.36 … a loose bed's
+# a porosity between the densest packing of equal spheres (0.26) and looser than any
+# bed of grains at rest (0.9)
+POROSITY_RANGE = (0.26, 0.9)
 # Each second observable: its label, unit, option and table format.
 SECOND_OBSERVABLES = {
     "bed_bulk_density_kg_m3": ("the settled bed's bulk density", "kg/m³", "--bulk-density", ".1f"),

@@ -16,7 +16,7 @@ import pandas as pd
 
 from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.joint import SECOND_OBSERVABLES, check_second, observed
+from demcal.calibrate.joint import MAX_JOINT_RUNS, SECOND_OBSERVABLES, check_second, observed
 from demcal.calibrate.joint_search import JointOutcome, JointSearch, summary_fields
 from demcal.calibrate.journal import JournalHeader
 from demcal.calibrate.material_card import write_material_card
@@ -45,7 +45,7 @@ def calibrate_joint(
     settings = friction.base.calibration
     out = request.out_dir or default_out_dir(friction.base.name, request.target, request.second)
     say = on_progress or (lambda _line: None)
-    budget = min(settings.max_runs, 20)
+    budget = min(settings.max_runs, MAX_JOINT_RUNS)
     with make_executor(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
     ) as executor:
