@@ -28,13 +28,13 @@ from demcal.calibrate.identifiability import (
     Region,
     consistent_region,
     crossing_angle_deg,
-    gradient,
     pins_the_pair,
 )
+from demcal.calibrate.joint import ANSWER_SEEDS, Model, fit_model
 from demcal.calibrate.point import Point
 from demcal.calibrate.valley import Sample, Surrogate
 from demcal.case import Case
-from demcal.measure.uncertainty import seed_scatter
+from demcal.measure.uncertainty import beta_error
 from demcal.run.executor import Executor
 from demcal.run.result import RunResult
 from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
@@ -51,7 +51,6 @@ PAIRS = (
     ("beta", "retained_fraction"),
     ("bed_bulk_density_kg_m3", "retained_fraction"),
 )
-ANSWER_SEEDS = 5  # seeds a calibration's answer carries: its observables' error is sd/√5
 
 
 def value_of(result: RunResult, name: str) -> float | None:
@@ -76,35 +75,39 @@ def grid_points(case: Case, mu_s: list[float], mu_r: list[float], seeds: int) ->
 
 @dataclass(frozen=True)
 class Observable:
-    """One observable over the grid: its surrogate and pooled seed sd (one run's)."""
+    """One observable over the grid: its model (the joint calibration's: the surrogate
+    and its pooled seed sd, one run's) and each grid pair's mean, standard error and n."""
 
     name: str
-    surrogate: Surrogate
-    seed_sd: float
-    means: dict[tuple[float, float], tuple[float, float, int]]  # pair: mean, se, n
+    model: Model
+    means: dict[tuple[float, float], tuple[float, float, int]]
+
+    @property
+    def surrogate(self) -> Surrogate:
+        return self.model.surrogate
+
+    @property
+    def seed_sd(self) -> float:
+        return self.model.seed_sd
 
     def gradient(self, mu_s: float, mu_r: float) -> np.ndarray:
         """(∂/∂μs, ∂/∂μr) of the surrogate's mean, by central differences."""
-        model = self.surrogate
-        return gradient(model.predict, mu_s, mu_r, model.mu_s_bounds, model.mu_r_bounds)
+        return self.model.gradient(Point.of(mu_s, mu_r))
 
 
 def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult]]) -> Observable:
-    """The surrogate of one observable over the grid's runs."""
-    samples, per_pair, means = [], [], {}
+    """The model of one observable over the grid's runs."""
+    samples, means = [], {}
     for point, results in zip(points, grouped, strict=True):
         values = [v for r in results if (v := value_of(r, name)) is not None]
         mu_s, mu_r = point.value
         samples += [Sample(mu_s, mu_r, v) for v in values]
-        per_pair.append(tuple(values))
-        n = len(values)
-        se = float(np.std(values, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
-        means[(mu_s, mu_r)] = (float(np.mean(values)) if n else math.nan, se, n)
-    sd = seed_scatter(per_pair)
+        error = beta_error(values)  # any quantity's mean ± standard error over seeds
+        means[(mu_s, mu_r)] = (error.mean, error.scatter, error.n)
     pairs = list(means)
     bounds_s = (min(p[0] for p in pairs), max(p[0] for p in pairs))
     bounds_r = (min(p[1] for p in pairs), max(p[1] for p in pairs))
-    return Observable(name, Surrogate(samples, bounds_s, bounds_r, sd), sd, means)
+    return Observable(name, fit_model(name, samples, math.nan, (bounds_s, bounds_r)), means)
 
 
 @dataclass(frozen=True)

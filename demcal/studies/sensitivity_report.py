@@ -5,6 +5,7 @@ through the run cache, its table, picture and page of verdicts
 from __future__ import annotations
 
 import math
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from demcal.case import Case
-from demcal.core.atomic import write_text_atomic
+from demcal.core.atomic import write_text_atomic, write_through_temporary
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.run.executor import make_executor
@@ -182,15 +183,21 @@ def run_sensitivity(request: SensitivityRequest, on_result: OnResult | None = No
         + ",".join(f"{v:g}" for v in request.mu_r)
         + f" --seeds {request.seeds}"
     )
-    page = None
+    # made once, written into the study folder and, when asked, the docs
+    table = study.table().to_csv(index=False)
+    text = "\n".join(report_lines(study, command, at, (time.monotonic() - started) / 60)) + "\n"
+    request.out_dir.mkdir(parents=True, exist_ok=True)
+    picture = plot_iso_lines(study, request.out_dir / "two_observables.png", at)
+    page = request.out_dir / "two_observables.md"
     for folder in (request.out_dir, request.docs):
         if folder is None:
             continue
         folder.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(folder / "sensitivity.csv", study.table().to_csv(index=False))
-        plot_iso_lines(study, folder / "two_observables.png", at)
-        lines = report_lines(study, command, at, (time.monotonic() - started) / 60)
+        write_text_atomic(folder / "sensitivity.csv", table)
+        if folder != request.out_dir:
+            write_through_temporary(  # never through a link planted at the name
+                folder / "two_observables.png", lambda tmp: shutil.copyfile(picture, tmp)
+            )
         page = folder / "two_observables.md"
-        write_text_atomic(page, "\n".join(lines) + "\n" + kept_tail(page))
-    assert page is not None
+        write_text_atomic(page, text + kept_tail(page))
     return page
