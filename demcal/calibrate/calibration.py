@@ -17,6 +17,7 @@ from typing import Any
 
 from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint, check_ranks, check_seeds
 from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.joint import check_second
 from demcal.calibrate.journal import (
     Journal,
     JournalHeader,
@@ -129,9 +130,11 @@ def calibrate(
 
 def _checked(request: CalibrationRequest, friction: FrictionCase) -> Path:
     """The calibration folder, once every input is known good (nothing is written or
-    run before): the target, the folders, seeds, ranks and cores."""
+    run before): the target (and a second one), the folders, seeds, ranks and cores."""
     if not 0.0 < request.target < 90.0:
         raise UsageError(f"--target {request.target:g}: an angle of repose lies in (0, 90) degrees")
+    if request.second is not None:
+        check_second(friction.base, request.second)
     out = request.out_dir or default_out_dir(friction.base.name, request.target, request.second)
     check_inputs(friction.base, out, request.runs_dir, request.jobs)
     if request.executor == "local":

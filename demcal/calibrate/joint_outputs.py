@@ -16,7 +16,7 @@ import pandas as pd
 
 from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint
 from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.joint import MAX_JOINT_RUNS, SECOND_OBSERVABLES, check_second, observed
+from demcal.calibrate.joint import MAX_JOINT_RUNS, SECOND_OBSERVABLES, observed
 from demcal.calibrate.joint_search import JointOutcome, JointSearch, summary_fields
 from demcal.calibrate.journal import JournalHeader
 from demcal.calibrate.material_card import write_material_card
@@ -37,11 +37,11 @@ def calibrate_joint(
     on_progress: Progress | None = None,
     run_point: RunPoint | None = None,
 ) -> CalibrationSummary:
-    """Run (or resume) a calibration to β and a second target; the summary written."""
+    """Run (or resume) a calibration to β and a second target (checked by the caller,
+    `demcal.calibrate.calibration.calibrate`); the summary written."""
     assert request.second is not None
     started = time.monotonic()
     friction = FrictionCase(request.case)
-    check_second(friction.base, request.second)
     settings = friction.base.calibration
     out = request.out_dir or default_out_dir(friction.base.name, request.target, request.second)
     say = on_progress or (lambda _line: None)

@@ -89,7 +89,7 @@ def calibrate_command(
     second target (--bulk-density, --porosity or --retained) both frictions are
     unknowns, and the answer says whether the two targets pin them."""
     from demcal.calibrate.calibration import CalibrationRequest, calibrate, check_inputs
-    from demcal.calibrate.joint import check_second, second_target
+    from demcal.calibrate.joint import second_target
     from demcal.calibrate.many import calibrate_targets
     from demcal.calibrate.targets import resolve_targets
     from demcal.run.executor import executor_kind
@@ -106,8 +106,6 @@ def calibrate_command(
         case = cli_case(path, sets, settings)
         jobs = default_jobs(jobs, case.mpi_ranks, executor)  # the cores, unless told
         check_inputs(case, out_dir, runs_dir, jobs)  # before a --target-from case runs
-        if second is not None:
-            check_second(case, second)
         targets, source = resolve_targets(target, target_from, case, runs_dir, jobs, say)
         request = CalibrationRequest(
             case=case,
