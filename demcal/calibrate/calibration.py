@@ -27,6 +27,7 @@ from demcal.calibrate.journal import (
     run_betas_by_point,
 )
 from demcal.calibrate.ladder import Ladder
+from demcal.calibrate.local_model import local_model
 from demcal.calibrate.outputs import CalibrationOutputs
 from demcal.calibrate.progress import LadderProgress
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
@@ -166,6 +167,7 @@ def _ladder(
         evaluate=evaluator,
         propose=_proposer(friction, evaluator, shared, cache, request.target),
         scatter_prior=run_betas_by_point(shared),
+        local_model=local_model(friction, evaluator, shared, cache),
     )
 
 

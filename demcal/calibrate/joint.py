@@ -161,7 +161,9 @@ def fit_model(
     by_pair = group_by_point(samples, lambda s: Point.of(s.mu_s, s.mu_r), lambda s: s.beta)
     groups = [tuple(v) for v in by_pair.values()]
     sd = seed_scatter(groups)
-    return Model(observable, Surrogate(samples, *bounds, sd), sd, target, scatter_dof(groups))
+    # only β's scatter rises with its value (demcal.measure.uncertainty.near_target)
+    surrogate = Surrogate(samples, *bounds, sd, scatter_rises=observable == "beta")
+    return Model(observable, surrogate, sd, target, scatter_dof(groups))
 
 
 def enough_samples(

@@ -28,6 +28,7 @@ from demcal.core.json_files import json_depth, validation_refusal
 from demcal.core.owned_files import open_owned, refuse_planted
 from demcal.core.record_fields import (
     Angle,
+    Count,
     Degrees,
     Friction,
     MeasuredAngle,
@@ -110,6 +111,18 @@ class ProposalEntry(StrictRecord):
     t: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)] | None
 
 
+class LocalEntry(StrictRecord):
+    """The local model's β at a pair (the surrogate's posterior over the runs so far):
+    its mean, sd and the runs it rests on, or none; kept, so that a resumed calibration,
+    whose surrogate would also see later runs, decides the same."""
+
+    kind: Literal["local"] = "local"
+    point: PointKey
+    beta: MeasuredAngle | None
+    sd: Degrees | None
+    runs: Count | None
+
+
 class ActionEntry(StrictRecord):
     """Something the evaluation did about a run (a retry with a new seed)."""
 
@@ -139,7 +152,7 @@ class ValleyEntry(StrictRecord):
 
 
 JournalEntry = Annotated[
-    JournalHeader | RunRecord | StartEntry | ProposalEntry | ActionEntry | ValleyEntry,
+    JournalHeader | RunRecord | StartEntry | ProposalEntry | LocalEntry | ActionEntry | ValleyEntry,
     Field(discriminator="kind"),
 ]
 _ENTRY: TypeAdapter[Any] = TypeAdapter(JournalEntry)

@@ -16,18 +16,16 @@ targets' of the same calibration folder — since a pair's own few seeds tell it
 (the sd of 5 seeds is uncertain by about a third); over those within 5° of the target
 when they hold 4 degrees of freedom, as steeper heaps scatter more
 (`demcal.measure.uncertainty.near_target`). The tolerance is max(tolerance_deg, 2σ/√n); a
-rung within it is confirmed with confirm_seeds seeds. (Student's t in place of the 2
-would accept a point 4° off on 3 seeds of the smoke case; a claim on few seeds needs
-more seeds, not a wider interval.) A ladder rung whose predecessor lies further than
+rung within it is confirmed with confirm_seeds seeds, and the answer states β with its
+95 % interval (`demcal.calibrate.answer`). A rung whose predecessor lies further than
 the scout margin (3σ, at least 2°) from the target is first scouted with fewer seeds
-(one by default; its noise taken as σ/√n), and topped up to R seeds once it lands
-within the margin. Far from the target one seed tells "climb on" as well as three.
+(one by default), and topped up to R seeds once it lands within the margin.
 
-With a ``propose`` function (a surrogate of every run so far, `demcal.calibrate.valley`), the
-ladder's moves are aimed: a rung whose step would pass the predicted target is placed
-where the surrogate predicts it, and a refinement goes where the surrogate predicts the
-target between the bracketing rungs instead of where the straight line through the two
-does. Where the surrogate cannot say (too few runs, too unsure), the blind moves stay.
+With a ``propose`` function (a surrogate of every run so far, `demcal.calibrate.valley`),
+a rung whose step would pass the predicted target is placed where the surrogate
+predicts it, and a refinement goes where it predicts the target between the bracketing
+rungs; where it cannot say, the blind moves stay. With a ``local_model`` (the same
+surrogate's posterior), an answer it is as sure of as a confirmation needs no more seeds.
 
 The logic is pure: it calls ``evaluate(point, n_seeds)`` and knows nothing of how runs go.
 """
@@ -39,19 +37,28 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
+from demcal.calibrate.answer import (
+    accept_local,
+    converged_message,
+    stated_by_seeds,
+    unreachable_message,
+    wide_tolerance,
+)
 from demcal.calibrate.rungs import (
     BudgetExhausted,
     Evaluate,
+    LocalModel,
     Outcome,
     Point,
     Proposer,
     Rung,
+    StatedBeta,
     Stats,
     betas_by_point,
     largest_by_point,
 )
 from demcal.case import Calibration
-from demcal.measure.uncertainty import near_target, seed_scatter
+from demcal.measure.uncertainty import near_target, scatter_dof, seed_scatter
 
 Variable = Literal["static", "rolling"]
 
@@ -76,6 +83,9 @@ class Ladder:
     # β over the seeds of each pair measured before this ladder (the other targets of
     # the folder), pooled into the seed scatter
     scatter_prior: dict[Point, tuple[float, ...]] = field(default_factory=dict)
+    # β at a pair from every run so far; an answer it is as sure of as a confirmation's
+    # seeds would be needs no confirmation (`demcal.calibrate.answer`)
+    local_model: LocalModel | None = None
     rungs: list[Rung] = field(default_factory=list)
 
     # --- measuring -----------------------------------------------------------------
@@ -319,20 +329,17 @@ class Ladder:
         )
 
     def _confirm(self, rung: Rung) -> Outcome:
+        local = self._by_local_model(rung)
+        if local is not None:
+            return local
         seeds = max(self.settings.confirm_seeds, rung.stats.n)
         confirmed = self._measure(rung.stats.point, "confirm", seeds)
         confirmed.accepted = True
-        tolerance = self.tolerance(confirmed.stats)
         if self._within(confirmed.stats):
-            return Outcome(
-                "converged",
-                confirmed,
-                self.rungs,
-                f"β = {confirmed.stats.beta:.2f} ± {confirmed.stats.stderr:.2f}° over "
-                f"{confirmed.stats.n} seeds, within {tolerance:.2f}° of {self.target:g}° "
-                f"(the floor or 2σ/√n, σ = {self.seed_sd:.2f}° pooled over the seeds near it)",
-                tolerance,
-            )
+            dof = scatter_dof(self._seed_groups())
+            floor = self.settings.tolerance_deg
+            stated = stated_by_seeds(confirmed.stats, self.seed_sd, dof, floor)
+            return self._converged(confirmed, stated, self.tolerance(confirmed.stats))
         # The extra seeds moved the mean out: go on refining around this point.
         direction = 1 if confirmed.stats.beta < self.target else -1
         # each other pair at its largest measurement, on the far side of the target
@@ -349,33 +356,38 @@ class Ladder:
         low, high = (confirmed, partner) if direction > 0 else (partner, confirmed)
         return self._refine(low, high, direction)
 
+    def _converged(self, rung: Rung, stated: StatedBeta, tolerance: float) -> Outcome:
+        message = converged_message(stated, self.target, tolerance)
+        warnings = wide_tolerance(stated, tolerance, self.settings.tolerance_deg)
+        outcome = Outcome("converged", rung, self.rungs, message, tolerance, stated=stated)
+        outcome.warnings = warnings
+        return outcome
+
+    def _by_local_model(self, rung: Rung) -> Outcome | None:
+        """The answer at ``rung`` from the local model without a confirmation's seeds,
+        where `accept_local` takes it; else None."""
+        found = self.local_model(rung.stats.point) if self.local_model is not None else None
+        if found is None:
+            return None
+        s = self.settings
+        seeds, dof = max(s.confirm_seeds, rung.stats.n), scatter_dof(self._seed_groups())
+        taken = accept_local(found, seeds, self.seed_sd, dof, s.tolerance_deg, self.target)
+        if taken is None:
+            return None
+        rung.accepted = True
+        return self._converged(rung, *taken)
+
     def _unreachable(self, direction: int) -> Outcome:
         best = self.closest()
-        which = "upper" if direction > 0 else "lower"
-        s = self.settings
+        s, (r0, r1) = self.settings, self.mu_r_bounds
         bounds = (
-            f"μs_max {s.mu_s_max:g}, μr_max {self.mu_r_bounds[1]:g}"
+            f"μs_max {s.mu_s_max:g}, μr_max {r1:g}"
             if direction > 0
-            else f"μs_min {s.mu_s_min:g}, μr_min {self.mu_r_bounds[0]:g}"
+            else f"μs_min {s.mu_s_min:g}, μr_min {r0:g}"
         )
-        # what else the thesis moved when friction alone was not enough (Table 4.17)
-        others = (
-            "; the thesis also moved μr_pw (0.1 → 0.4) and the restitution (0.5 → 0.25) "
-            "to reach its steeper shapes; widen the bounds (calibration.mu_s_max, "
-            "calibration.mu_r_max) or change those in the case"
-            if direction > 0
-            else ""
-        )
-        return Outcome(
-            "unreachable",
-            best,
-            self.rungs,
-            f"the {which} bounds ({bounds}) bind: the ladder stops "
-            f"{'below' if direction > 0 else 'above'} {self.target:g}°; reached there: "
-            + (self._describe(best) if best else "none")
-            + others,
-            bound=bounds,
-        )
+        reached = self._describe(best) if best else "none"
+        message = unreachable_message(direction, bounds, self.target, reached)
+        return Outcome("unreachable", best, self.rungs, message, bound=bounds)
 
     def closest(self) -> Rung | None:
         """The measured rung nearest the target."""

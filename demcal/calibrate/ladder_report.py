@@ -105,6 +105,20 @@ def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float
     save_figure(fig, path)
 
 
+def _beta_line(summary: CalibrationSummary) -> str:
+    """β with its 95 % interval (a converged answer), then its one-sigma parts."""
+    parts = (
+        f"one standard error E = √(seed² + fit²) = {cell(summary.beta_error)}°: seed "
+        f"scatter ± {cell(summary.beta_stderr)}, flank fits ± {cell(summary.beta_fit_error)}"
+    )
+    if summary.beta_interval_deg is None:
+        return f"- β = {cell(summary.beta)}° ({parts})"
+    return (
+        f"- β = {cell(summary.beta)} ± {cell(summary.beta_interval_deg)}° "
+        f"({summary.beta_basis}, 95 %); over the answer's own {summary.n_seeds} seeds, {parts}"
+    )
+
+
 def calibration_markdown(
     summary: CalibrationSummary, table: pd.DataFrame, outcome: Outcome, plot_name: str
 ) -> str:
@@ -117,9 +131,7 @@ def calibration_markdown(
         f"- friction: μs_pp {summary.mu_s_pp:g}, μr_pp {summary.mu_r_pp:g}, "
         f"μs_pw {summary.mu_s_pw:g}, μr_pw {summary.mu_r_pw:g} "
         f"(rolling friction convention `{summary.rolling_friction_convention}`)",
-        f"- β = {cell(summary.beta)} ± {cell(summary.beta_error)}° (E = √(seed² + fit²);"
-        f" seed scatter ± {cell(summary.beta_stderr)}, flank fits ±"
-        f" {cell(summary.beta_fit_error)})",
+        _beta_line(summary),
         f"- LIGGGHTS runs executed: {summary.runs} ({summary.ladder_runs} for the "
         f"answer, {summary.valley_runs} checking the valley); wall time "
         f"{summary.wall_time_s:.0f} s; a role marked (surrogate) is a rung the surrogate "

@@ -99,7 +99,8 @@ class CalibrationOutputs:
         best = outcome.best
         point = best.stats.point if best else self.friction.start
         calibrated = self._calibrated_case(point, outcome)
-        fields = self._summary(outcome, point, warnings + result_warnings(best), found)
+        warnings = warnings + outcome.warnings + result_warnings(best)
+        fields = self._summary(outcome, point, warnings, found)
         # typed before anything is written from it: what is written is what `demcal
         # report` will accept
         summary = CalibrationSummary.model_validate(fields | {"calibrated_case": str(calibrated)})
@@ -136,6 +137,9 @@ class CalibrationOutputs:
         error.pop("beta_sd")
         mu_s_pw, mu_r_pw = self.friction.wall_values(point)
         tolerance = outcome.tolerance_deg
+        stated = outcome.stated
+        if stated is not None:
+            error["beta"] = stated.beta
         return {
             "status": outcome.status,
             "message": outcome.message,
@@ -158,6 +162,8 @@ class CalibrationOutputs:
             "directory": str(self.folder.path),
             "warnings": warnings,
             "bound": outcome.bound,
+            "beta_interval_deg": stated.half_width_deg if stated is not None else None,
+            "beta_basis": stated.basis if stated is not None else None,
             "valley": [row_record(row) for row in found.rows],
         }
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from demcal.calibrate.point import Point
@@ -48,6 +48,9 @@ class Stats:
 
 
 Evaluate = Callable[[Point, int], Stats]
+# β at a pair from a local model over every run so far (the surrogate's posterior):
+# (mean, its sd, the runs it rests on) in degrees; None where it cannot say.
+LocalModel = Callable[[Point], tuple[float, float, int] | None]
 # Where on the segment a → b a surrogate of every run so far predicts the target, as
 # the fraction t of the way (0 < t < 1); None where it cannot say (`demcal.calibrate.valley`).
 Proposer = Callable[[Point, Point], float | None]
@@ -84,6 +87,20 @@ def betas_by_point(rungs: list[Rung]) -> dict[Point, tuple[float, ...]]:
     return {point: rung.stats.betas for point, rung in largest_by_point(rungs).items()}
 
 
+@dataclass(frozen=True)
+class StatedBeta:
+    """What a converged answer states of β (°): its value, the half-width of its 95 %
+    interval, what that rests on (``basis``: "5 seeds", or "a local model over 14
+    runs"), the pooled seed sd σ behind it, and the seeds one pair would need for its
+    interval to reach the case's tolerance_deg (2σ/√n ≤ tolerance_deg)."""
+
+    beta: float
+    half_width_deg: float
+    basis: str
+    seed_sd_deg: float
+    seeds_to_floor: int
+
+
 @dataclass
 class Outcome:
     """How a calibration ended."""
@@ -94,3 +111,5 @@ class Outcome:
     message: str
     tolerance_deg: float = math.nan
     bound: str = ""  # for an unreachable target: the bounds that bind
+    stated: StatedBeta | None = None  # a converged answer's β with its 95 % interval
+    warnings: list[str] = field(default_factory=list)

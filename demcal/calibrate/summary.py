@@ -98,6 +98,10 @@ class CalibrationSummary(StrictRecord):
     beta_fit_error: Degrees | None
     beta_error: Degrees | None
     n_seeds: Count
+    # a converged answer's 95 % interval: its half-width and what it rests on ("5
+    # seeds", "a local model over 14 runs"); β above is then the stated one
+    beta_interval_deg: Degrees | None = None
+    beta_basis: Text | None = None
     mu_s_pp: Friction
     mu_r_pp: Friction
     mu_s_pw: Friction

@@ -12,29 +12,19 @@ the μr band where the target lies within two predicted standard deviations.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.exceptions import ConvergenceWarning
-from sklearn.gaussian_process import GaussianProcessRegressor
-from sklearn.gaussian_process.kernels import RBF, ConstantKernel
 
 from demcal.calibrate.point import Point, group_by_point
+from demcal.calibrate.surrogate import Sample, Surrogate
 from demcal.measure.uncertainty import seed_scatter
+
+__all__ = ["Sample", "Surrogate", "ValleyPoint", "crossing", "guess_start", "valley"]
 
 VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
 MU_R_GRID = 241  # the μr grid each valley point is searched on
 MIN_SAMPLES = 3  # fewer distinct pairs than this fit no surrogate
-
-
-@dataclass(frozen=True)
-class Sample:
-    """One finished run of the material: its friction pair and β in the case's reading."""
-
-    mu_s: float
-    mu_r: float
-    beta: float
 
 
 @dataclass(frozen=True)
@@ -47,64 +37,6 @@ class ValleyPoint:
     beta_sd: float
     mu_r_low: float
     mu_r_high: float
-
-
-class Surrogate:
-    """β(μs, μr) from samples: a plane (weighted least squares) with a Gaussian process
-    on what the plane leaves, the pair scaled to the bounds. The runs of each pair are
-    averaged and their noise is the seed scatter over √n (``scatter_deg``, the sd of one
-    run's β). The plane carries the trend where the runs are few or far (a ladder gives
-    only a handful of pairs, and β rises with both frictions); the process adds the
-    curvature the runs show. The predicted sd is the process's and the plane's own
-    (its coefficients' covariance from the seed scatter), so it grows where the plane
-    is extrapolated beyond the runs."""
-
-    def __init__(
-        self,
-        samples: list[Sample],
-        mu_s_bounds: tuple[float, float],
-        mu_r_bounds: tuple[float, float],
-        scatter_deg: float,
-    ) -> None:
-        self.mu_s_bounds, self.mu_r_bounds = mu_s_bounds, mu_r_bounds
-        by_pair = _betas_by_point(samples)
-        pairs = np.array([(p.mu_s, p.mu_r) for p in by_pair])
-        x = self._scaled(pairs[:, 0], pairs[:, 1])
-        y = np.array([np.mean(b) for b in by_pair.values()])
-        n = np.array([len(b) for b in by_pair.values()], dtype=float)
-        design = np.column_stack([np.ones(len(x)), x])
-        weights = np.sqrt(n)
-        self.plane = np.linalg.lstsq(design * weights[:, None], y * weights, rcond=None)[0]
-        # the plane's own uncertainty: a pair's mean has variance scatter² / n, so the
-        # weighted least-squares coefficients have covariance scatter² (Xᵀ N X)⁻¹
-        self.plane_cov = scatter_deg**2 * np.linalg.pinv(design.T @ (design * n[:, None]))
-        residual = y - design @ self.plane
-        self.scale = max(float(np.std(y)), scatter_deg, 1e-6)
-        # the residual variance is floored so that the uncertainty grows away from the runs
-        kernel = ConstantKernel(0.3, (0.1, 1e2)) * RBF([0.3, 0.3], (0.05, 10.0))
-        self.gp = GaussianProcessRegressor(
-            kernel,
-            alpha=(scatter_deg / self.scale) ** 2 / n,
-            n_restarts_optimizer=3,
-            random_state=0,
-        )
-        with warnings.catch_warnings():
-            # a length scale at its bound means β hardly changes along that axis: an
-            # answer, not a fault, so it is not shown to the user
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            self.gp.fit(x, residual / self.scale)
-
-    def _scaled(self, mu_s: np.ndarray, mu_r: np.ndarray) -> np.ndarray:
-        (s0, s1), (r0, r1) = self.mu_s_bounds, self.mu_r_bounds
-        return np.column_stack([(mu_s - s0) / (s1 - s0), (mu_r - r0) / (r1 - r0)])
-
-    def predict(self, mu_s: np.ndarray, mu_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(mean β, its standard deviation) in degrees at each pair."""
-        x = self._scaled(mu_s, mu_r)
-        mean, sd = self.gp.predict(x, return_std=True)
-        design = np.column_stack([np.ones(len(x)), x])
-        plane_var = np.einsum("ij,jk,ik->i", design, self.plane_cov, design)
-        return design @ self.plane + self.scale * mean, np.sqrt((self.scale * sd) ** 2 + plane_var)
 
 
 def valley(surrogate: Surrogate, target: float) -> list[ValleyPoint]:
@@ -166,8 +98,22 @@ def crossing(
     a: Point,
     b: Point,
 ) -> float | None:
-    """Where on the segment a → b the surrogate of ``samples`` predicts β = target: the
-    fraction t of the way (0 < t < 1) of the first crossing, if the surrogate is sure
+    """The fraction t of `crossing_prediction`, or None."""
+    found = crossing_prediction(samples, mu_s_bounds, mu_r_bounds, target, a, b)
+    return None if found is None else found[0]
+
+
+def crossing_prediction(
+    samples: list[Sample],
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+    target: float,
+    a: Point,
+    b: Point,
+) -> tuple[float, float] | None:
+    """(t, the predicted sd of β there): where on the segment a → b the surrogate of
+    ``samples`` predicts β = target, the fraction t of the way (0 < t < 1) of the first
+    crossing, if the surrogate is sure
     there (predicted sd ≤ GUESS_MAX_SD_DEG); None with fewer than MIN_SAMPLES pairs,
     without a crossing, where it is unsure, or when the target lies more than two seed
     sd beyond every run's β (no proposal rests on an extrapolated plane)."""
@@ -192,7 +138,27 @@ def crossing(
     found = float(t[i - 1] + (t[i] - t[i - 1]) * f0 / (f0 - f1))
     if sd[i] > GUESS_MAX_SD_DEG or not 0.0 < found < 1.0:
         return None
-    return found
+    return found, float(sd[i])
+
+
+def spans_the_plane(samples: list[Sample]) -> bool:
+    """Enough distinct pairs, and more than one value of each friction, for a surface."""
+    pairs = sample_points(samples)
+    return (
+        len(pairs) >= MIN_SAMPLES
+        and len({p.mu_s for p in pairs}) > 1
+        and len({p.mu_r for p in pairs}) > 1
+    )
+
+
+def fit_surrogate(
+    samples: list[Sample], mu_s_bounds: tuple[float, float], mu_r_bounds: tuple[float, float]
+) -> Surrogate | None:
+    """The surrogate of ``samples``, their seed scatter pooled over every pair; None
+    unless they span the plane."""
+    if not spans_the_plane(samples):
+        return None
+    return Surrogate(samples, mu_s_bounds, mu_r_bounds, seed_scatter(_by_pair(samples)))
 
 
 def sample_points(samples: list[Sample]) -> set[Point]:

@@ -18,11 +18,10 @@ from demcal.calibrate.evaluate import Evaluator, FrictionCase
 from demcal.calibrate.journal import RunRecord, ValleyEntry, ValleyPointLine
 from demcal.calibrate.rungs import BudgetExhausted, Outcome, Point, Stats, betas_by_point
 from demcal.calibrate.valley import (
-    MIN_SAMPLES,
     Sample,
     Surrogate,
     ValleyPoint,
-    sample_points,
+    spans_the_plane,
     valley,
 )
 from demcal.core.figures import pyplot, save_figure
@@ -269,16 +268,6 @@ def material_samples(
     return samples + cache_samples(friction, others, observable)
 
 
-def _spans_the_plane(samples: list[Sample]) -> bool:
-    """Enough distinct pairs, and more than one value of each friction, for a surface."""
-    pairs = sample_points(samples)
-    return (
-        len(pairs) >= MIN_SAMPLES
-        and len({p.mu_s for p in pairs}) > 1
-        and len({p.mu_r for p in pairs}) > 1
-    )
-
-
 def _probes(answer: Point, friction: FrictionCase) -> list[Point]:
     """Points across the valley from the answer, within the bounds: μs one ladder step
     down with μr one step up (from its first step when it is zero), then μs one step up
@@ -327,7 +316,7 @@ def run_valley(
         tolerance = settings.tolerance_deg
     surrogate = None
     points: list[ValleyPoint] = []
-    if _spans_the_plane(samples):
+    if spans_the_plane(samples):
         scatter = seed_scatter(list(betas_by_point(outcome.rungs).values()))
         surrogate = Surrogate(
             samples, (settings.mu_s_min, settings.mu_s_max), friction.mu_r_bounds(), scatter
@@ -360,7 +349,7 @@ def _probed_samples(
     with the scouts' seeds (they feed the surrogate; they claim nothing)."""
     samples = material_samples(friction, evaluator.journal.runs() + list(shared), runs)
     for probe in probes:
-        if _spans_the_plane(samples):
+        if spans_the_plane(samples):
             break
         with contextlib.suppress(BudgetExhausted):  # then the valley is left empty
             evaluator(probe, friction.base.calibration.scout_seeds)

@@ -50,6 +50,10 @@ class Calibration(_Strict):
     # ladder's start and aims its rungs and refinements; false: the blind ladder from
     # the case's own pair, whose answer does not depend on what else the cache holds.
     surrogate: bool = True
+    # With the surrogate: an answer whose β the surrogate's posterior over every run so
+    # far knows as surely as confirm_seeds seeds would is taken without them
+    # (demcal.calibrate.answer; coverage measured in benchmarks/bench_ladder_noise.py).
+    local_answer: bool = True
     # Valley points run for real after the answer (replicates seeds each); 0 only traces.
     valley_checks: Annotated[int, Field(ge=0, le=5)] = 2
 

@@ -93,3 +93,22 @@ def near_target(betas_by_point: Sequence[Sequence[float]], target: float) -> lis
 def scatter_dof(betas_by_point: Sequence[Sequence[float]]) -> int:
     """The degrees of freedom of `seed_scatter`, Σ (n_i − 1)."""
     return sum(len(b) - 1 for b in betas_by_point if len(b) > 1)
+
+
+# The stated error of an answer is a 95 % interval: its half-width is Student's t at the
+# pooled scatter's degrees of freedom times the standard error of the mean.
+INTERVAL_LEVEL = 0.95
+
+
+def interval_half_width(sd: float, n: int, dof: int, fit: float = math.nan) -> float:
+    """The 95 % half-width of a mean over ``n`` seeds whose one-run scatter ``sd`` was
+    pooled over ``dof`` degrees of freedom (`seed_scatter`, `scatter_dof`), with the flank
+    fits' error ``fit`` of that mean added in quadrature (E = √(a² + b²), Santos 2013
+    §4.1); the normal 1.96 when no scatter was pooled yet (sd is then a default)."""
+    from scipy.stats import t as student_t
+
+    if n < 1:
+        return math.nan
+    quantile = float(student_t.ppf(0.5 + INTERVAL_LEVEL / 2, dof)) if dof else 1.96
+    standard = math.hypot(sd / math.sqrt(n), fit if math.isfinite(fit) else 0.0)
+    return quantile * standard
