@@ -12,12 +12,17 @@ friction) are shown beside them.
 
     python benchmarks/bench_calibrate.py --targets 35,42,48.4 --jobs 2 --keep DIR
 
-``--separate`` calibrates each target from its own empty cache instead.
+``--separate`` calibrates each target from its own empty cache instead. Each converged
+answer's stated 95 % interval is then checked: its pair runs at seeds 101–105, which no
+calibration uses (``--check-seeds``, 0 to skip), through the same cache; the check's mean
+is the truth's best estimate, and the answer holds when the two differ by no more than
+their intervals combined, √(E² + E_check²).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import tempfile
@@ -31,6 +36,7 @@ from demcal.core.formatting import cell
 
 ROOT = Path(__file__).resolve().parent.parent
 FIRST_RUNS, FIRST_WALL_S, LATER_RUNS, TOTAL_RUNS = 12, 600.0, 6, 30
+CHECK_FIRST_SEED = 101
 
 
 def main() -> int:
@@ -41,6 +47,7 @@ def main() -> int:
     parser.add_argument("--separate", action="store_true",
                         help="each target from its own empty cache")  # fmt: skip
     parser.add_argument("--keep", type=Path, help="keep the calibration folders here")
+    parser.add_argument("--check-seeds", type=int, default=5, help="seeds checking each answer")
     args = parser.parse_args()
     targets = [float(t) for t in args.targets.split(",")]
     keep = args.keep or Path(tempfile.mkdtemp(prefix="demcal-bench-cal-"))
@@ -54,9 +61,44 @@ def main() -> int:
                                      jobs=args.jobs, fresh=True)  # fmt: skip
         total = calibrate_targets(request, group, lambda line: print("  " + line, flush=True))
         rows += total["rows"]
+        if args.check_seeds:
+            check_answers(case, total["rows"], out / "runs", args.jobs, args.check_seeds)
     print_table(rows, case, args.separate, args.jobs)
     print(f"calibration folders: {keep}")
     return 0
+
+
+def check_answers(
+    case: Case, rows: list[dict[str, Any]], runs_dir: Path, jobs: int, seeds: int
+) -> None:
+    """Run each converged answer's pair at seeds no calibration uses; print whether the
+    stated interval holds the check's mean (within both intervals combined)."""
+    from demcal.calibrate.evaluate import FrictionCase
+    from demcal.calibrate.point import Point
+    from demcal.measure.uncertainty import beta_error, interval_half_width
+    from demcal.run.executor import make_executor
+
+    friction = FrictionCase(case)
+    for r in rows:
+        if r["status"] != "converged" or r["beta_interval_deg"] is None:
+            continue
+        point = Point.of(r["mu_s_pp"], r["mu_r_pp"])
+        with make_executor("local", runs_dir, jobs, None, None) as executor:
+            futures = [
+                executor.submit(friction.case_at(point, CHECK_FIRST_SEED + i)) for i in range(seeds)
+            ]
+            betas = [b for f in futures if (b := f.result().beta) is not None]
+        check = beta_error(betas)
+        check_e = interval_half_width(check.sd, check.n, check.n - 1)
+        stated = r["beta_interval_deg"]
+        holds = abs(check.mean - r["beta"]) <= math.hypot(stated, check_e)
+        print(
+            f"check of {r['target']:g}°: stated {r['beta']:.2f} ± {stated:.2f}° "
+            f"({r['beta_basis']}); seeds {CHECK_FIRST_SEED}–{CHECK_FIRST_SEED + seeds - 1}: "
+            f"{check.mean:.2f} ± {check_e:.2f}° ({check.n} runs); "
+            f"{'holds' if holds else 'does not hold'}",
+            flush=True,
+        )
 
 
 def print_table(rows: list[dict[str, Any]], case: Case, separate: bool, jobs: int) -> None:
@@ -65,7 +107,7 @@ def print_table(rows: list[dict[str, Any]], case: Case, separate: bool, jobs: in
           f"{case.material.rolling_friction.model}, β by {case.measure.method}); "
           f"{'each target from an empty cache' if separate else 'one cache, in order'}; "
           f"--jobs {jobs}, load average at the end {os.getloadavg()[0]:.2f}\n")  # fmt: skip
-    print("| target (°) | status | β ± E (°), n | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer) "
+    print("| target (°) | status | β ± E (°, 95 %), basis | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer) "
           "| valley runs | wall (min) | bound | goal |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for i, r in enumerate(rows):
@@ -73,8 +115,8 @@ def print_table(rows: list[dict[str, Any]], case: Case, separate: bool, jobs: in
         goal = (r["ladder_runs"] <= FIRST_RUNS and r["wall_time_s"] <= FIRST_WALL_S) if first \
             else r["ladder_runs"] <= LATER_RUNS  # fmt: skip
         limit = f"≤ {FIRST_RUNS} runs, ≤ 10 min" if first else f"≤ {LATER_RUNS} runs"
-        print(f"| {r['target']:g} | {r['status']} | {cell(r['beta'])} ± {cell(r['beta_error'])}, "
-              f"{r['n_seeds']} | {r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | "
+        print(f"| {r['target']:g} | {r['status']} | {cell(r['beta'])} ± {cell(r['beta_interval_deg'])}, "
+              f"{r['beta_basis']} | {r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | "
               f"{r['mu_r_pw']:.4g} | {r['ladder_runs']} | {r['valley_runs']} | "
               f"{r['wall_time_s'] / 60:.1f} | {r['bound'] or '—'} | "
               f"{limit}: {'met' if goal else 'missed'} |")  # fmt: skip

@@ -24,6 +24,8 @@ COLUMNS = [
     "status",
     "beta",
     "beta_error",
+    "beta_interval_deg",
+    "beta_basis",
     "n_seeds",
     "mu_s_pp",
     "mu_r_pp",
