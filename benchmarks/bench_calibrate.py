@@ -103,29 +103,38 @@ def check_answers(
 
 def print_table(rows: list[dict[str, Any]], case: Case, separate: bool, jobs: int) -> None:
     """The benchmark's table: a row per target, then the total."""
-    print(f"\n{case.name} ({case.material.rolling_friction.convention}, "
-          f"{case.material.rolling_friction.model}, β by {case.measure.method}); "
-          f"{'each target from an empty cache' if separate else 'one cache, in order'}; "
-          f"--jobs {jobs}, load average at the end {os.getloadavg()[0]:.2f}\n")  # fmt: skip
-    print("| target (°) | status | β ± E (°, 95 %), basis | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer) "
-          "| valley runs | wall (min) | bound | goal |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    rolling = case.material.rolling_friction
+    cache = "each target from an empty cache" if separate else "one cache, in order"
+    print(
+        f"\n{case.name} ({rolling.convention}, {rolling.model}, β by {case.measure.method}); "
+        f"{cache}; --jobs {jobs}, load average at the end {os.getloadavg()[0]:.2f}\n"
+    )
+    print(
+        "| target (°) | status | β ± E (°, 95 %), basis | μs_pp | μr_pp | μs_pw | μr_pw "
+        "| runs (answer) | valley runs | wall (min) | bound | goal |\n" + "|---" * 12 + "|"
+    )
     for i, r in enumerate(rows):
         first = i == 0 or separate
-        goal = (r["ladder_runs"] <= FIRST_RUNS and r["wall_time_s"] <= FIRST_WALL_S) if first \
-            else r["ladder_runs"] <= LATER_RUNS  # fmt: skip
-        limit = f"≤ {FIRST_RUNS} runs, ≤ 10 min" if first else f"≤ {LATER_RUNS} runs"
-        print(f"| {r['target']:g} | {r['status']} | {cell(r['beta'])} ± {cell(r['beta_interval_deg'])}, "
-              f"{r['beta_basis']} | {r['mu_s_pp']:.4g} | {r['mu_r_pp']:.4g} | {r['mu_s_pw']:.4g} | "
-              f"{r['mu_r_pw']:.4g} | {r['ladder_runs']} | {r['valley_runs']} | "
-              f"{r['wall_time_s'] / 60:.1f} | {r['bound'] or '—'} | "
-              f"{limit}: {'met' if goal else 'missed'} |")  # fmt: skip
+        if first:
+            goal = r["ladder_runs"] <= FIRST_RUNS and r["wall_time_s"] <= FIRST_WALL_S
+            limit = f"≤ {FIRST_RUNS} runs, ≤ 10 min"
+        else:
+            goal, limit = r["ladder_runs"] <= LATER_RUNS, f"≤ {LATER_RUNS} runs"
+        pairs = " | ".join(f"{r[k]:.4g}" for k in ("mu_s_pp", "mu_r_pp", "mu_s_pw", "mu_r_pw"))
+        print(
+            f"| {r['target']:g} | {r['status']} | {cell(r['beta'])} ± "
+            f"{cell(r['beta_interval_deg'])}, {r['beta_basis']} | {pairs} | {r['ladder_runs']} "
+            f"| {r['valley_runs']} | {r['wall_time_s'] / 60:.1f} | {r['bound'] or '—'} | "
+            f"{limit}: {'met' if goal else 'missed'} |"
+        )
     answer = sum(r["ladder_runs"] for r in rows)
     every = sum(r["runs"] for r in rows)
     wall = sum(r["wall_time_s"] for r in rows) / 60
-    print(f"\ntotal: {answer} runs for the answers (goal ≤ {TOTAL_RUNS}: "
-          f"{'met' if answer <= TOTAL_RUNS else 'missed'}), {every} with the valleys, "
-          f"{wall:.1f} min")  # fmt: skip
+    met = "met" if answer <= TOTAL_RUNS else "missed"
+    print(
+        f"\ntotal: {answer} runs for the answers (goal ≤ {TOTAL_RUNS}: {met}), {every} with "
+        f"the valleys, {wall:.1f} min"
+    )
 
 
 if __name__ == "__main__":
