@@ -37,5 +37,6 @@ nav:
       - The thesis's workflow: thesis_workflow.md
       - Fidelity, thesis spheres: fidelity_thesis_spheres.md
       - Fidelity, glass spheres: fidelity_glass_spheres.md
+      - The time step at the bounds: time_step.md
       - A calibration of glass spheres: calibration_glass_spheres.md
   - Changes and decisions: changelog.md

@@ -345,3 +345,27 @@ def test_journal_run_lines_are_typed_records(tmp_path: Path):
         ReadError, match=r"line 1: not a demcal journal entry \(run.mu_s: Field required"
     ):
         broken.runs()
+
+
+def test_local_model_values_are_journaled_and_a_rerun_decides_the_same(tmp_path: Path):
+    """Each pair the local model was asked about is kept in the journal (`LocalEntry`),
+    so a rerun, whose surrogate would also see later runs, takes the same answers and
+    repeats no run."""
+    from demcal.calibrate.many import calibrate_targets
+
+    request = CalibrationRequest(CASE, 30.0, out_dir=tmp_path / "cal", pictures=False)
+    first = calibrate_targets(request, [30.0, 31.0], run_point=fake_run)
+    asked = run_records(tmp_path / "cal" / "target_31deg", "local")
+    assert asked and all(e.point for e in asked)
+    calls = []
+
+    def counting(case):
+        calls.append(case)
+        return fake_run(case)
+
+    again = calibrate_targets(request, [30.0, 31.0], run_point=counting)
+    assert calls == []
+    keys = ("status", "beta", "beta_interval_deg", "beta_basis", "mu_s_pp", "mu_r_pp")
+    assert [{k: r[k] for k in keys} for r in again["rows"]] == [
+        {k: r[k] for k in keys} for r in first["rows"]
+    ]
