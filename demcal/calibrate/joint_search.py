@@ -33,6 +33,7 @@ from demcal.calibrate.point import Point
 from demcal.calibrate.request import SecondTarget
 from demcal.calibrate.valley import MIN_SAMPLES, sample_points
 from demcal.calibrate.valley_report import material_samples
+from demcal.measure.uncertainty import interval_half_width
 from demcal.run.result import RunResult
 
 Say = Callable[[str], None]
@@ -176,11 +177,13 @@ class JointSearch:
     def _converged(self, outcome: JointOutcome) -> bool:
         """The answer: both observables within their tolerances at ANSWER_SEEDS seeds."""
         b, o = outcome.beta, outcome.other
-        assert b is not None and o is not None
+        assert b is not None and o is not None and outcome.models is not None
+        # each stated as a 95 % interval from its pooled seed sd (demcal.calibrate.answer)
+        e_b, e_o = (interval_half_width(m.seed_sd, b.n, m.dof) for m in outcome.models)
         outcome.status = "converged"
         outcome.message = (
-            f"β = {b.mean:.2f} ± {b.stderr:.2f}° and {self.second.observable} = "
-            f"{o.mean:.4g} ± {o.stderr:.2g} over {b.n} seeds, each within its tolerance "
+            f"β = {b.mean:.2f} ± {e_b:.2f}° and {self.second.observable} = "
+            f"{o.mean:.4g} ± {e_o:.2g} ({b.n} seeds, 95 %), each within its tolerance "
             f"({b.tolerance:.2f}°, {o.tolerance:.3g})"
         )
         return True

@@ -1,13 +1,13 @@
 """The valley of a calibration: every friction pair (μs_pp, μr_pp) that a surrogate of
 β predicts to give the target.
 
-One measured angle fixes a line in the (μs, μr) plane, not a point. The surrogate is a
-Gaussian process (scikit-learn's ``GaussianProcessRegressor``) fitted to samples —
-every run of the same material, which `demcal.calibrate.cache_samples` reads from the
-run cache — with the measured seed scatter as its noise term. The model is pure: samples
-in, predictions out; it imports nothing of the run stage. Along each μs of a grid over the
-calibration's μs bounds it finds the μr where the predicted β crosses the target, and
-the μr band where the target lies within two predicted standard deviations.
+One measured angle fixes a line in the (μs, μr) plane, not a point. The surrogate
+(`demcal.calibrate.surrogate`) is fitted to samples — every run of the same material,
+which `demcal.calibrate.cache_samples` reads from the run cache. The model is pure:
+samples in, predictions out; it imports nothing of the run stage. Along each μs of a
+grid over the calibration's μs bounds it finds the μr where the predicted β crosses the
+target, and the μr band where the target lies within two predicted standard deviations;
+it places the ladder's start and aims its moves (`guess_start`, `crossing`).
 """
 
 from __future__ import annotations

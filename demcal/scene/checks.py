@@ -60,7 +60,10 @@ def rayleigh_warn(scene: Scene) -> float:
     48.4° answer (3 seeds), but lost atoms at μs 1.35 / μs_pw 2.03, where 0.4 T_R ran
     (2 of 2 seeds each): a stuck tangential spring coupled to the
     grain's rotation oscillates faster than the normal contact, and high friction keeps
-    more contacts stuck."""
+    more contacts stuck. At the bound corners on the reference material
+    (docs/time_step.md, 3 seeds each) 0.5 T_R stayed within the careful setting's
+    scatter while 0.6 T_R lost atoms at μs 1 / 1, μr 0.4 / 0.4 and read 2.5° low at
+    μs 0.05, μr 0.4: the default stays 0.5."""
     contact = scene.contact
     if max(contact.friction_pp, contact.friction_pw) > HIGH_FRICTION:
         return RAYLEIGH_WARN_HIGH_FRICTION
