@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from model_surface import (
@@ -88,10 +89,6 @@ class TargetResult:
     proposals: list[Prediction] = field(default_factory=list)
 
 
-def _settings() -> Calibration:
-    return Calibration(max_runs=BUDGET)
-
-
 class Surfaces:
     """The surrogate over a model's runs so far, as `demcal calibrate` fits it."""
 
@@ -128,13 +125,10 @@ def chained(draw: int, targets: list[float], method: str) -> list[TargetResult]:
             proposals.append(Prediction(target, sd, model_beta(at)))
             return t
 
-        ladder = Ladder(
-            target=target,
-            start=start,
-            settings=_settings(),
-            mu_r_bounds=MU_R_BOUNDS,
-            mu_r_first_step=MU_R_FIRST_STEP,
-            evaluate=model,
+        ladder = _ladder(
+            target,
+            start,
+            model,
             propose=propose,
             scatter_prior=dict(prior),
             local_model=surfaces.local if method == "local" else None,
@@ -183,16 +177,21 @@ def oracle(draw: int, target: float) -> TargetResult:
     """A blind ladder started on the model's own answer at the case's μs."""
     model = NoisyModel(draw)
     start = Point.of(START.mu_s, model_mu_r(target, START.mu_s))
-    ladder = Ladder(
+    answer, old = _stated(_ladder(target, start, model).run(), target)
+    return TargetResult(len(model.runs), answer, old)
+
+
+def _ladder(target: float, start: Point, model: NoisyModel, **options: Any) -> Ladder:
+    """The ladder of the reference case's settings on the model."""
+    return Ladder(
         target=target,
         start=start,
-        settings=_settings(),
+        settings=Calibration(max_runs=BUDGET),
         mu_r_bounds=MU_R_BOUNDS,
         mu_r_first_step=MU_R_FIRST_STEP,
         evaluate=model,
+        **options,
     )
-    answer, old = _stated(ladder.run(), target)
-    return TargetResult(len(model.runs), answer, old)
 
 
 def _row(target: str, method: str, results: list[TargetResult], limit: str) -> str:

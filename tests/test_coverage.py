@@ -102,15 +102,20 @@ def test_the_stated_interval_is_a_95_percent_one():
     )
 
 
-def test_a_converged_answer_says_its_interval_seeds_and_tolerance():
-    outcome = Ladder(
+def _ladder_to_36(**options) -> Ladder:
+    return Ladder(
         target=36.0,
         start=START,
         settings=Calibration(max_runs=40),
         mu_r_bounds=(0.0, 1.0e-3),
         mu_r_first_step=0.025e-3,
         evaluate=FakeBench(monotone, noise_sd=0.5, max_runs=40),
-    ).run()
+        **options,
+    )
+
+
+def test_a_converged_answer_says_its_interval_seeds_and_tolerance():
+    outcome = _ladder_to_36().run()
     assert outcome.status == "converged" and outcome.stated is not None
     stated = outcome.stated
     assert stated.basis == "5 seeds"
@@ -138,16 +143,7 @@ def test_a_local_answer_is_taken_only_when_as_sure_as_the_confirmation():
 
 
 def test_the_ladder_takes_a_local_answer_without_confirmation_seeds():
-    bench = FakeBench(monotone, noise_sd=0.5, max_runs=40)
-    outcome = Ladder(
-        target=36.0,
-        start=START,
-        settings=Calibration(max_runs=40),
-        mu_r_bounds=(0.0, 1.0e-3),
-        mu_r_first_step=0.025e-3,
-        evaluate=bench,
-        local_model=lambda p: (monotone(p), 0.05, 30),
-    ).run()
+    outcome = _ladder_to_36(local_model=lambda p: (monotone(p), 0.05, 30)).run()
     assert outcome.status == "converged" and outcome.stated is not None
     assert outcome.stated.basis == "a local model over 30 runs"
     assert not any(r.role == "confirm" for r in outcome.rungs)

@@ -124,14 +124,15 @@ def test_a_target_from_a_finished_run_is_read_in_the_calibrations_reading(tmp_pa
 
 def test_a_proposal_finds_where_the_known_surface_crosses_the_target_on_a_segment():
     from demcal.calibrate.rungs import Point
-    from demcal.calibrate.valley import crossing
+    from demcal.calibrate.valley import crossing_prediction as crossing
 
     rng = np.random.default_rng(2)
     grid = [(s, r) for s in np.linspace(0.05, 1.0, 4) for r in np.linspace(0.0, 1e-3, 4)]
     # two seeds a pair, as a calibration's rungs have: the seed scatter is measured
     samples = [Sample(s, r, plane(s, r) + rng.normal(0, 0.3)) for s, r in grid + grid]
     a, b = Point(0.5, 0.0), Point(0.5, 1e-3)  # along μr at μs 0.5
-    t = crossing(samples, (0.05, 1.0), (0.0, 1e-3), 35.0, a, b)
+    t, sd = crossing(samples, (0.05, 1.0), (0.0, 1e-3), 35.0, a, b)
+    assert 0.0 < sd <= 3.0  # where it is sure enough to propose
     exact = (35.0 - 20.0 - 12.0 * np.tanh(0.5 / 0.6)) / 15000.0 / 1e-3
     assert t == pytest.approx(exact, abs=0.05)
     assert crossing(samples, (0.05, 1.0), (0.0, 1e-3), 60.0, a, b) is None  # beyond b

@@ -33,7 +33,7 @@ from demcal.calibrate.progress import LadderProgress
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
 from demcal.calibrate.rungs import Point, Proposer
 from demcal.calibrate.summary import CalibrationSummary
-from demcal.calibrate.valley import crossing, guess_start
+from demcal.calibrate.valley import crossing_prediction, guess_start
 from demcal.calibrate.valley_report import (
     material_samples,
     run_valley,
@@ -228,7 +228,8 @@ def _proposer(
         if key not in kept:
             samples = material_samples(friction, journal.runs() + shared, cache)
             bounds = (s.mu_s_min, s.mu_s_max)
-            kept[key] = crossing(samples, bounds, friction.mu_r_bounds(), target, a, b)
+            found = crossing_prediction(samples, bounds, friction.mu_r_bounds(), target, a, b)
+            kept[key] = None if found is None else found[0]
             journal.append(ProposalEntry(a=key[0], b=key[1], t=kept[key]))
         return kept[key]
 

@@ -7,7 +7,7 @@ which `demcal.calibrate.cache_samples` reads from the run cache. The model is pu
 samples in, predictions out; it imports nothing of the run stage. Along each μs of a
 grid over the calibration's μs bounds it finds the μr where the predicted β crosses the
 target, and the μr band where the target lies within two predicted standard deviations;
-it places the ladder's start and aims its moves (`guess_start`, `crossing`).
+it places the ladder's start and aims its moves (`guess_start`, `crossing_prediction`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from demcal.calibrate.point import Point, group_by_point
 from demcal.calibrate.surrogate import Sample, Surrogate
 from demcal.measure.uncertainty import seed_scatter
 
-__all__ = ["Sample", "Surrogate", "ValleyPoint", "crossing", "guess_start", "valley"]
+__all__ = ["Sample", "Surrogate", "ValleyPoint", "crossing_prediction", "guess_start", "valley"]
 
 VALLEY_MU_S_POINTS = 9  # the μs grid of the valley
 MU_R_GRID = 241  # the μr grid each valley point is searched on
@@ -88,19 +88,6 @@ def guess_start(
 
 
 SEGMENT_POINTS = 101  # the points a proposal searches between two pairs
-
-
-def crossing(
-    samples: list[Sample],
-    mu_s_bounds: tuple[float, float],
-    mu_r_bounds: tuple[float, float],
-    target: float,
-    a: Point,
-    b: Point,
-) -> float | None:
-    """The fraction t of `crossing_prediction`, or None."""
-    found = crossing_prediction(samples, mu_s_bounds, mu_r_bounds, target, a, b)
-    return None if found is None else found[0]
 
 
 def crossing_prediction(
