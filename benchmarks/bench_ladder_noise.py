@@ -18,7 +18,8 @@ Methods, on the same draws (the same β at the same pair and seed):
 
 - ``ladder``: `demcal calibrate CASE --target 35,42,48.4` as of 2026-12-18: the targets
   in order through one model cache, the surrogate's start and aimed rungs, 5 seeds to
-  confirm, the valley checked (2 points × 3 seeds) after each target;
+  confirm, the valley checked (probes of one seed across it while the runs do not span
+  the plane, then 2 points × 3 seeds) after each target;
 - ``local``: the same, and an answer the surrogate's posterior over every run so far is
   as sure of as a confirmation's seeds needs no confirmation (`demcal.calibrate.answer`);
 - ``oracle``: a blind ladder started on the model's answer at the case's μs (what the
@@ -68,14 +69,15 @@ from demcal.calibrate.valley import (
     crossing_prediction,
     fit_surrogate,
     guess_start,
+    spans_the_plane,
     valley,
 )
-from demcal.calibrate.valley_report import pick_checks
+from demcal.calibrate.valley_report import pick_checks, probe_points
 from demcal.case import Calibration
 
 ONE_TARGET_MEAN_RUNS, LATER_RUNS, LATER_SHARE, TOTAL_MEAN_RUNS = 8, 6, 0.8, 24
 COVERAGE_GOAL, Z_GOAL = 0.95, 0.90
-VALLEY_CHECKS, CHECK_SEEDS = 2, 3
+VALLEY_CHECKS, CHECK_SEEDS, PROBE_SEEDS = 2, 3, 1
 
 
 @dataclass
@@ -159,9 +161,17 @@ def _valley_checks(
     model: NoisyModel, surfaces: Surfaces, outcome: Outcome, target: float
 ) -> list[Prediction]:
     """The valley traced after the answer, and its checks' true misses (their runs go
-    into the model cache, as a calibration's do)."""
+    into the model cache, as a calibration's do); probes across the valley first, with
+    one seed, while the runs do not span the plane (`run_valley`'s)."""
+    if outcome.best is None:
+        return []
+    answer = outcome.best.stats.point
+    for probe in probe_points(answer, Calibration(), MU_R_BOUNDS, MU_R_FIRST_STEP):
+        if spans_the_plane(model.samples()):
+            break
+        model(probe, PROBE_SEEDS)
     surrogate = surfaces.fit()
-    if surrogate is None or outcome.best is None:
+    if surrogate is None:
         return []
     points = valley(surrogate, target)
     checks = pick_checks(points, outcome.best.stats.point, VALLEY_CHECKS)

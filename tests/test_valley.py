@@ -157,8 +157,10 @@ def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tm
         proposals = Journal(out / "journal.jsonl").of_kind(ProposalEntry)
         assert bool(proposals) == (surrogate == "true")
         placed = [r["placed_by"] for r in csv.DictReader((out / "ladder.csv").open())]
-        assert ("surrogate" in placed) == (surrogate == "true")
-    assert runs["true"] < runs["false"]
+        # a rung placed by the surrogate is one of its journaled proposals (it proposes
+        # only where it is sure: here, beyond its runs, it declines and the blind move stays)
+        assert placed.count("surrogate") <= sum(p.t is not None for p in proposals)
+    assert runs["true"] < runs["false"]  # its local answer needs no confirmation seeds
 
 
 def test_the_predicted_sd_grows_where_the_plane_is_extrapolated():

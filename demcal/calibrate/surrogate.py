@@ -15,8 +15,10 @@ tests/test_coverage.py):
   the closest spacing of their values along an axis;
 - away from every run the surrogate says it does not know: a reach term, the sd of a
   process that has seen the runs' places but none of their values, grows from zero at
-  the runs to REACH_SD_FACTOR times the samples' spread at a distance of half their
-  extent. It changes no prediction's mean, only how sure it claims to be.
+  the runs to REACH_SD_FACTOR times the samples' spread at a third of their extent;
+  and a trend term adds, in quadrature, the change the plane predicts beyond the runs'
+  span along each axis (there a trend may stop, as μs saturates, or go on). Neither
+  changes a prediction's mean, only how sure it claims to be.
 """
 
 from __future__ import annotations
@@ -47,9 +49,14 @@ class Sample:
 MIN_LENGTH_SCALE, MAX_LENGTH_SCALE = 0.05, 10.0
 MIN_EXTENT = 0.1  # an axis the runs hardly span still gets this much room (scaled)
 # Far from every run β may differ from the surrogate by about this many times the
-# samples' own spread (their sd). On the model benchmark (2026-12-20) the valley checks
-# fell within 2 predicted sd in 68 % of checks without it.
+# samples' own spread (their sd). On the model benchmark (2026-12-20, without the
+# valley's probes) the valley checks fell within 2 predicted sd in 66.5 % without it.
 REACH_SD_FACTOR = 1.7
+# The reach's length scale, as a share of the runs' extent along an axis. With the
+# valley's probes in the model benchmark (30 draws, 180 checks) the checks fell within 2
+# predicted sd in 73.9 % with the reach alone (over half the extent), 88.9 % with the
+# trend term added, 96.7 % with this a third and 98.9 % with a quarter.
+REACH_LENGTH = 1 / 3
 
 
 class Surrogate:
@@ -93,6 +100,7 @@ class Surrogate:
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.gp.fit(x, residual / self.scale)
         self.reach = _reach(x, REACH_SD_FACTOR * float(np.std(y)) / self.scale)
+        self.runs_at = x  # the scaled pairs, for the trend term
 
     def _scaled(self, mu_s: np.ndarray, mu_r: np.ndarray) -> np.ndarray:
         (s0, s1), (r0, r1) = self.mu_s_bounds, self.mu_r_bounds
@@ -105,14 +113,22 @@ class Surrogate:
         _, unknown = self.reach.predict(x, return_std=True)
         design = np.column_stack([np.ones(len(x)), x])
         plane_var = np.einsum("ij,jk,ik->i", design, self.plane_cov, design)
-        var = self.scale**2 * (sd**2 + unknown**2) + plane_var
+        var = self.scale**2 * (sd**2 + unknown**2) + plane_var + self._trend(x) ** 2
         return design @ self.plane + self.scale * mean, np.sqrt(var)
+
+    def _trend(self, x: np.ndarray) -> np.ndarray:
+        """How much the plane's trend adds beyond the runs' span, axis by axis: beyond
+        them a trend may stop (μs saturates) or go on, and the runs cannot tell which,
+        so the surrogate claims none of it. Between the runs, the reach term speaks."""
+        low, high = self.runs_at.min(axis=0), self.runs_at.max(axis=0)
+        beyond = np.maximum(x - high, 0.0) + np.maximum(low - x, 0.0)
+        return beyond @ np.abs(self.plane[1:])
 
 
 def _reach(x: np.ndarray, amplitude: float) -> GaussianProcessRegressor:
     """A process fixed to the runs' places (zero at each, no noise) whose sd grows to
-    ``amplitude`` away from them, over half the runs' extent along each axis."""
-    extent = np.maximum(np.ptp(x, axis=0) / 2, MIN_EXTENT)
+    ``amplitude`` away from them, over REACH_LENGTH of the runs' extent along each axis."""
+    extent = np.maximum(REACH_LENGTH * np.ptp(x, axis=0), 2 * REACH_LENGTH * MIN_EXTENT)
     kernel = ConstantKernel(max(amplitude, 1e-6) ** 2, "fixed") * RBF(extent, "fixed")
     return GaussianProcessRegressor(kernel, alpha=1e-8, optimizer=None).fit(x, np.zeros(len(x)))
 

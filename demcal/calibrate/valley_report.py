@@ -24,6 +24,7 @@ from demcal.calibrate.valley import (
     spans_the_plane,
     valley,
 )
+from demcal.case import Calibration
 from demcal.core.figures import pyplot, save_figure
 from demcal.measure.uncertainty import seed_scatter
 from demcal.run.result import RunResult
@@ -269,12 +270,22 @@ def material_samples(
 
 
 def _probes(answer: Point, friction: FrictionCase) -> list[Point]:
+    return probe_points(
+        answer, friction.base.calibration, friction.mu_r_bounds(), friction.mu_r_first_step()
+    )
+
+
+def probe_points(
+    answer: Point,
+    s: Calibration,
+    mu_r_bounds: tuple[float, float],
+    mu_r_first_step: float,
+) -> list[Point]:
     """Points across the valley from the answer, within the bounds: μs one ladder step
     down with μr one step up (from its first step when it is zero), then μs one step up
     with μr one step down (a calibration that ended at its start has only the answer)."""
-    s = friction.base.calibration
-    lo, hi = friction.mu_r_bounds()
-    mu_r_up = answer.mu_r * s.mu_r_factor if answer.mu_r > 0 else friction.mu_r_first_step()
+    lo, hi = mu_r_bounds
+    mu_r_up = answer.mu_r * s.mu_r_factor if answer.mu_r > 0 else mu_r_first_step
     across = Point.of(max(answer.mu_s / s.mu_s_factor, s.mu_s_min), min(max(mu_r_up, lo), hi))
     mu_r_down = max(answer.mu_r / s.mu_r_factor, lo)
     back = Point.of(min(answer.mu_s * s.mu_s_factor, s.mu_s_max), mu_r_down)
