@@ -43,6 +43,10 @@ def material_record(
         "reading": reading_name(reading_of(case)),
         "beta_deg": error.mean if error.n else None,
         "beta_error_deg": error.combined if error.n > 1 else None,
+        # the answer as the calibration states it: β with its 95 % interval and basis
+        "stated_beta_deg": summary.beta,
+        "beta_interval_deg": summary.beta_interval_deg,
+        "beta_basis": summary.beta_basis,
         "seeds": [r.seed for r in ok],
         "runs": [r.run_dir for r in ok],
         "calibration_runs": summary.runs,

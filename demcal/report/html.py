@@ -326,6 +326,8 @@ def _result_section(overview: Section, summary: CalibrationSummary) -> None:
                 ("target β (°)", summary.target),
                 ("tolerance (°)", summary.tolerance_deg),
                 ("β (°)", summary.beta),
+                ("β 95 % interval ± (°)", summary.beta_interval_deg),
+                ("what the interval rests on", summary.beta_basis),
                 ("β seed standard error (°)", summary.beta_stderr),
                 ("β flank-fit error (°)", summary.beta_fit_error),
                 ("β error E = √(seed² + fit²) (°)", summary.beta_error),
