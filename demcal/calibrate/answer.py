@@ -2,7 +2,7 @@
 
 An answer states β with a 95 % interval (`demcal.measure.uncertainty.interval_half_width`):
 from its own seeds and the seed sd σ pooled near the target, or from a local model
-over every run around it (the surrogate's posterior, `demcal.calibrate.valley`) where
+over every run around it (the surrogate's posterior, `demcal.calibrate.surrogate`) where
 that model is at least as sure as a confirmation's seeds would be. Its tolerance is
 max(tolerance_deg, 2σ/√n); one wider than twice the case's tolerance_deg is named, with
 the seeds a pair would need to reach that floor. Whether such intervals hold is

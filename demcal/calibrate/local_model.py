@@ -20,8 +20,8 @@ from demcal.calibrate.valley_report import material_samples
 def local_model(
     friction: FrictionCase, evaluator: Evaluator, shared: list[RunRecord], cache: list[Any]
 ) -> LocalModel | None:
-    """``model(point) -> (β, sd, runs) | None``, or None when the case asks for neither
-    the surrogate nor local answers (``calibration.surrogate``, ``local_answer``)."""
+    """``model(point) -> (β, sd, runs) | None``; None itself unless the case asks for
+    both the surrogate and local answers (``calibration.surrogate``, ``local_answer``)."""
     s = friction.base.calibration
     if not (s.surrogate and s.local_answer):
         return None
@@ -33,7 +33,9 @@ def local_model(
         if key not in kept:
             samples = material_samples(friction, journal.runs() + shared, cache)
             found = posterior(samples, (s.mu_s_min, s.mu_s_max), friction.mu_r_bounds(), point)
-            beta, sd, runs = found if found is not None else (None, None, None)
+            # a posterior mean that is no angle of repose says nothing of this pair
+            sure = found is not None and 0.0 < found[0] < 90.0
+            beta, sd, runs = found if found is not None and sure else (None, None, None)
             kept[key] = LocalEntry(point=key, beta=beta, sd=sd, runs=runs)
             journal.append(kept[key])
         entry = kept[key]
