@@ -16,10 +16,11 @@ every pair is known, and measures (`demcal.calibrate.coverage`):
 
 Methods, on the same draws (the same β at the same pair and seed):
 
-- ``ladder``: `demcal calibrate CASE --target 35,42,48.4` as of 2026-12-18: the targets
-  in order through one model cache, the surrogate's start and aimed rungs, 5 seeds to
-  confirm, the valley checked (probes of one seed across it while the runs do not span
-  the plane, then 2 points × 3 seeds) after each target;
+- ``ladder``: `demcal calibrate CASE --target 35,42,48.4` with
+  ``calibration.local_answer: false``: the targets in order through one model cache,
+  the surrogate's start and aimed rungs, 5 seeds to confirm, the valley checked after
+  each target (probes of one seed across it while the runs do not span the plane, then
+  2 points × 3 seeds);
 - ``local``: the same, and an answer the surrogate's posterior over every run so far is
   as sure of as a confirmation's seeds needs no confirmation (`demcal.calibrate.answer`);
 - ``oracle``: a blind ladder started on the model's answer at the case's μs (what the
