@@ -79,26 +79,27 @@ def check_answers(
     from demcal.run.executor import make_executor
 
     friction = FrictionCase(case)
-    for r in rows:
-        if r["status"] != "converged" or r["beta_interval_deg"] is None:
-            continue
-        point = Point.of(r["mu_s_pp"], r["mu_r_pp"])
-        with make_executor("local", runs_dir, jobs, None, None) as executor:
-            futures = [
-                executor.submit(friction.case_at(point, CHECK_FIRST_SEED + i)) for i in range(seeds)
+    answers = [r for r in rows if r["status"] == "converged" and r["beta_interval_deg"] is not None]
+    with make_executor("local", runs_dir, jobs, None, None) as executor:
+        submitted = [
+            [
+                executor.submit(friction.case_at(Point.of(r["mu_s_pp"], r["mu_r_pp"]), seed))
+                for seed in range(CHECK_FIRST_SEED, CHECK_FIRST_SEED + seeds)
             ]
-            betas = [b for f in futures if (b := f.result().beta) is not None]
-        check = beta_error(betas)
-        check_e = interval_half_width(check.sd, check.n, check.n - 1)
-        stated = r["beta_interval_deg"]
-        holds = abs(check.mean - r["beta"]) <= math.hypot(stated, check_e)
-        print(
-            f"check of {r['target']:g}°: stated {r['beta']:.2f} ± {stated:.2f}° "
-            f"({r['beta_basis']}); seeds {CHECK_FIRST_SEED}–{CHECK_FIRST_SEED + seeds - 1}: "
-            f"{check.mean:.2f} ± {check_e:.2f}° ({check.n} runs); "
-            f"{'holds' if holds else 'does not hold'}",
-            flush=True,
-        )
+            for r in answers
+        ]
+        for r, futures in zip(answers, submitted, strict=True):
+            check = beta_error([b for f in futures if (b := f.result().beta) is not None])
+            check_e = interval_half_width(check.sd, check.n, check.n - 1)
+            stated = r["beta_interval_deg"]
+            holds = abs(check.mean - r["beta"]) <= math.hypot(stated, check_e)
+            print(
+                f"check of {r['target']:g}°: stated {r['beta']:.2f} ± {stated:.2f}° "
+                f"({r['beta_basis']}); seeds {CHECK_FIRST_SEED}–{CHECK_FIRST_SEED + seeds - 1}: "
+                f"{check.mean:.2f} ± {check_e:.2f}° ({check.n} runs); "
+                f"{'holds' if holds else 'does not hold'}",
+                flush=True,
+            )
 
 
 def print_table(rows: list[dict[str, Any]], case: Case, separate: bool, jobs: int) -> None:

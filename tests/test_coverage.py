@@ -134,12 +134,14 @@ def test_a_tolerance_wider_than_twice_the_floor_is_named_with_the_seeds_it_needs
 
 
 def test_a_local_answer_is_taken_only_when_as_sure_as_the_confirmation():
-    # σ 1°, 8 pooled dof, 5 confirmation seeds: their interval is ± 2.306 · 1/√5 = 1.03°
-    sure = accept_local((36.2, 0.4, 20), 5, 1.0, 8, 0.5, 36.0)
-    assert sure is not None and sure[0].basis == "a local model over 20 runs"
-    assert sure[0].half_width_deg == pytest.approx(2.306 * 0.4, abs=1e-3)
-    assert accept_local((36.2, 0.6, 20), 5, 1.0, 8, 0.5, 36.0) is None  # ± 1.18: wider
-    assert accept_local((37.0, 0.4, 20), 5, 1.0, 8, 0.5, 36.0) is None  # beyond 2σ/√5
+    # σ 1°, 8 pooled dof, 5 confirmation seeds: their interval is ± 2.306 · 1/√5 = 1.03°,
+    # their tolerance 2σ/√5 = 0.894°
+    tolerance = 2.0 / math.sqrt(5)
+    sure = accept_local((36.2, 0.4, 20), 5, 1.0, 8, 0.5, 36.0, tolerance)
+    assert sure is not None and sure.basis == "a local model over 20 runs"
+    assert sure.half_width_deg == pytest.approx(2.306 * 0.4, abs=1e-3)
+    assert accept_local((36.2, 0.6, 20), 5, 1.0, 8, 0.5, 36.0, tolerance) is None  # ± 1.18
+    assert accept_local((37.0, 0.4, 20), 5, 1.0, 8, 0.5, 36.0, tolerance) is None  # beyond
 
 
 def test_the_ladder_takes_a_local_answer_without_confirmation_seeds():
@@ -158,12 +160,20 @@ def _curved(p: Point) -> float:
 def test_far_from_a_ladders_runs_the_surrogate_says_it_does_not_know():
     """A ladder's runs at μs 0.3–0.8 say nothing of the steep drop below μs 0.2: the
     surrogate's sd there must be of the size of its miss, not extrapolate the plane with
-    confidence. Before the process had a floor and its length scales a ceiling, the
-    misses here were 5–9 predicted sd (sd 1.2–1.4° for misses of 6–13°); the goal of the
-    valley checks is |z| ≤ 2 in 90 % of them, and these three corners are the hardest."""
+    confidence. The surrogate of before (no reach or trend term) missed here by 5–9
+    predicted sd (sd 1.2–1.4° for misses of 6–13°); the goal of the valley checks is
+    |z| ≤ 2 in 90 % of them, and these three corners are the hardest."""
     rng = np.random.default_rng(5)
-    ladder = [Point.of(s, r) for s, r in ((0.4, 0.05), (0.6, 0.05), (0.8, 0.05), (0.6, 0.1),
-                                          (0.3, 0.08), (0.5, 0.12), (0.4, 0.1))]  # fmt: skip
+    pairs = [
+        (0.4, 0.05),
+        (0.6, 0.05),
+        (0.8, 0.05),
+        (0.6, 0.1),
+        (0.3, 0.08),
+        (0.5, 0.12),
+        (0.4, 0.1),
+    ]
+    ladder = [Point.of(s, r) for s, r in pairs]
     samples = [
         Sample(p.mu_s, p.mu_r, _curved(p) + rng.normal(0.0, 0.9)) for p in ladder for _ in range(3)
     ]

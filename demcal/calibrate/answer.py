@@ -54,19 +54,19 @@ def accept_local(
     dof: int,
     floor_deg: float,
     target: float,
-) -> tuple[StatedBeta, float] | None:
-    """(what to state, the tolerance) for an answer from a local model's ``found``
-    (mean, sd, runs), when its 95 % interval is no wider than the one a confirmation
-    with ``seeds`` seeds would state and its β lies within that confirmation's
-    tolerance max(floor, 2σ/√seeds); else None (the seeds then decide)."""
+    tolerance: float,
+) -> StatedBeta | None:
+    """What to state for an answer from a local model's ``found`` (mean, sd, runs), when
+    its 95 % interval is no wider than the one a confirmation with ``seeds`` seeds would
+    state and its β lies within that confirmation's ``tolerance`` (the ladder's
+    max(floor, 2σ/√seeds)); else None (the seeds then decide)."""
     mean, sd, runs = found
     stated = stated_by_local_model(mean, sd, runs, seed_sd, dof, floor_deg)
-    tolerance = max(floor_deg, 2.0 * seed_sd / math.sqrt(seeds))
     if stated.half_width_deg > interval_half_width(seed_sd, seeds, dof):
         return None
     if abs(mean - target) > tolerance:
         return None
-    return stated, tolerance
+    return stated
 
 
 def converged_message(stated: StatedBeta, target: float, tolerance: float) -> str:

@@ -155,9 +155,9 @@ class Ladder:
             here.mu_s + t * (step.mu_s - here.mu_s), here.mu_r + t * (step.mu_r - here.mu_r)
         ), True
 
-    def tolerance(self, stats: Stats) -> float:
-        """max(tolerance_deg, 2σ/√n) over the rung's n seeds, σ pooled (`seed_sd`)."""
-        n = stats.n
+    def tolerance(self, stats: Stats, n: int | None = None) -> float:
+        """max(tolerance_deg, 2σ/√n) over the rung's n seeds (or ``n``), σ pooled."""
+        n = stats.n if n is None else n
         return max(self.settings.tolerance_deg, 2.0 * self.seed_sd / math.sqrt(n) if n else 0.0)
 
     def _noise(self, a: Stats, b: Stats) -> float:
@@ -329,10 +329,10 @@ class Ladder:
         )
 
     def _confirm(self, rung: Rung) -> Outcome:
-        local = self._by_local_model(rung)
+        seeds = max(self.settings.confirm_seeds, rung.stats.n)
+        local = self._by_local_model(rung, seeds)
         if local is not None:
             return local
-        seeds = max(self.settings.confirm_seeds, rung.stats.n)
         confirmed = self._measure(rung.stats.point, "confirm", seeds)
         confirmed.accepted = True
         if self._within(confirmed.stats):
@@ -363,19 +363,19 @@ class Ladder:
         outcome.warnings = warnings
         return outcome
 
-    def _by_local_model(self, rung: Rung) -> Outcome | None:
-        """The answer at ``rung`` from the local model without a confirmation's seeds,
-        where `accept_local` takes it; else None."""
+    def _by_local_model(self, rung: Rung, seeds: int) -> Outcome | None:
+        """The answer at ``rung`` from the local model, without the ``seeds`` of a
+        confirmation and held to its tolerance, where `accept_local` takes it."""
         found = self.local_model(rung.stats.point) if self.local_model is not None else None
         if found is None:
             return None
-        s = self.settings
-        seeds, dof = max(s.confirm_seeds, rung.stats.n), scatter_dof(self._seed_groups())
-        taken = accept_local(found, seeds, self.seed_sd, dof, s.tolerance_deg, self.target)
-        if taken is None:
+        tolerance, dof = self.tolerance(rung.stats, seeds), scatter_dof(self._seed_groups())
+        floor = self.settings.tolerance_deg
+        stated = accept_local(found, seeds, self.seed_sd, dof, floor, self.target, tolerance)
+        if stated is None:
             return None
         rung.accepted = True
-        return self._converged(rung, *taken)
+        return self._converged(rung, stated, tolerance)
 
     def _unreachable(self, direction: int) -> Outcome:
         best = self.closest()

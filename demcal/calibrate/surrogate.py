@@ -100,7 +100,7 @@ class Surrogate:
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.gp.fit(x, residual / self.scale)
         self.reach = _reach(x, REACH_SD_FACTOR * float(np.std(y)) / self.scale)
-        self.runs_at = x  # the scaled pairs, for the trend term
+        self.span = (x.min(axis=0), x.max(axis=0))  # the runs' scaled span, for the trend
 
     def _scaled(self, mu_s: np.ndarray, mu_r: np.ndarray) -> np.ndarray:
         (s0, s1), (r0, r1) = self.mu_s_bounds, self.mu_r_bounds
@@ -120,7 +120,7 @@ class Surrogate:
         """How much the plane's trend adds beyond the runs' span, axis by axis: beyond
         them a trend may stop (μs saturates) or go on, and the runs cannot tell which,
         so the surrogate claims none of it. Between the runs, the reach term speaks."""
-        low, high = self.runs_at.min(axis=0), self.runs_at.max(axis=0)
+        low, high = self.span
         beyond = np.maximum(x - high, 0.0) + np.maximum(low - x, 0.0)
         return beyond @ np.abs(self.plane[1:])
 
