@@ -221,7 +221,7 @@ def test_atomic_write_failure_leaves_the_old_file(tmp_path: Path, monkeypatch):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(os, "replace", no_room)
-    with pytest.raises(OSError):
+    with pytest.raises(SetupError, match=r"result.json: cannot write it \(No space left"):
         write_json_atomic(path, {"beta": 99.0})
     assert json.loads(path.read_text()) == {"beta": 30.0}
     assert [p.name for p in tmp_path.iterdir()] == ["result.json"]  # no temporary left

@@ -423,7 +423,7 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
     ("an empty --target list", lambda t: ["calibrate", SMOKE, "--target", ",", "--out", "cal"],
      "comma-separated", None),
     ("a duplicated --target", lambda t: ["calibrate", SMOKE, "--target", "35,42,35.0", "--out",
-     "cal"], "each target once", None),
+     "cal"], "each value once", None),
     ("--target 35,95", lambda t: ["calibrate", SMOKE, "--target", "35,95", "--out", "cal"],
      "(0, 90)", None),
     ("--target and --target-from", lambda t: ["calibrate", SMOKE, "--target", "35",

@@ -4,8 +4,6 @@ flow a shape once, calibrate cheap spheres to its angle)."""
 
 from __future__ import annotations
 
-import math
-import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +11,7 @@ from pathlib import Path
 from demcal.case import Case, load_case
 from demcal.case.sections import MAX_SEED
 from demcal.core.errors import ReadError, UsageError
+from demcal.core.numbers import parse_numbers
 from demcal.measure.measurement import reading_of
 from demcal.measure.repose import reading_name
 from demcal.measure.uncertainty import beta_error
@@ -30,21 +29,15 @@ class Target:
 
 def parse_targets(text: str) -> list[float]:
     """``35`` or ``35,42,48.4``: each in (0°, 90°), none twice (UsageError naming
-    --target otherwise)."""
-    parts = [p.strip() for p in str(text).split(",")]
-    if not text.strip() or any(not p for p in parts):
-        raise UsageError(f"--target {text!r}: give one angle or a comma-separated list (35,42)")
-    values = []
-    for part in parts:
-        if not re.fullmatch(r"[+]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", part):
-            raise UsageError(f"--target {text!r}: {part!r} is not an angle in degrees")
-        value = float(part)
-        if not (math.isfinite(value) and 0.0 < value < 90.0):
-            raise UsageError(f"--target {part}: an angle of repose lies in (0, 90) degrees")
-        values.append(value)
-    if len(set(values)) != len(values):
-        raise UsageError(f"--target {text!r}: each target once (a duplicate is listed)")
-    return values
+    --target otherwise); read by the command line's one number parser."""
+    try:
+        values = parse_numbers(str(text))
+    except ValueError as error:
+        raise UsageError(f"--target {error}") from None
+    for value in values:
+        if not 0.0 < value < 90.0:
+            raise UsageError(f"--target {value:g}: an angle of repose lies in (0, 90) degrees")
+    return list(values)
 
 
 def target_from_run(path: Path, case: Case) -> Target:

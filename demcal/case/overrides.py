@@ -9,6 +9,7 @@ from typing import Any
 
 from demcal.case.yaml_io import parse_yaml
 from demcal.core.errors import CaseError
+from demcal.core.numbers import MAX_GRID_VALUES
 
 _KEY_PATH = re.compile(r"^[a-z_][a-z0-9_]*(\.[a-z_][a-z0-9_]*)*$")
 # The deepest key of a case is four names deep (material.cohesion.surface_energy_j_m2.pp).
@@ -67,7 +68,9 @@ def parse_vary(text: str) -> tuple[str, list[Any]]:
         raise CaseError(f"--vary {text!r}: expected KEY=V1,V2,...")
     key, _, raw = text.partition("=")
     key = key.strip()
-    values = [parse_yaml(v.strip(), f"--vary {key}") for v in raw.split(",") if v.strip()]
-    if not values:
-        raise CaseError(f"--vary {text!r}: no values")
-    return key, values
+    parts = [v.strip() for v in raw.split(",")]
+    if not raw.strip() or any(not v for v in parts):
+        raise CaseError(f"--vary {text!r}: give values separated by single commas (V1,V2)")
+    if len(parts) > MAX_GRID_VALUES:
+        raise CaseError(f"--vary {key}: at most {MAX_GRID_VALUES} values, got {len(parts)}")
+    return key, [parse_yaml(v, f"--vary {key}") for v in parts]

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from demcal.core.atomic import create_text_atomic
 from demcal.core.errors import UsageError
 from demcal.core.inputs import MAX_CASE_BYTES, read_text
 from demcal.core.output_paths import output_file
@@ -25,11 +26,8 @@ def write_case_template(path: str | Path) -> Path:
     path = output_file(path, (".yaml", ".yml"))
     if os.path.lexists(path):
         raise UsageError(f"{path}: exists; demcal init never overwrites a file (give a new name)")
-    try:
-        # O_EXCL: created here or not at all, even if another file appeared meanwhile
-        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
-    except FileExistsError:
-        raise UsageError(f"{path}: exists; demcal init never overwrites a file") from None
-    with os.fdopen(fd, "w", encoding="utf-8") as handle:
-        handle.write(case_template())
+    # whole or not at all (a full disk leaves nothing), and never over a file that
+    # appeared meanwhile
+    if not create_text_atomic(path, case_template()):
+        raise UsageError(f"{path}: exists; demcal init never overwrites a file")
     return path

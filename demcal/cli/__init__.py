@@ -41,7 +41,9 @@ class OneLineErrors(TyperGroup):
             code = 2
         except click_errors.UsageError as error:
             where = error.ctx.command_path if error.ctx is not None else "demcal"
-            say(f"demcal: error: {where}: {error.format_message()} (see {where} --help)")
+            # typer validates a parser's value through pydantic, which prefixes its text
+            message = error.format_message().replace("Value error, ", "")
+            say(f"demcal: error: {where}: {message} (see {where} --help)")
             code = 2
         except click_errors.ClickException as error:
             say(f"demcal: error: {error.format_message()}")

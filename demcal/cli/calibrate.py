@@ -21,6 +21,8 @@ from demcal.cli.common import (
     progress_say,
     user_errors,
 )
+from demcal.cli.options import number_option
+from demcal.core.numbers import count_parser
 from demcal.run.profile import default_jobs
 
 TargetOption = Annotated[
@@ -36,28 +38,32 @@ TargetFromOption = Annotated[
 ]
 ToleranceOption = Annotated[
     float | None,
-    typer.Option(help="Tolerance floor (°); the tolerance is max(this, 2 standard errors)."),
+    number_option("Tolerance floor (°); the tolerance is max(this, 2 standard errors).", 0, 45),
 ]
-ReplicatesOption = Annotated[int | None, typer.Option(help="Seeds per rung (default 3).")]
-MaxRunsOption = Annotated[int | None, typer.Option(help="Budget of LIGGGHTS runs (30).")]
+ReplicatesOption = Annotated[
+    int | None,
+    typer.Option(help="Seeds per rung, 1 to 50 (default 3).", parser=count_parser(1, 50)),
+]
+MaxRunsOption = Annotated[
+    int | None,
+    typer.Option(help="Budget of LIGGGHTS runs, 1 to 10000 (30).", parser=count_parser(1, 10_000)),
+]
 CalibrationOutOption = Annotated[
     Path | None,
     typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
 ]
 BulkDensityOption = Annotated[
     float | None,
-    typer.Option(
-        "--bulk-density",
-        help="Also match the settled bed's bulk density (kg/m³): μs and μr both unknown.",
+    number_option(
+        "Also match the settled bed's bulk density (kg/m³): μs and μr both unknown.",
+        name="--bulk-density",
     ),
 ]
 PorosityOption = Annotated[
-    float | None,
-    typer.Option(help="Also match the settled bed's porosity, in (0.26, 0.9)."),
+    float | None, number_option("Also match the settled bed's porosity, in (0.26, 0.9).")
 ]
 RetainedOption = Annotated[
-    float | None,
-    typer.Option(help="Also match the mass fraction left on the plate, in (0, 1)."),
+    float | None, number_option("Also match the mass fraction left on the plate, in (0, 1).")
 ]
 FreshOption = Annotated[bool, typer.Option(metavar="", help="Start over instead of resuming.")]
 OversubscribeOption = Annotated[

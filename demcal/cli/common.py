@@ -16,6 +16,7 @@ from rich.console import Console
 from demcal.case import Case, load_case
 from demcal.cli.streams import silence
 from demcal.core.errors import DemcalError, RunInterrupted
+from demcal.core.numbers import MAX_JOBS, count_parser
 from demcal.run.launch import stop_all_runs
 
 out = Console()
@@ -41,8 +42,15 @@ JsonOption = Annotated[
 ]
 JobsOption = Annotated[
     int | None,
-    typer.Option(help="Runs at once [default: the cores available / the case's MPI ranks].", min=1),
+    typer.Option(
+        help=f"Runs at once, 1 to {MAX_JOBS} [default: the cores available / the case's MPI "
+        "ranks].",
+        parser=count_parser(1, MAX_JOBS),
+        show_default=False,
+    ),
 ]
+
+
 RunsOption = Annotated[Path, typer.Option("--runs", help="Folder of run directories.")]
 ExecutorOption = Annotated[
     str,

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
+from demcal.core.numbers import count_parser
 
 if TYPE_CHECKING:
     from demcal.case import Case
@@ -20,12 +21,18 @@ if TYPE_CHECKING:
 
 def run(
     case_path: CasePath = None,
-    seed: Annotated[int | None, typer.Option(help="Random seed (run.seed).")] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option(help="Random seed (run.seed).", parser=count_parser(None)),
+    ] = None,
     sets: SetOption = None,
     out_dir: Annotated[Path, typer.Option("--out", help="Folder of run directories.")] = Path(
         "runs"
     ),
-    np: Annotated[int | None, typer.Option("--np", help="MPI ranks (mpi_ranks).")] = None,
+    np: Annotated[
+        int | None,
+        typer.Option("--np", help="MPI ranks (mpi_ranks).", parser=count_parser(None)),
+    ] = None,
     oversubscribe: Annotated[
         bool, typer.Option(metavar="", help="Allow more MPI ranks than this machine has cores.")
     ] = False,

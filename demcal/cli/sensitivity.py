@@ -18,22 +18,19 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
+from demcal.cli.options import seeds_option
 from demcal.cli.study import OutOption
 from demcal.run.profile import default_jobs
 
 
 def _floats(text: str, option: str) -> tuple[float, ...]:
     from demcal.core.errors import UsageError
+    from demcal.core.numbers import parse_numbers
 
     try:
-        values = tuple(float(v) for v in text.split(",") if v.strip())
-    except ValueError:
-        raise UsageError(
-            f"{option}: {text!r} is not a list of numbers (e.g. 0.2,0.4,0.6)"
-        ) from None
-    if len(values) < 3 or len(set(values)) != len(values):
-        raise UsageError(f"{option}: give at least three distinct values, got {text!r}")
-    return values
+        return parse_numbers(text, low=0.0, at_least=3)
+    except ValueError as error:
+        raise UsageError(f"{option} {error}") from None
 
 
 def sensitivity_command(
@@ -45,7 +42,7 @@ def sensitivity_command(
         str,
         typer.Option("--mu-r", help="μr particle–particle values (the case's convention)."),
     ] = "0.02,0.05,0.1,0.2",
-    seeds: Annotated[int, typer.Option(help="Seeds per pair.", min=3)] = 3,
+    seeds: Annotated[int, seeds_option("Seeds per pair", low=3)] = 3,
     docs: Annotated[
         Path | None, typer.Option(help="Also write two_observables.md and its PNG here.")
     ] = None,

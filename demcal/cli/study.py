@@ -24,8 +24,10 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
+from demcal.cli.options import seeds_option
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
+from demcal.core.numbers import MAX_SEEDS, count_parser
 from demcal.run.profile import default_jobs
 
 study_app = typer.Typer(no_args_is_help=True, help="Studies over many runs.")
@@ -38,7 +40,7 @@ def sweep_command(
         list[str], typer.Option(help="KEY=V1,V2,... : a case key and its values (repeatable).")
     ],
     case_path: CasePath = None,
-    seeds: Annotated[int, typer.Option(help="Seeds per value.", min=1)] = 3,
+    seeds: Annotated[int, seeds_option("Seeds per value")] = 3,
     jobs: JobsOption = None,
     out_dir: OutOption = None,
     runs_dir: RunsOption = Path("runs"),
@@ -90,10 +92,14 @@ def sweep_command(
 @study_app.command("fidelity")
 def fidelity_command(
     case_path: CasePath = None,
-    seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
+    seeds: Annotated[int, seeds_option("Seeds per setting")] = 3,
     reference_seeds: Annotated[
         int | None,
-        typer.Option(help="Seeds of the reference and of the default (default 2× --seeds).", min=1),
+        typer.Option(
+            help=f"Seeds of the reference and of the default, 1 to {MAX_SEEDS} (default 2× "
+            "--seeds).",
+            parser=count_parser(1, MAX_SEEDS),
+        ),
     ] = None,
     knob: Annotated[
         list[str] | None,

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from demcal.cli.common import JobsOption, RunsOption, out, say, user_errors
+from demcal.cli.options import seeds_option
 from demcal.run.profile import default_jobs
 
 
@@ -17,8 +18,8 @@ def validate_command(
         typer.Option(help="Zhou et al. (2002)'s parameter table, zhou2002_dem_parameters.csv."),
     ],
     docs: Annotated[Path, typer.Option(help="Folder of validation.md and its PNG.")] = Path("docs"),
-    seeds: Annotated[int, typer.Option(help="Seeds per setting.", min=1)] = 3,
-    forma_seeds: Annotated[int, typer.Option(help="Seeds per clump shape.", min=1)] = 3,
+    seeds: Annotated[int, seeds_option("Seeds per setting")] = 3,
+    forma_seeds: Annotated[int, seeds_option("Seeds per clump shape")] = 3,
     parts: Annotated[
         str,
         typer.Option(

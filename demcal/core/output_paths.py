@@ -8,12 +8,13 @@ import os
 from pathlib import Path
 
 from demcal.core.errors import UsageError
+from demcal.core.folders import check_folder
 
 SYSTEM_TREES = ("/proc", "/sys", "/dev")
 
 
 def _refuse_system(path: Path, raw: object) -> None:
-    resolved = str(path.resolve())
+    resolved = os.path.realpath(path)  # no RuntimeError on a loop of links
     for tree in SYSTEM_TREES:
         if resolved == tree or resolved.startswith(tree + "/"):
             raise UsageError(f"{raw}: demcal writes no files under {tree}")
@@ -53,4 +54,5 @@ def output_dir(path: str | Path) -> Path:
     existing = next(p for p in (path, *path.parents) if p.exists())
     if not existing.is_dir() or not os.access(existing, os.W_OK):
         raise UsageError(f"{path}: cannot be made ({existing} is not a writable folder)")
+    check_folder(path, "output folder")  # no dangling link or loop on the way
     return path

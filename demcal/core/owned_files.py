@@ -19,6 +19,7 @@ import stat
 from pathlib import Path
 
 from demcal.core.errors import SetupError
+from demcal.core.folders import make_folder
 
 _SAFE = os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
 _KINDS = (
@@ -107,9 +108,6 @@ def create_folder(path: str | Path, what: str) -> None:
     into another), or if it cannot be made or written."""
     path = Path(path)
     refuse_link(path, what)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise SetupError(f"{path}: cannot create the {what} ({err.strerror})") from None
+    make_folder(path, what)
     if not os.access(path, os.W_OK):
         raise SetupError(f"{path}: the {what} is not writable")

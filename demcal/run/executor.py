@@ -22,6 +22,7 @@ from urllib.parse import urlsplit
 
 from demcal.case import Case
 from demcal.core.errors import SetupError, UsageError
+from demcal.core.folders import absolute
 from demcal.core.text import escaped
 from demcal.run.launch import Progress
 from demcal.run.result import RunResult
@@ -103,7 +104,7 @@ class DaskExecutor(Executor):
                 "--executor dask needs dask.distributed: pip install 'demcal[dask]'"
             ) from None
         self.client = _connect(Client, scheduler_address(scheduler))
-        self.runs_dir = str(Path(runs_dir).resolve())
+        self.runs_dir = str(absolute(runs_dir))
         threads = sum(self.client.nthreads().values())
         if threads == 0:
             self.client.close()

@@ -22,6 +22,7 @@ from pydantic import ValidationError
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError, SetupError
+from demcal.core.folders import absolute, make_folder
 from demcal.core.inputs import MAX_DUMP_BYTES, MAX_TABLE_BYTES, read_text, sha256_of
 from demcal.core.locks import folder_lock
 from demcal.core.owned_files import create_folder, refuse_link
@@ -71,7 +72,7 @@ class RunDir:
 
     @classmethod
     def of(cls, rendered: RenderedRun, runs_dir: str | Path) -> RunDir:
-        return cls(Path(runs_dir).resolve() / run_key(rendered)[:HASH_LENGTH])
+        return cls(absolute(runs_dir) / run_key(rendered)[:HASH_LENGTH])
 
     @classmethod
     def of_case(cls, case: Case, runs_dir: str | Path = "runs") -> RunDir:
@@ -172,7 +173,7 @@ class RunDir:
             for name, text in rendered.files.items():
                 target = self.path / name
                 refuse_link(target.parent, "run folder's sub-folder")
-                target.parent.mkdir(parents=True, exist_ok=True)
+                make_folder(target.parent, "run folder's sub-folder")
                 write_text_atomic(target, text)
         except OSError as err:
             raise SetupError(f"{self.path}: cannot write the run files ({err.strerror})") from None

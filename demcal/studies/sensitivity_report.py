@@ -14,6 +14,7 @@ import numpy as np
 
 from demcal.case import Case
 from demcal.core.atomic import write_text_atomic, write_through_temporary
+from demcal.core.folders import make_folder
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.run.executor import make_executor
@@ -186,13 +187,13 @@ def run_sensitivity(request: SensitivityRequest, on_result: OnResult | None = No
     # made once, written into the study folder and, when asked, the docs
     table = study.table().to_csv(index=False)
     text = "\n".join(report_lines(study, command, at, (time.monotonic() - started) / 60)) + "\n"
-    request.out_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(request.out_dir, "study folder")
     picture = plot_iso_lines(study, request.out_dir / "two_observables.png", at)
     page = request.out_dir / "two_observables.md"
     for folder in (request.out_dir, request.docs):
         if folder is None:
             continue
-        folder.mkdir(parents=True, exist_ok=True)
+        make_folder(folder, "docs folder")
         write_text_atomic(folder / "sensitivity.csv", table)
         if folder != request.out_dir:
             write_through_temporary(  # never through a link planted at the name

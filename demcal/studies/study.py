@@ -21,7 +21,9 @@ import numpy as np
 
 from demcal.case import Case
 from demcal.core.atomic import write_text_atomic
-from demcal.core.errors import SetupError
+from demcal.core.errors import SetupError, UsageError
+from demcal.core.folders import make_folder
+from demcal.core.numbers import MAX_SEEDS, check_count
 from demcal.core.output_paths import output_dir
 from demcal.measure.bed import OBSERVABLES, observable_columns
 from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
@@ -78,7 +80,12 @@ OnResult = Callable[[StudyPoint, RunResult], None]
 
 
 def seeded_point(case: Case, key: str, value: Any, seeds: int) -> StudyPoint:
-    """A study point: ``case`` at ``seeds`` consecutive seeds from its own."""
+    """A study point: ``case`` at ``seeds`` consecutive seeds from its own (at most
+    MAX_SEEDS: each is a run, and a count past it is refused before anything is built)."""
+    try:
+        check_count("seeds", seeds, 1, MAX_SEEDS)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
     first = case.run.seed
     cases = tuple(case.with_values({"run.seed": first + i}) for i in range(seeds))
     return StudyPoint(key=key, value=value, cases=cases)
@@ -176,7 +183,7 @@ class StudyRuns:
 def study_folder(folder: Path) -> Iterator[Path]:
     """Create a study folder and turn a failed write into one SetupError."""
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        make_folder(folder, "study folder")
         yield folder
     except OSError as error:
         raise SetupError(f"{folder}: cannot write the study ({error.strerror})") from None

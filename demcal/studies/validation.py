@@ -27,6 +27,7 @@ from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.case import load_case
 from demcal.core.atomic import write_text_atomic
+from demcal.core.folders import make_folder
 from demcal.run.executor import RunFunction, make_executor
 from demcal.run.result import RunResult
 from demcal.studies.published import (
@@ -233,7 +234,7 @@ def _write_docs(
     request: ValidationRequest, inputs: ReportInputs, calibration: CalibrationSummary | None
 ) -> Path:
     """docs/validation.md, its figure and the calibration's valley picture."""
-    request.docs.mkdir(parents=True, exist_ok=True)
+    make_folder(request.docs, "docs folder")
     plot_validation(inputs, request.docs / "validation.png")
     series = [
         drawn
