@@ -34,6 +34,7 @@ def measure(
     from demcal.case import load_case
     from demcal.cli.show import print_angles
     from demcal.core.output_paths import output_file
+    from demcal.measure.bodies import body_ids
     from demcal.measure.dump import read_final_snapshot
     from demcal.measure.measurement import bodies, check_fits, frame_of, reading_of, spheres
     from demcal.measure.repose import ANGLE_KEYS, Frame, measure_heap
@@ -48,12 +49,12 @@ def measure(
             case = load_case(case_path)
             scene = plan_scene(case)
             check_fits(snapshot, scene, str(dump))
-            frame, reading, body = frame_of(scene), reading_of(case), bodies(snapshot, scene)
+            frame, reading = frame_of(scene), reading_of(case)
+            body = bodies(snapshot, scene, str(dump))
         else:
-            # clumps are told by their body ids: the count on the plate counts grains
-            has_bodies = "mol" in snapshot.atoms.columns and snapshot.column("mol").any()
+            # clumps are told by their body ids, checked: the count on the plate counts grains
             frame, reading = Frame.reference(), None
-            body = snapshot.column("mol") if has_bodies else None
+            body = body_ids(snapshot, None, str(dump))
         heap = measure_heap(*spheres(snapshot), frame, reading, body)
         if plot is not None:
             try:

@@ -12,6 +12,7 @@ import numpy as np
 from demcal.case import Case
 from demcal.core.errors import MeasureError
 from demcal.measure.bed import BedNumbers, Container, Grains, measure_bed
+from demcal.measure.bodies import body_ids
 from demcal.measure.dump import Snapshot, read_final_snapshot
 from demcal.measure.repose import (
     Frame,
@@ -70,9 +71,11 @@ def spheres(snapshot: Snapshot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     return x, y, z, r
 
 
-def bodies(snapshot: Snapshot, scene: Scene) -> np.ndarray | None:
-    """The clump each sphere belongs to (None for single spheres)."""
-    return snapshot.column("mol") if scene.grain.multisphere else None
+def bodies(snapshot: Snapshot, scene: Scene, source: str = "dump") -> np.ndarray | None:
+    """The clump each sphere belongs to (None for single spheres), its ids checked
+    against the scene's shape (demcal.measure.bodies)."""
+    per_body = scene.grain.n_spheres if scene.grain.multisphere else 1
+    return body_ids(snapshot, per_body, source)
 
 
 def check_fits(snapshot: Snapshot, scene: Scene, source: str) -> None:

@@ -103,6 +103,9 @@ class DaskExecutor(Executor):
             raise SetupError(
                 "--executor dask needs dask.distributed: pip install 'demcal[dask]'"
             ) from None
+        except ValueError as err:  # dask reads DASK_CONFIG's YAML files at import
+            first = str(err).splitlines()[0].rstrip(": ")
+            raise SetupError(f"dask's configuration: {first} (DASK_CONFIG)") from None
         self.client = _connect(Client, scheduler_address(scheduler))
         self.runs_dir = str(absolute(runs_dir))
         threads = sum(self.client.nthreads().values())

@@ -178,7 +178,7 @@ def validate(
     part not run would show is named as not run. ``run_point`` replaces LIGGGHTS for the
     report's own tests."""
     started = time.monotonic()
-    zhou = zhou_ranges(request.zhou_csv)
+    zhou = zhou_ranges(request.zhou_csv, [*ZHOU_SWEEPS, *ZHOU_TIED_SWEEPS])
     the_plan = plan(request.seeds, request.forma_seeds, request.parts)
     with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
         grouped = run_points(list(the_plan.points.values()), executor, on_result)

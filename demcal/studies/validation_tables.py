@@ -9,11 +9,13 @@ import io
 import itertools
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from demcal.core.errors import ReadError
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
@@ -99,20 +101,39 @@ class ZhouRange:
         return self.high_deg - self.low_deg
 
 
-def zhou_ranges(path: Path) -> dict[str, ZhouRange]:
+ZHOU_COLUMNS = ("symbol", "variable", "angle_range_deg")
+_ANGLE = r"(\d+(?:\.\d+)?)"
+
+
+def zhou_ranges(path: Path, needed: Iterable[str] = ()) -> dict[str, ZhouRange]:
     """Zhou's angle ranges by symbol: ``a to b`` (β from a to b over the range) or
-    ``a +- b`` (flat within ±b); rows without an angle range are left out."""
+    ``a +- b`` (flat within ±b); rows without an angle range are left out. ReadError
+    naming the file if it is no such table, or lacks a range of a symbol in
+    ``needed`` (checked before any run, so that nothing runs for a table that fails)."""
     out = {}
     text = read_text(path, "Zhou's parameter table", MAX_TABLE_BYTES)
     with io.StringIO(text, newline="") as handle:
-        for row in csv.DictReader(handle):
+        reader = csv.DictReader(handle)
+        missing = [c for c in ZHOU_COLUMNS if c not in (reader.fieldnames or [])]
+        if missing:
+            raise ReadError(
+                f"{path}: not Zhou's parameter table: no column {', '.join(missing)} "
+                f"(it needs {', '.join(ZHOU_COLUMNS)})"
+            )
+        for row in reader:
             text = (row.get("angle_range_deg") or "").strip()
-            common = (row["symbol"], row["variable"], row.get("range") or "")
-            if ends := re.fullmatch(r"([\d.]+)\s*to\s*([\d.]+)", text):
-                out[row["symbol"]] = ZhouRange(*common, float(ends[1]), float(ends[2]), None)
-            elif flat := re.fullmatch(r"([\d.]+)\s*\+-\s*([\d.]+)", text):
+            common = (row["symbol"] or "", row["variable"] or "", row.get("range") or "")
+            if ends := re.fullmatch(rf"{_ANGLE}\s*to\s*{_ANGLE}", text):
+                out[common[0]] = ZhouRange(*common, float(ends[1]), float(ends[2]), None)
+            elif flat := re.fullmatch(rf"{_ANGLE}\s*\+-\s*{_ANGLE}", text):
                 level = float(flat[1])
-                out[row["symbol"]] = ZhouRange(*common, level, level, float(flat[2]))
+                out[common[0]] = ZhouRange(*common, level, level, float(flat[2]))
+    absent = [symbol for symbol in needed if symbol not in out]
+    if absent:
+        raise ReadError(
+            f"{path}: Zhou's table lacks an angle range (angle_range_deg 'a to b' or "
+            f"'a +- b') for {', '.join(absent)}"
+        )
     return out
 
 
