@@ -187,7 +187,7 @@ def _forged_summary(changes: dict, seal: bool = True) -> Setup:
         folder = CalibrationDir(tmp / "cal")
         folder.create()
         folder.journal_path.write_text(HEADER_LINE + "\n")
-        folder.write_summary(_summary())
+        folder.write_summary(_summary(), "0" * 64)
         stored = json.loads(folder.summary_path.read_text()) | changes
         if seal:
             stored["content_sha256"] = summary_checksum(stored)

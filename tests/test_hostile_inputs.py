@@ -264,14 +264,15 @@ def _calibration(result: str | None, journal: bytes | None = b"", journal_dir: b
     def setup(tmp: Path) -> list[str]:
         folder = tmp / "cal"
         folder.mkdir()
+        if result == CAL_SUMMARY:  # it journals that it finished: the journal is set after
+            CalibrationDir(folder).write_summary(_summary(), "0" * 64)
+        elif result is not None:
+            CalibrationDir(folder).summary_path.write_text(result)
+        (folder / "journal.jsonl").unlink(missing_ok=True)
         if journal_dir:
             (folder / "journal.jsonl").mkdir()
         elif journal is not None:
             (folder / "journal.jsonl").write_bytes(journal)
-        if result == CAL_SUMMARY:
-            CalibrationDir(folder).write_summary(_summary())
-        elif result is not None:
-            CalibrationDir(folder).summary_path.write_text(result)
         return ["report", "cal"]
 
     return setup

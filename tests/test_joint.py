@@ -83,8 +83,8 @@ def test_iso_lines_that_run_together_are_not_identifiable_within_ten_runs(tmp_pa
 @pytest.mark.parametrize(
     ("option", "value", "says"),
     [
-        ("--bulk-density", "2500", "below the particle density"),
-        ("--bulk-density", "-3", "(0, 2500)"),
+        ("--bulk-density", "2500", "(250, 1850) kg/m³"),
+        ("--bulk-density", "-3", "porosity in (0.26, 0.9)"),
         ("--porosity", "0.2", "(0.26, 0.9)"),
         ("--porosity", "0.95", "(0.26, 0.9)"),
         ("--retained", "1.0", "(0, 1)"),

@@ -26,6 +26,7 @@ from demcal.calibrate.journal import (
     StartEntry,
     run_betas_by_point,
 )
+from demcal.calibrate.journal_bounds import check_journal_values
 from demcal.calibrate.ladder import Ladder
 from demcal.calibrate.local_model import local_model
 from demcal.calibrate.outputs import CalibrationOutputs
@@ -67,17 +68,23 @@ def calibrate(
     """Run (or resume) a calibration; return the summary written to calibration.json.
     With a second target (``request.second``) μs and μr are both unknowns
     (`demcal.calibrate.joint`)."""
+    friction = FrictionCase(request.case)
+    out, header = preflight(request, friction)
+    done = None if request.fresh else CalibrationDir(out).finished(request.settings_sha256())
+    if done is not None:  # asked again as it finished: nothing is run or written
+        if on_progress is not None:
+            on_progress(
+                f"{out}: finished already ({done.status}, {done.runs} runs); nothing was run or "
+                "written (--fresh starts over; a larger --max-runs or another --tolerance "
+                "goes on)"
+            )
+        return done
     if request.second is not None:
         from demcal.calibrate.joint_outputs import calibrate_joint
 
-        friction = FrictionCase(request.case)
-        _checked(request, friction)
-        header = _header(friction.base, request.target, request)
         return calibrate_joint(request, header, on_progress, run_point)
     started = time.monotonic()
-    friction = FrictionCase(request.case)
     settings = friction.base.calibration
-    out = _checked(request, friction)
     say = on_progress or (lambda _line: None)
     warnings = scene_warnings(friction.base, request.target)
     for warning in warnings:
@@ -90,7 +97,7 @@ def calibrate(
         folder.journal().read()  # a journal demcal cannot read is refused first
         folder.create()
         with folder.lock():
-            journal = folder.open_journal(_header(friction.base, request.target), request.fresh)
+            journal = folder.open_journal(header, request.fresh)
             say(
                 f"calibrating {friction.base.name} to {request.target:g}° in {out}: the friction "
                 f"ladder, {settings.replicates} seeds a rung ({settings.scout_seeds} to scout), "
@@ -127,6 +134,22 @@ def calibrate(
             found = run_valley(friction, outcome, cache, evaluator, request.target, shared)
             written = CalibrationOutputs(folder, friction, request, evaluator, started)
             return written.write(outcome, warnings, found)
+
+
+def preflight(
+    request: CalibrationRequest, friction: FrictionCase | None = None
+) -> tuple[Path, JournalHeader]:
+    """Every check of a calibration before it writes, deletes or runs anything: its
+    inputs (`_checked`) and its folder (`CalibrationDir.preflight`: outputs, lock,
+    journal). The folder and the journal's header."""
+    friction = friction or FrictionCase(request.case)
+    out = _checked(request, friction)
+    header = _header(friction.base, request.target, request)
+    folder = CalibrationDir(out)
+    check_journal_values(folder.preflight(header, request.fresh), friction, folder.journal_path)
+    for shared in request.shared_journals:
+        check_journal_values(Journal(shared).read()[1], friction, shared)
+    return out, header
 
 
 def _checked(request: CalibrationRequest, friction: FrictionCase) -> Path:

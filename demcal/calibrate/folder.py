@@ -20,19 +20,21 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from demcal.calibrate.journal import Journal, JournalHeader
+from demcal.calibrate.journal import FinishedEntry, Journal, JournalHeader
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.atomic import write_json_atomic
 from demcal.core.errors import ReadError, UsageError
 from demcal.core.json_files import read_json_object, validation_refusal
-from demcal.core.locks import folder_lock
-from demcal.core.owned_files import create_folder
+from demcal.core.locks import LOCK_NAME, check_lock_free, folder_lock
+from demcal.core.output_paths import output_folder_files
+from demcal.core.owned_files import create_folder, refuse_planted
 
 JOURNAL_NAME = "journal.jsonl"
 SUMMARY_NAME = "calibration.json"
 # what demcal before this summary's schema wrote instead: recognised, never read
 LEGACY_SUMMARY_NAME = "result.json"
 SUMMARY_SCHEMA_VERSION = 1
+BUSY = "another demcal is running this calibration; wait for it"
 OUTPUTS = (
     "ladder.csv",
     "calibrated.yaml",
@@ -83,9 +85,34 @@ class CalibrationDir:
 
     def lock(self) -> contextlib.AbstractContextManager[None]:
         """The folder's lock: one calibration at a time (another is refused at once)."""
-        return folder_lock(
-            self.path, 0.0, "another demcal is running this calibration; wait for it"
-        )
+        return folder_lock(self.path, 0.0, BUSY)
+
+    def preflight(self, header: JournalHeader, fresh: bool) -> list[Any]:
+        """What a calibration checks of its folder before it writes, deletes or runs
+        anything: no file it will write is a folder, link or special file, no other
+        demcal holds it, and (unless ``fresh``) its journal is this calibration's. The
+        journal's entries it will resume from."""
+        output_folder_files(self.path, (*OUTPUTS, LEGACY_SUMMARY_NAME), "calibration output")
+        refuse_planted(self.journal_path, "journal")
+        refuse_planted(self.path / LOCK_NAME, "lock file")
+        check_lock_free(self.path, BUSY)
+        if fresh:
+            return []
+        old, entries = self.journal().read()
+        if old is not None:
+            self._same_calibration(old, header)
+        return entries
+
+    def _same_calibration(self, old: JournalHeader, header: JournalHeader) -> None:
+        if (
+            old.case_sha256 != header.case_sha256
+            or f"{old.target:.6g}" != f"{header.target:.6g}"
+            or old.second != header.second
+        ):
+            raise UsageError(
+                f"{self.journal_path} belongs to another calibration (target {old.target:g}°, "
+                "or another case); pass --fresh to start over or choose another --out"
+            )
 
     def open_journal(self, header: JournalHeader, fresh: bool) -> Journal:
         """The journal, started or resumed (``fresh``: the old one and every output go
@@ -98,22 +125,34 @@ class CalibrationDir:
         old, _ = journal.read()
         if old is None:
             journal.append(header)
-        elif (
-            old.case_sha256 != header.case_sha256
-            or f"{old.target:.6g}" != f"{header.target:.6g}"
-            or old.second != header.second
-        ):
-            raise UsageError(
-                f"{self.journal_path} belongs to another calibration (target {old.target:g}°, "
-                "or another case); pass --fresh to start over or choose another --out"
-            )
+        else:
+            self._same_calibration(old, header)
         return journal
 
-    def write_summary(self, summary: CalibrationSummary) -> None:
-        """Write calibration.json atomically, versioned and sealed."""
+    def write_summary(self, summary: CalibrationSummary, settings_sha256: str) -> None:
+        """Write calibration.json atomically, versioned and sealed; then journal that the
+        calibration finished under these settings (`finished`)."""
         body = {"schema_version": SUMMARY_SCHEMA_VERSION, **summary.stored()}
         body["content_sha256"] = summary_checksum(body)
         write_json_atomic(self.summary_path, body)
+        self.journal().append(
+            FinishedEntry(settings_sha256=settings_sha256, summary_sha256=body["content_sha256"])
+        )
+
+    def finished(self, settings_sha256: str) -> CalibrationSummary | None:
+        """The summary of a calibration that finished under these settings and has not
+        changed since: the journal's last entry says so and calibration.json is the one
+        it names. None otherwise (resume, or a budget or tolerance changed since)."""
+        _, entries = self.journal().read()
+        last = entries[-1] if entries else None
+        if not isinstance(last, FinishedEntry) or last.settings_sha256 != settings_sha256:
+            return None
+        if not os.path.lexists(self.summary_path):
+            return None
+        data = read_json_object(self.summary_path, "calibration summary")
+        if data.get("content_sha256") != last.summary_sha256:
+            return None
+        return self.read_summary()
 
     def read_summary(self) -> CalibrationSummary:
         """The summary, re-validated: ReadError if it is missing (the calibration has not

@@ -75,10 +75,18 @@ def check_second(case: Case, second: SecondTarget) -> None:
     value, rho = second.value, case.particles.density_kg_m3
     if not math.isfinite(value):
         raise UsageError(f"{option} {value}: not a number")
-    if second.observable == "bed_bulk_density_kg_m3" and not 0.0 < value < rho:
+    # a bed's bulk density is the solid's times (1 − porosity), porosity in POROSITY_RANGE
+    low, high = rho * (1.0 - POROSITY_RANGE[1]), rho * (1.0 - POROSITY_RANGE[0])
+    if second.observable == "bed_bulk_density_kg_m3" and not low < value < high:
+        hint = (
+            f" ({value:g} looks like g/cm³: {value * 1000:g} kg/m³)"
+            if low < value * 1000 < high
+            else ""
+        )
         raise UsageError(
-            f"{option} {value:g}: a bulk density lies in (0, {rho:g}) kg/m³, below the "
-            "particle density particles.density_kg_m3"
+            f"{option} {value:g}: a bed of grains of {rho:g} kg/m³ "
+            f"(particles.density_kg_m3) has a bulk density in ({low:g}, {high:g}) kg/m³, its "
+            f"porosity in {POROSITY_RANGE}{hint}"
         )
     if second.observable == "bed_porosity" and not POROSITY_RANGE[0] < value < POROSITY_RANGE[1]:
         raise UsageError(f"{option} {value:g}: a bed's porosity lies in {POROSITY_RANGE}")

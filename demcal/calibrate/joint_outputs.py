@@ -151,7 +151,7 @@ def write_outputs(
         plot_joint(folder.output("valley.png"), search, outcome, table)
     answer = [r for r in evaluator.journal.runs() if r.point == point.key()]
     write_material_card(folder.path, friction.case_at(point), summary, answer, str(calibrated))
-    folder.write_summary(summary)
+    folder.write_summary(summary, request.settings_sha256())
     return summary
 
 

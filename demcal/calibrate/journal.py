@@ -151,8 +151,24 @@ class ValleyEntry(StrictRecord):
     points: Annotated[list[ValleyPointLine], Field(max_length=10_000)]
 
 
+class FinishedEntry(StrictRecord):
+    """The calibration wrote its summary (its checksum) under these settings: asked again
+    with the same settings, it is finished, and nothing is run or written."""
+
+    kind: Literal["finished"] = "finished"
+    settings_sha256: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
+    summary_sha256: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
+
+
 JournalEntry = Annotated[
-    JournalHeader | RunRecord | StartEntry | ProposalEntry | LocalEntry | ActionEntry | ValleyEntry,
+    JournalHeader
+    | RunRecord
+    | StartEntry
+    | ProposalEntry
+    | LocalEntry
+    | ActionEntry
+    | ValleyEntry
+    | FinishedEntry,
     Field(discriminator="kind"),
 ]
 _ENTRY: TypeAdapter[Any] = TypeAdapter(JournalEntry)

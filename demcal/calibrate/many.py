@@ -11,12 +11,13 @@ from typing import Any
 
 import pandas as pd
 
-from demcal.calibrate.calibration import CalibrationRequest, Progress, calibrate
+from demcal.calibrate.calibration import CalibrationRequest, Progress, calibrate, preflight
 from demcal.calibrate.evaluate import RunPoint
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.targets import multi_target_dir
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.formatting import cell
+from demcal.core.output_paths import output_folder_files
 from demcal.core.text import escaped
 
 COLUMNS = [
@@ -40,6 +41,9 @@ COLUMNS = [
 ]
 
 
+TOTAL_FILES = ("targets.csv", "targets.json", "report.md")
+
+
 def target_dir(out: Path, target: float) -> Path:
     return out / f"target_{target:g}deg"
 
@@ -52,15 +56,18 @@ def calibrate_targets(
 ) -> dict[str, Any]:
     """Calibrate ``request.case`` to each target in turn; the folder's summary."""
     out = request.out_dir or multi_target_dir(request.case.name, targets)
+    # every target's folder, lock and journal, and this folder's own files, are checked
+    # before the first target runs
+    output_folder_files(out, TOTAL_FILES, "calibration file")
+    asked = [dataclasses.replace(request, target=t, out_dir=target_dir(out, t)) for t in targets]
+    for each in asked:
+        preflight(each)
     rows, journals = [], []
-    for target in targets:
-        sub = target_dir(out, target)
+    for each in asked:
+        sub = each.out_dir
+        assert sub is not None
         summary = calibrate(
-            dataclasses.replace(
-                request, target=target, out_dir=sub, shared_journals=tuple(journals)
-            ),
-            on_progress,
-            run_point,
+            dataclasses.replace(each, shared_journals=tuple(journals)), on_progress, run_point
         )
         journals.append(CalibrationDir(sub).journal_path)
         stored = summary.stored()

@@ -121,7 +121,7 @@ class CalibrationOutputs:
         answer = [r for r in self.evaluator.journal.runs() if r.point == point.key()]
         case = self.friction.case_at(point)
         write_material_card(self.folder.path, case, summary, answer, str(calibrated))
-        self.folder.write_summary(summary)
+        self.folder.write_summary(summary, self.request.settings_sha256())
         return summary
 
     def _calibrated_case(self, point: Point, outcome: Outcome) -> Path:

@@ -3,6 +3,8 @@ by default."""
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,6 +44,15 @@ class CalibrationRequest:
     pictures: bool = True  # ladder.png and valley.png (tests of the logic go without)
     # a second target: then μs and μr are both unknowns (`demcal.calibrate.joint`)
     second: SecondTarget | None = None
+
+    def settings_sha256(self) -> str:
+        """The hash of what decides a calibration's path besides its journal's header
+        (the case's ``calibration`` settings: budget, seeds, tolerance, bounds): a
+        finished calibration asked again with the same is finished
+        (`demcal.calibrate.folder.CalibrationDir.finished`)."""
+        settings = self.case.calibration.model_dump(mode="json")
+        text = json.dumps(settings, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()
 
 
 Progress = Callable[[str], None]

@@ -39,9 +39,15 @@ def sensitivity_command(
         str, typer.Option("--mu-s", help="μs particle–particle values, comma-separated.")
     ] = "0.2,0.4,0.6,0.8",
     mu_r: Annotated[
-        str,
-        typer.Option("--mu-r", help="μr particle–particle values (the case's convention)."),
-    ] = "0.02,0.05,0.1,0.2",
+        str | None,
+        typer.Option(
+            "--mu-r",
+            help="μr particle–particle values in the case's convention [default: LIGGGHTS "
+            "coefficients 0.02,0.05,0.1,0.2, i.e. rolling resistances of 2 to 20 % of the "
+            "effective radius, converted into the case's convention].",
+            show_default=False,
+        ),
+    ] = None,
     seeds: Annotated[int, seeds_option("Seeds per pair", low=3)] = 3,
     docs: Annotated[
         Path | None, typer.Option(help="Also write two_observables.md and its PNG here.")
@@ -53,6 +59,7 @@ def sensitivity_command(
 ) -> None:
     """β, the settled bed's bulk density and the retained mass over a μs × μr grid, and
     whether each pair of them pins the friction pair (two_observables.md)."""
+    from demcal.studies.sensitivity import default_mu_r
     from demcal.studies.sensitivity_report import SensitivityRequest, run_sensitivity
     from demcal.studies.study import StudyRuns
 
@@ -61,7 +68,7 @@ def sensitivity_command(
         request = SensitivityRequest(
             case=case,
             mu_s=_floats(mu_s, "--mu-s"),
-            mu_r=_floats(mu_r, "--mu-r"),
+            mu_r=_floats(mu_r, "--mu-r") if mu_r is not None else default_mu_r(case),
             seeds=seeds,
             out_dir=out_dir or Path("studies") / f"sensitivity_{case.name}",
             runs_dir=runs_dir,

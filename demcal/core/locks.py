@@ -73,3 +73,19 @@ def folder_lock(
         yield
     finally:
         os.close(fd)
+
+
+def check_lock_free(folder: Path, busy: str) -> None:
+    """SetupError if another process holds ``folder``'s lock now: for the checks before
+    any work (nothing is created: an absent lock file is a free lock)."""
+    try:
+        fd = os.open(folder / LOCK_NAME, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError:
+        return  # absent (free), or planted: open_owned refuses it when the lock is taken
+    try:
+        if not _try_lock(fd):
+            pid = holder_pid(fd)
+            holder = f"demcal pid {pid}" if pid is not None else "another demcal process"
+            raise SetupError(f"{folder}: {busy} (held by {holder})")
+    finally:
+        os.close(fd)  # closing releases the probe's lock

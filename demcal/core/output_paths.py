@@ -5,10 +5,12 @@ device, not under /proc, /sys or /dev; or a folder that is one (or can be made).
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from pathlib import Path
 
 from demcal.core.errors import UsageError
 from demcal.core.folders import check_folder
+from demcal.core.owned_files import refuse_planted
 
 SYSTEM_TREES = ("/proc", "/sys", "/dev")
 
@@ -56,3 +58,14 @@ def output_dir(path: str | Path) -> Path:
         raise UsageError(f"{path}: cannot be made ({existing} is not a writable folder)")
     check_folder(path, "output folder")  # no dangling link or loop on the way
     return path
+
+
+def output_folder_files(path: str | Path, names: Iterable[str], what: str) -> Path:
+    """The checks before any work of a command that writes ``names`` into the folder
+    ``path``: the folder is, or can be made, writable (`output_dir`), and none of the
+    names is already a folder, a link or a special file (refused now, in one line,
+    rather than after the runs, when the file would be written)."""
+    folder = output_dir(path)
+    for name in names:
+        refuse_planted(folder / name, what)
+    return folder

@@ -5,7 +5,8 @@ mol ids that put every sphere in one body, or give each sphere of a clump its ow
 would count grains wrong by the hundred. With the case's shape known, every body must
 hold that shape's sphere count; without it, the bodies must all be of one size, and
 spheres that overlap as a clump's members do (deeper than CLUMP_OVERLAP of their radii:
-settled grains overlap by well under 1 %) must share a body. Pure: arrays in, ids out.
+settled grains overlap by well under 1 %) must share a body when the dump names one
+body per sphere. Pure: arrays in, ids out.
 """
 
 from __future__ import annotations
@@ -41,7 +42,6 @@ def body_ids(snapshot: Snapshot, spheres_per_body: int | None, source: str) -> n
     unique_atom_ids(snapshot, source)
     has_mol = "mol" in snapshot.atoms.columns and bool(snapshot.column("mol").any())
     if spheres_per_body == 1:
-        _no_hidden_clumps(snapshot, None, source)
         return None
     if not has_mol:
         if spheres_per_body is not None:
@@ -49,8 +49,7 @@ def body_ids(snapshot: Snapshot, spheres_per_body: int | None, source: str) -> n
                 f"{source}: the case's grains are clumps of {spheres_per_body} spheres, but "
                 "the dump carries no body ids (mol)"
             )
-        _no_hidden_clumps(snapshot, None, source)
-        return None
+        return None  # a dump of single spheres (LIGGGHTS writes mol for clumps only)
     mol = snapshot.column("mol")
     _, sizes = np.unique(mol, return_counts=True)
     if spheres_per_body is not None and not (sizes == spheres_per_body).all():
@@ -75,7 +74,7 @@ def _sizes(sizes: np.ndarray) -> str:
     return shown + (", …" if len(values) > 4 else "")
 
 
-def _no_hidden_clumps(snapshot: Snapshot, mol: np.ndarray | None, source: str) -> None:
+def _no_hidden_clumps(snapshot: Snapshot, mol: np.ndarray, source: str) -> None:
     """MeasureError if many spheres overlap as a clump's members do but are counted as
     grains of their own."""
     x, y, z, r = (snapshot.column(c) for c in ("x", "y", "z", "radius"))
@@ -88,8 +87,7 @@ def _no_hidden_clumps(snapshot: Snapshot, mol: np.ndarray | None, source: str) -
     i, j = pairs[:, 0], pairs[:, 1]
     gap = np.linalg.norm(points[i] - points[j], axis=1)
     deep = (r[i] + r[j] - gap) > CLUMP_OVERLAP * np.minimum(r[i], r[j])
-    if mol is not None:
-        deep &= mol[i] != mol[j]
+    deep &= mol[i] != mol[j]
     members = len(np.unique(np.concatenate([i[deep], j[deep]])))
     if members > CLUMP_SHARE * len(x):
         raise MeasureError(

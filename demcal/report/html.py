@@ -8,32 +8,43 @@ as one file. The kind of folder is told by its owners: a calibration's journal
 
 from __future__ import annotations
 
-import base64
 import contextlib
-import io
 import json
 import math
 import os
 import tempfile
-from dataclasses import asdict, dataclass, field
-from datetime import UTC, datetime
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import jinja2
 import pandas as pd
 import yaml
 
-from demcal import __version__
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.rungs import Point
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import DemcalError, ReadError, SetupError
-from demcal.core.formatting import MISSING, cell
-from demcal.core.inputs import MAX_TABLE_BYTES, read_bytes, read_text
+from demcal.core.formatting import cell
+from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_file
+from demcal.report.page import (
+    Report,
+    Section,
+    case_yaml,
+    liggghts_of,
+    pairs,
+    read_table,
+    subtitle,
+)
 from demcal.report.render import plot_profiles, render_heap
+from demcal.report.study_pages import (
+    is_sensitivity_folder,
+    is_targets_folder,
+    sensitivity_report,
+    targets_report,
+)
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.deck import templates_dir
@@ -41,67 +52,7 @@ from demcal.studies.record import read_study_record
 from demcal.studies.study import STUDY_NAME
 
 REPORT_NAME = "report.html"
-MAX_PICTURE_BYTES = 50_000_000
 FLANKS = ("left_front", "left_back", "right_front", "right_back")
-
-
-@dataclass(frozen=True)
-class Item:
-    kind: Literal["text", "table", "image", "pre"]
-    body: str
-    caption: str = ""  # of an image
-
-
-@dataclass
-class Section:
-    title: str
-    items: list[Item] = field(default_factory=list)
-
-    def text(self, body: str) -> None:
-        self.items.append(Item("text", body))
-
-    def table(self, frame: pd.DataFrame) -> None:
-        html = frame.to_html(
-            index=False, escape=True, na_rep=MISSING, float_format=_html_cell, border=0
-        )
-        self.items.append(Item("table", html))
-
-    def image(self, path: Path, caption: str) -> None:
-        if not path.exists():
-            self.text(f"(no picture: {path.name} is missing)")
-            return
-        try:
-            data = base64.b64encode(read_bytes(path, "picture", MAX_PICTURE_BYTES))
-        except ReadError as err:
-            self.text(f"(no picture: {err})")
-            return
-        self.items.append(Item("image", f"data:image/png;base64,{data.decode('ascii')}", caption))
-
-    def pre(self, body: str) -> None:
-        self.items.append(Item("pre", body))
-
-
-@dataclass
-class Report:
-    title: str
-    subtitle: str
-    sections: list[Section] = field(default_factory=list)
-
-    def section(self, title: str) -> Section:
-        self.sections.append(Section(title))
-        return self.sections[-1]
-
-
-def _html_cell(value: Any) -> str:
-    return cell(value, ".4g")
-
-
-def _pairs(rows: list[tuple[str, Any]]) -> pd.DataFrame:
-    return pd.DataFrame([(k, _html_cell(v)) for k, v in rows], columns=["quantity", "value"])
-
-
-def _case_yaml(data: dict[str, Any]) -> str:
-    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
 
 
 def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
@@ -118,12 +69,16 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
         report = calibration_report(folder, where)
     elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
         report = study_report(folder, where)
+    elif is_targets_folder(folder):
+        report = targets_report(folder, where)
+    elif is_sensitivity_folder(folder):
+        report = sensitivity_report(folder, where)
     elif RunDir(folder).result_path.exists():
         report = run_report(folder, where)
     else:
         raise ReadError(
-            f"{folder}: neither a run directory (no run result), a calibration (no journal) "
-            "nor a study (fidelity.csv or sweep.csv)"
+            f"{folder}: neither a run directory (no run result), a calibration (no journal, "
+            "no targets.csv) nor a study (fidelity.csv, sweep.csv or sensitivity.csv)"
         )
     environment = jinja2.Environment(
         loader=jinja2.FileSystemLoader(templates_dir()),
@@ -146,29 +101,6 @@ class _Relative:
 
     def __call__(self, path: str | Path) -> str:
         return os.path.relpath(Path(path).resolve(), self.base.resolve())
-
-
-def _read_csv(path: Path) -> pd.DataFrame:
-    text = read_text(path, "table", MAX_TABLE_BYTES)
-    try:
-        return pd.read_csv(io.StringIO(text))
-    except (ValueError, pd.errors.ParserError) as err:  # EmptyDataError is a ValueError
-        raise ReadError(f"{path}: not a table demcal wrote ({str(err).splitlines()[0]})") from None
-
-
-def _liggghts_of(run_dir: str | Path | None) -> str | None:
-    """The LIGGGHTS version a run directory's result names (None if it has none)."""
-    if run_dir is None:
-        return None
-    try:
-        return RunDir(Path(run_dir)).load().versions.liggghts
-    except ReadError:
-        return None
-
-
-def _subtitle(liggghts: str | None) -> str:
-    stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-    return f"demcal {__version__} · {liggghts or 'LIGGGHTS version unknown'} · written {stamp}"
 
 
 def _heap_picture(section: Section, run_dir: Path, ours: bool) -> None:
@@ -247,7 +179,7 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
         ("MPI ranks", result.mpi_ranks),
         ("run directory", where(run_dir)),
     ]
-    summary.table(_pairs(rows))
+    summary.table(pairs(rows))
     pictures = report.section("The heap")
     _heap_picture(pictures, run_dir, ours=True)
     profile = run_dir / "profile.png"
@@ -260,7 +192,7 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
                 ["name", "value", "warn_above", "fail_above", "verdict", "detail"]
             ]
         )
-    report.section("Case").pre(_case_yaml(result.case.model_dump(mode="json")))
+    report.section("Case").pre(case_yaml(result.case.model_dump(mode="json")))
 
 
 def run_report(run_dir: Path, where: _Relative) -> Report:
@@ -268,7 +200,7 @@ def run_report(run_dir: Path, where: _Relative) -> Report:
     shown = f"β = {result.beta:.2f}°" if result.beta is not None else f"status {result.status}"
     report = Report(
         f"Run of {result.case.name}, seed {result.seed}: {shown}",
-        _subtitle(result.versions.liggghts),
+        subtitle(result.versions.liggghts),
     )
     _run_sections(report, run_dir, result, where)
     return report
@@ -287,14 +219,14 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
             best_result = RunDir(Path(best[0].run_dir)).load()
     report = Report(
         f"Calibration of {summary.case} to {summary.target:g}°: {summary.status}",
-        _subtitle(best_result.versions.liggghts if best_result else None),
+        subtitle(best_result.versions.liggghts if best_result else None),
     )
     _result_section(report.section("Result"), summary)
     if summary.targets:
         _targets_section(report.section("Two targets"), summary, folder)
     ladder = report.section("The ladder")
     if (folder / "ladder.csv").exists():
-        ladder.table(_read_csv(folder / "ladder.csv"))
+        ladder.table(read_table(folder / "ladder.csv"))
     ladder.image(folder / "ladder.png", "β per rung (mean ± standard error) and the target band.")
     if runs:
         journal = pd.DataFrame([r.model_dump() for r in runs])
@@ -320,7 +252,7 @@ def _result_section(overview: Section, summary: CalibrationSummary) -> None:
     for warning in summary.warnings:
         overview.text(f"Warning: {warning}")
     overview.table(
-        _pairs(
+        pairs(
             [
                 ("status", summary.status),
                 ("target β (°)", summary.target),
@@ -348,10 +280,10 @@ def _result_section(overview: Section, summary: CalibrationSummary) -> None:
 def study_report(folder: Path, where: _Relative) -> Report:
     kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
     meta = read_study_record(folder / STUDY_NAME) if (folder / STUDY_NAME).exists() else None
-    liggghts = next(filter(None, map(_liggghts_of, meta.run_dirs if meta else [])), None)
+    liggghts = next(filter(None, map(liggghts_of, meta.run_dirs if meta else [])), None)
     name = meta.case_name if meta else folder.name
     title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
-    report = Report(f"{title} of {name}", _subtitle(liggghts))
+    report = Report(f"{title} of {name}", subtitle(liggghts))
     table = report.section("Table")
     if kind == "fidelity" and meta and meta.reference:
         ref = meta.reference
@@ -362,7 +294,7 @@ def study_report(folder: Path, where: _Relative) -> Report:
         )
     if meta and meta.conclusion:
         table.text(meta.conclusion)
-    table.table(_read_csv(folder / f"{kind}.csv"))
+    table.table(read_table(folder / f"{kind}.csv"))
     caption = (
         "Error against wall time per knob (log axis), with the seed scatter and the "
         "thesis's ±5.16 % band."

@@ -25,7 +25,7 @@ from demcal.core.errors import ReadError, SetupError
 from demcal.core.folders import absolute, make_folder
 from demcal.core.inputs import MAX_DUMP_BYTES, MAX_TABLE_BYTES, read_text, sha256_of
 from demcal.core.locks import folder_lock
-from demcal.core.owned_files import create_folder, refuse_link
+from demcal.core.owned_files import create_folder, refuse_link, refuse_planted
 from demcal.run.launch import SCREEN_NAME
 from demcal.run.result import RESULT_SCHEMA_VERSION, RunResult, stored_checksum
 from demcal.scene.deck import RenderedRun, render_run
@@ -160,7 +160,9 @@ class RunDir:
     def prepare(self, rendered: RenderedRun) -> None:
         """Clear what an earlier attempt left (its log, screen, dumps, restart files)
         and write the rendered files. An earlier result.json stays until the new one
-        replaces it whole (`write`)."""
+        replaces it whole (`write`); a folder, link or special file planted at its name
+        is refused here, before LIGGGHTS starts, not after the run."""
+        refuse_planted(self.result_path, "run result")
         try:
             # LIGGGHTS opens its log and dumps without care for links: whatever stands at
             # those names goes (a link is removed, never followed) before it starts

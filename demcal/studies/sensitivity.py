@@ -34,9 +34,11 @@ from demcal.calibrate.joint import ANSWER_SEEDS, Model, fit_model
 from demcal.calibrate.point import Point
 from demcal.calibrate.valley import Sample, Surrogate
 from demcal.case import Case
+from demcal.core.errors import MeasureError
 from demcal.measure.uncertainty import beta_error
 from demcal.run.executor import Executor
 from demcal.run.result import RunResult
+from demcal.scene.grain import pp_rolling_in_convention
 from demcal.studies.study import OnResult, StudyPoint, run_points, seeded_point
 
 # The observables a pair is judged by, and how each is read off a run (porosity is
@@ -60,6 +62,18 @@ def value_of(result: RunResult, name: str) -> float | None:
     if name == "beta":
         return result.beta
     return getattr(result.bed, name) if result.bed is not None else None
+
+
+# The default grid of μr_pp as LIGGGHTS (epsd2) coefficients, the dimensionless rolling
+# resistance μr = M_r / (R* F_n): converted into the case's own convention by
+# `default_mu_r`, so that a case giving μr as a length gets the same physical grid.
+DEFAULT_MU_R_LIGGGHTS = (0.02, 0.05, 0.1, 0.2)
+
+
+def default_mu_r(case: Case) -> tuple[float, ...]:
+    """DEFAULT_MU_R_LIGGGHTS in the case's rolling-friction convention
+    (demcal.scene.grain.pp_rolling_in_convention; docs/flowbox.md's conversions)."""
+    return tuple(float(f"{pp_rolling_in_convention(case, c):.4g}") for c in DEFAULT_MU_R_LIGGGHTS)
 
 
 def grid_points(case: Case, mu_s: list[float], mu_r: list[float], seeds: int) -> list[StudyPoint]:
@@ -167,6 +181,10 @@ class Sensitivity:
         return pd.DataFrame(rows)
 
 
+# grid pairs with a heap below which no surface is fitted (a plane needs three)
+MIN_MEASURED_PAIRS = 3
+
+
 def sensitivity(
     case: Case,
     mu_s: list[float],
@@ -178,6 +196,14 @@ def sensitivity(
     """Run the grid and judge every pair of observables at every grid pair."""
     points = grid_points(case, mu_s, mu_r, seeds)
     grouped = run_points(points, executor, on_result)
+    measured = [p for p, rs in zip(points, grouped, strict=True) if any(r.ok for r in rs)]
+    if len(measured) < MIN_MEASURED_PAIRS:
+        reasons = [r.message for rs in grouped for r in rs if not r.ok and r.message]
+        first = f"; the first failure: {reasons[0]}" if reasons else ""
+        raise MeasureError(
+            f"only {len(measured)} of {len(points)} grid pairs gave a heap (a surface needs "
+            f"{MIN_MEASURED_PAIRS}){first}"
+        )
     observables = {name: observable(name, points, grouped) for name in OBSERVED}
     verdicts = [
         judge(observables[a], observables[b], s, r)

@@ -22,12 +22,18 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate, default_out_dir
+from demcal.calibrate.calibration import (
+    CalibrationRequest,
+    calibrate,
+    default_out_dir,
+    preflight,
+)
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.case import load_case
-from demcal.core.atomic import write_text_atomic
+from demcal.core.atomic import write_text_atomic, write_through_temporary
 from demcal.core.folders import make_folder
+from demcal.core.output_paths import output_folder_files
 from demcal.run.executor import RunFunction, make_executor
 from demcal.run.result import RunResult
 from demcal.studies.published import (
@@ -69,6 +75,15 @@ ZHOU_RESIDUAL = (
 FORMA_RESIDUAL = (
     "not measurable in LIGGGHTS: EDEM RVD's torque direction and contact code, the clump "
     "(the thesis gives no sphere centres), the thesis's screenshot reading"
+)
+
+
+# what `validate` writes into --docs, checked before it runs
+DOC_FILES = (
+    "validation.md",
+    "validation.png",
+    "beta_over_time.png",
+    "valley_thesis_spheres_28.9deg.png",
 )
 
 
@@ -178,7 +193,11 @@ def validate(
     part not run would show is named as not run. ``run_point`` replaces LIGGGHTS for the
     report's own tests."""
     started = time.monotonic()
+    # every input and output is checked before the first run
     zhou = zhou_ranges(request.zhou_csv, [*ZHOU_SWEEPS, *ZHOU_TIED_SWEEPS])
+    output_folder_files(request.docs, DOC_FILES, "validation page file")
+    if request.calibrate and "calibration" in request.parts:
+        preflight(_thesis_request(request))
     the_plan = plan(request.seeds, request.forma_seeds, request.parts)
     with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
         grouped = run_points(list(the_plan.points.values()), executor, on_result)
@@ -235,7 +254,8 @@ def _write_docs(
 ) -> Path:
     """docs/validation.md, its figure and the calibration's valley picture."""
     make_folder(request.docs, "docs folder")
-    plot_validation(inputs, request.docs / "validation.png")
+    page, picture, over_time, valley_copy = (request.docs / name for name in DOC_FILES)
+    plot_validation(inputs, picture)
     series = [
         drawn
         for n in FORMA_CASES
@@ -250,27 +270,27 @@ def _write_docs(
         ends = {
             n: THESIS_SHAPE_RUNS.get(n, THESIS_SHAPE_RUNS["forma4"]).end_time_s for n in FORMA_CASES
         }
-        plot_beta_over_time(series, ends, chosen, request.docs / "beta_over_time.png")
+        plot_beta_over_time(series, ends, chosen, over_time)
     if calibration is not None:
         valley = CalibrationDir(Path(calibration.directory)).output("valley.png")
         if valley.exists():
-            shutil.copyfile(valley, request.docs / "valley_thesis_spheres_28.9deg.png")
-    path = request.docs / "validation.md"
-    write_text_atomic(path, "\n".join(report_lines(inputs)) + "\n")
-    return path
+            write_through_temporary(valley_copy, lambda tmp: shutil.copyfile(valley, tmp))
+    write_text_atomic(page, "\n".join(report_lines(inputs)) + "\n")
+    return page
+
+
+def _thesis_request(request: ValidationRequest) -> CalibrationRequest:
+    """`demcal calibrate thesis_spheres --target 28.9` through the same run cache."""
+    case = load_case("thesis_spheres")
+    return CalibrationRequest(
+        case=case,
+        target=THESIS_BETA_DEG,
+        source="thesis_spheres",
+        out_dir=request.calibration_dir or default_out_dir(case.name, THESIS_BETA_DEG),
+        runs_dir=request.runs_dir,
+        jobs=request.jobs,
+    )
 
 
 def _calibrate_thesis(request: ValidationRequest) -> CalibrationSummary:
-    """`demcal calibrate thesis_spheres --target 28.9` through the same run cache."""
-    case = load_case("thesis_spheres")
-    out = request.calibration_dir or default_out_dir(case.name, THESIS_BETA_DEG)
-    return calibrate(
-        CalibrationRequest(
-            case=case,
-            target=THESIS_BETA_DEG,
-            source="thesis_spheres",
-            out_dir=out,
-            runs_dir=request.runs_dir,
-            jobs=request.jobs,
-        )
-    )
+    return calibrate(_thesis_request(request))
