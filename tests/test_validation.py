@@ -160,6 +160,7 @@ def test_validation_report_from_given_results(tmp_path: Path):
         runs_dir=tmp_path / "runs",
         jobs=1,
         calibrate=False,
+        records=tmp_path / "records",
     )
     text = validate(request, run_point=run_point).read_text()
     for title in (
@@ -176,7 +177,7 @@ def test_validation_report_from_given_results(tmp_path: Path):
         "Why the numbers differ: the thesis's spheres, 28.9°",
         "Why the numbers differ: the thesis's forma2, 48.4°",
         "Why the numbers differ: Zhou's",
-        "Every part ran",
+        "Every part was asked",
     ):
         assert title in text
     assert "| epsd2 | 29.40 ± 0.12 | 25.40 ± 0.12 | 3 of 3 | 600 | 0.50 |" in text

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from demcal.cli.common import JobsOption, RunsOption, out, say, user_errors
-from demcal.cli.options import seeds_option
+from demcal.cli.options import number_option, seeds_option
 from demcal.run.profile import default_jobs
 
 
@@ -31,6 +31,21 @@ def validate_command(
     calibration: Annotated[
         bool, typer.Option(help="Calibrate the thesis material to 28.9° (chord).")
     ] = True,
+    records: Annotated[
+        Path,
+        typer.Option(
+            help="Folder of the committed run records: read first, appended to as runs land."
+        ),
+    ] = Path("docs/records/validation"),
+    budget_min: Annotated[
+        float | None,
+        number_option(
+            "Start missing runs only within this many minutes (0: none; the page names "
+            "the rows that wait) [default: every missing run].",
+            0,
+            10_000,
+        ),
+    ] = None,
     jobs: JobsOption = None,
     runs_dir: RunsOption = Path("runs"),
 ) -> None:
@@ -58,6 +73,8 @@ def validate_command(
             forma_seeds=forma_seeds,
             calibrate=calibration,
             parts=tuple(p for p in PARTS if p in chosen),
+            records=records,
+            budget_min=budget_min,
         )
         path = validate(request, StudyRuns(say))
     out.print(str(path), markup=False)

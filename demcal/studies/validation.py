@@ -33,9 +33,11 @@ from demcal.calibrate.summary import CalibrationSummary
 from demcal.case import load_case
 from demcal.core.atomic import write_text_atomic, write_through_temporary
 from demcal.core.folders import make_folder
+from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_folder_files
 from demcal.run.executor import RunFunction, make_executor
 from demcal.run.result import RunResult
+from demcal.run.rundir import RunDir
 from demcal.studies.published import (
     FORMA_CASES,
     FORMA_TARGETS,
@@ -45,11 +47,13 @@ from demcal.studies.published import (
     ZHOU_SWEEPS,
     ZHOU_TIED_SWEEPS,
 )
-from demcal.studies.study import OnResult, run_points
+from demcal.studies.run_records import RunRecords
+from demcal.studies.study import OnResult
 from demcal.studies.validation_like import compared_reading
 from demcal.studies.validation_plan import MODELS, PARTS, plan
+from demcal.studies.validation_records import run_with_records, series_of
 from demcal.studies.validation_report import ReportInputs, plot_validation, report_lines
-from demcal.studies.validation_series import beta_over_time, plot_beta_over_time
+from demcal.studies.validation_series import plot_beta_over_time
 from demcal.studies.validation_tables import (
     CHORD,
     FIT,
@@ -78,6 +82,7 @@ FORMA_RESIDUAL = (
 )
 
 
+RECORDS = Path("docs/records/validation")
 # what `validate` writes into --docs, checked before it runs
 DOC_FILES = (
     "validation.md",
@@ -98,6 +103,10 @@ class ValidationRequest:
     calibrate: bool = True
     calibration_dir: Path | None = None
     parts: tuple[str, ...] = PARTS
+    # the committed run records read first and appended to (demcal.studies.run_records),
+    # and the minutes within which missing runs are started (None: all of them)
+    records: Path = RECORDS
+    budget_min: float | None = None
 
 
 @dataclass(frozen=True)
@@ -199,9 +208,19 @@ def validate(
     if request.calibrate and "calibration" in request.parts:
         preflight(_thesis_request(request))
     the_plan = plan(request.seeds, request.forma_seeds, request.parts)
+    records = RunRecords.read(request.records)
+    budget_s = None if request.budget_min is None else 60.0 * request.budget_min
     with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
-        grouped = run_points(list(the_plan.points.values()), executor, on_result)
-    results = _Results(dict(zip(the_plan.points, grouped, strict=True)))
+        recorded = run_with_records(
+            the_plan,
+            records,
+            executor,
+            budget_s,
+            on_result,
+            lambda case: RunDir.of_case(case, request.runs_dir).result_path.is_file(),
+        )
+    results = _Results(recorded.runs)
+    grouped = list(recorded.runs.values())
     magnitudes = {
         prefix: [
             Magnitude(
@@ -213,9 +232,11 @@ def validate(
         ]
         for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS))
     }
-    calibration = (
-        _calibrate_thesis(request) if request.calibrate and "calibration" in request.parts else None
-    )
+    calibration = None
+    if request.calibrate and "calibration" in request.parts:
+        calibration = _recorded_calibration(request, started, budget_s)
+        if calibration is None:
+            recorded.waiting["the thesis calibrated to 28.9° (chord)"] = (0, 1)
     chains = {
         "thesis": (*_thesis_chain(results), THESIS_RESIDUAL),
         **{
@@ -241,16 +262,22 @@ def validate(
         forma_seeds=request.forma_seeds,
         n_runs=sum(len(p.cases) for p in the_plan.points.values()),
         simulated_wall_s=sum(r.wall_time_s for g in grouped for r in g if not r.cached),
-        behind_wall_s={r.run_dir: r.wall_time_s for g in grouped for r in g},
+        behind_wall_s={r.run_key or r.run_dir: r.wall_time_s for g in grouped for r in g},
         wall_s=time.monotonic() - started,
         runs=results.runs,
         parts=request.parts,
+        waiting=recorded.waiting,
+        stale=recorded.stale,
+        records=str(request.records),
     )
-    return _write_docs(request, inputs, calibration)
+    return _write_docs(request, inputs, calibration, records)
 
 
 def _write_docs(
-    request: ValidationRequest, inputs: ReportInputs, calibration: CalibrationSummary | None
+    request: ValidationRequest,
+    inputs: ReportInputs,
+    calibration: CalibrationSummary | None,
+    records: RunRecords,
 ) -> Path:
     """docs/validation.md, its figure and the calibration's valley picture."""
     make_folder(request.docs, "docs folder")
@@ -260,7 +287,7 @@ def _write_docs(
         drawn
         for n in FORMA_CASES
         if (runs := [r for r in inputs.runs.get(f"{n} series", []) if r.ok])
-        and (drawn := beta_over_time(runs[0])).times_s
+        and (drawn := series_of(records, runs[0])).times_s
     ]
     if series:
         chosen = {
@@ -292,5 +319,20 @@ def _thesis_request(request: ValidationRequest) -> CalibrationRequest:
     )
 
 
-def _calibrate_thesis(request: ValidationRequest) -> CalibrationSummary:
-    return calibrate(_thesis_request(request))
+def _recorded_calibration(
+    request: ValidationRequest, started: float, budget_s: float | None
+) -> CalibrationSummary | None:
+    """The thesis calibrated to 28.9°: its recorded summary (a copy of its sealed
+    calibration.json under the records, read back typed), else run now if the budget
+    has time left, and recorded; None if it waits."""
+    kept = CalibrationDir(request.records / "calibration")
+    if kept.summary_path.exists():
+        return kept.read_summary()
+    if budget_s is not None and time.monotonic() - started >= budget_s:
+        return None
+    summary = calibrate(_thesis_request(request))
+    folder = CalibrationDir(Path(summary.directory))
+    make_folder(kept.path, "run records folder")
+    text = read_text(folder.summary_path, "calibration summary", MAX_TABLE_BYTES)
+    write_text_atomic(kept.summary_path, text)
+    return summary

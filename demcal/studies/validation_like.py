@@ -30,7 +30,7 @@ from demcal.studies.validation_tables import (
 )
 
 Runs = Mapping[str, list[RunResult]]
-NOT_RUN = "not run in this call"
+NOT_RUN = "waits for its runs"
 # The thesis's worked example (eq. 4.3, Table 4.11): the plate 185 px wide, the heap 71 px.
 WORKED_PLATE_PX, WORKED_HEIGHT_PX = 185.0, 71.0
 

@@ -21,14 +21,23 @@ MODELS: dict[str, dict[str, Any]] = {
 }
 
 
+# The parts of the validation, cheapest first: a call may run some of them (``--parts``)
+# and its report names the rest as not run. Hours on 2 cores from an empty cache:
+# spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
+PARTS = ("spheres", "zhou", "shapes", "zhou_sweeps", "calibration")
+
+
 @dataclass
 class Plan:
     """Every point of the study by name, in the order they are run."""
 
     points: dict[str, StudyPoint] = field(default_factory=dict)
+    parts: dict[str, str] = field(default_factory=dict)  # point name: its part (records)
+    part: str = PARTS[0]  # the part the next points belong to
 
     def add(self, name: str, case: Case, seeds: int) -> None:
         self.points[name] = seeded_point(case, "validation", name, seeds)
+        self.parts[name] = self.part
 
 
 def with_model(case: Case, model: str) -> Case:
@@ -42,10 +51,6 @@ def careful(case: Case) -> Case:
     return case.with_values(dict(CAREFUL_SETTING), f"{case.name} careful")
 
 
-# The parts of the validation, cheapest first: a call may run some of them (``--parts``)
-# and its report names the rest as not run. Hours on 2 cores from an empty cache:
-# spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
-PARTS = ("spheres", "zhou", "shapes", "zhou_sweeps", "calibration")
 # Snapshots of the runs that draw β over time (docs/beta_over_time.png), simulated s.
 SNAPSHOT_INTERVAL_S = 0.25
 WIDE_BOX = ZHOU_SWEEPS["w"][2]  # 24 d thick, 12 000 grains
@@ -69,6 +74,7 @@ def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
     thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
     out = Plan()
     if "spheres" in parts:
+        out.part = "spheres"
         for model in MODELS:
             out.add(f"thesis {model}", with_model(thesis, model), seeds)
         out.add("glass_spheres", load_case("glass_spheres"), seeds)
@@ -79,16 +85,19 @@ def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
             "thesis cdt careful thesis", thesis_protocol(careful(with_model(thesis, "cdt"))), seeds
         )
     if "zhou" in parts:
+        out.part = "zhou"
         out.add("zhou", zhou, seeds)
         out.add("zhou torsion", zhou.with_values(TORSION), seeds)
         out.add("zhou E 5e6", zhou.with_values(FLOOR_E, "zhou2002 at 5e6 Pa"), seeds)
         out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
         out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
     if "shapes" in parts:
+        out.part = "shapes"
         for name in FORMA_CASES[1:]:
             out.add(f"{name} series", series(load_case(name)), forma_seeds)
             out.add(f"{name} thesis", thesis_protocol(load_case(name)), forma_seeds)
     if "zhou_sweeps" in parts:
+        out.part = "zhou_sweeps"
         for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS)):
             for symbol, (_, low, high) in sweeps.items():
                 for end, values in (("low", low), ("high", high)):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from demcal.calibrate.summary import CalibrationSummary
@@ -53,6 +53,11 @@ class ReportInputs:
     wall_s: float
     runs: Mapping[str, list[RunResult]]
     parts: tuple[str, ...]
+    # from the run records: the points still short of their seeds (have, asked), the
+    # records whose deck no longer renders the same, and where the records lie
+    waiting: Mapping[str, tuple[int, int]] = field(default_factory=dict)
+    stale: list[str] = field(default_factory=list)
+    records: str = ""
 
 
 def _beta(m: Measured) -> str:
@@ -104,27 +109,51 @@ def plot_validation(inputs: ReportInputs, path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def waiting_lines(inputs: ReportInputs) -> list[str]:
+    """What the records do not hold yet: each point short of its seeds, and stale
+    records; nothing when every row is complete."""
+    if not inputs.waiting and not inputs.stale:
+        return ["Every row below rests on its recorded runs.", ""]
+    lines = [
+        f"**Rows waiting for runs** ({sum(a - h for h, a in inputs.waiting.values())} runs; "
+        "`make validate` runs them, `--budget-min M` as many as fit in M minutes):",
+        "",
+    ]
+    lines += [
+        f"- {name}: {have} of {asked} seeds recorded"
+        for name, (have, asked) in inputs.waiting.items()
+    ]
+    if inputs.stale:
+        lines += [
+            "",
+            "Stale records (their deck renders differently now): " + ", ".join(inputs.stale),
+        ]
+    return [*lines, ""]
+
+
 def report_lines(inputs: ReportInputs) -> list[str]:
     """docs/validation.md, line by line."""
     not_run = [part for part in PARTS if part not in inputs.parts]
     lines = [
         "# Validation against the thesis and Zhou et al. (2002)",
         "",
-        "Written by `make validate` (`demcal study validate`, demcal.studies.validation): "
-        f"{inputs.n_runs} runs through the run cache (parts: {', '.join(inputs.parts)}). "
-        f"This call took {inputs.wall_s / 60:.1f} min, of which "
-        f"{inputs.simulated_wall_s / 60:.1f} min of runs (summed over the jobs) were not in "
-        f"the cache; the {len(inputs.behind_wall_s)} distinct runs behind it took "
+        "Written by `make validate` (`demcal study validate`, demcal.studies.validation) "
+        f"from the run records in `{inputs.records}` (demcal.studies.run_records: one "
+        "line per run with its run key, readings, bed numbers, wall time, cores and load; "
+        "a record whose deck no longer renders the same is stale and not used). "
+        f"{inputs.n_runs} runs planned (parts: {', '.join(inputs.parts)}); the "
+        f"{len(inputs.behind_wall_s)} distinct runs behind this page took "
         f"{sum(inputs.behind_wall_s.values()) / 60:.1f} min of run wall time when they were "
         "made, on 2 cores with two serial runs at a time.",
         "",
         (
-            f"Parts not run in this call: {', '.join(not_run)} (`demcal study validate "
+            f"Parts not asked in this call: {', '.join(not_run)} (`demcal study validate "
             "--parts ...`); their rows say so."
             if not_run
-            else "Every part ran."
+            else "Every part was asked."
         ),
         "",
+        *waiting_lines(inputs),
         "Every β is a mean over seeds ± its standard error over seeds (n seeds given), in "
         "the reading named. A number from a paper is compared only in a reading and a "
         "protocol that can produce it (next section), with its coefficients converted by "
@@ -196,7 +225,7 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
     for name, beta in inputs.forma.items():
         shown = "Forma 1 (thesis_spheres)" if name == "thesis_spheres" else name
         if beta.asked == 0:
-            lines.append(f"| {shown} | {FORMA_TARGETS[name]:g} | not run in this call | | |")
+            lines.append(f"| {shown} | {FORMA_TARGETS[name]:g} | waits for its runs | | |")
             continue
         lines.append(
             f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
@@ -222,7 +251,7 @@ def _chain_lines(found: tuple[list[Link], float, str], published: float, title: 
     links, residual, note = found
     heading = ["", f"## Why the numbers differ: {title} {published:g}°", ""]
     if not math.isfinite(links[0].beta):
-        return [*heading, "Not run in this call (its part's runs were not made)."]
+        return [*heading, "Waits for its runs (its part was not asked in this call)."]
     lines = [
         *heading,
         "Each row changes one factor from the row above and gives β after it and the "

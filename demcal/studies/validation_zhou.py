@@ -10,7 +10,7 @@ from demcal.run.result import RunResult
 from demcal.studies.published import ZHOU_BETA_DEG, ZHOU_SWEEPS, ZHOU_TIED_SWEEPS
 from demcal.studies.validation_tables import FIT, Magnitude, Measured, measured
 
-NOT_RUN = "not run in this call"
+NOT_RUN = "waits for its runs"
 
 
 def beta_text(m: Measured) -> str:
