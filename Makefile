@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs browser venv test test-fast lint docs examples bench bench-executors bench-stability bench-shapes validate clean
+.PHONY: setup liggghts render-libs browser venv test test-fast lint docs examples bench bench-executors bench-stability bench-shapes validate validate-page clean
 
 setup: liggghts render-libs browser venv
 
@@ -66,9 +66,18 @@ bench:
 	$(PY) benchmarks/bench_run.py --ranks 2
 
 # docs/validation.md from full-size runs of the thesis's and Zhou's cases, and the thesis
-# material calibrated to 28.9° (chord), all through runs/ (hours on 2 cores from empty)
+# material calibrated to 28.9° (chord): what the committed run records hold is read,
+# the rest runs through runs/ (hours on 2 cores) and is recorded as it lands
 validate:
 	$(VENV)/bin/demcal study validate --jobs 2 --docs docs \
+		--zhou tests/data/reference/zhou2002_dem_parameters.csv
+
+# docs/validation.md from the committed run records alone (docs/records/validation/):
+# no LIGGGHTS run starts; the page names the rows that wait for runs
+VALIDATE_EMPTY_CACHE := build/validate-records-only
+validate-page:
+	rm -rf $(VALIDATE_EMPTY_CACHE)
+	$(VENV)/bin/demcal study validate --budget-min 0 --docs docs --runs $(VALIDATE_EMPTY_CACHE) \
 		--zhou tests/data/reference/zhou2002_dem_parameters.csv
 
 # docs/examples/: a smoke calibration's summary, material card and HTML report, and the

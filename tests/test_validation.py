@@ -207,3 +207,22 @@ def test_a_range_end_with_no_heap_counts_as_zero_degrees():
     assert not measured([flat, fake_result(case, status="failed")], FIT).all_flat
     partly = measured([flat, flat, read_as(case, 6.0, 9.0)], FIT)
     assert partly.level()[0] == pytest.approx(2.0)  # 0, 0 and 6: the flat runs count
+
+
+def test_the_committed_page_is_what_the_committed_records_make(tmp_path):
+    """docs/validation.md is generated from docs/records/validation/ alone: made again
+    here (no LIGGGHTS: an empty run cache and no budget), it is the same text."""
+    records = Path(__file__).resolve().parents[1] / "docs" / "records" / "validation"
+    request = ValidationRequest(
+        zhou_csv=ZHOU_CSV,
+        docs=tmp_path / "docs",
+        runs_dir=tmp_path / "runs",
+        jobs=1,
+        records=records,
+        budget_min=0.0,
+        calibration_dir=tmp_path / "cal",
+    )
+    made = validate(request).read_text()
+    committed = (records.parents[1] / "validation.md").read_text()
+    assert made == committed, "run `make validate-page` and commit docs/validation.md"
+    assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())

@@ -268,7 +268,7 @@ def validate(
         parts=request.parts,
         waiting=recorded.waiting,
         stale=recorded.stale,
-        records=str(request.records),
+        records=f"{request.records.parent.name}/{request.records.name}/",
     )
     return _write_docs(request, inputs, calibration, records)
 
