@@ -49,3 +49,23 @@ def test_parallel_iso_lines_give_no_region_and_a_wide_region_does_not_pin_the_pa
     square = consistent_region(0.5, 0.1, np.array([20.0, 0.0]), np.array([0.0, 200.0]), 0.2, 0.2)
     assert square.half_width_mu_s == pytest.approx(2.448 * 0.2 / 20.0, rel=1e-3)
     assert pins_the_pair(square, (0.05, 1.0), (0.0, 0.4))
+
+
+def test_the_crossing_angle_is_judged_in_axes_normalised_by_the_bounds():
+    # μr a length: β rises 1e5 per metre of it, the density falls; in raw units both
+    # gradients point along μr and the lines look parallel, on the bounds' scale they cross
+    from demcal.calibrate.identifiability import bound_scales
+
+    beta, rho = np.array([12.0, 1.0e5]), np.array([-200.0, -3.0e5])
+    scales = bound_scales((0.05, 1.0), (0.0, 4.0e-4))
+    assert crossing_angle_deg(beta, rho) < 1.0
+    normalised = crossing_angle_deg(beta, rho, scales)
+    by_hand = math.degrees(
+        math.acos(
+            abs(np.dot(beta * scales, rho * scales))
+            / (np.linalg.norm(beta * scales) * np.linalg.norm(rho * scales))
+        )
+    )
+    assert normalised == pytest.approx(by_hand) and normalised > 30.0
+    assert consistent_region(0.5, 2e-4, beta, rho, 0.3, 3.0) is None  # parallel raw
+    assert consistent_region(0.5, 2e-4, beta, rho, 0.3, 3.0, scales=scales) is not None

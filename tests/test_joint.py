@@ -38,7 +38,9 @@ def test_a_hidden_pair_is_found_and_its_region_holds_it(tmp_path):
     assert summary.status == "converged", summary.message
     assert summary.runs <= 20
     ident = summary.identifiability
-    assert ident.pinned and 40.0 < ident.crossing_angle_deg < 60.0
+    # ∇β = (12, 40), ∇ρ = (−200, 300) cross at 50° in raw units, at 87° in axes scaled by
+    # the bounds (Δμs 0.95, Δμr 0.4): the verdict is judged in the normalised plane
+    assert ident.pinned and 80.0 < ident.crossing_angle_deg < 90.0
     c = ident.covariance
     region = Region(
         ident.mu_s_pp,

@@ -53,7 +53,8 @@ def test_a_material_whose_density_follows_mu_s_only_is_pinned(tmp_path):
     verdict = judge(
         study.observables["beta"], study.observables["bed_bulk_density_kg_m3"], 0.4, 0.05
     )
-    expected = math.degrees(math.atan2(60.0, 15.0))  # ∇β (15, 60) against ∇ρ (−150, 0)
+    # ∇β (15, 60) against ∇ρ (−150, 0), in axes scaled by the grid's ranges (0.6, 0.18)
+    expected = math.degrees(math.atan2(60.0 * 0.18, 15.0 * 0.6))
     assert verdict.angle_deg == pytest.approx(expected, abs=8.0)
     assert verdict.pins and verdict.region.half_width_mu_s < 0.1
 

@@ -79,10 +79,26 @@ def gradient(
     return np.array([(value[0] - value[1]) / (2 * hs), (value[2] - value[3]) / (2 * hr)])
 
 
-def crossing_angle_deg(gradient_a: np.ndarray, gradient_b: np.ndarray) -> float:
+Scales = tuple[float, float]
+
+
+def bound_scales(mu_s_bounds: tuple[float, float], mu_r_bounds: tuple[float, float]) -> Scales:
+    """The bound ranges (Δμs, Δμr) that normalise the plane: an angle between iso-lines
+    means something only in axes of one scale (μr may be a length of 1e-4 m while μs is
+    of order 1; in raw units two lines crossing at 50° read as 0.3°)."""
+    return (mu_s_bounds[1] - mu_s_bounds[0], mu_r_bounds[1] - mu_r_bounds[0])
+
+
+def crossing_angle_deg(
+    gradient_a: np.ndarray, gradient_b: np.ndarray, scales: Scales | None = None
+) -> float:
     """The angle between two iso-lines (°, 0 parallel to 90 square), that is between the
-    two gradients, folded into [0, 90]. NaN when a gradient is zero."""
+    two gradients, folded into [0, 90], in the plane normalised by ``scales`` (each axis
+    divided by its bound range: ∂y/∂(μ/Δμ) = Δμ ∂y/∂μ), raw units when None. NaN when a
+    gradient is zero."""
     a, b = np.asarray(gradient_a, float), np.asarray(gradient_b, float)
+    if scales is not None:
+        a, b = a * np.asarray(scales, float), b * np.asarray(scales, float)
     norms = float(np.linalg.norm(a) * np.linalg.norm(b))
     if norms == 0.0 or not math.isfinite(norms):
         return math.nan
@@ -98,12 +114,13 @@ def consistent_region(
     stderr_a: float,
     stderr_b: float,
     dof: int | None = None,
+    scales: Scales | None = None,
 ) -> Region | None:
     """The 95 % region of pairs around the crossing (``mu_s``, ``mu_r``) consistent with
     both targets, each observable's mean known to its standard error (estimated with
     ``dof`` degrees of freedom, or known when None); None when the iso-lines are
-    parallel (within MIN_CROSSING_DEG)."""
-    angle = crossing_angle_deg(gradient_a, gradient_b)
+    parallel (within MIN_CROSSING_DEG in the plane normalised by ``scales``)."""
+    angle = crossing_angle_deg(gradient_a, gradient_b, scales)
     if not math.isfinite(angle) or angle < MIN_CROSSING_DEG:
         return None
     jacobian = np.vstack([np.asarray(gradient_a, float), np.asarray(gradient_b, float)])

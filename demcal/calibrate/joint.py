@@ -35,6 +35,7 @@ import numpy as np
 from demcal.calibrate.evaluate import FrictionCase
 from demcal.calibrate.identifiability import (
     Region,
+    bound_scales,
     consistent_region,
     crossing_angle_deg,
     gradient,
@@ -229,11 +230,13 @@ def judge(beta: Model, other: Model, point: Point) -> Verdict:
         math.hypot(se, m.predicted_sd(point)) for se, m in zip(seeds, (beta, other), strict=True)
     ]
     bounds = (beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds)
-    pinned = pins_the_pair(consistent_region(point.mu_s, point.mu_r, gb, go, *seeds), *bounds)
-    region = consistent_region(point.mu_s, point.mu_r, gb, go, *stated)
+    scales, dof = bound_scales(*bounds), min(beta.dof, other.dof)
+    material = consistent_region(point.mu_s, point.mu_r, gb, go, *seeds, dof, scales)
+    pinned = pins_the_pair(material, *bounds)
+    region = consistent_region(point.mu_s, point.mu_r, gb, go, *stated, dof, scales)
     failing = None if pinned else other.observable
     segment = () if pinned else consistent_segment(beta, other)
-    return Verdict(point, crossing_angle_deg(gb, go), region, pinned, failing, segment)
+    return Verdict(point, crossing_angle_deg(gb, go, scales), region, pinned, failing, segment)
 
 
 def measured_region(
@@ -250,6 +253,7 @@ def measured_region(
         go,
         *(m.seed_sd / math.sqrt(max(x.n, 1)) for m, x in zip((beta, other), measured, strict=True)),
         dof=min(beta.dof, other.dof),
+        scales=bound_scales(beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds),
     )
     if region is None:
         return None

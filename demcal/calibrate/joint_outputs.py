@@ -186,7 +186,8 @@ def report_lines(summary: CalibrationSummary, table: pd.DataFrame) -> list[str]:
             "## Do the two targets pin the pair?",
             "",
             f"Where they are predicted to meet (μs {ident.mu_s_pp:g}, μr {ident.mu_r_pp:g}) "
-            f"their iso-lines cross at {cell(ident.crossing_angle_deg, '.1f')}°; the 95 % "
+            f"their iso-lines cross at {cell(ident.crossing_angle_deg, '.1f')}° (in axes "
+            "normalised by the calibration's bounds); the 95 % "
             f"region of pairs consistent with both at 5 seeds spans ± "
             f"{cell(ident.half_width_mu_s, '.3g')} in μs and ± "
             f"{cell(ident.half_width_mu_r, '.3g')} in μr: "

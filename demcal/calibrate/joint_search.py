@@ -113,6 +113,7 @@ class JointSearch:
         outcome.message += (
             f"; where the runs so far put both targets (μs {outcome.point.mu_s:g}, μr "
             f"{outcome.point.mu_r:g}) their iso-lines cross at {outcome.verdict.angle_deg:.1f}°"
+            " (axes normalised by the bounds)"
         )
 
     def _design(self, outcome: JointOutcome) -> None:
@@ -206,7 +207,7 @@ def _not_identifiable(verdict: Verdict) -> str:
     )
     return (
         f"{verdict.failing} does not separate μs from μr here: its iso-lines cross β's at "
-        f"{verdict.angle_deg:.1f}°, and {width}{ends}"
+        f"{verdict.angle_deg:.1f}° (axes normalised by the bounds), and {width}{ends}"
     )
 
 

@@ -129,9 +129,11 @@ def _targets_section(section: Section, summary: CalibrationSummary, folder: Path
     ident = summary.identifiability
     if ident is not None:
         section.text(
-            f"Iso-lines cross at {ident.crossing_angle_deg}°; the 95 % region is centred at "
-            f"μs {ident.mu_s_pp:.4g}, μr {ident.mu_r_pp:.4g}, ± {ident.half_width_mu_s} in μs "
-            f"and ± {ident.half_width_mu_r} in μr: {'pinned' if ident.pinned else 'not pinned'}."
+            f"Iso-lines cross at {cell(ident.crossing_angle_deg, '.1f')}° (axes normalised by "
+            f"the calibration's bounds); the 95 % region is centred at μs "
+            f"{ident.mu_s_pp:.4g}, μr {ident.mu_r_pp:.4g}, ± {cell(ident.half_width_mu_s, '.2g')} "
+            f"in μs and ± {cell(ident.half_width_mu_r, '.2g')} in μr: "
+            f"{'pinned' if ident.pinned else 'not pinned'}."
         )
     section.image(folder / "valley.png", "Both observables' iso-lines, the runs, the region.")
 

@@ -26,6 +26,7 @@ import pandas as pd
 from demcal.calibrate.evaluate import FrictionCase
 from demcal.calibrate.identifiability import (
     Region,
+    bound_scales,
     consistent_region,
     crossing_angle_deg,
     pins_the_pair,
@@ -140,13 +141,15 @@ def judge(a: Observable, b: Observable, mu_s: float, mu_r: float) -> PairVerdict
     """The iso-line angle of ``a`` and ``b`` at a pair, and their 95 % region there."""
     ga, gb = a.gradient(mu_s, mu_r), b.gradient(mu_s, mu_r)
     se_a, se_b = (o.seed_sd / math.sqrt(ANSWER_SEEDS) for o in (a, b))
-    region = consistent_region(mu_s, mu_r, ga, gb, se_a, se_b)
     bounds = (a.surrogate.mu_s_bounds, a.surrogate.mu_r_bounds)
+    scales = bound_scales(*bounds)  # the angle in axes normalised by the grid's range
+    dof = min(a.model.dof, b.model.dof)
+    region = consistent_region(mu_s, mu_r, ga, gb, se_a, se_b, dof, scales)
     return PairVerdict(
         (a.name, b.name),
         mu_s,
         mu_r,
-        crossing_angle_deg(ga, gb),
+        crossing_angle_deg(ga, gb, scales),
         region,
         pins_the_pair(region, *bounds),
     )
