@@ -239,7 +239,19 @@ def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -
             "failing": v.failing,
             "segment": [list(pair) for pair in v.segment],
         }
-    return {"targets": targets, "identifiability": ident, "wall_time_s": time.monotonic() - started}
+    intervals = {}
+    if ident is not None and outcome.status == "converged" and v is not None and v.pinned:
+        intervals = {
+            "mu_s_pp_interval": ident["half_width_mu_s"],
+            "mu_r_pp_interval": ident["half_width_mu_r"],
+            "friction_basis": "the 95 % region of pairs consistent with both targets",
+        }
+    return {
+        "targets": targets,
+        "identifiability": ident,
+        "wall_time_s": time.monotonic() - started,
+        **intervals,
+    }
 
 
 def _target(

@@ -9,10 +9,11 @@ from typing import Any
 
 from demcal import __version__
 from demcal.calibrate.journal import RunRecord
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.summary import CalibrationSummary, frictions_line
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError
+from demcal.core.formatting import with_interval
 from demcal.core.text import comment_lines
 from demcal.measure.measurement import reading_of
 from demcal.measure.repose import reading_name
@@ -81,29 +82,49 @@ def _liggghts_version(record: RunRecord) -> str | None:
         return None
 
 
-def material_lines(case: Case, source: str) -> str:
-    """material.liggghts: atom type 1 the grains, type 2 the walls, as in demcal's decks."""
+def material_lines(case: Case, source: str, summary: CalibrationSummary | None = None) -> str:
+    """material.liggghts: atom type 1 the grains, type 2 the walls, as in demcal's decks,
+    under a header that says what answer it is (status, targets, β ± its interval, the
+    frictions' intervals, reading and convention)."""
     scene = plan_scene(case)
     # the walls take the pair style's own contact model (cohesion and rolling included)
     wall = render_contact_model(scene)
     # ``source`` is a path: escaped onto one comment line, it can add no deck line
-    header = comment_lines(
-        [
-            f"{source}: the calibrated material, as LIGGGHTS coefficients (demcal {__version__})",
-            "atom type 1: grains, type 2: walls; use the same contact model on your walls:",
-            f"  fix ID all wall/gran {wall} ...",
-        ]
-    )
+    header = [f"{source}: the calibrated material, as LIGGGHTS coefficients (demcal {__version__})"]
+    if summary is not None:
+        header += answer_lines(case, summary)
+    header.append(f"use the same contact model on your walls: fix ID all wall/gran {wall} ...")
     return (
-        header
+        comment_lines(header)
         + ("hard_particles  yes\n" if scene.contact.hard else "")
         + ("soft_particles  yes\n" if scene.contact.soft else "")
         + render_materials(scene)
     )
 
 
+def answer_lines(case: Case, summary: CalibrationSummary) -> list[str]:
+    """The card's header: what was asked, what was measured, how sure."""
+    reading = reading_name(reading_of(case))
+    targets = ", ".join(f"{t.label} {t.target:g} {t.unit}".strip() for t in summary.targets)
+    beta = with_interval(summary.beta, summary.beta_interval_deg) if summary.beta else "—"
+    return [
+        f"status: {summary.status}; target: {targets or f'β {summary.target:g}°'} "
+        f"(reading {reading}, the walls view)",
+        f"measured: β = {beta}° (95 %, {summary.beta_basis or 'no interval'})",
+        frictions_line(summary),
+        f"frictions ± 95 %: {summary.friction_basis or 'not stated'}",
+    ]
+
+
 def write_material_card(
     out: Path, case: Case, summary: CalibrationSummary, runs: list[RunRecord], source: str
 ) -> None:
+    """material.json always (the record of what was measured, with its status); the
+    paste-ready material.liggghts only for an answer (converged): a folder without one
+    gets none, and a card an earlier call left there goes."""
     write_json_atomic(out / MATERIAL_JSON, material_record(case, summary, runs))
-    write_text_atomic(out / MATERIAL_LIGGGHTS, material_lines(case, source))
+    card = out / MATERIAL_LIGGGHTS
+    if summary.status != "converged":
+        card.unlink(missing_ok=True)
+        return
+    write_text_atomic(card, material_lines(case, source, summary))

@@ -20,6 +20,8 @@ import yaml
 
 from demcal.calibrate.evaluate import Evaluator, FrictionCase
 from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.friction_interval import BASIS as FRICTION_BASIS
+from demcal.calibrate.friction_interval import friction_intervals
 from demcal.calibrate.ladder_report import (
     calibration_markdown,
     ladder_table,
@@ -164,7 +166,29 @@ class CalibrationOutputs:
             "bound": outcome.bound,
             "beta_interval_deg": stated.half_width_deg if stated is not None else None,
             "beta_basis": stated.basis if stated is not None else None,
+            **self._friction_intervals(outcome, point, found),
             "valley": [row_record(row) for row in found.rows],
+        }
+
+    def _friction_intervals(
+        self, outcome: Outcome, point: Point, found: ValleyOutcome
+    ) -> dict[str, Any]:
+        """μs_pp's and μr_pp's 95 % half-widths of a converged answer (none otherwise)."""
+        stated = outcome.stated
+        if outcome.status != "converged" or stated is None or found.surrogate is None:
+            return {}
+        s = self.friction.base.calibration
+        intervals = friction_intervals(
+            found.surrogate.predict,
+            point,
+            stated.half_width_deg,
+            (s.mu_s_min, s.mu_s_max),
+            self.friction.mu_r_bounds(),
+        )
+        return {
+            "mu_s_pp_interval": intervals.mu_s,
+            "mu_r_pp_interval": intervals.mu_r,
+            "friction_basis": FRICTION_BASIS,
         }
 
     def _ladder_pictures(self, table: pd.DataFrame, outcome: Outcome) -> None:

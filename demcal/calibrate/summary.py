@@ -12,6 +12,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
+from demcal.core.formatting import with_interval
 from demcal.core.record_fields import (
     Angle,
     Count,
@@ -29,6 +30,12 @@ class ValleyRecord(StrictRecord):
 
     mu_s_pp: Friction
     mu_r_pp: Friction
+    # an answer's 95 % half-widths on the two frictions that move (None: not pinned by
+    # what was measured, or no answer), and what they rest on
+    # (demcal.calibrate.friction_interval, or the joint region)
+    mu_s_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
+    mu_r_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
+    friction_basis: Text | None = None
     mu_s_pw: Friction
     mu_r_pw: Friction
     predicted_beta_sd_deg: Degrees | None
@@ -104,6 +111,12 @@ class CalibrationSummary(StrictRecord):
     beta_basis: Text | None = None
     mu_s_pp: Friction
     mu_r_pp: Friction
+    # an answer's 95 % half-widths on the two frictions that move (None: not pinned by
+    # what was measured, or no answer), and what they rest on
+    # (demcal.calibrate.friction_interval, or the joint region)
+    mu_s_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
+    mu_r_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
+    friction_basis: Text | None = None
     mu_s_pw: Friction
     mu_r_pw: Friction
     rolling_friction_convention: Literal["liggghts", "length_m", "edem_rvd", "edem_standard"]
@@ -126,3 +139,17 @@ class CalibrationSummary(StrictRecord):
     def stored(self) -> dict[str, Any]:
         """The summary as calibration.json holds it (without its version and checksum)."""
         return self.model_dump(mode="json")
+
+
+def frictions_line(summary: CalibrationSummary) -> str:
+    """The four frictions as an answer states them: the two that move with their 95 %
+    intervals to the digits those support, the wall values as the wall rule set them."""
+    mu_s = with_interval(summary.mu_s_pp, summary.mu_s_pp_interval)
+    mu_r = with_interval(summary.mu_r_pp, summary.mu_r_pp_interval)
+    pinned = summary.friction_basis is not None
+    note_s = "" if not pinned or summary.mu_s_pp_interval else " (not pinned by β here)"
+    note_r = "" if not pinned or summary.mu_r_pp_interval else " (not pinned by β here)"
+    return (
+        f"μs_pp {mu_s}{note_s}  μr_pp {mu_r}{note_r}  μs_pw {summary.mu_s_pw:.3g}  "
+        f"μr_pw {summary.mu_r_pw:.3g}  ({summary.rolling_friction_convention})"
+    )

@@ -7,7 +7,7 @@ import sys
 
 import typer
 
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.summary import CalibrationSummary, frictions_line
 from demcal.cli.common import out
 
 
@@ -17,11 +17,9 @@ def print_summary(summary: CalibrationSummary, as_json: bool) -> None:
         sys.stdout.write(json.dumps(summary.stored(), indent=2) + "\n")
     else:
         out.print(f"[bold]{summary.status}[/]: {summary.message}")
-        out.print(
-            f"  μs_pp {summary.mu_s_pp:g}  μr_pp {summary.mu_r_pp:g}  "
-            f"μs_pw {summary.mu_s_pw:g}  μr_pw {summary.mu_r_pw:g}"
-            f"  ({summary.rolling_friction_convention})"
-        )
+        out.print(f"  {frictions_line(summary)}", markup=False)
+        if summary.friction_basis:
+            out.print(f"  (± 95 %: {summary.friction_basis})", markup=False)
         out.print(
             f"  runs {summary.runs} · wall time {summary.wall_time_s:.0f} s · "
             f"case {summary.calibrated_case}",

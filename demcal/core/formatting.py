@@ -22,3 +22,17 @@ def cell(value: Any, spec: str = ".2f") -> str:
         number = float(value)
         return format(number, spec) if math.isfinite(number) else MISSING
     return str(value)
+
+
+def with_interval(value: float, half_width: float | None) -> str:
+    """``value ± half_width`` to the digits the interval supports (two significant in
+    the half-width, the value to the same place): ``0.317 ± 0.031``, ``1.2e-04 ±
+    2.1e-05``. Without an interval, three significant digits."""
+    if half_width is None or not math.isfinite(half_width) or half_width <= 0:
+        return f"{value:.3g}"
+    place = math.floor(math.log10(half_width)) - 1  # the last digit kept
+    if -6 <= place <= 0 and abs(value) >= 1e-3:
+        decimals = -place
+        return f"{value:.{decimals}f} ± {half_width:.{decimals}f}"
+    digits = max(1, math.floor(math.log10(abs(value))) - place + 1) if value else 1
+    return f"{value:.{digits - 1}e} ± {half_width:.1e}"
