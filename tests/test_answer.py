@@ -1,0 +1,72 @@
+"""An answer a DEM engineer can act on (issue 44): intervals on the frictions, to the
+digits they support, and a paste-ready card only for an answer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from demcal.calibrate.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.friction_interval import friction_intervals
+from demcal.calibrate.point import Point
+from demcal.calibrate.summary import frictions_line
+from demcal.case import load_case
+from demcal.core.formatting import with_interval
+
+from .fake_calibration import fake_run
+
+
+@pytest.mark.parametrize(
+    ("value", "half", "shown"),
+    [
+        (0.316988, 0.031, "0.317 ± 0.031"),
+        (0.05, 0.0123, "0.050 ± 0.012"),
+        (1.2345e-4, 2.1e-5, "1.23e-04 ± 2.1e-05"),
+        (34.47, 0.95, "34.47 ± 0.95"),
+        (0.316988, None, "0.317"),
+    ],
+)
+def test_a_value_is_written_to_the_digits_its_interval_supports(value, half, shown):
+    assert with_interval(value, half) == shown
+
+
+def test_friction_intervals_follow_the_local_slope_and_none_where_flat():
+    def plane(s, r):  # β = 20 + 12 μs + 40 μr
+        return 20.0 + 12.0 * s + 40.0 * r, np.zeros_like(s)
+
+    found = friction_intervals(plane, Point.of(0.4, 0.1), 1.2, (0.05, 1.0), (0.0, 0.4))
+    assert found.mu_s == pytest.approx(0.1) and found.mu_r == pytest.approx(0.03)
+
+    def saturated(s, r):  # μs no longer moves β
+        return 38.0 + 0.5 * s + 40.0 * r, np.zeros_like(s)
+
+    flat = friction_intervals(saturated, Point.of(0.7, 0.1), 1.2, (0.05, 1.0), (0.0, 0.4))
+    assert flat.mu_s is None and flat.mu_r == pytest.approx(0.03)
+
+
+def _calibrate(tmp_path, target: float):
+    request = CalibrationRequest(
+        load_case("thesis_spheres"), target, out_dir=tmp_path / "cal", runs_dir=tmp_path / "r",
+        pictures=False,
+    )  # fmt: skip
+    return calibrate(request, run_point=fake_run)
+
+
+def test_a_converged_answer_states_both_frictions_with_intervals_and_a_card(tmp_path):
+    summary = _calibrate(tmp_path, 33.0)
+    assert summary.status == "converged", summary.message
+    assert summary.mu_s_pp_interval or summary.mu_r_pp_interval
+    line = frictions_line(summary)
+    assert line.count("±") >= 1 and "0.316988" not in line
+    card = (tmp_path / "cal" / "material.liggghts").read_text()
+    assert "status: converged" in card and "β =" in card and "±" in card
+    assert card.count("atom type") == 1  # one such comment, from the deck's own lines
+
+
+def test_a_folder_without_an_answer_gets_no_paste_ready_card(tmp_path):
+    _calibrate(tmp_path, 33.0)
+    assert (tmp_path / "cal" / "material.liggghts").exists()
+    summary = _calibrate(tmp_path / "other", 88.0)  # beyond what the model can reach
+    assert summary.status != "converged"
+    assert not (tmp_path / "other" / "cal" / "material.liggghts").exists()
+    assert (tmp_path / "other" / "cal" / "material.json").exists()  # the record stays
