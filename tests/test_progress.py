@@ -12,6 +12,7 @@ import pytest
 
 import demcal.calibrate.evaluate
 from demcal.calibrate.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.valley_report import valley_budget
 from demcal.case import load_case
 from demcal.run.rundir import RunDir
 
@@ -70,7 +71,11 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
     )  # fmt: skip
     first = said[0][1]
     assert first.startswith("calibrating glass_spheres to 30° in ") and str(tmp_path) in first
-    assert any(line.endswith("started · runs 1 of at most 4") for _, line in said)
+    # one budget from the start: the ladder's 4 and what the valley may take
+    settings = load_case(CASES / "glass_spheres.yaml").calibration
+    budget = 4 + valley_budget(settings)
+    assert any(line.endswith(f"started · runs 1 of at most {budget}") for _, line in said)
+    assert all("of at most" not in line or f"of at most {budget}" in line for _, line in said)
     times = [t for t, _ in said]
     assert max(b - a for a, b in itertools.pairwise(times)) <= max_gap_s
     # the heartbeat spoke of the run in flight (the stand-in tells no stage)

@@ -30,7 +30,7 @@ from demcal.calibrate.journal_bounds import check_journal_values
 from demcal.calibrate.ladder import Ladder
 from demcal.calibrate.local_model import local_model
 from demcal.calibrate.outputs import CalibrationOutputs
-from demcal.calibrate.progress import LadderProgress
+from demcal.calibrate.progress import LadderProgress, say_resumed
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
 from demcal.calibrate.rungs import Point, Proposer
 from demcal.calibrate.summary import CalibrationSummary
@@ -38,6 +38,7 @@ from demcal.calibrate.valley import crossing_prediction, guess_start
 from demcal.calibrate.valley_report import (
     material_samples,
     run_valley,
+    valley_budget,
 )
 from demcal.case import Case
 from demcal.core.errors import UsageError
@@ -98,18 +99,18 @@ def calibrate(
         folder.create()
         with folder.lock():
             journal = folder.open_journal(header, request.fresh)
+            checks = valley_budget(settings) if settings.valley_checks else 0
             say(
                 f"calibrating {friction.base.name} to {request.target:g}° in {out}: the friction "
                 f"ladder, {settings.replicates} seeds a rung ({settings.scout_seeds} to scout), "
-                f"at most {settings.max_runs} LIGGGHTS runs, {executor.slots} at a time, runs "
+                f"at most {settings.max_runs + checks} LIGGGHTS runs ({settings.max_runs} for "
+                f"the answer, {checks} checking the valley), {executor.slots} at a time, runs "
                 f"in {request.runs_dir}"
             )
+            say_resumed(journal, say)
             evaluator: Evaluator | None = None
             progress = LadderProgress(
-                say,
-                lambda: evaluator.max_runs if evaluator is not None else settings.max_runs,
-                executor.slots,
-                started,
+                say, lambda: settings.max_runs + checks, executor.slots, started
             )
             evaluator = Evaluator(
                 friction,
@@ -126,8 +127,8 @@ def calibrate(
             progress.follow(ladder)
             outcome = ladder.run()
             say(
-                f"the valley: pairs predicted to give {request.target:g}°, "
-                f"up to {settings.valley_checks} of them run for real"
+                f"the valley: pairs predicted to give {request.target:g}°, up to "
+                f"{settings.valley_checks} of them checked with real runs (and a probe)"
             )
             progress.valley_checks()
             # the runs made since `cache` was read are this calibration's, in its journal

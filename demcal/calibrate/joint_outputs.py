@@ -21,7 +21,7 @@ from demcal.calibrate.joint_search import JointOutcome, JointSearch, summary_fie
 from demcal.calibrate.journal import JournalHeader
 from demcal.calibrate.material_card import write_material_card
 from demcal.calibrate.outputs import write_calibrated_case
-from demcal.calibrate.progress import LadderProgress
+from demcal.calibrate.progress import LadderProgress, say_resumed
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.atomic import write_text_atomic
@@ -46,6 +46,11 @@ def calibrate_joint(
     out = request.out_dir or default_out_dir(friction.base.name, request.target, request.second)
     say = on_progress or (lambda _line: None)
     budget = min(settings.max_runs, MAX_JOINT_RUNS)
+    capped = (
+        f" (a two-number calibration's cap; max_runs asks {settings.max_runs})"
+        if settings.max_runs > MAX_JOINT_RUNS
+        else ""
+    )
     with make_executor(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
     ) as executor:
@@ -58,8 +63,9 @@ def calibrate_joint(
             say(
                 f"calibrating {friction.base.name} to β {request.target:g}° and {label} "
                 f"{request.second.value:g} in {out}: μs and μr both unknown, at most {budget} "
-                f"LIGGGHTS runs, {executor.slots} at a time"
+                f"LIGGGHTS runs{capped}, {executor.slots} at a time"
             )
+            say_resumed(journal, say)
             progress = LadderProgress(say, lambda: budget, executor.slots, started)
             evaluator = Evaluator(
                 friction,

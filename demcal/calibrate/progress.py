@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable
 from typing import Protocol
 
-from demcal.calibrate.journal import RunRecord
+from demcal.calibrate.journal import Journal, RunRecord
 from demcal.calibrate.rungs import Point
 from demcal.run.launch import RunProgress
 
@@ -18,6 +18,24 @@ from demcal.run.launch import RunProgress
 class _Rungs(Protocol):
     @property
     def rungs(self) -> list[object]: ...
+
+
+def failure(record: RunRecord) -> str:
+    """A run without an angle: its status and the journal's reason, on one short line."""
+    reason = (record.message or "").strip().splitlines()
+    why = reason[0] if reason else ""
+    return f"{record.status}: {why[:140]}" if why else record.status
+
+
+def say_resumed(journal: Journal, say: Callable[[str], None]) -> None:
+    """Say that a calibration resumes, and from what, when its journal holds runs."""
+    runs = journal.runs()
+    if runs:
+        failed = sum(1 for r in runs if not r.ok)
+        say(
+            f"resuming from {journal.path}: {len(runs)} runs journaled ({failed} without an "
+            "angle); they are replayed, not run again"
+        )
 
 
 class LadderProgress:
@@ -67,7 +85,7 @@ class LadderProgress:
         self.executed = executed
         if not record.cached:
             self.walls.append(record.simulated_wall_s)
-        shown = f"{record.beta:.2f}°" if record.beta is not None else record.status
+        shown = f"{record.beta:.2f}°" if record.beta is not None else failure(record)
         wall = "cached" if record.cached else f"{record.simulated_wall_s:.0f} s"
         self.say(
             f"{self.stage()}: μs {point.mu_s:g}, μr {point.mu_r:g}, seed "

@@ -30,12 +30,6 @@ class ValleyRecord(StrictRecord):
 
     mu_s_pp: Friction
     mu_r_pp: Friction
-    # an answer's 95 % half-widths on the two frictions that move (None: not pinned by
-    # what was measured, or no answer), and what they rest on
-    # (demcal.calibrate.friction_interval, or the joint region)
-    mu_s_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
-    mu_r_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
-    friction_basis: Text | None = None
     mu_s_pw: Friction
     mu_r_pw: Friction
     predicted_beta_sd_deg: Degrees | None
@@ -153,3 +147,22 @@ def frictions_line(summary: CalibrationSummary) -> str:
         f"μs_pp {mu_s}{note_s}  μr_pp {mu_r}{note_r}  μs_pw {summary.mu_s_pw:.3g}  "
         f"μr_pw {summary.mu_r_pw:.3g}  ({summary.rolling_friction_convention})"
     )
+
+
+def valley_check_lines(summary: CalibrationSummary) -> list[str]:
+    """The valley points checked with real runs: what was predicted, what was measured."""
+    lines = []
+    for row in summary.valley:
+        if row.role != "valley" or row.check == "not run":
+            continue
+        predicted = f"{summary.target:g} ± {row.predicted_beta_sd_deg or 0:.1f}°"
+        measured = (
+            "no angle"
+            if row.measured_beta_deg is None
+            else f"{row.measured_beta_deg:.1f} ± {row.measured_stderr_deg or 0:.1f}°"
+        )
+        lines.append(
+            f"valley check μs_pp {row.mu_s_pp:.3g}, μr_pp {row.mu_r_pp:.3g}: predicted "
+            f"{predicted}, measured {measured} ({row.seeds} seeds): {row.check}"
+        )
+    return lines

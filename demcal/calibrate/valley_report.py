@@ -300,6 +300,13 @@ class ValleyOutcome:
     runs: int = 0  # LIGGGHTS runs executed for the valley (its probe and checks)
 
 
+def valley_budget(settings: Calibration) -> int:
+    """The runs the valley may take beyond the ladder's budget: its checks at the
+    calibration's replicates, a probe at replicates and one at the scout's seeds. Said
+    with the budget from the start, so that the budget a user reads never grows."""
+    return (settings.valley_checks + 1) * settings.replicates + settings.scout_seeds
+
+
 def run_valley(
     friction: FrictionCase,
     outcome: Outcome,
@@ -318,8 +325,7 @@ def run_valley(
     # budget stays spent (the valley is then predicted, not run)
     checked = outcome.status in ("converged", "unreachable") and settings.valley_checks > 0
     if checked:  # the checks, and up to two probes
-        extra = (settings.valley_checks + 1) * settings.replicates + settings.scout_seeds
-        evaluator.max_runs += extra
+        evaluator.max_runs += valley_budget(settings)
     probes = _probes(best.point, friction) if checked and best is not None else []
     samples = _probed_samples(friction, evaluator, shared, runs, probes)
     tolerance = outcome.tolerance_deg

@@ -7,7 +7,7 @@ import sys
 
 import typer
 
-from demcal.calibrate.summary import CalibrationSummary, frictions_line
+from demcal.calibrate.summary import CalibrationSummary, frictions_line, valley_check_lines
 from demcal.cli.common import out
 
 
@@ -29,6 +29,8 @@ def print_summary(summary: CalibrationSummary, as_json: bool) -> None:
             unit = f" {t.unit}" if t.unit else ""
             measured = "—" if t.measured is None else f"{t.measured:.4g} ± {t.stderr or 0:.2g}"
             out.print(f"  {t.label}: target {t.target:g}{unit}, measured {measured}", markup=False)
+        for line in valley_check_lines(summary):
+            out.print(f"  {line}", markup=False)
         for warning in summary.warnings:
             out.print(f"  warning: {warning}", markup=False)
     if summary.status != "converged":
