@@ -79,7 +79,7 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
     times = [t for t, _ in said]
     assert max(b - a for a, b in itertools.pairwise(times)) <= max_gap_s
     # the heartbeat spoke of the run in flight (the stand-in tells no stage)
-    assert any("rung 1: seed 1: starting LIGGGHTS · runs 1 of at most 4" in line
+    assert any(f"rung 1: seed 1: starting LIGGGHTS · runs 1 of at most {budget}" in line
                for _, line in said)  # fmt: skip
     # after the first run, the time left at its pace
     assert any("at most" in line and "left (" in line and "s a run)" in line for _, line in said)
