@@ -32,10 +32,18 @@ def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> 
     """Load, override (``key.path=value`` strings) and validate a case file (or a
     packaged case by name, `resolve_case`)."""
     path = resolve_case(path)
-    data = read_case_data(path)
+    original = read_case_data(path)
+    data = original
     for assignment in overrides:
         data = apply_override(data, assignment)
-    return case_from_dict(data, str(path))
+    try:
+        return case_from_dict(data, str(path))
+    except CaseError:
+        if not overrides:
+            raise
+    # the file alone is a case: the refused value came from --set, and is named so
+    case_from_dict(original, str(path))
+    return case_from_dict(data, f"{path} with --set {' '.join(overrides)}")
 
 
 def packaged_cases() -> dict[str, Path]:

@@ -140,6 +140,16 @@ def _plain(value: Any) -> Any:
     return value
 
 
+# What a key's unit suffix means, said beside a refused value (longest suffix first).
+UNIT_WORDS = (
+    ("_kg_m3", "kg/m³"),
+    ("_pa", "Pa"),
+    ("_deg", "degrees"),
+    ("_m", "metres"),
+    ("_s", "seconds"),
+)
+
+
 def _describe_error(error: dict[str, Any]) -> str:
     loc = ".".join(str(part) for part in error["loc"])
     kind = error["type"]
@@ -157,7 +167,8 @@ def _describe_error(error: dict[str, Any]) -> str:
     message = error["msg"]
     if message.startswith("Value error, "):
         message = message[len("Value error, ") :]
-    prefix = f"{loc}: " if loc else ""
+    unit = next((u for suffix, u in UNIT_WORDS if loc.endswith(suffix)), None)
+    prefix = (f"{loc} (in {unit}): " if unit else f"{loc}: ") if loc else ""
     if "input" in error and kind != "missing" and not isinstance(error["input"], dict):
         return f"{prefix}{message} (got {_shown(error['input'])})"
     return f"{prefix}{message}"

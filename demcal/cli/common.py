@@ -14,6 +14,7 @@ import typer
 from rich.console import Console
 
 from demcal.case import Case, load_case
+from demcal.case.plausibility import unit_slips
 from demcal.cli.streams import silence
 from demcal.core.errors import DemcalError, RunInterrupted
 from demcal.core.numbers import MAX_JOBS, count_parser
@@ -137,4 +138,7 @@ def cli_case(
     path = case_source(path)
     case = load_case(path, sets or [])
     given = {key: value for key, value in (values or {}).items() if value is not None}
-    return case.with_values(given, str(path)) if given else case
+    case = case.with_values(given, str(path)) if given else case
+    for warning in unit_slips(case):
+        say(f"warning: {warning}")
+    return case
