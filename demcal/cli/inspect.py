@@ -60,7 +60,7 @@ def measure(
         heap = measure_heap(*spheres(snapshot), frame, reading, body)
         if plot is not None:
             try:
-                plot_profiles(heap, plot, dump.name)
+                plot_profiles(heap, plot, dump.name, (frame.plate_x_min, frame.plate_x_max))
             except OSError as error:
                 raise SetupError(f"{plot}: cannot write the plot ({error.strerror})") from None
     if as_json:

@@ -9,8 +9,6 @@ as one file. The kind of folder is told by its owners: a calibration's journal
 from __future__ import annotations
 
 import contextlib
-import json
-import math
 import os
 import tempfile
 from dataclasses import asdict, dataclass
@@ -29,6 +27,7 @@ from demcal.core.errors import DemcalError, ReadError, SetupError
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_file
+from demcal.measure.repose import Reading, reading_name
 from demcal.report.page import (
     Report,
     Section,
@@ -38,7 +37,7 @@ from demcal.report.page import (
     read_table,
     subtitle,
 )
-from demcal.report.render import plot_profiles, render_heap
+from demcal.report.render import plate_ends, plot_profiles, render_heap
 from demcal.report.study_pages import (
     is_sensitivity_folder,
     is_targets_folder,
@@ -103,12 +102,14 @@ class _Relative:
         return os.path.relpath(Path(path).resolve(), self.base.resolve())
 
 
-def _heap_picture(section: Section, run_dir: Path, ours: bool) -> None:
+def _heap_picture(
+    section: Section, run_dir: Path, ours: bool, reading: str = "its reading"
+) -> None:
     """RUN_DIR/heap.png in the section, drawn now if the run left a final state but no
     picture: into the run directory when the report is of that run (``ours``), else
     into a temporary folder, so that a report writes nowhere it was not pointed. A run
     that cannot be drawn (an older demcal's result) gets a line why."""
-    caption = "Final heap seen through the front wall, with the flank fits of both walls."
+    caption = f"Final heap seen through the front wall, with the flank lines of {reading}."
     path = run_dir / "heap.png"
     if path.exists() or not RunDir(run_dir).final_dump.exists():
         section.image(path, caption)
@@ -147,15 +148,21 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
         ("β flank-fit error (°)", result.beta_fit_stderr),
     ]
     heap = result.heap
+    reading = result.reading
+    fitted = reading is not None and reading.method == "fit"
     for flank in FLANKS:
         angle = getattr(result, f"beta_{flank}")
         side, wall = flank.split("_")
-        fit = getattr(heap.profiles[wall], side).stderr_deg if heap is not None else math.nan
-        shown = None if angle is None else f"{angle:.2f} ± {fit:.2f}"
-        rows.append((f"β {flank.replace('_', ' ')} (° ± fit stderr)", shown))
-    reading = result.reading
+        if fitted and heap is not None:
+            fit = getattr(heap.profiles[wall], side).stderr_deg
+            rows.append(
+                (f"β {flank.replace('_', ' ')} (° ± fit stderr)", f"{cell(angle)} ± {cell(fit)}")
+            )
+        else:
+            name = reading_name(reading) if reading is not None else "no reading"
+            rows.append((f"β {flank.replace('_', ' ')} (°, {name})", cell(angle)))
     rows += [
-        ("reading", json.dumps(asdict(reading)) if reading is not None else None),
+        ("reading", reading_words(reading) if reading is not None else None),
         *(
             (f"β read as {name} (°)", values.beta if values.beta is not None else values.error)
             for name, values in (result.readings or {}).items()
@@ -179,15 +186,18 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
         ("Rayleigh time (s)", result.rayleigh_time_s),
         ("seed", result.seed),
         ("MPI ranks", result.mpi_ranks),
-        ("run directory", where(run_dir)),
+        ("run directory", str(run_dir)),  # as given, not relative to the page
     ]
     summary.table(pairs(rows))
     pictures = report.section("The heap")
-    _heap_picture(pictures, run_dir, ours=True)
+    name = reading_name(reading) if reading is not None else "its reading"
+    _heap_picture(pictures, run_dir, ours=True, reading=name)
     profile = run_dir / "profile.png"
     if not profile.exists() and heap is not None:
-        plot_profiles(heap, profile, result.case.name)
-    pictures.image(profile, "Free-surface profiles along each wall and the points each fit kept.")
+        plot_profiles(heap, profile, result.case.name, plate_ends(result.frame))
+    pictures.image(
+        profile, f"Free-surface profiles along each wall and the lines of the reading ({name})."
+    )
     if result.checks:
         report.section("Numerical checks").table(
             pd.DataFrame([asdict(c) for c in result.checks])[
@@ -208,6 +218,27 @@ def run_report(run_dir: Path, where: _Relative) -> Report:
     return report
 
 
+READING_WORDS = {
+    "fit": "a line fitted to each flank between {low:g} and {high:g} of the heap's height",
+    "chord": "the crest's height over the run from the crest's edge to the plate's end",
+    "half_plate": "the crest's height over half the plate (the thesis's eq. 4.3)",
+}
+
+
+def reading_words(reading: Reading) -> str:
+    """How a heap was read, in words (docs/flowbox.md, 'Readings')."""
+    low, high = reading.band
+    return f"{reading_name(reading)}: " + READING_WORDS[reading.method].format(low=low, high=high)
+
+
+def _targets_title(summary: CalibrationSummary) -> str:
+    if not summary.targets:
+        return f"{summary.target:g}°"
+    return " and ".join(
+        f"{t.label} {t.target:g}{(' ' + t.unit) if t.unit else ''}" for t in summary.targets
+    )
+
+
 def calibration_report(folder: Path, where: _Relative) -> Report:
     calibration = CalibrationDir(folder)
     summary = calibration.read_summary()
@@ -220,7 +251,7 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
         with contextlib.suppress(ReadError):
             best_result = RunDir(Path(best[0].run_dir)).load()
     report = Report(
-        f"Calibration of {summary.case} to {summary.target:g}°: {summary.status}",
+        f"Calibration of {summary.case} to {_targets_title(summary)}: {summary.status}",
         subtitle(best_result.versions.liggghts if best_result else None),
     )
     _result_section(report.section("Result"), summary)

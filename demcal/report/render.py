@@ -13,22 +13,30 @@ from demcal.core.errors import DemcalError, ReadError
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.output_paths import output_file
 from demcal.measure.dump import Snapshot, read_final_snapshot
-from demcal.measure.repose import ReposeResult, WallProfile
+from demcal.measure.repose import Flank, Frame, ReposeResult, WallProfile
 from demcal.report.scene3d import grains_mesh, pyvista, sphere_glyphs
 from demcal.run.result import RunResult
 from demcal.run.rundir import FINAL_DUMP, RunDir
 from demcal.scene.plan import Scene, plan_scene
 
 
-def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path:
-    """A PNG of the front and back profiles: the free surface, the points each flank fit
-    kept (inside the height band and the flank), the fitted lines and the angles, so an
-    angle can be audited by eye."""
+def plot_profiles(
+    heap: ReposeResult,
+    path: str | Path,
+    title: str = "",
+    plate_x_m: tuple[float, float] | None = None,
+) -> Path:
+    """A PNG of the front and back profiles and the lines of the heap's own reading (the
+    title's): for a fit, the points each flank fit kept (inside the height band and the
+    flank) and the fitted lines; for a chord or the half-plate chord, the chord from the
+    plate's end (``plate_x_m``, m) — each labelled with the angle that reading gives, so
+    an angle can be audited by eye."""
     plt = pyplot()
 
     path = Path(path)
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
     low, high = heap.reading.band
+    method = heap.reading.method
     for ax, wall in zip(axes, ("front", "back"), strict=True):
         profile = heap.profiles[wall]
         x = np.array(profile.x_m) * 1e3
@@ -36,31 +44,33 @@ def plot_profiles(heap: ReposeResult, path: str | Path, title: str = "") -> Path
         ax.step(x, h, where="mid", color="0.5", lw=1, label="free surface")
         band = (h >= low * profile.heap_height_m * 1e3) & (h <= high * profile.heap_height_m * 1e3)
         for side, colour in (("left", "tab:blue"), ("right", "tab:orange")):
-            flank = getattr(profile, side)
-            kept = band & (x >= flank.x_from_m * 1e3 - 1e-9) & (x <= flank.x_to_m * 1e3 + 1e-9)
-            ax.plot(x[kept], h[kept], "o", ms=3, color=colour)
-            xs = np.array([flank.x_from_m, flank.x_to_m])
-            ax.plot(
-                xs * 1e3,
-                (flank.slope * xs + flank.intercept_m) * 1e3,
-                color=colour,
-                lw=2,
-                label=f"{side} {flank.angle_deg:.1f}° ± {flank.stderr_deg:.1f}",
+            angle = getattr(heap, f"beta_{side}_{wall}")
+            if method == "fit" or plate_x_m is None:  # the fit's own line
+                flank = getattr(profile, side)
+                kept = band & (x >= flank.x_from_m * 1e3 - 1e-9) & (x <= flank.x_to_m * 1e3 + 1e-9)
+                ax.plot(x[kept], h[kept], "o", ms=3, color=colour)
+                ends = [
+                    (e, flank.slope * e + flank.intercept_m) for e in (flank.x_from_m, flank.x_to_m)
+                ]
+                label = f"{side} {angle:.1f}° ± {flank.stderr_deg:.1f} (fit)"
+            else:
+                ends = _flank_line(heap, profile, side, 0.0, *plate_x_m)
+                label = f"{side} {angle:.1f}° ({method})"
+            xs, zs = (np.array(values) * 1e3 for values in zip(*ends, strict=True))
+            ax.plot(xs, zs, color=colour, lw=2, label=label)
+        if method == "fit":
+            ax.axhspan(
+                low * profile.heap_height_m * 1e3,
+                high * profile.heap_height_m * 1e3,
+                color="tab:green",
+                alpha=0.07,
             )
-        ax.axhspan(
-            low * profile.heap_height_m * 1e3,
-            high * profile.heap_height_m * 1e3,
-            color="tab:green",
-            alpha=0.07,
-        )
         ax.set_ylabel(f"{wall} wall: height (mm)")
         ax.legend(loc="upper right", fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("x along the plate (mm)")
-    fig.suptitle(
-        f"{title}  β = {heap.beta:.1f}°  (reading {heap.reading.method}, band "
-        f"{low:g}–{high:g} of the heap height)".strip()
-    )
+    band_text = f", band {low:g}–{high:g} of the heap height" if method == "fit" else ""
+    fig.suptitle(f"{title}  β = {heap.beta:.1f}°  (reading {method}{band_text})".strip())
     fig.tight_layout()
     return save_figure(fig, path)
 
@@ -87,6 +97,16 @@ def _flank_line(
     return [
         (x, plate_z + flank.slope * x + flank.intercept_m) for x in (flank.x_from_m, flank.x_to_m)
     ]
+
+
+def flank_ends(flank: Flank) -> tuple[float, float]:
+    """Where a flank's fit starts and ends along x (m)."""
+    return flank.x_from_m, flank.x_to_m
+
+
+def plate_ends(frame: Frame) -> tuple[float, float]:
+    """The plate's two ends along x (m), where a chord starts."""
+    return frame.plate_x_min, frame.plate_x_max
 
 
 # Pixels across the heap picture; its height follows the heap's proportions.
@@ -255,7 +275,7 @@ def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) 
     if profile and result.heap is not None:
         path = result.path / "profile.png"
         if result.remeasured or not up_to_date(path):
-            plot_profiles(result.heap, path, result.case.name)
+            plot_profiles(result.heap, path, result.case.name, plate_ends(result.frame))
         pictures["profile_png"] = str(path)
     if heap and folder.final_dump.exists():
         path = result.path / "heap.png"
