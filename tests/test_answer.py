@@ -70,3 +70,47 @@ def test_a_folder_without_an_answer_gets_no_paste_ready_card(tmp_path):
     assert summary.status != "converged"
     assert not (tmp_path / "other" / "cal" / "material.liggghts").exists()
     assert (tmp_path / "other" / "cal" / "material.json").exists()  # the record stays
+
+
+def _jamming(limit_deg: float):
+    """A model material whose bed jams (no heap: it did not flow off) in every other
+    packing where its β would pass ``limit_deg``."""
+
+    def run(case):
+        m = case.material
+        true = 20.0 + 15.0 * m.static_friction.pp + 60.0 * m.rolling_friction.pp
+        beta = true + np.random.default_rng(case.run.seed).normal(0.0, 0.6)
+        if true > limit_deg and case.run.seed % 2:
+            from .fake_calibration import fake_result
+
+            return fake_result(case, status="failed", beta=None).model_copy(
+                update={"message": "no heap at the front wall: the bed did not flow off"}
+            )
+        return fake_run(case).model_copy(update={"beta": beta})
+
+    return run
+
+
+def _request(tmp_path, target):
+    return CalibrationRequest(
+        load_case("thesis_spheres"), target, out_dir=tmp_path / "cal", runs_dir=tmp_path / "r",
+        pictures=False,
+    )  # fmt: skip
+
+
+def test_an_answer_is_never_a_pair_whose_packings_jam(tmp_path):
+    from demcal.calibrate.folder import CalibrationDir
+
+    summary = calibrate(_request(tmp_path, 45.0), run_point=_jamming(45.3))
+    runs = CalibrationDir(tmp_path / "cal").journal().runs()
+    at_answer = [r for r in runs if r.point == Point.of(summary.mu_s_pp, summary.mu_r_pp).key()]
+    assert summary.status == "converged", summary.message
+    assert at_answer and all(r.ok for r in at_answer)  # every packing there flowed
+    assert any(not r.ok for r in runs)  # and the ladder did meet pairs that jam
+
+
+def test_a_target_only_jamming_pairs_reach_ends_jammed_and_says_so(tmp_path):
+    summary = calibrate(_request(tmp_path, 45.0), run_point=_jamming(41.0))
+    assert summary.status == "jammed", summary.message
+    assert "did not flow off the plate" in summary.message
+    assert not (tmp_path / "cal" / "material.liggghts").exists()

@@ -41,9 +41,9 @@ from demcal.calibrate.answer import (
     accept_local,
     converged_message,
     stated_by_seeds,
-    unreachable_message,
     wide_tolerance,
 )
+from demcal.calibrate.ladder_ends import LadderEnds
 from demcal.calibrate.rungs import (
     BudgetExhausted,
     Evaluate,
@@ -69,7 +69,7 @@ AIM_MIN, AIM_MAX = 0.35, 0.95
 
 
 @dataclass
-class Ladder:
+class Ladder(LadderEnds):
     """The friction ladder towards ``target`` from ``start``."""
 
     target: float
@@ -87,6 +87,7 @@ class Ladder:
     # seeds would be needs no confirmation (`demcal.calibrate.answer`)
     local_model: LocalModel | None = None
     rungs: list[Rung] = field(default_factory=list)
+    jammed: set[Point] = field(default_factory=set)  # pairs where some packings jam
 
     # --- measuring -----------------------------------------------------------------
 
@@ -164,7 +165,9 @@ class Ladder:
         return self.noise_z * math.hypot(self._stderr(a), self._stderr(b))
 
     def _within(self, stats: Stats) -> bool:
-        return stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
+        """Within the tolerance, at a pair not known to jam (`LadderEnds._jammed`)."""
+        near = stats.n > 0 and abs(stats.beta - self.target) <= self.tolerance(stats)
+        return near and stats.point not in self.jammed
 
     # --- moves ---------------------------------------------------------------------
 
@@ -335,6 +338,8 @@ class Ladder:
             return local
         confirmed = self._measure(rung.stats.point, "confirm", seeds)
         confirmed.accepted = True
+        if self._within(confirmed.stats) and confirmed.stats.failed:
+            return self._jammed(confirmed)  # some packings do not flow here: no answer
         if self._within(confirmed.stats):
             dof = scatter_dof(self._seed_groups())
             floor = self.settings.tolerance_deg
@@ -376,25 +381,3 @@ class Ladder:
             return None
         rung.accepted = True
         return self._converged(rung, stated, tolerance)
-
-    def _unreachable(self, direction: int) -> Outcome:
-        best = self.closest()
-        s, (r0, r1) = self.settings, self.mu_r_bounds
-        bounds = (
-            f"μs_max {s.mu_s_max:g}, μr_max {r1:g}"
-            if direction > 0
-            else f"μs_min {s.mu_s_min:g}, μr_min {r0:g}"
-        )
-        reached = self._describe(best) if best else "none"
-        message = unreachable_message(direction, bounds, self.target, reached)
-        return Outcome("unreachable", best, self.rungs, message, bound=bounds)
-
-    def closest(self) -> Rung | None:
-        """The measured rung nearest the target."""
-        measured = [r for r in self.rungs if r.stats.n]
-        return min(measured, key=lambda r: abs(r.stats.beta - self.target), default=None)
-
-    @staticmethod
-    def _describe(rung: Rung) -> str:
-        p = rung.stats.point
-        return f"rung {rung.index} (μs {p.mu_s:g}, μr {p.mu_r:g}) β = {rung.stats.beta:.2f}°"

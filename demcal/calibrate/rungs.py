@@ -105,7 +105,7 @@ class StatedBeta:
 class Outcome:
     """How a calibration ended."""
 
-    status: Literal["converged", "unreachable", "budget_exhausted", "failed"]
+    status: Literal["converged", "unreachable", "budget_exhausted", "failed", "jammed"]
     best: Rung | None
     rungs: list[Rung]
     message: str

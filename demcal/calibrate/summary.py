@@ -88,7 +88,9 @@ class CalibrationSummary(StrictRecord):
     """The answer of one calibration: its status, β with its error, the four frictions,
     the runs it took and where its outputs are."""
 
-    status: Literal["converged", "unreachable", "budget_exhausted", "failed", "not_identifiable"]
+    status: Literal[
+        "converged", "unreachable", "budget_exhausted", "failed", "not_identifiable", "jammed"
+    ]
     message: Text
     case: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
     target: Angle

@@ -323,7 +323,10 @@ def run_valley(
     best = outcome.best.stats if outcome.best is not None else None
     # real runs beyond the ladder's budget only for an answer worth checking: a spent
     # budget stays spent (the valley is then predicted, not run)
-    checked = outcome.status in ("converged", "unreachable") and settings.valley_checks > 0
+    # a jammed answer too: the valley's checks may find a pair that flows
+    checked = (
+        outcome.status in ("converged", "unreachable", "jammed") and settings.valley_checks > 0
+    )
     if checked:  # the checks, and up to two probes
         evaluator.max_runs += valley_budget(settings)
     probes = _probes(best.point, friction) if checked and best is not None else []
