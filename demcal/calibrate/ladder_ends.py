@@ -10,19 +10,26 @@ the two; with none, it ends ``jammed`` and says what the target needs.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any
 
 from demcal.calibrate.answer import unreachable_message
 from demcal.calibrate.rungs import Outcome, Rung, largest_by_point
 
-if TYPE_CHECKING:
-    from demcal.calibrate.ladder import Ladder
-
 
 class LadderEnds:
-    """The endings of `demcal.calibrate.ladder.Ladder` (a mixin: its state is the ladder's)."""
+    """The endings of `demcal.calibrate.ladder.Ladder` (a mixin: its state is the ladder's,
+    declared here for the reader; the ladder imports this module, not the reverse)."""
 
-    def _jammed(self: Ladder, rung: Rung) -> Outcome:
+    target: float
+    settings: Any
+    mu_r_bounds: tuple[float, float]
+    rungs: list[Rung]
+    jammed: set[Any]
+
+    def _refine(self, low: Rung, high: Rung, direction: int) -> Outcome:
+        raise NotImplementedError  # the ladder's own (regula falsi between two rungs)
+
+    def _jammed(self, rung: Rung) -> Outcome:
         """``rung`` is within the tolerance but some of its runs jammed: refine towards
         the nearest rung across the target that flowed in every run, or end jammed."""
         point = rung.stats.point
@@ -52,7 +59,7 @@ class LadderEnds:
             "the valley's pairs that flowed (its checks below)",
         )
 
-    def _unreachable(self: Ladder, direction: int) -> Outcome:
+    def _unreachable(self, direction: int) -> Outcome:
         best = self.closest()
         s, (r0, r1) = self.settings, self.mu_r_bounds
         bounds = (
@@ -64,7 +71,7 @@ class LadderEnds:
         message = unreachable_message(direction, bounds, self.target, reached)
         return Outcome("unreachable", best, self.rungs, message, bound=bounds)
 
-    def closest(self: Ladder) -> Rung | None:
+    def closest(self) -> Rung | None:
         """The measured rung nearest the target."""
         measured = [r for r in self.rungs if r.stats.n]
         return min(measured, key=lambda r: abs(r.stats.beta - self.target), default=None)
