@@ -2,6 +2,7 @@
 a region that holds it, says not_identifiable when the two iso-lines run together, and
 refuses bad second targets in one line."""
 
+import dataclasses
 import json
 
 import pytest
@@ -129,3 +130,19 @@ def test_two_second_targets_or_one_with_target_from_are_refused(tmp_path):
         assert result.exit_code == 2, result.output
         assert len(result.output.strip().splitlines()) == 1
     assert not (tmp_path / "cal").exists()
+
+
+def test_a_target_outside_the_design_is_said_and_the_design_extended_toward_it(tmp_path):
+    material = ModelMaterial()
+    request = request_for(tmp_path, material)
+    low = (0.06, 0.01)  # near the low corner: below every pair of the 2 × 2 design
+    request = dataclasses.replace(
+        request,
+        target=material.beta(*low),
+        second=SecondTarget("bed_bulk_density_kg_m3", material.rho(*low)),
+    )
+    said: list[str] = []
+    calibrate(request, said.append, run_point=material.run)
+    assert any("target outside what the design reached: β" in line for line in said), said
+    runs = CalibrationDir(tmp_path / "cal").journal().runs()
+    assert any(r.mu_s == 0.05 and r.mu_r == 0.0 for r in runs)  # the corner nearest it

@@ -10,6 +10,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from demcal.calibrate.evaluate import BudgetExhausted, Evaluator, FrictionCase
 from demcal.calibrate.joint import (
     ANSWER_SEEDS,
@@ -17,6 +19,7 @@ from demcal.calibrate.joint import (
     MAX_PROPOSALS,
     MAX_SEEDS,
     SCOUT_SEEDS,
+    SECOND_OBSERVABLES,
     TOP_UP_SEEDS,
     Measured,
     Model,
@@ -27,6 +30,7 @@ from demcal.calibrate.joint import (
     judge,
     measured_at,
     measured_region,
+    observed,
     propose,
 )
 from demcal.calibrate.point import Point
@@ -127,6 +131,39 @@ class JointSearch:
         for point in points:
             self.evaluator(point, DESIGN_SEEDS)
             outcome.pairs.append((point, "design"))
+        self._bracket(outcome, points)
+
+    def _bracket(self, outcome: JointOutcome, points: list[Point]) -> None:
+        """A target outside the range the design measured is said, and the design is
+        extended by the bound corner a plane through the design's means puts nearest
+        each such target (once): a proposal then interpolates instead of guessing."""
+        own = self.evaluator.journal.runs()
+        targets = (
+            ("beta", "β", self.target),
+            (
+                self.second.observable,
+                SECOND_OBSERVABLES[self.second.observable][0],
+                self.second.value,
+            ),
+        )
+        corners = [Point.of(s, r) for s in self.bounds()[0] for r in self.bounds()[1]]
+        for name, label, target in targets:
+            means = [(p, observed([r for r in own if r.point == p.key()], name)) for p in points]
+            known = [(p, sum(v) / len(v)) for p, v in means if v]
+            if len(known) < 3:
+                continue
+            values = [m for _, m in known]
+            if min(values) <= target <= max(values):
+                continue
+            self.say(
+                f"target outside what the design reached: {label} {target:g} against "
+                f"{min(values):.4g} to {max(values):.4g}; extending it to a corner of the bounds"
+            )
+            corner = nearest_corner(known, corners, target)
+            if corner is not None and corner not in points:
+                self.evaluator(corner, DESIGN_SEEDS)
+                outcome.pairs.append((corner, "design"))
+                points = [*points, corner]
 
     def _propose_and_check(self, outcome: JointOutcome) -> bool:
         """One proposal; True when the search has ended (an answer or a verdict)."""
@@ -213,7 +250,6 @@ def _not_identifiable(verdict: Verdict) -> str:
 
 def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -> dict[str, Any]:
     """The parts of a CalibrationSummary only a joint search has, and its answer."""
-    from demcal.calibrate.joint import SECOND_OBSERVABLES
 
     label, unit, _, _ = SECOND_OBSERVABLES[search.second.observable]
     beta_model, other_model = outcome.models or (None, None)
@@ -270,3 +306,16 @@ def _target(
         "tolerance": finite(m.tolerance) if m else None,
         "seed_sd": finite(model.seed_sd) if model else None,
     }
+
+
+def nearest_corner(
+    known: list[tuple[Point, float]], corners: list[Point], target: float
+) -> Point | None:
+    """The corner where a least-squares plane through ``known`` (pair, mean) comes
+    nearest ``target`` (None if the plane cannot be fitted)."""
+    a = np.array([[1.0, p.mu_s, p.mu_r] for p, _ in known])
+    y = np.array([m for _, m in known])
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    if not np.all(np.isfinite(coef)):
+        return None
+    return min(corners, key=lambda c: abs(coef[0] + coef[1] * c.mu_s + coef[2] * c.mu_r - target))
