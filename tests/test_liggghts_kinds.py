@@ -166,7 +166,8 @@ def test_a_material_card_pastes_into_a_plain_deck(tmp_path: Path):
     calibrate(CalibrationRequest(case, 30.0, out_dir=out, runs_dir=tmp_path / "runs"),
               run_point=fake_run)  # fmt: skip
     card = (out / "material.liggghts").read_text()
-    wall = card.splitlines()[2].split("wall/gran ")[1].removesuffix(" ...")
+    wall_line = next(line for line in card.splitlines() if "wall/gran " in line)
+    wall = wall_line.split("wall/gran ")[1].removesuffix(" ...")
     assert wall == "model hertz tangential history rolling_friction epsd3"
     deck = tmp_path / "in.plain"
     deck.write_text(PLAIN_DECK.format(material=card, wall=wall))

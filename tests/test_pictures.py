@@ -213,8 +213,9 @@ def test_a_cached_run_keeps_the_pictures_drawn_after_its_result(
     assert f"heap picture {copy / 'heap.png'}" in again.stdout
     # read in another reading (not written back), the profiles are drawn for it
     drawn: list[str] = []
-    monkeypatch.setattr(demcal.report.render, "plot_profiles",
-                        lambda heap, path, title: drawn.append(heap.reading.method))  # fmt: skip
+    monkeypatch.setattr(
+        demcal.report.render, "plot_profiles", lambda heap, *_: drawn.append(heap.reading.method)
+    )
     chord = ["run", str(CASES / "smoke.yaml"), "--out", str(runs), "--set", "measure.method=chord"]
     assert CliRunner().invoke(app, chord).exit_code == 0
     assert drawn == ["chord"]

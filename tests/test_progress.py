@@ -2,6 +2,7 @@
 at least every few seconds, for a run and for a calibration."""
 
 import itertools
+import re
 import subprocess
 import sys
 import time
@@ -114,7 +115,9 @@ def test_a_logged_calibration_tells_each_run_in_flight_with_a_timestamp(tmp_path
     assert lines and all(line.startswith("[") and line[9:11] == "] " for line in lines), lines
     flying = [line for line in lines if "seed 777: " in line and " s simulated" in line]
     assert flying, lines  # a heartbeat named the run's stage and simulated time
-    assert all("runs 1 of at most 1" in line for line in flying)
+    # one budget, said from the start (the ladder's one run and the valley's checks)
+    budgets = {re.search(r"runs 1 of at most (\d+)", line)[1] for line in flying}
+    assert len(budgets) == 1, flying
     done = [line for line in lines if "seed 777: " in line and "s a run)" in line]
     assert done, lines  # the finished run set the pace for the time left
 

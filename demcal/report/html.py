@@ -186,7 +186,7 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
         ("Rayleigh time (s)", result.rayleigh_time_s),
         ("seed", result.seed),
         ("MPI ranks", result.mpi_ranks),
-        ("run directory", str(run_dir)),  # as given, not relative to the page
+        ("run directory", _folder_shown(where(run_dir), run_dir)),
     ]
     summary.table(pairs(rows))
     pictures = report.section("The heap")
@@ -223,6 +223,12 @@ READING_WORDS = {
     "chord": "the crest's height over the run from the crest's edge to the plate's end",
     "half_plate": "the crest's height over half the plate (the thesis's eq. 4.3)",
 }
+
+
+def _folder_shown(relative: str, folder: Path) -> str:
+    """A folder as the page names it: relative to the page, or by its own name where
+    the page lies in it (never a bare ".")."""
+    return f"{folder.name} (this page's folder)" if relative == "." else relative
 
 
 def reading_words(reading: Reading) -> str:
