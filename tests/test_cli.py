@@ -122,7 +122,7 @@ def test_commands_without_a_case_take_the_reference_case(tmp_path: Path):
     # a log's progress lines carry a time stamp; the plan line names the cores it uses
     stamp, plan = lines[1].split("] ", 1)
     assert stamp.startswith("[") and len(stamp) == len("[HH:MM:SS")
-    assert plan.startswith(f"calibrating thesis_spheres to 48.4° in {out}")
+    assert plan.startswith(f"calibrating thesis_spheres to 48.4° (reading chord) in {out}")
     assert f"{available_cores()} at a time" in plan  # --jobs defaults to the cores
     assert "demcal calibrate thesis_spheres --target 48.4" in (out / "calibrated.yaml").read_text()
 
@@ -134,7 +134,7 @@ def test_init_writes_a_case_to_start_from_and_never_overwrites(tmp_path: Path):
     result = runner.invoke(app, ["init", str(path)])
     assert result.exit_code == 0, result.output
     case = load_case(path)  # a valid case, commented
-    assert case.name == "my_material" and case.measure.method == "chord"
+    assert case.name == "mine" and case.measure.method == "chord"  # named by its file
     assert "# How a flank angle is read" in path.read_text()
     path.write_text("name: edited\n")
     again = runner.invoke(app, ["init", str(path)])

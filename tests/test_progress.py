@@ -71,7 +71,9 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
         run_point=slow,
     )  # fmt: skip
     first = said[0][1]
-    assert first.startswith("calibrating glass_spheres to 30° in ") and str(tmp_path) in first
+    assert (
+        first.startswith("calibrating glass_spheres to 30° (reading fit") and str(tmp_path) in first
+    )
     # one budget from the start: the ladder's 4 and what the valley may take
     settings = load_case(CASES / "glass_spheres.yaml").calibration
     budget = 4 + valley_budget(settings)

@@ -43,6 +43,8 @@ from demcal.calibrate.valley_report import (
 from demcal.case import Case
 from demcal.core.errors import UsageError
 from demcal.core.output_paths import output_dir
+from demcal.measure.measurement import reading_of
+from demcal.measure.repose import reading_name
 from demcal.physics.contact_mechanics import flank_fit_points
 from demcal.run.executor import make_executor
 from demcal.run.profile import check_cores
@@ -101,7 +103,8 @@ def calibrate(
             journal = folder.open_journal(header, request.fresh)
             checks = valley_budget(settings) if settings.valley_checks else 0
             say(
-                f"calibrating {friction.base.name} to {request.target:g}° in {out}: the friction "
+                f"calibrating {friction.base.name} to {request.target:g}° (reading "
+                f"{reading_name(reading_of(friction.base))}) in {out}: the friction "
                 f"ladder, {settings.replicates} seeds a rung ({settings.scout_seeds} to scout), "
                 f"at most {settings.max_runs + checks} LIGGGHTS runs ({settings.max_runs} for "
                 f"the answer, {checks} checking the valley), {executor.slots} at a time, runs "

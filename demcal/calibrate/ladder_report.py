@@ -98,6 +98,7 @@ def plot_ladder(path: Path, table: pd.DataFrame, target: float, tolerance: float
             fontsize=7,
         )
     ax.set_xlabel("rung (labels: μs_pp / μr_pp)")
+    ax.xaxis.get_major_locator().set_params(integer=True)  # rungs are counted, not measured
     ax.set_ylabel("β (°)")
     ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)

@@ -55,11 +55,18 @@ def packaged_cases() -> dict[str, Path]:
 
 
 def case_summary(path: Path) -> str:
-    """The first comment line of a case file: what it is."""
+    """The first sentence of a case file's opening comment: what it is (a sentence may
+    run over several comment lines)."""
+    words: list[str] = []
     for line in read_text(path, "case file", MAX_CASE_BYTES, CaseError).splitlines():
-        if line.startswith("#"):
-            return line.lstrip("# ").strip()
-    return ""
+        if not line.startswith("#") or not line.lstrip("# ").strip():
+            if words:
+                break
+            continue
+        words.append(line.lstrip("# ").strip())
+    text = " ".join(words)
+    end = next((i for i, c in enumerate(text) if c == "." and text[i + 1 : i + 2] in (" ", "")), -1)
+    return text[: end + 1] if end >= 0 else text
 
 
 def resolve_case(text: str | Path) -> Path:
