@@ -77,7 +77,9 @@ def calibrate_joint(
                 on_wait=progress.waiting,
             )
             cache = finished_runs(request.runs_dir)
-            search = JointSearch(friction, evaluator, request.target, request.second, cache, say)
+            search = JointSearch(
+                friction, evaluator, request.target, request.second, cache, say, progress.name_stage
+            )
             outcome = search.run()
             return write_outputs(folder, search, outcome, request, started)
 

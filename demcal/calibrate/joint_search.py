@@ -71,6 +71,7 @@ class JointSearch:
     second: SecondTarget
     cache: list[RunResult]
     say: Say
+    stage: Say = lambda _name: None  # names what the next runs are for (progress lines)
 
     def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
         s = self.friction.base.calibration
@@ -128,6 +129,7 @@ class JointSearch:
             return
         points = design(self.friction)
         self.say(f"design: {len(points)} pairs at {DESIGN_SEEDS} seeds each")
+        self.stage("design")
         for point in points:
             self.evaluator(point, DESIGN_SEEDS)
             outcome.pairs.append((point, "design"))
@@ -188,6 +190,7 @@ class JointSearch:
             f"{verdict.angle_deg:.0f}°, scouted at {SCOUT_SEEDS} seeds"
         )
         outcome.pairs.append((point, "proposal"))
+        self.stage("proposal")
         # a pair proposed again gets more seeds: the same seeds would only say the same
         known = len({r.seed for r in self.evaluator.journal.runs() if r.point == point.key()})
         first = SCOUT_SEEDS if known == 0 else min(known + TOP_UP_SEEDS, MAX_SEEDS)

@@ -24,7 +24,7 @@ def failure(record: RunRecord) -> str:
     """A run without an angle: its status and the journal's reason, on one short line."""
     reason = (record.message or "").strip().splitlines()
     why = reason[0] if reason else ""
-    return f"{record.status}: {why[:140]}" if why else record.status
+    return f"{record.status}: {why[:300]}" if why else record.status
 
 
 def say_resumed(journal: Journal, say: Callable[[str], None]) -> None:
@@ -47,6 +47,7 @@ class LadderProgress:
         self.say, self.budget, self.slots, self.started = say, budget, max(1, slots), started
         self.ladder: _Rungs | None = None
         self.checking_valley = False
+        self.named: str | None = None
         self.walls: list[float] = []  # the wall time of each run made now, not cached
         self.executed = 0
 
@@ -59,9 +60,16 @@ class LadderProgress:
         self.checking_valley = True
 
     def stage(self) -> str:
+        """What the runs now in flight are for: a rung, a valley check, or the stage a
+        search without rungs named (`named`: "design", "proposal", …)."""
         if self.checking_valley:
             return "valley check"
+        if self.named is not None:
+            return self.named
         return f"rung {(len(self.ladder.rungs) if self.ladder is not None else 0) + 1}"
+
+    def name_stage(self, name: str) -> None:
+        self.named = name
 
     def left(self) -> str:
         """The runs done of the most the calibration may take, and at the pace of its
