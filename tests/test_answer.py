@@ -44,12 +44,18 @@ def test_friction_intervals_follow_the_local_slope_and_none_where_flat():
     assert flat.mu_s is None and flat.mu_r == pytest.approx(0.03)
 
 
-def _calibrate(tmp_path, target: float):
-    request = CalibrationRequest(
-        load_case("thesis_spheres"), target, out_dir=tmp_path / "cal", runs_dir=tmp_path / "r",
+def _request(tmp_path, target, case=None):
+    return CalibrationRequest(
+        case or load_case("thesis_spheres"),
+        target,
+        out_dir=tmp_path / "cal",
+        runs_dir=tmp_path / "r",
         pictures=False,
-    )  # fmt: skip
-    return calibrate(request, run_point=fake_run)
+    )
+
+
+def _calibrate(tmp_path, target: float):
+    return calibrate(_request(tmp_path, target), run_point=fake_run)
 
 
 def test_a_converged_answer_states_both_frictions_with_intervals_and_a_card(tmp_path):
@@ -91,13 +97,6 @@ def _jamming(limit_deg: float):
     return run
 
 
-def _request(tmp_path, target):
-    return CalibrationRequest(
-        load_case("thesis_spheres"), target, out_dir=tmp_path / "cal", runs_dir=tmp_path / "r",
-        pictures=False,
-    )  # fmt: skip
-
-
 def test_an_answer_is_never_a_pair_whose_packings_jam(tmp_path):
     from demcal.calibrate.folder import CalibrationDir
 
@@ -114,3 +113,79 @@ def test_a_target_only_jamming_pairs_reach_ends_jammed_and_says_so(tmp_path):
     assert summary.status == "jammed", summary.message
     assert "did not flow off the plate" in summary.message
     assert not (tmp_path / "cal" / "material.liggghts").exists()
+
+
+# --- mistakes caught, and progress that adds up -----------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("value", "says"),
+    [
+        ("particles.density_kg_m3=2.5", "if it is g/cm³, the value is 2500 kg/m³"),
+        ("particles.diameter_m=0.4", "if it is millimetres, the value is 0.0004 m"),
+    ],
+)
+def test_a_likely_unit_slip_is_warned_in_one_line(value, says):
+    from typer.testing import CliRunner
+
+    from demcal.cli import app
+
+    from .conftest import CASES
+
+    result = CliRunner().invoke(app, ["deck", str(CASES / "smoke.yaml"), "--set", value])
+    warnings = [line for line in result.stderr.splitlines() if line.startswith("warning: ")]
+    assert len(warnings) >= 1 and says in warnings[0], result.stderr
+    assert "warning" not in CliRunner().invoke(app, ["deck", str(CASES / "smoke.yaml")]).stderr
+
+
+def test_a_refused_value_from_set_is_named_as_from_set_with_its_unit():
+    from typer.testing import CliRunner
+
+    from demcal.cli import app
+
+    from .conftest import CASES
+
+    result = CliRunner().invoke(
+        app, ["deck", str(CASES / "smoke.yaml"), "--set", "particles.diameter_m=3"]
+    )
+    assert result.exit_code == 2
+    assert "with --set particles.diameter_m=3" in result.stderr
+    assert "particles.diameter_m (in metres)" in result.stderr
+
+
+def test_check_states_the_cost_on_the_ranks_asked(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from demcal.cli import app
+
+    from .conftest import CASES
+
+    def cost(np_: str) -> dict:
+        argv = ["check", str(CASES / "smoke.yaml"), "--out", str(tmp_path), "--json"]
+        result = CliRunner().invoke(app, [*argv, "--np", np_])
+        return json.loads(result.stdout)["cost"]
+
+    one, two = cost("1"), cost("2")
+    assert one["steps"] == two["steps"] and one["cpu_hours"] == two["cpu_hours"] > 0
+    assert two["mpi_ranks"] == 2 and two["wall_hours"] == pytest.approx(one["wall_hours"] / 2)
+
+
+def test_a_failed_run_says_why_and_a_resume_says_so(tmp_path):
+    said: list[str] = []
+    calibrate(_request(tmp_path, 45.0), said.append, run_point=_jamming(41.0))
+    failed = [line for line in said if ": failed: " in line]
+    assert failed and "did not flow off" in failed[0]
+    again: list[str] = []
+    more = load_case("thesis_spheres", ["calibration.max_runs=31"])  # not finished: goes on
+    calibrate(_request(tmp_path, 45.0, more), again.append, run_point=_jamming(41.0))
+    assert any(line.startswith("resuming from ") and "runs journaled" in line for line in again)
+
+
+def test_the_run_page_names_its_reading_in_words():
+    from demcal.measure.repose import Reading
+    from demcal.report.html import reading_words
+
+    assert "half the plate" in reading_words(Reading(method="half_plate"))
+    assert reading_words(Reading(method="fit", band=(0.15, 0.85))).startswith("fit 0.15-0.85: ")

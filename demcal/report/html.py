@@ -240,9 +240,11 @@ def reading_words(reading: Reading) -> str:
 def _targets_title(summary: CalibrationSummary) -> str:
     if not summary.targets:
         return f"{summary.target:g}°"
-    return " and ".join(
-        f"{t.label} {t.target:g}{(' ' + t.unit) if t.unit else ''}" for t in summary.targets
-    )
+    return " and ".join(f"{t.label} {t.target:g}{_unit(t.unit)}" for t in summary.targets)
+
+
+def _unit(unit: str) -> str:
+    return unit if unit in ("", "°") else f" {unit}"
 
 
 def calibration_report(folder: Path, where: _Relative) -> Report:
@@ -258,7 +260,11 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
             best_result = RunDir(Path(best[0].run_dir)).load()
     report = Report(
         f"Calibration of {summary.case} to {_targets_title(summary)}: {summary.status}",
-        subtitle(best_result.versions.liggghts if best_result else None),
+        subtitle(
+            best_result.versions.liggghts
+            if best_result
+            else next(filter(None, (liggghts_of(r.run_dir) for r in runs[:5])), None)
+        ),
     )
     _result_section(report.section("Result"), summary)
     if summary.targets:

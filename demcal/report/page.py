@@ -38,6 +38,10 @@ class Section:
         self.items.append(Item("text", body))
 
     def table(self, frame: pd.DataFrame) -> None:
+        frame = frame.copy()
+        for column in frame.columns:  # None (no measurement) reads as the dash, as NaN does
+            if frame[column].dtype == object:
+                frame[column] = frame[column].map(lambda v: MISSING if v is None else v)
         html = frame.to_html(
             index=False, escape=True, na_rep=MISSING, float_format=_html_cell, border=0
         )
