@@ -189,3 +189,37 @@ def test_the_run_page_names_its_reading_in_words():
 
     assert "half the plate" in reading_words(Reading(method="half_plate"))
     assert reading_words(Reading(method="fit", band=(0.15, 0.85))).startswith("fit 0.15-0.85: ")
+
+
+def test_a_jammed_answer_gives_way_to_a_valley_pair_that_flows_in_every_run():
+    from demcal.calibrate.calibration import prefer_flowing
+    from demcal.calibrate.ladder import Ladder
+    from demcal.calibrate.rungs import Outcome, Rung, Stats
+    from demcal.calibrate.valley_report import ValleyOutcome, ValleyRow
+
+    jams, flows = Point.of(1.0, 0.16), Point.of(0.5, 0.29)
+
+    def evaluate(point, n):
+        rng = np.random.default_rng(7)
+        betas = tuple(45.0 + rng.normal(0.0, 0.5, n))
+        return Stats(point, betas, tuple(range(1, n + 1)), failed=2 if point == jams else 0)
+
+    settings = load_case("thesis_spheres").calibration
+    ladder = Ladder(45.0, jams, settings, (0.0, 0.4), 0.01, evaluate)
+    jammed_rung = Rung(1, evaluate(jams, 5), "confirm")
+    ladder.rungs.append(jammed_rung)
+    outcome = Outcome("jammed", jammed_rung, ladder.rungs, "jams")
+
+    def row(point, role, check):
+        return ValleyRow(point.mu_s, point.mu_r, 0.6, 0.0, 1.0, 0.0, 0.4, role, check, 45.0, 0.3, 3)
+
+    rows_in = [row(jams, "answer", "confirmed"), row(flows, "valley", "confirmed")]
+    found = ValleyOutcome(rows_in, None, [])
+    said: list[str] = []
+    adopted, rows = prefer_flowing(ladder, outcome, found, said.append)
+    assert adopted.status == "converged" and adopted.best.stats.point == flows
+    assert "a valley pair where every run flowed" in adopted.message
+    assert [r.role for r in rows.rows] == ["valley", "answer"]
+    # one that jams too is no answer: the jammed outcome stands
+    found_jams = ValleyOutcome([row(jams, "valley", "confirmed")], None, [])
+    assert prefer_flowing(ladder, outcome, found_jams, said.append)[0] is outcome

@@ -8,6 +8,7 @@ path; ``fresh`` starts over.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -15,7 +16,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from demcal.calibrate.evaluate import Evaluator, FrictionCase, RunPoint, check_ranks, check_seeds
+from demcal.calibrate.evaluate import (
+    BudgetExhausted,
+    Evaluator,
+    FrictionCase,
+    RunPoint,
+    check_ranks,
+    check_seeds,
+)
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.joint import check_second
 from demcal.calibrate.journal import (
@@ -32,10 +40,11 @@ from demcal.calibrate.local_model import local_model
 from demcal.calibrate.outputs import CalibrationOutputs
 from demcal.calibrate.progress import LadderProgress, say_resumed
 from demcal.calibrate.request import CalibrationRequest, Progress, default_out_dir
-from demcal.calibrate.rungs import Point, Proposer
+from demcal.calibrate.rungs import Outcome, Point, Proposer
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.calibrate.valley import crossing_prediction, guess_start
 from demcal.calibrate.valley_report import (
+    ValleyOutcome,
     material_samples,
     run_valley,
     valley_budget,
@@ -136,6 +145,8 @@ def calibrate(
             progress.valley_checks()
             # the runs made since `cache` was read are this calibration's, in its journal
             found = run_valley(friction, outcome, cache, evaluator, request.target, shared)
+            if outcome.status == "jammed":  # a valley pair that flows, if a check found one
+                outcome, found = prefer_flowing(ladder, outcome, found, say)
             written = CalibrationOutputs(folder, friction, request, evaluator, started)
             return written.write(outcome, warnings, found)
 
@@ -154,6 +165,29 @@ def preflight(
     for shared in request.shared_journals:
         check_journal_values(Journal(shared).read()[1], friction, shared)
     return out, header
+
+
+def prefer_flowing(
+    ladder: Ladder, outcome: Outcome, found: ValleyOutcome, say: Progress
+) -> tuple[Outcome, ValleyOutcome]:
+    """In place of a jammed answer, the first valley pair its checks confirmed that flows
+    in every run at the confirmation's seeds (`LadderEnds.adopt`); its row becomes the
+    answer's. The jammed outcome and rows as they were when none does."""
+    for row in found.rows:
+        if row.role != "valley" or row.check != "confirmed":
+            continue
+        point = Point.of(row.mu_s_pp, row.mu_r_pp)
+        say(f"the ladder's pair jams: confirming the valley's μs {point.mu_s:g}, μr {point.mu_r:g}")
+        try:
+            adopted = ladder.adopt(point, outcome)
+        except BudgetExhausted:
+            break
+        if adopted is not None:
+            rows = [
+                dataclasses.replace(r, role="answer" if r is row else "valley") for r in found.rows
+            ]
+            return adopted, dataclasses.replace(found, rows=rows)
+    return outcome, found
 
 
 def _checked(request: CalibrationRequest, friction: FrictionCase) -> Path:

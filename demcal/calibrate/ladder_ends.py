@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from demcal.calibrate.answer import unreachable_message
-from demcal.calibrate.rungs import Outcome, Rung, largest_by_point
+from demcal.calibrate.answer import stated_by_seeds, unreachable_message
+from demcal.calibrate.rungs import Outcome, Point, Rung, largest_by_point
+from demcal.measure.uncertainty import scatter_dof
 
 
 class LadderEnds:
@@ -26,8 +27,25 @@ class LadderEnds:
     rungs: list[Rung]
     jammed: set[Any]
 
+    seed_sd: float
+
     def _refine(self, low: Rung, high: Rung, direction: int) -> Outcome:
         raise NotImplementedError  # the ladder's own (regula falsi between two rungs)
+
+    def _measure(self, point: Point, role: str, seeds: int | None = None) -> Rung:
+        raise NotImplementedError  # the ladder's own
+
+    def _within(self, stats: Any) -> bool:
+        raise NotImplementedError  # the ladder's own
+
+    def _seed_groups(self) -> list[Any]:
+        raise NotImplementedError  # the ladder's own
+
+    def tolerance(self, stats: Any, n: int | None = None) -> float:
+        raise NotImplementedError  # the ladder's own
+
+    def _converged(self, rung: Rung, stated: Any, tolerance: float) -> Outcome:
+        raise NotImplementedError  # the ladder's own
 
     def _jammed(self, rung: Rung) -> Outcome:
         """``rung`` is within the tolerance but some of its runs jammed: refine towards
@@ -58,6 +76,23 @@ class LadderEnds:
             "found on the ladder; the target needs frictions where the bed jams, or one of "
             "the valley's pairs that flowed (its checks below)",
         )
+
+    def adopt(self, point: Point, jammed: Outcome) -> Outcome | None:
+        """A valley pair that a check found on target, in place of a ``jammed`` answer:
+        measured at the confirmation's seeds, taken only if every run there flowed and
+        β is within the tolerance, stated like any confirmed answer. None otherwise."""
+        seeds = self.settings.confirm_seeds
+        rung = self._measure(point, "confirm", seeds)
+        if rung.stats.failed or not self._within(rung.stats):
+            return None
+        rung.accepted = True
+        dof = scatter_dof(self._seed_groups())
+        stated = stated_by_seeds(rung.stats, self.seed_sd, dof, self.settings.tolerance_deg)
+        outcome = self._converged(rung, stated, self.tolerance(rung.stats))
+        p = jammed.best.stats.point if jammed.best is not None else None
+        where = f" (the ladder's μs {p.mu_s:g}, μr {p.mu_r:g} jammed)" if p else ""
+        outcome.message += f"; a valley pair where every run flowed{where}"
+        return outcome
 
     def _unreachable(self, direction: int) -> Outcome:
         best = self.closest()
