@@ -13,11 +13,17 @@ from demcal.studies.study import StudyPoint, seeded_point
 
 # η_r of epsd and epsd3: Ai et al. (2011) recommend 0.3 for the viscous rolling damping.
 ROLLING_DAMPING = {"pp": 0.3, "pw": 0.3}
+# Each row of the rolling-model table: its label, and the rolling_friction values it sets
+# (epsd3 at its default stiffness 2.25 is epsd by construction: LIGGGHTS 3.8.0's
+# rolling_model_epsd.h hard-codes k_r = 2.25 k_n μr² R*², epsd3 takes that factor from
+# rollingStiffness; two runs gave bit-identical dumps. Its other stiffnesses say more.)
 MODELS: dict[str, dict[str, Any]] = {
-    "epsd2": {},
-    "cdt": {},
-    "epsd": {"viscous_damping": ROLLING_DAMPING},
-    "epsd3": {"viscous_damping": ROLLING_DAMPING},  # stiffness 2.25: epsd's own
+    "epsd2": {"model": "epsd2"},
+    "cdt": {"model": "cdt"},
+    "epsd": {"model": "epsd", "viscous_damping": ROLLING_DAMPING},
+    "epsd3": {"model": "epsd3", "viscous_damping": ROLLING_DAMPING},  # 2.25: epsd's own
+    "epsd3 k1": {"model": "epsd3", "viscous_damping": ROLLING_DAMPING, "stiffness": 1.0},
+    "epsd3 k10": {"model": "epsd3", "viscous_damping": ROLLING_DAMPING, "stiffness": 10.0},
 }
 
 
@@ -42,7 +48,7 @@ class Plan:
 
 def with_model(case: Case, model: str) -> Case:
     rolling = case.material.rolling_friction.model_dump(mode="json")
-    rolling.update({"model": model, "viscous_damping": None, **MODELS[model]})
+    rolling.update({"viscous_damping": None, "stiffness": None, **MODELS[model]})
     return case.with_values({"material.rolling_friction": rolling}, f"{case.name} {model}")
 
 

@@ -166,14 +166,18 @@ def report_lines(inputs: ReportInputs) -> list[str]:
         "## The thesis material under each rolling model",
         "",
         "`cases/thesis_spheres.yaml` (Table 4.13; μr 0.05 / 0.1 as EDEM RVD coefficients), "
-        f"{inputs.seeds} seeds per model, at rest; epsd and epsd3 with η_r = 0.3 (epsd3 at its "
-        f"default stiffness 2.25, which is epsd's). The thesis: {THESIS_BETA_DEG:g}° ± "
+        f"{inputs.seeds} seeds per model, at rest; epsd and epsd3 with η_r = 0.3. epsd3 at its "
+        "default stiffness 2.25 is epsd by construction (LIGGGHTS 3.8.0's "
+        "`rolling_model_epsd.h` hard-codes k_r = 2.25 k_n μr² R*²; epsd3 takes that factor "
+        "from `rollingStiffness`), so its row repeats epsd's; `epsd3 k1` and `epsd3 k10` set "
+        f"the stiffness to 1 and 10. The thesis: {THESIS_BETA_DEG:g}° ± "
         f"{THESIS_BAND_DEG:.2f}, {THESIS_RETAINED} of 2000 spheres left on the plate.",
         "",
         "Made by: `demcal run thesis_spheres --seed S --set material.rolling_friction.model=M` "
         "(S = 1, 2, 3; for epsd and epsd3 also `--set "
         "material.rolling_friction.viscous_damping.pp=0.3 --set "
-        "material.rolling_friction.viscous_damping.pw=0.3`).",
+        "material.rolling_friction.viscous_damping.pw=0.3`, and for k1 / k10 `--set "
+        "material.rolling_friction.stiffness=1` / `=10`).",
         "",
         "| model | β chord (°) | β fit 0.15–0.85 (°) | n | on the plate | chord − thesis (°) |",
         "|---|---|---|---|---|---|",
