@@ -126,10 +126,16 @@ def test_the_plan_reuses_the_packaged_cases_and_sets_each_model():
     thesis = render_deck(plan_scene(load_case("thesis_spheres")))
     # the thesis under epsd2 is the packaged case itself: `demcal run` fills the same cache
     assert render_deck(plan_scene(points["thesis epsd2"].cases[0])) == thesis
-    for model in MODELS:
-        case = points[f"thesis {model}"].cases[2]
+    for label, values in MODELS.items():
+        case = points[f"thesis {label}"].cases[2]
+        model = values["model"]
         assert case.material.rolling_friction.model == model and case.run.seed == 3
         assert f"rolling_friction {model}" in render_deck(plan_scene(case))
+    stiff = points["thesis epsd3 k10"].cases[0]
+    assert "rollingStiffness" in render_deck(plan_scene(stiff))
+    assert render_deck(plan_scene(stiff)) != render_deck(
+        plan_scene(points["thesis epsd3"].cases[0])
+    )
     assert points["zhou w high"].cases[0].particles.count == 12000  # the bed keeps its height
     assert len(points["forma3 series"].cases) == 2
     assert points["forma4_equal thesis"].cases[0].run.protocol == "thesis"
