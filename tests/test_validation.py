@@ -186,8 +186,13 @@ def test_validation_report_from_given_results(tmp_path: Path):
         "Every part was asked",
     ):
         assert title in text
-    assert "| epsd2 | 29.40 ± 0.12 | 25.40 ± 0.12 | 3 of 3 | 600 | 0.50 |" in text
-    assert "| cdt | 31.40 ± 0.12 | 27.40 ± 0.12 | 3 of 3 | 600 | 2.50 |" in text
+    # the gap carries both scatters: demcal's se 0.12 and the thesis's ±5.16 % (1.49°)
+    gap = "+0.5 ± 1.5 (se 0.1, thesis 1.5)"
+    assert f"| epsd2 | 29.40 ± 0.12 | 25.40 ± 0.12 | 3 of 3 | 600 | {gap} |" in text
+    assert (
+        "| cdt | 31.40 ± 0.12 | 27.40 ± 0.12 | 3 of 3 | 600 | +2.5 ± 1.5 (se 0.1, thesis 1.5) |"
+        in text
+    )
     # glass_spheres fit 20.4 → +5 (convention) → +2 (half-plate chord) → +2 (cdt) → +0.5
     # (careful) → +1 (the thesis's stopping time)
     gap = "Gap from the first row to 28.9°: 8.50° = (+5.00) + (+2.00) + (+2.00) + (+0.50) + (+1.00)"

@@ -11,6 +11,7 @@ from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
 from demcal.run.result import RunResult
+from demcal.studies.fidelity import THESIS_UNCERTAINTY
 from demcal.studies.published import (
     FORMA_TARGETS,
     THESIS_BAND_DEG,
@@ -26,7 +27,7 @@ from demcal.studies.validation_like import (
     stopping_lines,
 )
 from demcal.studies.validation_plan import PARTS
-from demcal.studies.validation_tables import Link, Magnitude, Measured
+from demcal.studies.validation_tables import GAP_RULE, Link, Magnitude, Measured, gap_with_scatter
 from demcal.studies.validation_zhou import (
     ZHOU_TREND_TITLES,
     material_lines,
@@ -179,11 +180,13 @@ def report_lines(inputs: ReportInputs) -> list[str]:
         "material.rolling_friction.viscous_damping.pw=0.3`, and for k1 / k10 `--set "
         "material.rolling_friction.stiffness=1` / `=10`).",
         "",
+        GAP_RULE,
+        "",
         "| model | β chord (°) | β fit 0.15–0.85 (°) | n | on the plate | chord − thesis (°) |",
         "|---|---|---|---|---|---|",
     ]
     for model, (chord, fit) in inputs.models.items():
-        gap = cell(chord.mean - THESIS_BETA_DEG)
+        gap = gap_with_scatter(chord, THESIS_BETA_DEG, THESIS_UNCERTAINTY)
         lines.append(
             f"| {model} | {_beta(chord)} | {_beta(fit)} | {chord.n} of {chord.asked} "
             f"| {cell(chord.on_plate, '.0f')} | {gap} |"
@@ -221,7 +224,7 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
         f"compared in (Forma 1, the sphere: half-plate chord; the clumps: chord); "
         f"{inputs.seeds} seeds for the sphere, {inputs.forma_seeds} for each clump, at the "
         "thesis's counts. Made by: `demcal run formaN --seed S --set run.protocol=thesis` "
-        "(one serial run each, two at a time).",
+        f"(one serial run each, two at a time). {GAP_RULE}",
         "",
         "| shape | thesis (°) | demcal (°) | n | demcal − thesis (°) |",
         "|---|---|---|---|---|",
@@ -233,7 +236,7 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
             continue
         lines.append(
             f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
-            f"{beta.asked} | {cell(beta.mean - FORMA_TARGETS[name])} |"
+            f"{beta.asked} | {gap_with_scatter(beta, FORMA_TARGETS[name], THESIS_UNCERTAINTY)} |"
         )
     ran = [n for n, b in inputs.forma.items() if math.isfinite(b.mean)]
     if len(ran) < 2:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from demcal.core.errors import ReadError
+from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
@@ -225,3 +226,25 @@ def observed(results: list[RunResult], name: str) -> Observed:
     values = [getattr(r.bed, name) for r in results if r.ok and r.bed is not None]
     error = beta_error(values)
     return Observed(name, error.mean, error.scatter, error.n)
+
+
+# The rule for a "demcal − thesis" gap: the thesis's numbers are single runs that it
+# states to ±5.16 % (docs/flowbox.md, 'Uncertainty'); taken as one standard deviation
+# of its number, it adds in quadrature to demcal's standard error over seeds.
+GAP_RULE = (
+    "A gap's ± combines demcal's standard error over seeds and the thesis's own stated "
+    "±5.16 % of its single run (taken as one standard deviation), in quadrature."
+)
+
+
+def gap_with_scatter(measured: Measured, published: float, thesis_fraction: float) -> str:
+    """``demcal − thesis ± combined (se s, thesis t)`` for a table cell (GAP_RULE)."""
+    if not math.isfinite(measured.mean):
+        return cell(math.nan)
+    thesis_sd = thesis_fraction * published
+    se = measured.stderr if math.isfinite(measured.stderr) else 0.0
+    both = math.hypot(se, thesis_sd)
+    return (
+        f"{measured.mean - published:+.1f} ± {both:.1f} (se {cell(measured.stderr, '.1f')}, "
+        f"thesis {thesis_sd:.1f})"
+    )
