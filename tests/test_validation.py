@@ -237,3 +237,14 @@ def test_the_committed_page_is_what_the_committed_records_make(tmp_path):
     committed = (records.parents[1] / "validation.md").read_text()
     assert made == committed, "run `make validate-page` and commit docs/validation.md"
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
+
+
+def test_a_no_effect_claim_states_the_bound_its_seeds_support():
+    from demcal.studies.validation_tables import Measured
+
+    a = Measured("fit", 22.0, 1.0, 3, 3, 600.0)
+    b = Measured("fit", 22.2, 1.0, 3, 3, 600.0)
+    # |0.2| + t(0.975, 4) × √2 = 0.2 + 2.776 × 1.414 = 4.1°: 3 seeds cannot rule out 4°
+    assert b.effect_bound(a) == "|Δβ| < 4.1° at 95 % (3 and 3 seeds)"
+    many = Measured("fit", 22.2, 0.3, 12, 12, 600.0)
+    assert many.effect_bound(Measured("fit", 22.0, 0.3, 12, 12, 600.0)).startswith("|Δβ| < 1.1°")

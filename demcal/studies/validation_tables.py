@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.stats import t as student_t
 
 from demcal.core.errors import ReadError
 from demcal.core.formatting import cell
@@ -59,6 +60,17 @@ class Measured:
     def minus(self, other: Measured) -> tuple[float, float]:
         """(Δβ, its standard error) of this group against ``other``."""
         return self.mean - other.mean, math.hypot(self.stderr, other.stderr)
+
+    def effect_bound(self, other: Measured) -> str:
+        """What the seeds can say of an effect: ``|Δβ| < x° at 95 %``, x = |Δβ| + t ×
+        se (Student's t at n₁ + n₂ − 2 degrees of freedom, Welch's se): a "no effect"
+        claim is only as small as this bound."""
+        delta, error = self.minus(other)
+        dof = self.n + other.n - 2
+        if dof < 1 or not math.isfinite(error):
+            return "too few seeds to bound it"
+        bound = abs(delta) + float(student_t.ppf(0.975, dof)) * error
+        return f"|Δβ| < {bound:.1f}° at 95 % ({self.n} and {other.n} seeds)"
 
 
 def measured(results: list[RunResult], reading: str, angle: str = "beta") -> Measured:

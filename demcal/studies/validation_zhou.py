@@ -47,7 +47,8 @@ def material_lines(runs: Mapping[str, list[RunResult]]) -> list[str]:
         f"| 5e6 (LIGGGHTS' floor without soft particles) | {beta_text(floor)} | {floor.n} of "
         f"{floor.asked} | {cell(floor.on_plate, '.0f')} |",
         "",
-        f"His E − the floor: {cell(delta)} ± {cell(error)}°; his base case: ≈ {ZHOU_BETA_DEG:g}°.",
+        f"His E − the floor: {cell(delta)} ± {cell(error)}° ({his.effect_bound(floor)}); his "
+        f"base case: ≈ {ZHOU_BETA_DEG:g}°.",
     ]
 
 
@@ -98,7 +99,8 @@ def torsion_lines(runs: Mapping[str, list[RunResult]]) -> list[str]:
     ):
         before, after = (measured(runs.get(n, []), FIT) for n in (off, on))
         delta, error = after.minus(before)
-        shown = f"{cell(delta)} ± {cell(error)}" if before.n and after.n else NOT_RUN
+        bound = after.effect_bound(before)
+        shown = f"{cell(delta)} ± {cell(error)}; {bound}" if before.n and after.n else NOT_RUN
         rows.append(f"| {width} | {beta_text(before)} | {beta_text(after)} | {shown} |")
     return [
         "",
