@@ -10,6 +10,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -41,6 +42,21 @@ def fake_result(
         run_dir="", frame=Frame.reference(), exit_code=0, case=case,
         versions=Versions(demcal="fake", liggghts=None), run_key="", files=(),
     )  # fmt: skip
+
+
+def calibration_request(
+    tmp_path: Path, target: float, case: Case | None = None, **fields: Any
+) -> CalibrationRequest:
+    """A calibration of ``case`` (the reference case by default) into ``tmp_path``: its
+    folder ``cal``, its runs ``runs``, no pictures (the logic is under test)."""
+    return CalibrationRequest(
+        case=case or load_case("thesis_spheres"),
+        target=target,
+        out_dir=tmp_path / "cal",
+        runs_dir=tmp_path / "runs",
+        pictures=False,
+        **fields,
+    )
 
 
 def fake_run(case: Case, delay_s: float = 0.0) -> RunResult:

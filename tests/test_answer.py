@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.calibration import calibrate
 from demcal.calibrate.friction_interval import friction_intervals
 from demcal.calibrate.point import Point
 from demcal.calibrate.summary import frictions_line
 from demcal.case import load_case
 from demcal.core.formatting import with_interval
 
-from .fake_calibration import fake_run
+from .fake_calibration import calibration_request, fake_run
 
 
 @pytest.mark.parametrize(
@@ -45,13 +45,7 @@ def test_friction_intervals_follow_the_local_slope_and_none_where_flat():
 
 
 def _request(tmp_path, target, case=None):
-    return CalibrationRequest(
-        case or load_case("thesis_spheres"),
-        target,
-        out_dir=tmp_path / "cal",
-        runs_dir=tmp_path / "r",
-        pictures=False,
-    )
+    return calibration_request(tmp_path, target, case)
 
 
 def _calibrate(tmp_path, target: float):

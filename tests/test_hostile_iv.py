@@ -33,7 +33,7 @@ from demcal.studies.sensitivity import DEFAULT_MU_R_LIGGGHTS, default_mu_r
 from demcal.studies.validation_tables import zhou_ranges
 
 from .conftest import CASES, REFERENCE
-from .fake_calibration import fake_run
+from .fake_calibration import calibration_request, fake_run
 from .fake_joint import ModelMaterial
 from .test_hostile_inputs import assert_one_line
 
@@ -54,14 +54,7 @@ class Counting:
 
 
 def _request(tmp_path: Path, target: float = 30.0, **kw) -> CalibrationRequest:
-    return CalibrationRequest(
-        case=load_case("thesis_spheres"),
-        target=target,
-        out_dir=tmp_path / "cal",
-        runs_dir=tmp_path / "runs",
-        pictures=False,
-        **kw,
-    )
+    return calibration_request(tmp_path, target, **kw)
 
 
 def _snapshot(folder: Path) -> dict[str, bytes]:

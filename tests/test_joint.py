@@ -11,10 +11,10 @@ from typer.testing import CliRunner
 from demcal.calibrate.calibration import calibrate
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.identifiability import Region
-from demcal.calibrate.request import CalibrationRequest, SecondTarget
-from demcal.case import load_case
+from demcal.calibrate.request import SecondTarget
 from demcal.cli import app
 
+from .fake_calibration import calibration_request
 from .fake_joint import ModelMaterial
 
 HIDDEN = (0.5, 0.15)
@@ -23,14 +23,7 @@ HIDDEN = (0.5, 0.15)
 def request_for(tmp_path, material: ModelMaterial, second: str = "bed_bulk_density_kg_m3"):
     target = material.beta(*HIDDEN)
     value = material.rho(*HIDDEN)
-    return CalibrationRequest(
-        case=load_case("thesis_spheres"),
-        target=target,
-        out_dir=tmp_path / "cal",
-        runs_dir=tmp_path / "runs",
-        pictures=False,
-        second=SecondTarget(second, value),
-    )
+    return calibration_request(tmp_path, target, second=SecondTarget(second, value))
 
 
 def test_a_hidden_pair_is_found_and_its_region_holds_it(tmp_path):
