@@ -216,4 +216,5 @@ def test_a_jammed_answer_gives_way_to_a_valley_pair_that_flows_in_every_run():
     assert [r.role for r in rows.rows] == ["valley", "answer"]
     # one that jams too is no answer: the jammed outcome stands
     found_jams = ValleyOutcome([row(jams, "valley", "confirmed")], None, [])
-    assert prefer_flowing(ladder, outcome, found_jams, said.append)[0] is outcome
+    kept, _ = prefer_flowing(ladder, outcome, found_jams, said.append)
+    assert kept is outcome and "2 of 7 runs did not flow off" in kept.message

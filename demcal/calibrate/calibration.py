@@ -179,9 +179,18 @@ def prefer_flowing(
         point = Point.of(row.mu_s_pp, row.mu_r_pp)
         say(f"the ladder's pair jams: confirming the valley's μs {point.mu_s:g}, μr {point.mu_r:g}")
         try:
-            adopted = ladder.adopt(point, outcome)
+            adopted, rung = ladder.adopt(point, outcome)
         except BudgetExhausted:
             break
+        if adopted is None:  # it jams too, or left the tolerance: say so in the answer
+            runs, failed = rung.stats.n + rung.stats.failed, rung.stats.failed
+            outcome.message += (
+                f"; the valley's μs {point.mu_s:g}, μr {point.mu_r:g}: β = "
+                f"{rung.stats.beta:.1f}° over {rung.stats.n} seeds, {failed} of {runs} runs "
+                "did not flow off"
+            )
+            say(f"it is no answer either: {failed} of {runs} runs there did not flow off")
+            continue
         if adopted is not None:
             rows = [
                 dataclasses.replace(r, role="answer" if r is row else "valley") for r in found.rows

@@ -77,14 +77,15 @@ class LadderEnds:
             "the valley's pairs that flowed (its checks below)",
         )
 
-    def adopt(self, point: Point, jammed: Outcome) -> Outcome | None:
+    def adopt(self, point: Point, jammed: Outcome) -> tuple[Outcome | None, Rung]:
         """A valley pair that a check found on target, in place of a ``jammed`` answer:
         measured at the confirmation's seeds, taken only if every run there flowed and
-        β is within the tolerance, stated like any confirmed answer. None otherwise."""
+        β is within the tolerance, stated like any confirmed answer (None otherwise);
+        and the rung that measured it."""
         seeds = self.settings.confirm_seeds
         rung = self._measure(point, "confirm", seeds)
         if rung.stats.failed or not self._within(rung.stats):
-            return None
+            return None, rung
         rung.accepted = True
         dof = scatter_dof(self._seed_groups())
         stated = stated_by_seeds(rung.stats, self.seed_sd, dof, self.settings.tolerance_deg)
@@ -92,7 +93,7 @@ class LadderEnds:
         p = jammed.best.stats.point if jammed.best is not None else None
         where = f" (the ladder's μs {p.mu_s:g}, μr {p.mu_r:g} jammed)" if p else ""
         outcome.message += f"; a valley pair where every run flowed{where}"
-        return outcome
+        return outcome, rung
 
     def _unreachable(self, direction: int) -> Outcome:
         best = self.closest()
