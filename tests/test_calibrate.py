@@ -186,7 +186,13 @@ def test_small_noisy_dip_is_not_a_fall():
     run = ladder(bench, 33.0)
     run.run()
     assert run.rungs[1].role == "ladder"
-    assert all(r.role != "raise" for r in run.rungs[:3])
+    # every rung, not the first three: without noise awareness the raise comes at the
+    # fourth (checked below with the noise switched off)
+    assert all(r.role != "raise" for r in run.rungs)
+    deaf = ladder(FakeBench(flat_then_rising, noise_sd=1.0, seed=3), 33.0)
+    deaf.noise_z = 0.0
+    deaf.run()
+    assert any(r.role == "raise" for r in deaf.rungs)
 
 
 def test_a_rung_goes_to_its_confirmation_only_within_two_standard_errors():
