@@ -59,11 +59,7 @@ def test_a_material_whose_density_follows_mu_s_only_is_pinned(tmp_path):
     assert verdict.pins and verdict.region.half_width_mu_s < 0.1
 
 
-def test_the_page_names_its_command_and_each_verdict(tmp_path, monkeypatch):
-    import demcal.studies.sensitivity_report as report
-
-    real = report.make_executor
-    monkeypatch.setattr(report, "make_executor", lambda *a: real(*a[:4], model_run))
+def test_the_page_names_its_command_and_each_verdict(tmp_path):
     request = SensitivityRequest(
         case=load_case("thesis_spheres"),
         mu_s=(0.2, 0.5, 0.8),
@@ -77,7 +73,7 @@ def test_the_page_names_its_command_and_each_verdict(tmp_path, monkeypatch):
     kept = "\n<!-- not written by demcal study sensitivity: kept as it is -->\nA calibration.\n"
     (tmp_path / "docs").mkdir()
     (tmp_path / "docs" / "two_observables.md").write_text("old page\n" + kept)
-    page = run_sensitivity(request).read_text()
+    page = run_sensitivity(request, run_point=model_run).read_text()
     assert page.endswith(kept) and "old page" not in page
     assert "`demcal study sensitivity thesis_spheres --mu-s 0.2,0.5,0.8 --mu-r 0.02,0.1,0.2" in page
     assert "### β (°) with settled bed's bulk density (kg/m³)" in page

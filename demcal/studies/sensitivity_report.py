@@ -18,7 +18,7 @@ from demcal.core.folders import make_folder
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_folder_files
-from demcal.run.executor import make_executor
+from demcal.run.executor import RunFunction, make_executor
 from demcal.studies.sensitivity import (
     OBSERVED,
     PAIRS,
@@ -171,15 +171,20 @@ class SensitivityRequest:
 PAGE_FILES = ("sensitivity.csv", "two_observables.png", "two_observables.md")
 
 
-def run_sensitivity(request: SensitivityRequest, on_result: OnResult | None = None) -> Path:
+def run_sensitivity(
+    request: SensitivityRequest,
+    on_result: OnResult | None = None,
+    run_point: RunFunction | None = None,
+) -> Path:
     """The grid study into its folder (sensitivity.csv, two_observables.png and .md),
-    and into DOCS when asked; the page's path."""
+    and into DOCS when asked; the page's path. ``run_point`` replaces LIGGGHTS, as for
+    every study (the page's own tests)."""
 
     started = time.monotonic()
     for folder in (request.out_dir, request.docs):  # checked before the first run
         if folder is not None:
             output_folder_files(folder, PAGE_FILES, "study file")
-    with make_executor("local", request.runs_dir, request.jobs, None, None) as executor:
+    with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
         study = sensitivity(
             request.case, list(request.mu_s), list(request.mu_r), request.seeds, executor, on_result
         )
