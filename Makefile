@@ -50,11 +50,13 @@ test: lint docs
 test-fast: lint
 	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup -m "not liggghts"
 
-# ruff, and the import-linter contracts of pyproject.toml (the stages import downward only)
+# ruff, the import-linter contracts of pyproject.toml (the stages import downward only)
+# and mypy over demcal/ (its configuration in pyproject.toml), at zero errors
 lint:
 	$(VENV)/bin/ruff check demcal tests benchmarks
 	$(VENV)/bin/ruff format --check demcal tests benchmarks
 	$(VENV)/bin/lint-imports
+	$(VENV)/bin/mypy
 
 # the documentation site (mkdocs-material) into build/site; --strict: a broken link fails
 docs:
@@ -107,4 +109,4 @@ bench-shapes:
 	$(PY) benchmarks/bench_shapes.py
 
 clean:
-	rm -rf runs .pytest_cache .ruff_cache
+	rm -rf runs .pytest_cache .ruff_cache .mypy_cache

@@ -272,7 +272,9 @@ def _surrogate_start(
             f"(predicted ± {guess.beta_sd:.1f}°)"
         )
     source = "case" if guess is None else "surrogate"
-    journal.append(StartEntry(mu_s=point.mu_s, mu_r=point.mu_r, source=source))
+    journal.append(
+        StartEntry.model_validate({"mu_s": point.mu_s, "mu_r": point.mu_r, "from": source})
+    )
     return point
 
 

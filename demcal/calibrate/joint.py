@@ -225,15 +225,15 @@ def judge(beta: Model, other: Model, point: Point) -> Verdict:
     answer adds each surrogate's own sd at the point: the answer is where the
     surrogates put the targets, so their error moves it as much as the seeds do."""
     gb, go = beta.gradient(point), other.gradient(point)
-    seeds = [m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other)]
-    stated = [
-        math.hypot(se, m.predicted_sd(point)) for se, m in zip(seeds, (beta, other), strict=True)
-    ]
+    se_beta, se_other = (m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other))
+    # the region stated adds each surrogate's own sd at the point (see the docstring)
+    st_beta = math.hypot(se_beta, beta.predicted_sd(point))
+    st_other = math.hypot(se_other, other.predicted_sd(point))
     bounds = (beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds)
     scales, dof = bound_scales(*bounds), min(beta.dof, other.dof)
-    material = consistent_region(point.mu_s, point.mu_r, gb, go, *seeds, dof, scales)
+    material = consistent_region(point.mu_s, point.mu_r, gb, go, se_beta, se_other, dof, scales)
     pinned = pins_the_pair(material, *bounds)
-    region = consistent_region(point.mu_s, point.mu_r, gb, go, *stated, dof, scales)
+    region = consistent_region(point.mu_s, point.mu_r, gb, go, st_beta, st_other, dof, scales)
     failing = None if pinned else other.observable
     segment = () if pinned else consistent_segment(beta, other)
     return Verdict(point, crossing_angle_deg(gb, go, scales), region, pinned, failing, segment)
@@ -251,7 +251,8 @@ def measured_region(
         point.mu_r,
         gb,
         go,
-        *(m.seed_sd / math.sqrt(max(x.n, 1)) for m, x in zip((beta, other), measured, strict=True)),
+        beta.seed_sd / math.sqrt(max(measured[0].n, 1)),
+        other.seed_sd / math.sqrt(max(measured[1].n, 1)),
         dof=min(beta.dof, other.dof),
         scales=bound_scales(beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds),
     )

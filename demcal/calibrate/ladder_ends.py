@@ -27,7 +27,9 @@ class LadderEnds:
     rungs: list[Rung]
     jammed: set[Any]
 
-    seed_sd: float
+    @property
+    def seed_sd(self) -> float:
+        raise NotImplementedError  # the ladder's own
 
     def _refine(self, low: Rung, high: Rung, direction: int) -> Outcome:
         raise NotImplementedError  # the ladder's own (regula falsi between two rungs)

@@ -62,7 +62,8 @@ def calibrate_targets(
     asked = [dataclasses.replace(request, target=t, out_dir=target_dir(out, t)) for t in targets]
     for each in asked:
         preflight(each)
-    rows, journals = [], []
+    rows: list[dict[str, Any]] = []
+    journals: list[Path] = []
     for each in asked:
         sub = each.out_dir
         assert sub is not None

@@ -94,7 +94,9 @@ class CalibrationOutputs:
     evaluator: Evaluator
     started: float  # time.monotonic() when the calibration started
 
-    def write(self, outcome: Outcome, warnings: list[str], found: ValleyOutcome) -> dict[str, Any]:
+    def write(
+        self, outcome: Outcome, warnings: list[str], found: ValleyOutcome
+    ) -> CalibrationSummary:
         """Write every output; return the summary as calibration.json stores it."""
         table = ladder_table(outcome.rungs, self.friction.wall_values)
         write_ladder_csv(self.folder.output("ladder.csv"), table)

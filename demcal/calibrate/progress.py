@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Protocol
+from typing import Any, Protocol
 
 from demcal.calibrate.journal import Journal, RunRecord
 from demcal.calibrate.rungs import Point
@@ -16,8 +16,7 @@ from demcal.run.launch import RunProgress
 
 
 class _Rungs(Protocol):
-    @property
-    def rungs(self) -> list[object]: ...
+    rungs: list[Any]
 
 
 def failure(record: RunRecord) -> str:

@@ -43,6 +43,7 @@ BASE_MEMORY_BYTES = 20e6
 
 def grain_shape(particles: Particles) -> GrainShape:
     """The spheres of one grain, in metres, and its volume."""
+    spheres: tuple[tuple[float, float, float, float], ...]
     if particles.shape == "sphere":
         spheres = ((0.0, 0.0, 0.0, particles.diameter_m / 2.0),)
     elif particles.shape == "custom":

@@ -150,7 +150,7 @@ UNIT_WORDS = (
 )
 
 
-def _describe_error(error: dict[str, Any]) -> str:
+def _describe_error(error: Mapping[str, Any]) -> str:
     loc = ".".join(str(part) for part in error["loc"])
     kind = error["type"]
     if kind == "extra_forbidden":

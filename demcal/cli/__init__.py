@@ -34,7 +34,8 @@ class OneLineErrors(TyperGroup):
                 return 2
             sys.exit(2)
         try:
-            code = super().main(*args, standalone_mode=False, **kwargs)
+            # args are click's (args, prog_name, complete_var): none is standalone_mode
+            code = super().main(*args, standalone_mode=False, **kwargs)  # type: ignore[misc]
             sys.stdout.flush()  # a full stdout fails here, inside the handlers below
         except click_errors.NoArgsIsHelpError as error:  # bare `demcal`: the help
             error.show()

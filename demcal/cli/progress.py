@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from datetime import datetime
 
@@ -54,7 +54,7 @@ class PlainLines:
 
 
 @contextmanager
-def run_progress(label: str, quiet: bool = False) -> Iterator[object]:
+def run_progress(label: str, quiet: bool = False) -> Iterator[Callable[[RunProgress], None] | None]:
     """The ``on_progress`` callback of one run (a no-op when ``quiet``)."""
     if quiet:
         yield None

@@ -19,7 +19,7 @@ def print_angles(
     readings: Mapping[str, ReadingAngles] | None = None,
 ) -> None:
     """The flank table, β with its fit error, and β under each comparison reading."""
-    method = reading.method if reading is not None else "?"
+    method: str = reading.method if reading is not None else "?"
     if reading is not None and method == "fit":
         method = f"fit over {reading.band[0]:g}–{reading.band[1]:g} of the heap height"
     out.print(f"  angle of repose (°), reading: {method}")

@@ -331,9 +331,13 @@ def measure_heap(
         )
     front = on_plate & (y <= frame.y_front + reading.slab_width_m)
     back = on_plate & (y >= frame.y_back - reading.slab_width_m)
-    profiles = {
+    walls: tuple[tuple[Literal["front", "back"], np.ndarray], ...] = (
+        ("front", front),
+        ("back", back),
+    )
+    profiles: dict[str, WallProfile] = {
         name: wall_profile(x[mask], z[mask], radius[mask], frame, reading, name)
-        for name, mask in (("front", front), ("back", back))
+        for name, mask in walls
     }
 
     half_plate = (frame.plate_x_max - frame.plate_x_min) / 2.0

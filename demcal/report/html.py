@@ -281,10 +281,11 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
             if c in journal.columns
         ]
         report.section(f"Every run ({len(runs)}, from the journal)").table(journal[columns])
-    if best_result is not None:
+    answer_dir = best[0].run_dir if best else None
+    if best_result is not None and answer_dir is not None:
         heap = report.section("The heap at the answer")
-        heap.text(f"Seed {best_result.seed} of the answer, in {where(best[0].run_dir)}.")
-        _heap_picture(heap, Path(best[0].run_dir), ours=False)
+        heap.text(f"Seed {best_result.seed} of the answer, in {where(answer_dir)}.")
+        _heap_picture(heap, Path(answer_dir), ours=False)
     calibrated = calibration.output("calibrated.yaml")
     if calibrated.exists():
         report.section("Calibrated case").pre(read_text(calibrated, "case", MAX_TABLE_BYTES))

@@ -228,9 +228,9 @@ def _draw_flank_lines(plotter: Any, scene: Scene, heap: ReposeResult) -> None:
         y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
         for side in ("left", "right"):
             ends = _flank_line(heap, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
-            ends = [(x, y, z) for x, z in ends]
-            plotter.add_mesh(pv.Line(*ends), color=colour, line_width=5)
-            mid = np.mean(ends, axis=0)
+            line = [(x, y, z) for x, z in ends]
+            plotter.add_mesh(pv.Line(*line), color=colour, line_width=5)
+            mid = np.mean(line, axis=0)
             anchors.append(mid + np.array([0.0, 0.0, (1.5 if wall == "front" else -1.5) * d]))
             labels.append(f"{side} {wall} {getattr(heap, f'beta_{side}_{wall}'):.1f}°")
     plotter.add_point_labels(

@@ -25,7 +25,7 @@ from demcal.scene.checks import Check
 # Raised whenever a field is added, removed or changes its meaning; a result written
 # under another version is never reused (the run is simply run again).
 # 2: the settled bed's dump and the run's other numbers (``bed``)
-RESULT_SCHEMA_VERSION = 2
+RESULT_SCHEMA_VERSION: Literal[2] = 2
 
 Status = Literal["ok", "failed", "unstable", "not_settled"]
 

@@ -67,7 +67,7 @@ def beta_over_time(result: RunResult) -> Series:
             )
         except MeasureError:
             continue
-        shown = {n: float(v["beta"]) for n, v in readings.items() if v.get("beta") is not None}
+        shown = {n: float(b) for n, v in readings.items() if isinstance(b := v.get("beta"), float)}
         times.append(time_s - gates)
         betas.append(shown)
     order = sorted(range(len(times)), key=times.__getitem__)  # file names sort as text
