@@ -254,6 +254,10 @@ def validate(
         forma={
             n: results.beta(f"{n} thesis", compared_reading(results.runs, n)) for n in FORMA_TARGETS
         },
+        forma_readings={
+            n: {r: results.beta(f"{n} thesis", r) for r in (HALF_PLATE, CHORD)}
+            for n in FORMA_TARGETS
+        },
         magnitudes=magnitudes["zhou"],
         tied=magnitudes["zhou tied"],
         chains=chains,

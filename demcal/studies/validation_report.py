@@ -27,7 +27,15 @@ from demcal.studies.validation_like import (
     stopping_lines,
 )
 from demcal.studies.validation_plan import PARTS
-from demcal.studies.validation_tables import GAP_RULE, Link, Magnitude, Measured, gap_with_scatter
+from demcal.studies.validation_tables import (
+    CHORD,
+    GAP_RULE,
+    HALF_PLATE,
+    Link,
+    Magnitude,
+    Measured,
+    gap_with_scatter,
+)
 from demcal.studies.validation_zhou import (
     ZHOU_TREND_TITLES,
     material_lines,
@@ -42,6 +50,8 @@ class ReportInputs:
 
     models: dict[str, tuple[Measured, Measured]]  # model: (chord, fit)
     forma: dict[str, Measured]  # case name: at the thesis's end, in its compared reading
+    # case name: reading (half_plate, chord): β at the thesis's end
+    forma_readings: dict[str, dict[str, Measured]]
     magnitudes: list[Magnitude]
     tied: list[Magnitude]  # Zhou's ranges with the wall value tied to the particle's
     chains: dict[str, tuple[list[Link], float, str]]  # name: links, residual, its note
@@ -220,38 +230,51 @@ def _forma_lines(inputs: ReportInputs) -> list[str]:
         "## Forma 1–4 under the thesis's conditions",
         "",
         "Table 4.13's conditions (EDEM RVD coefficients 0.05 / 0.1, epsd2) at the thesis's "
-        "end times (`run.protocol: thesis`), each in the reading its thesis number is "
-        f"compared in (Forma 1, the sphere: half-plate chord; the clumps: chord); "
+        "end times (`run.protocol: thesis`), in both the half-plate chord (the thesis's eq. "
+        "4.3) and the chord, side by side: which of the two can give each number is the "
+        "first section's question, answered there, not chosen here; "
         f"{inputs.seeds} seeds for the sphere, {inputs.forma_seeds} for each clump, at the "
         "thesis's counts. Made by: `demcal run formaN --seed S --set run.protocol=thesis` "
         f"(one serial run each, two at a time). {GAP_RULE}",
         "",
-        "| shape | thesis (°) | demcal (°) | n | demcal − thesis (°) |",
-        "|---|---|---|---|---|",
+        "| shape | thesis (°) | demcal half_plate (°) | half_plate − thesis (°) | demcal chord "
+        "(°) | chord − thesis (°) | n |",
+        "|---|---|---|---|---|---|---|",
     ]
-    for name, beta in inputs.forma.items():
+    for name, by_reading in inputs.forma_readings.items():
         shown = "Forma 1 (thesis_spheres)" if name == "thesis_spheres" else name
-        if beta.asked == 0:
-            lines.append(f"| {shown} | {FORMA_TARGETS[name]:g} | waits for its runs | | |")
-            continue
+        published = FORMA_TARGETS[name]
+        cells = []
+        for reading in (HALF_PLATE, CHORD):
+            beta = by_reading[reading]
+            gap = gap_with_scatter(beta, published, THESIS_UNCERTAINTY) if beta.n else ""
+            cells += [_beta(beta) if beta.asked else "waits for its runs", gap]
+        asked = by_reading[CHORD]
         lines.append(
-            f"| {shown} | {FORMA_TARGETS[name]:g} | {_beta(beta)} | {beta.n} of "
-            f"{beta.asked} | {gap_with_scatter(beta, FORMA_TARGETS[name], THESIS_UNCERTAINTY)} |"
+            f"| {shown} | {published:g} | {' | '.join(cells)} | {asked.n} of {asked.asked} |"
         )
-    ran = [n for n, b in inputs.forma.items() if math.isfinite(b.mean)]
-    if len(ran) < 2:
-        return [*lines, "", "Order and spread: fewer than two shapes were run in this call."]
-    ours = sorted(ran, key=lambda n: inputs.forma[n].mean)
-    theirs = sorted(ran, key=lambda n: FORMA_TARGETS[n])
-    means = [inputs.forma[n].mean for n in ran]
-    target_spread = max(FORMA_TARGETS[n] for n in ran) - min(FORMA_TARGETS[n] for n in ran)
-    lines += [
-        "",
-        f"Order, lowest to highest: demcal {', '.join(ours)}; thesis {', '.join(theirs)} "
-        f"({'the same' if ours == theirs else 'not the same'}). Spread: demcal "
-        f"{cell(max(means) - min(means))}°, thesis {target_spread:.1f}°.",
-    ]
+    for reading in (HALF_PLATE, CHORD):
+        lines += _order_and_spread(inputs, reading)
     return lines
+
+
+def _order_and_spread(inputs: ReportInputs, reading: str) -> list[str]:
+    """The thesis's trend across the shapes: their order and spread, in one reading."""
+    found = {
+        n: r[reading] for n, r in inputs.forma_readings.items() if math.isfinite(r[reading].mean)
+    }
+    if len(found) < 2:
+        return ["", f"Order and spread ({reading}): fewer than two shapes have runs yet."]
+    ours = sorted(found, key=lambda n: found[n].mean)
+    theirs = sorted(found, key=lambda n: FORMA_TARGETS[n])
+    means = [b.mean for b in found.values()]
+    target_spread = max(FORMA_TARGETS[n] for n in found) - min(FORMA_TARGETS[n] for n in found)
+    return [
+        "",
+        f"Order ({reading}), lowest to highest: demcal {', '.join(ours)}; thesis "
+        f"{', '.join(theirs)} ({'the same' if ours == theirs else 'not the same'}). Spread: "
+        f"demcal {cell(max(means) - min(means))}°, thesis {target_spread:.1f}°.",
+    ]
 
 
 def _chain_lines(found: tuple[list[Link], float, str], published: float, title: str) -> list[str]:
