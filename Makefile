@@ -71,7 +71,7 @@ bench:
 # material calibrated to 28.9° (chord): what the committed run records hold is read,
 # the rest runs through runs/ (hours on 2 cores) and is recorded as it lands
 validate:
-	$(VENV)/bin/demcal study validate --jobs 2 --docs docs \
+	$(VENV)/bin/demcal study validate --jobs 2 --docs docs --readme README.md \
 		--zhou tests/data/reference/zhou2002_dem_parameters.csv
 
 # docs/validation.md from the committed run records alone (docs/records/validation/):
@@ -80,7 +80,7 @@ VALIDATE_EMPTY_CACHE := build/validate-records-only
 validate-page:
 	rm -rf $(VALIDATE_EMPTY_CACHE)
 	$(VENV)/bin/demcal study validate --budget-min 0 --docs docs --runs $(VALIDATE_EMPTY_CACHE) \
-		--zhou tests/data/reference/zhou2002_dem_parameters.csv
+		--readme README.md --zhou tests/data/reference/zhou2002_dem_parameters.csv
 
 # docs/examples/: a smoke calibration's summary, material card and HTML report, and the
 # reference heap picture of the README, made by the current code (tests/test_examples.py

@@ -248,3 +248,24 @@ def test_a_no_effect_claim_states_the_bound_its_seeds_support():
     assert b.effect_bound(a) == "|Δβ| < 4.1° at 95 % (3 and 3 seeds)"
     many = Measured("fit", 22.2, 0.3, 12, 12, 600.0)
     assert many.effect_bound(Measured("fit", 22.0, 0.3, 12, 12, 600.0)).startswith("|Δβ| < 1.1°")
+
+
+def test_the_readme_table_is_what_the_committed_records_make(tmp_path):
+    """README.md's comparing table is made from docs/records/validation/ alone."""
+    import shutil
+
+    root = Path(__file__).resolve().parents[1]
+    readme = tmp_path / "README.md"
+    shutil.copyfile(root / "README.md", readme)
+    request = ValidationRequest(
+        zhou_csv=ZHOU_CSV,
+        docs=tmp_path / "docs",
+        runs_dir=tmp_path / "runs",
+        jobs=1,
+        records=root / "docs" / "records" / "validation",
+        budget_min=0.0,
+        calibration_dir=tmp_path / "cal",
+        readme=readme,
+    )
+    validate(request)
+    assert readme.read_text() == (root / "README.md").read_text(), "run `make validate-page`"

@@ -37,6 +37,10 @@ def validate_command(
             help="Folder of the committed run records: read first, appended to as runs land."
         ),
     ] = Path("docs/records/validation"),
+    readme: Annotated[
+        Path | None,
+        typer.Option(help="Also make the comparing table of this README again (its markers)."),
+    ] = None,
     budget_min: Annotated[
         float | None,
         number_option(
@@ -75,6 +79,7 @@ def validate_command(
             parts=tuple(p for p in PARTS if p in chosen),
             records=records,
             budget_min=budget_min,
+            readme=readme,
         )
         path = validate(request, StudyRuns(say))
     out.print(str(path), markup=False)

@@ -51,6 +51,7 @@ from demcal.studies.run_records import RunRecords
 from demcal.studies.study import OnResult
 from demcal.studies.validation_like import compared_reading
 from demcal.studies.validation_plan import MODELS, PARTS, plan
+from demcal.studies.validation_readme import readme_markers, write_readme_table
 from demcal.studies.validation_records import run_with_records, series_of
 from demcal.studies.validation_report import ReportInputs, plot_validation, report_lines
 from demcal.studies.validation_series import plot_beta_over_time
@@ -107,6 +108,7 @@ class ValidationRequest:
     # and the minutes within which missing runs are started (None: all of them)
     records: Path = RECORDS
     budget_min: float | None = None
+    readme: Path | None = None  # its comparing table is made again from the runs
 
 
 @dataclass(frozen=True)
@@ -205,6 +207,8 @@ def validate(
     # every input and output is checked before the first run
     zhou = zhou_ranges(request.zhou_csv, [*ZHOU_SWEEPS, *ZHOU_TIED_SWEEPS])
     output_folder_files(request.docs, DOC_FILES, "validation page file")
+    if request.readme is not None:
+        readme_markers(request.readme)
     if request.calibrate and "calibration" in request.parts:
         preflight(_thesis_request(request))
     the_plan = plan(request.seeds, request.forma_seeds, request.parts)
@@ -274,7 +278,10 @@ def validate(
         stale=recorded.stale,
         records=f"{request.records.parent.name}/{request.records.name}/",
     )
-    return _write_docs(request, inputs, calibration, records)
+    page = _write_docs(request, inputs, calibration, records)
+    if request.readme is not None:
+        write_readme_table(request.readme, results.runs)
+    return page
 
 
 def _write_docs(
