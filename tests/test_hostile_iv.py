@@ -439,3 +439,16 @@ def test_the_sensitivity_default_grid_is_one_physical_grid_in_every_convention()
     expected = [pp_rolling_in_convention(length, c) for c in DEFAULT_MU_R_LIGGGHTS]
     assert grid == pytest.approx(expected, rel=1e-3)
     assert max(grid) < 0.2 * length.particles.diameter_m  # lengths of a grain, not of cm
+
+
+def test_a_forged_valley_point_outside_the_bounds_is_refused_before_a_run(tmp_path):
+    from demcal.calibrate.journal import ValleyEntry, ValleyPointLine
+
+    calibrate(_request(tmp_path, 33.0), run_point=fake_run)
+    journal = Journal(tmp_path / "cal" / "journal.jsonl")
+    point = ValleyPointLine(mu_s=9.9, mu_r=0.1, beta_sd=1.0, mu_r_low=0.05, mu_r_high=0.2)
+    journal.append(ValleyEntry(points=[point]))  # typed: a journal line any calibration may hold
+    counting = Counting()
+    with pytest.raises(ReadError, match=r"valley point at μs 9\.9 lies outside"):
+        calibrate(_request(tmp_path, 33.0), run_point=counting)
+    assert counting.calls == 0
