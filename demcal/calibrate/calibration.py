@@ -191,11 +191,8 @@ def prefer_flowing(
             )
             say(f"it is no answer either: {failed} of {runs} runs there did not flow off")
             continue
-        if adopted is not None:
-            rows = [
-                dataclasses.replace(r, role="answer" if r is row else "valley") for r in found.rows
-            ]
-            return adopted, dataclasses.replace(found, rows=rows)
+        rows = [dataclasses.replace(r, role="answer" if r is row else "valley") for r in found.rows]
+        return adopted, dataclasses.replace(found, rows=rows)
     return outcome, found
 
 

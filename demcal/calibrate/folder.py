@@ -149,10 +149,13 @@ class CalibrationDir:
             return None
         if not os.path.lexists(self.summary_path):
             return None
-        data = read_json_object(self.summary_path, "calibration summary")
-        if data.get("content_sha256") != last.summary_sha256:
+        try:
+            data = read_json_object(self.summary_path, "calibration summary")
+            if data.get("content_sha256") != last.summary_sha256:
+                return None
+            return self.read_summary()
+        except ReadError:  # edited or damaged since: the calibration replays and rewrites it
             return None
-        return self.read_summary()
 
     def read_summary(self) -> CalibrationSummary:
         """The summary, re-validated: ReadError if it is missing (the calibration has not
