@@ -131,7 +131,7 @@ def waiting_lines(inputs: ReportInputs) -> list[str]:
         "",
     ]
     lines += [
-        f"- {name}: {have} of {asked} seeds recorded"
+        f"- {name}: {have} of {asked} {'seeds' if asked > 1 else 'run'} recorded"
         for name, (have, asked) in inputs.waiting.items()
     ]
     if inputs.stale:
