@@ -209,11 +209,12 @@ def validate(
     output_folder_files(request.docs, DOC_FILES, "validation page file")
     if request.readme is not None:
         readme_markers(request.readme)
+    # the calibration's folder matters only if the calibration may run now
     recorded_calibration = CalibrationDir(request.records / "calibration").summary_path.exists()
     may_calibrate = request.budget_min is None or request.budget_min > 0
-    if request.calibrate and "calibration" in request.parts and may_calibrate:
-        if not recorded_calibration:  # its folder matters only if it may run
-            preflight(_thesis_request(request))
+    asked = request.calibrate and "calibration" in request.parts
+    if asked and may_calibrate and not recorded_calibration:
+        preflight(_thesis_request(request))
     the_plan = plan(request.seeds, request.forma_seeds, request.parts)
     records = RunRecords.read(request.records)
     budget_s = None if request.budget_min is None else 60.0 * request.budget_min
