@@ -9,7 +9,7 @@ from pathlib import Path
 
 from demcal.calibrate.summary import CalibrationSummary
 from demcal.core.figures import pyplot, save_figure
-from demcal.core.formatting import cell
+from demcal.core.formatting import cell, with_interval
 from demcal.run.result import RunResult
 from demcal.studies.fidelity import THESIS_UNCERTAINTY
 from demcal.studies.published import (
@@ -321,9 +321,10 @@ def _calibration_lines(summary: CalibrationSummary | None) -> list[str]:
         f"`demcal calibrate thesis_spheres --target {THESIS_BETA_DEG:g}` "
         f"({summary.directory}): {summary.status}, {summary.message}",
         "",
-        "| μs_pp | μr_pp | μs_pw | μr_pw | β chord (°) | ± SE | n | runs |",
+        "| μs_pp (± 95 %) | μr_pp (± 95 %) | μs_pw | μr_pw | β chord (°) | ± SE | n | runs |",
         "|---|---|---|---|---|---|---|---|",
-        f"| {summary.mu_s_pp:g} | {summary.mu_r_pp:g} | {summary.mu_s_pw:g} | "
+        f"| {with_interval(summary.mu_s_pp, summary.mu_s_pp_interval)} | "
+        f"{with_interval(summary.mu_r_pp, summary.mu_r_pp_interval)} | {summary.mu_s_pw:g} | "
         f"{summary.mu_r_pw:g} | {cell(summary.beta)} | "
         f"{cell(summary.beta_stderr)} | {summary.n_seeds} | {summary.runs} |",
         "",
