@@ -92,9 +92,9 @@ def plot_validation(inputs: ReportInputs, path: Path) -> Path:
         yerr=[inputs.forma[n].stderr for n in names],
         fmt="o",
         capsize=3,
-        label="demcal (chord, mean ± SE)",
+        label="demcal (the compared reading, mean ± SE)",
     )
-    left.plot(x, [FORMA_TARGETS[n] for n in names], "s", label="thesis (chord, EDEM)")
+    left.plot(x, [FORMA_TARGETS[n] for n in names], "s", label="thesis (EDEM, its reading)")
     left.set_xticks(list(x), ["Forma 1" if n == "thesis_spheres" else n for n in names])
     left.set_ylabel("β (°)")
     left.legend(fontsize=8)
