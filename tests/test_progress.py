@@ -21,6 +21,9 @@ from .conftest import CASES, ROOT
 from .fake_calibration import fake_run
 
 MAX_GAP_S = 5.0
+# The smoke run lasts 3 s on an idle machine, less than one heartbeat after its stage
+# lines: 12 s simulated at a fixed end make it outlast a few (about 8 s of wall time).
+LONG_ENOUGH = ["--set", "run.rest.rule=fixed_time", "--set", "run.max_time_s=12"]
 
 
 @pytest.mark.liggghts
@@ -30,7 +33,7 @@ def test_a_piped_run_writes_a_progress_line_every_few_seconds(tmp_path: Path):
         started = time.monotonic()
         subprocess.run(
             [sys.executable, "-m", "demcal", "run", str(CASES / "smoke.yaml"), "--seed", "3",
-             "--out", str(tmp_path / "runs"), "--no-render", "--no-plot"],
+             "--out", str(tmp_path / "runs"), "--no-render", "--no-plot", *LONG_ENOUGH],
             cwd=ROOT, stdout=handle, stderr=subprocess.STDOUT, check=True, timeout=300,
         )  # fmt: skip
         wall = time.monotonic() - started
@@ -109,7 +112,7 @@ def test_a_logged_calibration_tells_each_run_in_flight_with_a_timestamp(tmp_path
         subprocess.run(
             [sys.executable, "-m", "demcal", "calibrate", str(CASES / "smoke.yaml"),
              "--target", "40", "--replicates", "1", "--max-runs", "1", "--jobs", "1",
-             "--set", "run.seed=777", "--out", str(tmp_path / "cal"),
+             "--set", "run.seed=777", *LONG_ENOUGH, "--out", str(tmp_path / "cal"),
              "--runs", str(tmp_path / "runs")],
             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=handle, timeout=300,
         )  # fmt: skip
