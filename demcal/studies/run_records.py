@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -100,9 +99,9 @@ class RunRecords:
         if line.run_key not in keys:
             keys.append(line.run_key)
 
-    def result(self, case: Case) -> RunResult | None:
-        """The recorded result of ``case`` as it renders now (marked cached)."""
-        line = self.lines.get(case_key(case))
+    def result(self, key: str) -> RunResult | None:
+        """The recorded result of the run key ``key`` (`case_key`), marked cached."""
+        line = self.lines.get(key)
         return None if line is None else line.result.model_copy(update={"cached": True})
 
     def series(self, result: RunResult) -> SeriesRecord | None:
@@ -142,10 +141,6 @@ class RunRecords:
             os.close(fd)
         self._add(line)
         return line
-
-    def total_wall_s(self, keys: Iterable[str] | None = None) -> float:
-        chosen = self.lines.values() if keys is None else (self.lines[k] for k in keys)
-        return sum(line.result.wall_time_s for line in chosen)
 
 
 def _parse(text: str, where: str) -> RunRecordLine:

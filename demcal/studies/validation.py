@@ -241,7 +241,7 @@ def validate(
         for prefix, sweeps in (("zhou", ZHOU_SWEEPS), ("zhou tied", ZHOU_TIED_SWEEPS))
     }
     calibration = None
-    if request.calibrate and "calibration" in request.parts:
+    if asked:
         calibration = _recorded_calibration(request, started, budget_s)
         if calibration is None:
             recorded.waiting["the thesis calibrated to 28.9° (chord)"] = (0, 1)

@@ -27,7 +27,6 @@ class RecordedRuns:
     runs: dict[str, list[RunResult]]
     waiting: dict[str, tuple[int, int]] = field(default_factory=dict)  # name: (have, asked)
     stale: list[str] = field(default_factory=list)  # "name seed N"
-    ran_now: list[RunResult] = field(default_factory=list)
 
 
 def run_with_records(
@@ -44,26 +43,27 @@ def run_with_records(
     the budget) and recorded. A run is recorded when it went to its end
     (ok, or a reproducible failure: the same deck fails the same way); a crash is not."""
     found: dict[str, list[RunResult]] = {name: [] for name in the_plan.points}
-    missing: list[tuple[str, Case]] = []
+    missing: list[tuple[str, Case, bool]] = []  # name, case, finished in the cache
     out = RecordedRuns(found)
     for name, point in the_plan.points.items():
         for case in point.cases:
-            recorded = records.result(case)
+            key = case_key(case)
+            recorded = records.result(key)
             if recorded is not None:
                 found[name].append(recorded)
                 continue
-            if records.stale(name, case.run.seed, case_key(case)):
+            if records.stale(name, case.run.seed, key):
                 out.stale.append(f"{name} seed {case.run.seed}")
-            missing.append((name, case))
+            missing.append((name, case, in_cache(case)))
     started = time.monotonic()
     in_budget: Callable[[], bool] = (
         (lambda: True) if budget_s is None else (lambda: time.monotonic() - started < budget_s)
     )
-    queue = [m for m in missing if in_cache(m[1])] + [m for m in missing if not in_cache(m[1])]
+    queue = sorted(missing, key=lambda m: not m[2])  # the cached first, else in plan order
     flight: dict[concurrent.futures.Future[RunResult], str] = {}
     while queue or flight:
-        while queue and len(flight) < executor.slots and (in_budget() or in_cache(queue[0][1])):
-            name, case = queue.pop(0)
+        while queue and len(flight) < executor.slots and (queue[0][2] or in_budget()):
+            name, case, _ = queue.pop(0)
             flight[executor.submit(case)] = name
         if not flight:
             break
@@ -74,7 +74,6 @@ def run_with_records(
             if result.run_key and (result.ok or result.reproducible):  # a LIGGGHTS run
                 records.append(the_plan.parts[name], name, result, _series_of(name, result))
             found[name].append(result)
-            out.ran_now.append(result)
             if on_result is not None:
                 on_result(the_plan.points[name], result)
     for name, point in the_plan.points.items():
