@@ -41,7 +41,8 @@ COLUMNS = [
 ]
 
 
-TOTAL_FILES = ("targets.csv", "targets.json", "report.md")
+TARGETS_CSV, TARGETS_JSON, TARGETS_REPORT = "targets.csv", "targets.json", "report.md"
+TOTAL_FILES = (TARGETS_CSV, TARGETS_JSON, TARGETS_REPORT)
 
 
 def target_dir(out: Path, target: float) -> Path:
@@ -74,7 +75,7 @@ def calibrate_targets(
         stored = summary.stored()
         rows.append({k: stored[k] for k in COLUMNS})
     table = pd.DataFrame(rows, columns=COLUMNS)
-    write_text_atomic(out / "targets.csv", table.to_csv(index=False, float_format="%.6g"))
+    write_text_atomic(out / TARGETS_CSV, table.to_csv(index=False, float_format="%.6g"))
     total = {
         "case": request.case.name,
         "targets": targets,
@@ -84,8 +85,8 @@ def calibrate_targets(
         "rows": rows,
         "directory": str(out),
     }
-    write_json_atomic(out / "targets.json", total)
-    write_text_atomic(out / "report.md", _report(total))
+    write_json_atomic(out / TARGETS_JSON, total)
+    write_text_atomic(out / TARGETS_REPORT, _report(total))
     return total
 
 

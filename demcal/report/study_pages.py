@@ -8,18 +8,16 @@ from collections.abc import Callable
 from pathlib import Path
 
 from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.many import TARGETS_CSV
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.report.page import Report, read_table, subtitle
-
-TARGETS_TABLE = "targets.csv"
-SENSITIVITY_TABLE = "sensitivity.csv"
-SENSITIVITY_PAGE = "two_observables.md"
+from demcal.studies.sensitivity_report import ISO_LINES_PNG, PAGE_NAME, SENSITIVITY_CSV
 
 
 def targets_report(folder: Path, where: Callable[[str | Path], str]) -> Report:
     """One page for a calibration to several targets: the table of answers, then each
     target's own summary (read back typed) with its ladder and valley pictures."""
-    table = read_table(folder / TARGETS_TABLE)
+    table = read_table(folder / TARGETS_CSV)
     subs = sorted(
         p for p in folder.iterdir() if p.is_dir() and CalibrationDir(p).holds_a_calibration()
     )
@@ -47,19 +45,19 @@ def sensitivity_report(folder: Path, where: Callable[[str | Path], str]) -> Repo
     """One page for a sensitivity study: its verdicts page as written, its grid's table
     and the iso-line picture."""
     report = Report(f"Sensitivity study in {where(folder)}", subtitle(None))
-    page = folder / SENSITIVITY_PAGE
+    page = folder / PAGE_NAME
     if page.exists():
         report.section("The study").pre(read_text(page, "study page", MAX_TABLE_BYTES))
     report.section("Iso-lines").image(
-        folder / "two_observables.png", "β's and the bed's bulk density's iso-lines."
+        folder / ISO_LINES_PNG, "β's and the bed's bulk density's iso-lines."
     )
-    report.section("The grid").table(read_table(folder / SENSITIVITY_TABLE))
+    report.section("The grid").table(read_table(folder / SENSITIVITY_CSV))
     return report
 
 
 def is_targets_folder(folder: Path) -> bool:
-    return (folder / TARGETS_TABLE).is_file()
+    return (folder / TARGETS_CSV).is_file()
 
 
 def is_sensitivity_folder(folder: Path) -> bool:
-    return (folder / SENSITIVITY_TABLE).is_file()
+    return (folder / SENSITIVITY_CSV).is_file()

@@ -168,7 +168,12 @@ class SensitivityRequest:
     docs: Path | None = None
 
 
-PAGE_FILES = ("sensitivity.csv", "two_observables.png", "two_observables.md")
+SENSITIVITY_CSV, ISO_LINES_PNG, PAGE_NAME = (
+    "sensitivity.csv",
+    "two_observables.png",
+    "two_observables.md",
+)
+PAGE_FILES = (SENSITIVITY_CSV, ISO_LINES_PNG, PAGE_NAME)
 
 
 def run_sensitivity(
@@ -200,17 +205,17 @@ def run_sensitivity(
     table = study.table().to_csv(index=False)
     text = "\n".join(report_lines(study, command, at, (time.monotonic() - started) / 60)) + "\n"
     make_folder(request.out_dir, "study folder")
-    picture = plot_iso_lines(study, request.out_dir / "two_observables.png", at)
-    page = request.out_dir / "two_observables.md"
+    picture = plot_iso_lines(study, request.out_dir / ISO_LINES_PNG, at)
+    page = request.out_dir / PAGE_NAME
     for folder in (request.out_dir, request.docs):
         if folder is None:
             continue
         make_folder(folder, "docs folder")
-        write_text_atomic(folder / "sensitivity.csv", table)
+        write_text_atomic(folder / SENSITIVITY_CSV, table)
         if folder != request.out_dir:
             write_through_temporary(  # never through a link planted at the name
-                folder / "two_observables.png", lambda tmp: shutil.copyfile(picture, tmp)
+                folder / ISO_LINES_PNG, lambda tmp: shutil.copyfile(picture, tmp)
             )
-        page = folder / "two_observables.md"
+        page = folder / PAGE_NAME
         write_text_atomic(page, text + kept_tail(page))
     return page
