@@ -9,7 +9,7 @@ from typing import Any
 
 from demcal import __version__
 from demcal.calibrate.journal import RunRecord
-from demcal.calibrate.summary import CalibrationSummary, frictions_line
+from demcal.calibrate.summary import CalibrationSummary, frictions_line, targets_shown
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError
@@ -105,10 +105,9 @@ def material_lines(case: Case, source: str, summary: CalibrationSummary | None =
 def answer_lines(case: Case, summary: CalibrationSummary) -> list[str]:
     """The card's header: what was asked, what was measured, how sure."""
     reading = reading_name(reading_of(case))
-    targets = ", ".join(f"{t.label} {t.target:g} {t.unit}".strip() for t in summary.targets)
-    beta = with_interval(summary.beta, summary.beta_interval_deg) if summary.beta else "—"
+    beta = "—" if summary.beta is None else with_interval(summary.beta, summary.beta_interval_deg)
     return [
-        f"status: {summary.status}; target: {targets or f'β {summary.target:g}°'} "
+        f"status: {summary.status}; target: {targets_shown(summary)} "
         f"(reading {reading}, the walls view)",
         f"measured: β = {beta}° (95 %, {summary.beta_basis or 'no interval'})",
         frictions_line(summary),

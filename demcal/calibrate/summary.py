@@ -55,6 +55,18 @@ class TargetRecord(StrictRecord):
     tolerance: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
     seed_sd: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None
 
+    def shown(self) -> str:
+        """``β 16°``, ``the settled bed's bulk density 1420 kg/m³``: for titles and cards."""
+        unit = self.unit if self.unit in ("", "°") else f" {self.unit}"
+        return f"{self.label} {self.target:g}{unit}"
+
+
+def targets_shown(summary: CalibrationSummary) -> str:
+    """What a calibration aimed at, in words: each target, or the one angle."""
+    if not summary.targets:
+        return f"β {summary.target:g}°"
+    return " and ".join(t.shown() for t in summary.targets)
+
 
 class IdentifiabilityRecord(StrictRecord):
     """Whether two targets pin the friction pair (`demcal.calibrate.identifiability`):

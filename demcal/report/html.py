@@ -21,7 +21,7 @@ import yaml
 
 from demcal.calibrate.folder import CalibrationDir
 from demcal.calibrate.rungs import Point
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.summary import CalibrationSummary, targets_shown
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import DemcalError, ReadError, SetupError
 from demcal.core.formatting import cell
@@ -237,16 +237,6 @@ def reading_words(reading: Reading) -> str:
     return f"{reading_name(reading)}: " + READING_WORDS[reading.method].format(low=low, high=high)
 
 
-def _targets_title(summary: CalibrationSummary) -> str:
-    if not summary.targets:
-        return f"{summary.target:g}°"
-    return " and ".join(f"{t.label} {t.target:g}{_unit(t.unit)}" for t in summary.targets)
-
-
-def _unit(unit: str) -> str:
-    return unit if unit in ("", "°") else f" {unit}"
-
-
 def calibration_report(folder: Path, where: _Relative) -> Report:
     calibration = CalibrationDir(folder)
     summary = calibration.read_summary()
@@ -259,7 +249,7 @@ def calibration_report(folder: Path, where: _Relative) -> Report:
         with contextlib.suppress(ReadError):
             best_result = RunDir(Path(best[0].run_dir)).load()
     report = Report(
-        f"Calibration of {summary.case} to {_targets_title(summary)}: {summary.status}",
+        f"Calibration of {summary.case} to {targets_shown(summary)}: {summary.status}",
         subtitle(
             best_result.versions.liggghts
             if best_result
