@@ -49,9 +49,7 @@ def plot_profiles(
                 flank = getattr(profile, side)
                 kept = band & (x >= flank.x_from_m * 1e3 - 1e-9) & (x <= flank.x_to_m * 1e3 + 1e-9)
                 ax.plot(x[kept], h[kept], "o", ms=3, color=colour)
-                ends = [
-                    (e, flank.slope * e + flank.intercept_m) for e in (flank.x_from_m, flank.x_to_m)
-                ]
+                ends = _fit_line(flank, 0.0)
                 label = f"{side} {angle:.1f}° ± {flank.stderr_deg:.1f} (fit)"
             else:
                 ends = _flank_line(heap, profile, side, 0.0, *plate_x_m)
@@ -93,15 +91,14 @@ def _flank_line(
         if side == "left":
             return [(x_min, plate_z), (profile.crest_from_m, top)]
         return [(profile.crest_to_m, top), (x_max, plate_z)]
-    flank = getattr(profile, side)
+    return _fit_line(getattr(profile, side), plate_z)
+
+
+def _fit_line(flank: Flank, plate_z: float) -> list[tuple[float, float]]:
+    """The (x, z) ends of a flank's fitted line, over the points it kept."""
     return [
         (x, plate_z + flank.slope * x + flank.intercept_m) for x in (flank.x_from_m, flank.x_to_m)
     ]
-
-
-def flank_ends(flank: Flank) -> tuple[float, float]:
-    """Where a flank's fit starts and ends along x (m)."""
-    return flank.x_from_m, flank.x_to_m
 
 
 def plate_ends(frame: Frame) -> tuple[float, float]:
