@@ -71,6 +71,10 @@ class RunCost:
     cpu_hours: float
     memory_gb: float
 
+    def wall_hours(self, ranks: int) -> float:
+        """The wall time on ``ranks`` MPI ranks, the grains shared evenly between them."""
+        return self.cpu_hours / max(1, ranks)
+
     def refusal(self) -> str | None:
         """Why demcal will not start such a run (None: it will)."""
         if not (self.steps <= MAX_STEPS and self.cpu_hours <= MAX_CPU_HOURS):

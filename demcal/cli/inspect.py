@@ -40,7 +40,7 @@ def measure(
     from demcal.measure.dump import read_final_snapshot
     from demcal.measure.measurement import bodies, check_fits, frame_of, reading_of, spheres
     from demcal.measure.repose import ANGLE_KEYS, Frame, measure_heap
-    from demcal.report.render import plot_profiles
+    from demcal.report.render import plate_ends, plot_profiles
     from demcal.scene.plan import plan_scene
 
     with user_errors():
@@ -60,7 +60,7 @@ def measure(
         heap = measure_heap(*spheres(snapshot), frame, reading, body)
         if plot is not None:
             try:
-                plot_profiles(heap, plot, dump.name, (frame.plate_x_min, frame.plate_x_max))
+                plot_profiles(heap, plot, dump.name, plate_ends(frame))
             except OSError as error:
                 raise SetupError(f"{plot}: cannot write the plot ({error.strerror})") from None
     if as_json:
@@ -106,7 +106,7 @@ def check(
         case = cli_case(case_path, sets, {"mpi_ranks": np})
         diagnosis = diagnose(case, out_dir)
         cost = run_cost(case)
-    wall_h = cost.cpu_hours / case.mpi_ranks  # ranks share the grains (a fair split)
+    wall_h = cost.wall_hours(case.mpi_ranks)
     if as_json:
         data = {
             "run_dir": str(diagnosis.run_dir),
