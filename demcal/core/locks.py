@@ -37,6 +37,12 @@ def holder_pid(fd: int) -> int | None:
     return int(text) if text.isdigit() else None
 
 
+def _holder(fd: int) -> str:
+    """Who holds the lock, as a message names it."""
+    pid = holder_pid(fd)
+    return f"demcal pid {pid}" if pid is not None else "another demcal process"
+
+
 def _record_holder(fd: int) -> None:
     # a file another user planted (and so may own) is locked but not written to
     if os.fstat(fd).st_uid == os.geteuid():
@@ -61,8 +67,7 @@ def folder_lock(
     deadline = time.monotonic() + wait_s
     try:
         if not _try_lock(fd):
-            pid = holder_pid(fd)
-            holder = f"demcal pid {pid}" if pid is not None else "another demcal process"
+            holder = _holder(fd)
             if wait_s > 0 and on_wait is not None:
                 on_wait(f"waiting up to {wait_s:g} s for {holder}, which holds {folder}")
             while not _try_lock(fd):
@@ -84,8 +89,7 @@ def check_lock_free(folder: Path, busy: str) -> None:
         return  # absent (free), or planted: open_owned refuses it when the lock is taken
     try:
         if not _try_lock(fd):
-            pid = holder_pid(fd)
-            holder = f"demcal pid {pid}" if pid is not None else "another demcal process"
+            holder = _holder(fd)
             raise SetupError(f"{folder}: {busy} (held by {holder})")
     finally:
         os.close(fd)  # closing releases the probe's lock
