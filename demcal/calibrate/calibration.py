@@ -81,8 +81,8 @@ def calibrate(
     With a second target (``request.second``) μs and μr are both unknowns
     (`demcal.calibrate.joint`)."""
     friction = FrictionCase(request.case)
-    out, header = preflight(request, friction)
-    done = None if request.fresh else CalibrationDir(out).finished(request.settings_sha256())
+    out, header, entries = preflight(request, friction)
+    done = CalibrationDir(out).finished(entries, request.settings_sha256())
     if done is not None:  # asked again as it finished: nothing is run or written
         if on_progress is not None:
             on_progress(
@@ -106,7 +106,6 @@ def calibrate(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
     ) as executor:
         folder = CalibrationDir(out)
-        folder.journal().read()  # a journal demcal cannot read is refused first
         folder.create()
         with folder.lock():
             journal = folder.open_journal(header, request.fresh)
@@ -153,18 +152,19 @@ def calibrate(
 
 def preflight(
     request: CalibrationRequest, friction: FrictionCase | None = None
-) -> tuple[Path, JournalHeader]:
+) -> tuple[Path, JournalHeader, list[Any]]:
     """Every check of a calibration before it writes, deletes or runs anything: its
     inputs (`_checked`) and its folder (`CalibrationDir.preflight`: outputs, lock,
-    journal). The folder and the journal's header."""
+    journal). The folder, the journal's header and the entries it resumes from."""
     friction = friction or FrictionCase(request.case)
     out = _checked(request, friction)
     header = _header(friction.base, request.target, request)
     folder = CalibrationDir(out)
-    check_journal_values(folder.preflight(header, request.fresh), friction, folder.journal_path)
+    entries = folder.preflight(header, request.fresh)
+    check_journal_values(entries, friction, folder.journal_path)
     for shared in request.shared_journals:
         check_journal_values(Journal(shared).read()[1], friction, shared)
-    return out, header
+    return out, header, entries
 
 
 def prefer_flowing(

@@ -90,15 +90,15 @@ class CalibrationDir:
     def preflight(self, header: JournalHeader, fresh: bool) -> list[Any]:
         """What a calibration checks of its folder before it writes, deletes or runs
         anything: no file it will write is a folder, link or special file, no other
-        demcal holds it, and (unless ``fresh``) its journal is this calibration's. The
-        journal's entries it will resume from."""
+        demcal holds it, its journal can be read, and (unless ``fresh``) is this
+        calibration's. The journal's entries it will resume from (none when ``fresh``)."""
         output_folder_files(self.path, (*OUTPUTS, LEGACY_SUMMARY_NAME), "calibration output")
         refuse_planted(self.journal_path, "journal")
         refuse_planted(self.path / LOCK_NAME, "lock file")
         check_lock_free(self.path, BUSY)
+        old, entries = self.journal().read()  # one demcal cannot read is refused, fresh too
         if fresh:
             return []
-        old, entries = self.journal().read()
         if old is not None:
             self._same_calibration(old, header)
         return entries
@@ -139,11 +139,11 @@ class CalibrationDir:
             FinishedEntry(settings_sha256=settings_sha256, summary_sha256=body["content_sha256"])
         )
 
-    def finished(self, settings_sha256: str) -> CalibrationSummary | None:
+    def finished(self, entries: list[Any], settings_sha256: str) -> CalibrationSummary | None:
         """The summary of a calibration that finished under these settings and has not
-        changed since: the journal's last entry says so and calibration.json is the one
-        it names. None otherwise (resume, or a budget or tolerance changed since)."""
-        _, entries = self.journal().read()
+        changed since: the journal's last entry (of ``entries``, as `preflight` read them)
+        says so and calibration.json is the one it names. None otherwise (resume, or a
+        budget or tolerance changed since)."""
         last = entries[-1] if entries else None
         if not isinstance(last, FinishedEntry) or last.settings_sha256 != settings_sha256:
             return None

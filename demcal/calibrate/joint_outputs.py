@@ -54,8 +54,7 @@ def calibrate_joint(
     with make_executor(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
     ) as executor:
-        folder = CalibrationDir(out)
-        folder.journal().read()
+        folder = CalibrationDir(out)  # its journal was read and checked by the preflight
         folder.create()
         with folder.lock():
             journal = folder.open_journal(header, request.fresh)
