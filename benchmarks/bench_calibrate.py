@@ -29,8 +29,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from demcal.calibrate.calibration import CalibrationRequest
-from demcal.calibrate.many import calibrate_targets
+from demcal.calibrate.drivers.calibration import CalibrationRequest
+from demcal.calibrate.drivers.many import calibrate_targets
 from demcal.case import Case, load_case
 from demcal.core.formatting import cell
 
@@ -73,8 +73,8 @@ def check_answers(
 ) -> None:
     """Run each converged answer's pair at seeds no calibration uses; print whether the
     stated interval holds the check's mean (within both intervals combined)."""
-    from demcal.calibrate.evaluate import FrictionCase
-    from demcal.calibrate.point import Point
+    from demcal.calibrate.inputs.friction_case import FrictionCase
+    from demcal.calibrate.inputs.point import Point
     from demcal.measure.uncertainty import beta_error, interval_half_width
     from demcal.run.executor import make_executor
 

@@ -5,7 +5,7 @@ the answer states, and the runs it took.
 Model mode (default): hidden pairs drawn at random inside the bounds on a model
 material (tests/fake_joint.py: β and ρ linear in μs and μr, seed noise 0.8° and
 4 kg/m³, iso-lines crossing at 50°); targets are the model's noiseless values; each
-calibration runs `demcal.calibrate.calibration.calibrate` itself on the model's runs,
+calibration runs `demcal.calibrate.drivers.calibration.calibrate` itself on the model's runs,
 with its own seeds. Goal: the stated 95 % region holds the hidden pair for ≥ 90 % of
 the hidden pairs.
 
@@ -31,10 +31,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the model lives in tests/
 
-from demcal.calibrate.calibration import calibrate
-from demcal.calibrate.identifiability import Region
-from demcal.calibrate.request import CalibrationRequest, SecondTarget
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.drivers.calibration import calibrate
+from demcal.calibrate.inputs.request import CalibrationRequest, SecondTarget
+from demcal.calibrate.record.summary import CalibrationSummary
+from demcal.calibrate.surrogate.identifiability import Region
 from demcal.case import load_case
 from tests.fake_joint import ModelMaterial
 
@@ -109,8 +109,8 @@ def model_mode(pairs: int, seed: int) -> None:
 
 
 def liggghts_mode(jobs: int, runs_dir: Path) -> None:
-    from demcal.calibrate.evaluate import FrictionCase
-    from demcal.calibrate.point import Point
+    from demcal.calibrate.inputs.friction_case import FrictionCase
+    from demcal.calibrate.inputs.point import Point
     from demcal.run.executor import make_executor
     from demcal.studies.sensitivity import value_of
 

@@ -4,8 +4,8 @@ noise, rising with β), the runs each needed, and whether what each states is tr
 
 One LIGGGHTS benchmark of the ladder (`bench_calibrate.py`) is one draw of a noisy
 process: the same method can take 8 runs or 14 to the same target. This replays the
-ladder's own code (`demcal.calibrate.ladder.Ladder`) on the model, where the truth at
-every pair is known, and measures (`demcal.calibrate.coverage`):
+ladder's own code (`demcal.calibrate.ladder.climb.Ladder`) on the model, where the truth at
+every pair is known, and measures (`demcal.calibrate.surrogate.coverage`):
 
 - per target, the runs of the answer, the share of answers whose true β lies within the
   stated 95 % interval (goal ≥ 95 %), within the tolerance, and the true miss from the
@@ -22,7 +22,7 @@ Methods, on the same draws (the same β at the same pair and seed):
   each target (probes of one seed across it while the runs do not span the plane, then
   2 points × 3 seeds);
 - ``local``: the same, and an answer the surrogate's posterior over every run so far is
-  as sure of as a confirmation's seeds needs no confirmation (`demcal.calibrate.answer`);
+  as sure of as a confirmation's seeds needs no confirmation (`demcal.calibrate.ladder.answer`);
 - ``oracle``: a blind ladder started on the model's answer at the case's μs (what the
   seeds and the confirmation alone cost).
 
@@ -56,16 +56,12 @@ from model_surface import (
     model_mu_r,
 )
 
-from demcal.calibrate.coverage import (
-    Prediction,
-    StatedAnswer,
-    coverage,
-    z_scores,
-)
-from demcal.calibrate.ladder import Ladder
-from demcal.calibrate.local_model import posterior
-from demcal.calibrate.rungs import Outcome, Point, betas_by_point
-from demcal.calibrate.valley import (
+from demcal.calibrate.checks.valley_checks import pick_checks, probe_points
+from demcal.calibrate.execution.local_model import posterior
+from demcal.calibrate.ladder.climb import Ladder
+from demcal.calibrate.ladder.rungs import Outcome, Point, betas_by_point
+from demcal.calibrate.surrogate.coverage import Prediction, StatedAnswer, coverage, z_scores
+from demcal.calibrate.surrogate.valley import (
     Surrogate,
     crossing_prediction,
     fit_surrogate,
@@ -73,7 +69,6 @@ from demcal.calibrate.valley import (
     spans_the_plane,
     valley,
 )
-from demcal.calibrate.valley_report import pick_checks, probe_points
 from demcal.case import Calibration
 
 ONE_TARGET_MEAN_RUNS, LATER_RUNS, LATER_SHARE, TOTAL_MEAN_RUNS = 8, 6, 0.8, 24

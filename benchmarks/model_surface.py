@@ -16,8 +16,8 @@ import zlib
 
 import numpy as np
 
-from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
-from demcal.calibrate.valley import Sample
+from demcal.calibrate.ladder.rungs import BudgetExhausted, Point, Stats
+from demcal.calibrate.surrogate.valley import Sample
 
 BASE_DEG, ROLLING_DEG, STATIC_DEG, STATIC_SCALE = 20.0, 74.0, 18.0, 0.1
 SEED_SD_DEG, SD_PER_DEG, SD_RISE_FROM_DEG = 0.9, 0.15, 42.0

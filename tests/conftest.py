@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from filelock import FileLock
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
 from demcal.run.result import RunResult
 from demcal.run.runner import run_case

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
 from demcal.case import Case, load_case
 from demcal.measure.repose import MEASURE_VERSION, Frame
 from demcal.run.result import RollingFrictionValues, RunResult, Status, Versions

@@ -180,7 +180,7 @@ def _forged_summary(changes: dict, seal: bool = True) -> Setup:
     def setup(tmp: Path) -> list[str]:
         import json
 
-        from demcal.calibrate.folder import CalibrationDir, summary_checksum
+        from demcal.calibrate.record.folder import CalibrationDir, summary_checksum
 
         from .test_hostile_inputs import _summary
 

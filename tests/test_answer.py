@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from demcal.calibrate.calibration import calibrate
-from demcal.calibrate.friction_interval import friction_intervals
-from demcal.calibrate.point import Point
-from demcal.calibrate.summary import frictions_line
+from demcal.calibrate.drivers.calibration import calibrate
+from demcal.calibrate.inputs.point import Point
+from demcal.calibrate.record.summary import frictions_line
+from demcal.calibrate.surrogate.friction_interval import friction_intervals
 from demcal.case import load_case
 from demcal.core.formatting import with_interval
 
@@ -92,7 +92,7 @@ def _jamming(limit_deg: float):
 
 
 def test_an_answer_is_never_a_pair_whose_packings_jam(tmp_path):
-    from demcal.calibrate.folder import CalibrationDir
+    from demcal.calibrate.record.folder import CalibrationDir
 
     summary = calibrate(_request(tmp_path, 45.0), run_point=_jamming(45.3))
     runs = CalibrationDir(tmp_path / "cal").journal().runs()
@@ -186,10 +186,11 @@ def test_the_run_page_names_its_reading_in_words():
 
 
 def test_a_jammed_answer_gives_way_to_a_valley_pair_that_flows_in_every_run():
-    from demcal.calibrate.calibration import prefer_flowing
-    from demcal.calibrate.ladder import Ladder
-    from demcal.calibrate.rungs import Outcome, Rung, Stats
-    from demcal.calibrate.valley_report import ValleyOutcome, ValleyRow
+    from demcal.calibrate.checks.valley_checks import ValleyOutcome
+    from demcal.calibrate.drivers.calibration import prefer_flowing
+    from demcal.calibrate.ladder.climb import Ladder
+    from demcal.calibrate.ladder.rungs import Outcome, Rung, Stats
+    from demcal.calibrate.record.summary import ValleyRecord
 
     jams, flows = Point.of(1.0, 0.16), Point.of(0.5, 0.29)
 
@@ -205,7 +206,20 @@ def test_a_jammed_answer_gives_way_to_a_valley_pair_that_flows_in_every_run():
     outcome = Outcome("jammed", jammed_rung, ladder.rungs, "jams")
 
     def row(point, role, check):
-        return ValleyRow(point.mu_s, point.mu_r, 0.6, 0.0, 1.0, 0.0, 0.4, role, check, 45.0, 0.3, 3)
+        return ValleyRecord(
+            mu_s_pp=point.mu_s,
+            mu_r_pp=point.mu_r,
+            mu_s_pw=0.6,
+            mu_r_pw=0.0,
+            predicted_beta_sd_deg=1.0,
+            mu_r_pp_low=0.0,
+            mu_r_pp_high=0.4,
+            role=role,
+            check=check,
+            measured_beta_deg=45.0,
+            measured_stderr_deg=0.3,
+            seeds=3,
+        )
 
     rows_in = [row(jams, "answer", "confirmed"), row(flows, "valley", "confirmed")]
     found = ValleyOutcome(rows_in, None, [])

@@ -43,9 +43,19 @@ def test_the_tree_keeps_its_contracts(tmp_path: Path):
 PLANTED = [
     ("core/errors.py", "from demcal.calibrate import ladder", "stages import downward only"),
     (
-        "calibrate/valley.py",
+        "calibrate/surrogate/valley.py",
         "from demcal.run.result import RunResult",
-        "the surrogate is a pure model: samples in, predictions out",
+        "the ladder and the surrogate are pure models: they run nothing and keep nothing",
+    ),
+    (
+        "calibrate/ladder/rungs.py",
+        "from demcal.calibrate.record.journal import Journal",
+        "the ladder and the surrogate are pure models: they run nothing and keep nothing",
+    ),
+    (
+        "calibrate/record/summary.py",
+        "from demcal.calibrate.outputs import material_card",
+        "a calibration's stages import downward only",
     ),
     (
         "run/runner.py",
@@ -57,7 +67,8 @@ PLANTED = [
 
 @pytest.mark.parametrize(("module", "line", "contract"), PLANTED, ids=[p[0] for p in PLANTED])
 def test_a_planted_import_breaks_its_contract(tmp_path: Path, module, line, contract):
-    # an upward import, a surrogate that reads runs, a run that parses --set text
+    # an upward import (between stages, and inside calibrate/), a surrogate that reads
+    # runs, a ladder that keeps a journal, a run that parses --set text
     tree = _copy(tmp_path)
     path = tree / "demcal" / module
     path.write_text(path.read_text() + f"\n{line}\n")

@@ -6,8 +6,8 @@ import zlib
 import numpy as np
 import pytest
 
-from demcal.calibrate.ladder import Ladder
-from demcal.calibrate.rungs import BudgetExhausted, Point, Stats
+from demcal.calibrate.ladder.climb import Ladder
+from demcal.calibrate.ladder.rungs import BudgetExhausted, Point, Stats
 from demcal.case import Calibration
 
 

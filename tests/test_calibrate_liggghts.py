@@ -5,7 +5,7 @@ import dataclasses
 import json
 from pathlib import Path
 
-from demcal.calibrate.journal import Journal
+from demcal.calibrate.record.journal import Journal
 
 
 def test_smoke_calibration_reaches_its_target(smoke_calibration):
@@ -44,8 +44,8 @@ def test_smoke_joint_calibration_reads_both_numbers_off_real_runs(smoke_calibrat
     budget of 5 runs: the design's first three pairs, then the verdict from them)."""
     import numpy as np
 
-    from demcal.calibrate.calibration import calibrate
-    from demcal.calibrate.request import SecondTarget
+    from demcal.calibrate.drivers.calibration import calibrate
+    from demcal.calibrate.inputs.request import SecondTarget
 
     request, summary = smoke_calibration["request"], smoke_calibration["summary"]
     answer = [

@@ -14,9 +14,9 @@ from typing import Any
 import pytest
 import yaml
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
-from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.journal import Journal, JournalHeader, RunRecord
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.record.folder import CalibrationDir
+from demcal.calibrate.record.journal import Journal, JournalHeader, RunRecord
 from demcal.case import load_case
 from demcal.core.errors import DemcalError
 
@@ -77,8 +77,8 @@ def test_outputs_of_a_calibration(tmp_path: Path):
     ],
 )
 def test_wall_rules_never_push_a_wall_value_past_its_bound(rule, point, walls):
-    from demcal.calibrate.evaluate import FrictionCase
-    from demcal.calibrate.rungs import Point
+    from demcal.calibrate.inputs.friction_case import FrictionCase
+    from demcal.calibrate.ladder.rungs import Point
 
     base = load_case("thesis_spheres") if point[1] > 0.01 else CASE
     friction = FrictionCase(base.with_values({"calibration.wall_rule": rule}))
@@ -258,7 +258,7 @@ def test_a_second_calibration_of_the_same_folder_is_refused(tmp_path: Path):
 
 
 def test_flanks_too_short_to_fit_are_warned_of(tmp_path: Path):
-    from demcal.calibrate.calibration import scene_warnings
+    from demcal.calibrate.drivers.calibration import scene_warnings
     from demcal.physics.contact_mechanics import flank_fit_points
 
     # across the plate up to atan(2 H / W) = 38.7°: 0.7 of a 15 d run in 0.5 d bins
@@ -351,7 +351,7 @@ def test_local_model_values_are_journaled_and_a_rerun_decides_the_same(tmp_path:
     """Each pair the local model was asked about is kept in the journal (`LocalEntry`),
     so a rerun, whose surrogate would also see later runs, takes the same answers and
     repeats no run."""
-    from demcal.calibrate.many import calibrate_targets
+    from demcal.calibrate.drivers.many import calibrate_targets
 
     request = CalibrationRequest(CASE, 30.0, out_dir=tmp_path / "cal", pictures=False)
     first = calibrate_targets(request, [30.0, 31.0], run_point=fake_run)

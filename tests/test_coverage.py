@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from demcal.calibrate.answer import accept_local, seeds_to_floor, wide_tolerance
-from demcal.calibrate.coverage import Prediction, StatedAnswer, coverage, z_scores
-from demcal.calibrate.ladder import Ladder
-from demcal.calibrate.rungs import Point, StatedBeta
-from demcal.calibrate.surrogate import Sample, Surrogate, length_scale_bounds
+from demcal.calibrate.ladder.answer import accept_local, seeds_to_floor, wide_tolerance
+from demcal.calibrate.ladder.climb import Ladder
+from demcal.calibrate.ladder.rungs import Point, StatedBeta
+from demcal.calibrate.surrogate.coverage import Prediction, StatedAnswer, coverage, z_scores
+from demcal.calibrate.surrogate.model import Sample, Surrogate, length_scale_bounds
 from demcal.case import Calibration
 from demcal.measure.uncertainty import interval_half_width
 from tests.test_calibrate import START, FakeBench, monotone

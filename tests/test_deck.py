@@ -230,8 +230,8 @@ def test_heap_columns_tile_the_plate_and_the_thresholds_scale_with_the_grain():
 def test_the_calibration_bound_reaches_the_deck_as_the_liggghts_bound(shape, convention):
     # one radius converts both ways: the ladder's μr bound (LIGGGHTS 0.4, in the case's
     # convention) renders as 0.4 in the deck, for spheres and clumps alike
-    from demcal.calibrate.evaluate import FrictionCase
-    from demcal.calibrate.rungs import Point
+    from demcal.calibrate.inputs.friction_case import FrictionCase
+    from demcal.calibrate.ladder.rungs import Point
 
     rolling = {"convention": convention, "pp": 0.05 if convention != "length_m" else 0.05e-3,
                "pw": 0.1 if convention != "length_m" else 0.1e-3}  # fmt: skip

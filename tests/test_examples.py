@@ -9,11 +9,11 @@ import json
 from pathlib import Path
 
 from demcal import __version__
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
-from demcal.calibrate.evaluate import FrictionCase
-from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.material_card import material_lines
-from demcal.calibrate.point import Point
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.inputs.friction_case import FrictionCase
+from demcal.calibrate.inputs.point import Point
+from demcal.calibrate.outputs.material_card import material_lines
+from demcal.calibrate.record.folder import CalibrationDir
 from demcal.case import load_case
 
 from .conftest import CASES, ROOT

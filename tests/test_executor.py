@@ -11,8 +11,8 @@ import pytest
 from distributed import LocalCluster
 from typer.testing import CliRunner
 
-from demcal.calibrate.calibration import calibrate
-from demcal.calibrate.journal import Journal
+from demcal.calibrate.drivers.calibration import calibrate
+from demcal.calibrate.record.journal import Journal
 from demcal.case import load_case
 from demcal.cli import app
 from demcal.core.errors import DemcalError, SetupError

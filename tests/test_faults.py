@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from demcal.calibrate.journal import Journal, JournalHeader, StartEntry
+from demcal.calibrate.record.journal import Journal, JournalHeader, StartEntry
 from demcal.case import load_case
 from demcal.core.atomic import write_json_atomic
 from demcal.core.errors import DemcalError, SetupError, UsageError

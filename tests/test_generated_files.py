@@ -13,8 +13,8 @@ from pathlib import Path
 
 import yaml
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
-from demcal.calibrate.material_card import material_lines
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.outputs.material_card import material_lines
 from demcal.case import load_case
 from demcal.core.text import comment_lines, control_in_arguments, escaped
 from demcal.scene.deck import render_materials

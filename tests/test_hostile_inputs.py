@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from demcal.calibrate.folder import CalibrationDir
+from demcal.calibrate.record.folder import CalibrationDir
 from demcal.cli import app
 
 from .conftest import CASES
@@ -248,7 +248,7 @@ def _study(csv: bytes):
 
 
 def _summary():
-    from demcal.calibrate.summary import CalibrationSummary
+    from demcal.calibrate.record.summary import CalibrationSummary
 
     return CalibrationSummary(
         status="converged", message="m", case="c", target=30.0, target_source="given",

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from demcal.calibrate.calibration import calibrate
-from demcal.calibrate.journal import Journal, JournalHeader, RunRecord
-from demcal.calibrate.many import calibrate_targets, target_dir
-from demcal.calibrate.request import CalibrationRequest, SecondTarget
+from demcal.calibrate.drivers.calibration import calibrate
+from demcal.calibrate.drivers.many import calibrate_targets, target_dir
+from demcal.calibrate.inputs.request import CalibrationRequest, SecondTarget
+from demcal.calibrate.record.journal import Journal, JournalHeader, RunRecord
 from demcal.case import load_case
 from demcal.cli import app
 from demcal.core.errors import DemcalError, MeasureError, ReadError, SetupError
@@ -442,11 +442,12 @@ def test_the_sensitivity_default_grid_is_one_physical_grid_in_every_convention()
 
 
 def test_a_forged_valley_point_outside_the_bounds_is_refused_before_a_run(tmp_path):
-    from demcal.calibrate.journal import ValleyEntry, ValleyPointLine
+    from demcal.calibrate.record.journal import ValleyEntry
+    from demcal.calibrate.surrogate.valley import ValleyPoint
 
     calibrate(_request(tmp_path, 33.0), run_point=fake_run)
     journal = Journal(tmp_path / "cal" / "journal.jsonl")
-    point = ValleyPointLine(mu_s=9.9, mu_r=0.1, beta_sd=1.0, mu_r_low=0.05, mu_r_high=0.2)
+    point = ValleyPoint(mu_s=9.9, mu_r=0.1, beta_sd=1.0, mu_r_low=0.05, mu_r_high=0.2)
     journal.append(ValleyEntry(points=[point]))  # typed: a journal line any calibration may hold
     counting = Counting()
     with pytest.raises(ReadError, match=r"valley point at μs 9\.9 lies outside"):

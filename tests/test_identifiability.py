@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from demcal.calibrate.identifiability import (
+from demcal.calibrate.surrogate.identifiability import (
     consistent_region,
     crossing_angle_deg,
     pins_the_pair,
@@ -54,7 +54,7 @@ def test_parallel_iso_lines_give_no_region_and_a_wide_region_does_not_pin_the_pa
 def test_the_crossing_angle_is_judged_in_axes_normalised_by_the_bounds():
     # μr a length: β rises 1e5 per metre of it, the density falls; in raw units both
     # gradients point along μr and the lines look parallel, on the bounds' scale they cross
-    from demcal.calibrate.identifiability import bound_scales
+    from demcal.calibrate.surrogate.identifiability import bound_scales
 
     beta, rho = np.array([12.0, 1.0e5]), np.array([-200.0, -3.0e5])
     scales = bound_scales((0.05, 1.0), (0.0, 4.0e-4))

@@ -8,10 +8,10 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from demcal.calibrate.calibration import calibrate
-from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.identifiability import Region
-from demcal.calibrate.request import SecondTarget
+from demcal.calibrate.drivers.calibration import calibrate
+from demcal.calibrate.inputs.request import SecondTarget
+from demcal.calibrate.record.folder import CalibrationDir
+from demcal.calibrate.surrogate.identifiability import Region
 from demcal.cli import app
 
 from .fake_calibration import calibration_request

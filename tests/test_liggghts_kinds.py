@@ -155,7 +155,7 @@ run             3000
 
 
 def test_a_material_card_pastes_into_a_plain_deck(tmp_path: Path):
-    from demcal.calibrate.calibration import CalibrationRequest, calibrate
+    from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
     from tests.fake_calibration import fake_run
 
     # the calibration machinery writes the card (its measurements stand in: the card is

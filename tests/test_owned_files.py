@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from demcal.calibrate.journal import Journal, JournalHeader
+from demcal.calibrate.record.journal import Journal, JournalHeader
 from demcal.core.atomic import write_through_temporary
 from demcal.core.errors import SetupError
 from demcal.core.locks import LOCK_NAME, folder_lock, holder_pid

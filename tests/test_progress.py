@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-import demcal.calibrate.evaluate
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
-from demcal.calibrate.valley_report import valley_budget
+import demcal.calibrate.execution.evaluator
+from demcal.calibrate.checks.valley_checks import valley_budget
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
 from demcal.case import load_case
 from demcal.run.rundir import RunDir
 
@@ -55,7 +55,9 @@ def test_a_calibration_says_its_plan_first_and_then_every_few_seconds(
     calls = []
     # a heartbeat every 1 s instead of 4 s, and half the gap allowed (2.5 s)
     monkeypatch.setattr(
-        demcal.calibrate.evaluate, "HEARTBEAT_S", demcal.calibrate.evaluate.HEARTBEAT_S / 4
+        demcal.calibrate.execution.evaluator,
+        "HEARTBEAT_S",
+        demcal.calibrate.execution.evaluator.HEARTBEAT_S / 4,
     )
     max_gap_s = MAX_GAP_S / 2
 

@@ -110,9 +110,9 @@ def test_each_folder_has_one_owner_of_its_files():
     """Only RunDir names a run's result.json, only CalibrationDir a calibration's files
     (calibration.json, journal.jsonl; result.json only to recognise an old folder)."""
     owners = {
-        "result.json": {"run/rundir.py", "calibrate/folder.py"},
-        "calibration.json": {"calibrate/folder.py"},
-        "journal.jsonl": {"calibrate/folder.py"},
+        "result.json": {"run/rundir.py", "calibrate/record/folder.py"},
+        "calibration.json": {"calibrate/record/folder.py"},
+        "journal.jsonl": {"calibrate/record/folder.py"},
     }
     for name, allowed in owners.items():
         named = re.compile(rf"[\"']{re.escape(name)}[\"']")  # as a string literal

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from demcal.calibrate.calibration import CalibrationRequest, calibrate
-from demcal.calibrate.valley import Sample, Surrogate, valley
+from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate
+from demcal.calibrate.surrogate.valley import Sample, Surrogate, valley
 from demcal.case import load_case
 from demcal.measure.uncertainty import seed_scatter
 
@@ -64,11 +64,14 @@ def test_a_calibration_writes_its_valley_with_two_points_run(tmp_path: Path):
 
 
 def test_checked_valley_points_spread_along_mu_s():
-    from demcal.calibrate.rungs import Point
-    from demcal.calibrate.valley import ValleyPoint
-    from demcal.calibrate.valley_report import pick_checks
+    from demcal.calibrate.checks.valley_checks import pick_checks
+    from demcal.calibrate.ladder.rungs import Point
+    from demcal.calibrate.surrogate.valley import ValleyPoint
 
-    points = [ValleyPoint(s, 1e-4, 1.0, 0.0, 2e-4) for s in np.linspace(0.05, 1.0, 9)]
+    points = [
+        ValleyPoint(mu_s=float(s), mu_r=1e-4, beta_sd=1.0, mu_r_low=0.0, mu_r_high=2e-4)
+        for s in np.linspace(0.05, 1.0, 9)
+    ]
     picked = pick_checks(points, Point(1.0, 1e-4))
     assert [p.mu_s for p in picked] == pytest.approx([0.05, 0.525])
     assert pick_checks(points[-1:], Point(1.0, 1e-4)) == []  # none far enough from it
@@ -77,8 +80,8 @@ def test_checked_valley_points_spread_along_mu_s():
 def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrogate(
     tmp_path: Path,
 ):
-    from demcal.calibrate.journal import Journal, StartEntry
-    from demcal.calibrate.many import calibrate_targets
+    from demcal.calibrate.drivers.many import calibrate_targets
+    from demcal.calibrate.record.journal import Journal, StartEntry
 
     out = tmp_path / "cal"
     request = CalibrationRequest(load_case("glass_spheres"), 36.0, out_dir=out,
@@ -98,7 +101,7 @@ def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrog
 
 
 def test_a_target_from_a_finished_run_is_read_in_the_calibrations_reading(tmp_path: Path):
-    from demcal.calibrate.targets import resolve_targets, target_from_case
+    from demcal.calibrate.inputs.targets import resolve_targets, target_from_case
     from demcal.run.executor import LocalExecutor
     from demcal.run.rundir import RunDir
 
@@ -123,8 +126,8 @@ def test_a_target_from_a_finished_run_is_read_in_the_calibrations_reading(tmp_pa
 
 
 def test_a_proposal_finds_where_the_known_surface_crosses_the_target_on_a_segment():
-    from demcal.calibrate.rungs import Point
-    from demcal.calibrate.valley import crossing_prediction as crossing
+    from demcal.calibrate.ladder.rungs import Point
+    from demcal.calibrate.surrogate.valley import crossing_prediction as crossing
 
     rng = np.random.default_rng(2)
     grid = [(s, r) for s in np.linspace(0.05, 1.0, 4) for r in np.linspace(0.0, 1e-3, 4)]
@@ -142,7 +145,7 @@ def test_a_proposal_finds_where_the_known_surface_crosses_the_target_on_a_segmen
 
 
 def test_the_surrogate_saves_runs_of_a_calibration_and_its_proposals_are_kept(tmp_path: Path):
-    from demcal.calibrate.journal import Journal, ProposalEntry
+    from demcal.calibrate.record.journal import Journal, ProposalEntry
 
     runs = {}
     for surrogate in ("true", "false"):
@@ -190,7 +193,7 @@ def test_a_calibration_that_ends_at_its_start_probes_twice_for_a_valley(tmp_path
 
 
 def test_the_valley_picture_shows_no_angle_over_90_and_nothing_far_from_the_runs():
-    from demcal.calibrate.valley_report import SHOWN_SD_DEG, shown_surface
+    from demcal.calibrate.outputs.valley_plot import SHOWN_SD_DEG, shown_surface
 
     mean = np.array([30.0, 95.0, 50.0, -3.0])
     sd = np.array([0.5, 1.0, SHOWN_SD_DEG + 0.1, 1.0])

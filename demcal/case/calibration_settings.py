@@ -46,13 +46,14 @@ class Calibration(_Strict):
     # change a run's trajectory, so false keeps every run on mpi_ranks: the same
     # answer whatever --jobs or the executor.
     spread_lone_runs: bool = True
-    # Once the run cache knows the material, the surrogate (demcal.calibrate.valley) places the
-    # ladder's start and aims its rungs and refinements; false: the blind ladder from
-    # the case's own pair, whose answer does not depend on what else the cache holds.
+    # Once the run cache knows the material, the surrogate
+    # (demcal.calibrate.surrogate.valley) places the ladder's start and aims its rungs and
+    # refinements; false: the blind ladder from the case's own pair, whose answer does
+    # not depend on what else the cache holds.
     surrogate: bool = True
     # With the surrogate: an answer whose β the surrogate's posterior over every run so
     # far knows as surely as confirm_seeds seeds would is taken without them
-    # (demcal.calibrate.answer; coverage measured in benchmarks/bench_ladder_noise.py).
+    # (demcal.calibrate.ladder.answer; coverage measured in benchmarks/bench_ladder_noise.py).
     local_answer: bool = True
     # Valley points run for real after the answer (replicates seeds each); 0 only traces.
     valley_checks: Annotated[int, Field(ge=0, le=5)] = 2

@@ -94,10 +94,10 @@ def calibrate_command(
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable. With a
     second target (--bulk-density, --porosity or --retained) both frictions are
     unknowns, and the answer says whether the two targets pin them."""
-    from demcal.calibrate.calibration import CalibrationRequest, calibrate, check_inputs
-    from demcal.calibrate.joint import second_target
-    from demcal.calibrate.many import calibrate_targets
-    from demcal.calibrate.targets import resolve_targets
+    from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate, check_inputs
+    from demcal.calibrate.drivers.many import calibrate_targets
+    from demcal.calibrate.inputs.targets import resolve_targets
+    from demcal.calibrate.joint.model import second_target
     from demcal.run.executor import executor_kind
 
     say = progress_say()

@@ -7,7 +7,7 @@ import sys
 
 import typer
 
-from demcal.calibrate.summary import CalibrationSummary, frictions_line, valley_check_lines
+from demcal.calibrate.record.summary import CalibrationSummary, frictions_line, valley_check_lines
 from demcal.cli.common import out
 
 

@@ -4,6 +4,7 @@ so that every file bounds a friction, an angle or a count the same way."""
 
 from __future__ import annotations
 
+import math
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -23,3 +24,9 @@ Degrees = Annotated[float, Field(ge=0.0, le=1e3, allow_inf_nan=False)]  # an err
 Seconds = Annotated[float, Field(ge=0.0, le=1e9, allow_inf_nan=False)]
 Count = Annotated[int, Field(ge=0, le=10_000_000)]
 Text = Annotated[str, Field(max_length=20_000)]
+
+
+def finite_or_none(value: float | None) -> float | None:
+    """A number as a strict record holds it: NaN and infinity (nothing measured or
+    predicted) as None."""
+    return value if value is not None and math.isfinite(value) else None

@@ -19,9 +19,9 @@ import jinja2
 import pandas as pd
 import yaml
 
-from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.rungs import Point
-from demcal.calibrate.summary import CalibrationSummary, targets_shown
+from demcal.calibrate.ladder.rungs import Point
+from demcal.calibrate.record.folder import CalibrationDir
+from demcal.calibrate.record.summary import CalibrationSummary, targets_shown
 from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import DemcalError, ReadError, SetupError
 from demcal.core.formatting import cell

@@ -7,8 +7,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.many import TARGETS_CSV
+from demcal.calibrate.drivers.many import TARGETS_CSV
+from demcal.calibrate.record.folder import CalibrationDir
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.report.page import Report, read_table, subtitle
 from demcal.studies.sensitivity_report import ISO_LINES_PNG, PAGE_NAME, SENSITIVITY_CSV

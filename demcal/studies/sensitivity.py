@@ -5,11 +5,11 @@ slopes, and whether each pair of observables pins the friction pair
 The grid is the plane a calibration of the case moves in: the wall values follow its
 wall rule (by default μs_pw fixed, μr_pw = μr_pp × the case's ratio). Every grid pair
 is run at ``seeds`` seeds through the run cache. Each observable gets the
-calibration's own surrogate (`demcal.calibrate.valley.Surrogate`: a plane and a
+calibration's own surrogate (`demcal.calibrate.surrogate.valley.Surrogate`: a plane and a
 Gaussian process over the pairs' means, the pooled seed scatter as its noise); its
 gradient is the surrogate's, by central differences. At each grid pair the angle
 between two observables' iso-lines and the region consistent with both
-(`demcal.calibrate.identifiability`, each known to its seed sd over √5, the 5 seeds a
+(`demcal.calibrate.surrogate.identifiability`, each known to its seed sd over √5, the 5 seeds a
 calibration's answer carries) say whether that pair of observables separates μs from μr.
 """
 
@@ -23,17 +23,17 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from demcal.calibrate.evaluate import FrictionCase
-from demcal.calibrate.identifiability import (
+from demcal.calibrate.inputs.friction_case import FrictionCase
+from demcal.calibrate.inputs.point import Point
+from demcal.calibrate.joint.model import ANSWER_SEEDS, Model, fit_model
+from demcal.calibrate.surrogate.identifiability import (
     Region,
     bound_scales,
     consistent_region,
     crossing_angle_deg,
     pins_the_pair,
 )
-from demcal.calibrate.joint import ANSWER_SEEDS, Model, fit_model
-from demcal.calibrate.point import Point
-from demcal.calibrate.valley import Sample, Surrogate
+from demcal.calibrate.surrogate.valley import Sample, Surrogate
 from demcal.case import Case
 from demcal.core.errors import MeasureError
 from demcal.measure.uncertainty import beta_error
@@ -79,7 +79,7 @@ def default_mu_r(case: Case) -> tuple[float, ...]:
 
 def grid_points(case: Case, mu_s: list[float], mu_r: list[float], seeds: int) -> list[StudyPoint]:
     """A study point per grid pair, the wall values following the case's calibration
-    wall rule (`demcal.calibrate.evaluate.FrictionCase`): the plane a calibration of
+    wall rule (`demcal.calibrate.inputs.friction_case.FrictionCase`): the plane a calibration of
     this case moves in. Every pair is validated before anything runs."""
     friction = FrictionCase(case)
     return [

@@ -100,7 +100,7 @@ def report_lines(
         "consistent with both when each is known to its seed sd over √5 (the 5 seeds a "
         "calibration's answer carries), as half-widths along μs and μr. A pair is pinned "
         "when both half-widths are under an eighth of the grid's range "
-        "(`demcal.calibrate.identifiability.pins_the_pair`).",
+        "(`demcal.calibrate.surrogate.identifiability.pins_the_pair`).",
         "",
         "![iso-lines of β and of the settled bed's bulk density](two_observables.png)",
         "",

@@ -25,6 +25,7 @@ from demcal.core.errors import SetupError, UsageError
 from demcal.core.folders import make_folder
 from demcal.core.numbers import MAX_SEEDS, check_count
 from demcal.core.output_paths import output_dir
+from demcal.core.record_fields import finite_or_none
 from demcal.measure.bed import OBSERVABLES, observable_columns
 from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
@@ -215,7 +216,7 @@ def write_study_record(
 def finite(value: Any) -> Any:
     """NaN and infinity as null, so that a table is strict JSON."""
     if isinstance(value, float):
-        return value if math.isfinite(value) else None
+        return finite_or_none(value)
     if isinstance(value, dict):
         return {k: finite(v) for k, v in value.items()}
     if isinstance(value, list | tuple):

@@ -22,14 +22,14 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from demcal.calibrate.calibration import (
+from demcal.calibrate.drivers.calibration import (
     CalibrationRequest,
     calibrate,
     default_out_dir,
     preflight,
 )
-from demcal.calibrate.folder import CalibrationDir
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.record.folder import CalibrationDir
+from demcal.calibrate.record.summary import CalibrationSummary
 from demcal.case import load_case
 from demcal.core.atomic import write_text_atomic, write_through_temporary
 from demcal.core.folders import make_folder

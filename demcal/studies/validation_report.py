@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from demcal.calibrate.summary import CalibrationSummary
+from demcal.calibrate.record.summary import CalibrationSummary
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell, with_interval
 from demcal.run.result import RunResult

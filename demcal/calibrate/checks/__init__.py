@@ -1,0 +1,1 @@
+"""The valley checked with real runs: probes, the surrogate fitted, points run and marked."""
