@@ -60,9 +60,10 @@ def main() -> int:
                                      out_dir=out / "calibration", runs_dir=out / "runs",
                                      jobs=args.jobs, fresh=True)  # fmt: skip
         total = calibrate_targets(request, group, lambda line: print("  " + line, flush=True))
-        rows += total["rows"]
+        answers = [a.stored() for a in total.answers]
+        rows += answers
         if args.check_seeds:
-            check_answers(case, total["rows"], out / "runs", args.jobs, args.check_seeds)
+            check_answers(case, answers, out / "runs", args.jobs, args.check_seeds)
     print_table(rows, case, args.separate, args.jobs)
     print(f"calibration folders: {keep}")
     return 0

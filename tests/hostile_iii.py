@@ -180,7 +180,8 @@ def _forged_summary(changes: dict, seal: bool = True) -> Setup:
     def setup(tmp: Path) -> list[str]:
         import json
 
-        from demcal.calibrate.record.folder import CalibrationDir, summary_checksum
+        from demcal.calibrate.record.folder import CalibrationDir
+        from demcal.core.record_file import record_checksum
 
         from .test_hostile_inputs import _summary
 
@@ -190,7 +191,7 @@ def _forged_summary(changes: dict, seal: bool = True) -> Setup:
         folder.write_summary(_summary(), "0" * 64)
         stored = json.loads(folder.summary_path.read_text()) | changes
         if seal:
-            stored["content_sha256"] = summary_checksum(stored)
+            stored["content_sha256"] = record_checksum(stored)
         folder.summary_path.write_text(json.dumps(stored))
         return ["report", "cal"]
 

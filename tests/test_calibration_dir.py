@@ -366,6 +366,6 @@ def test_local_model_values_are_journaled_and_a_rerun_decides_the_same(tmp_path:
     again = calibrate_targets(request, [30.0, 31.0], run_point=counting)
     assert calls == []
     keys = ("status", "beta", "beta_interval_deg", "beta_basis", "mu_s_pp", "mu_r_pp")
-    assert [{k: r[k] for k in keys} for r in again["rows"]] == [
-        {k: r[k] for k in keys} for r in first["rows"]
+    assert [{k: getattr(r, k) for k in keys} for r in again.answers] == [
+        {k: getattr(r, k) for k in keys} for r in first.answers
     ]

@@ -82,19 +82,29 @@ def test_several_targets_share_one_folder_and_the_later_ones_start_at_the_surrog
 ):
     from demcal.calibrate.drivers.many import calibrate_targets
     from demcal.calibrate.record.journal import Journal, StartEntry
+    from demcal.calibrate.record.targets_summary import TargetsSummary
+    from demcal.core.errors import ReadError
+    from demcal.core.record_file import read_record
 
     out = tmp_path / "cal"
     request = CalibrationRequest(load_case("glass_spheres"), 36.0, out_dir=out,
                                  runs_dir=tmp_path / "r", pictures=False)  # fmt: skip
     total = calibrate_targets(request, [36.0, 35.0], run_point=fake_run)
-    assert [r["target"] for r in total["rows"]] == [36.0, 35.0]
-    assert all(r["status"] == "converged" for r in total["rows"])
-    assert total["runs"] == sum(r["runs"] for r in total["rows"])
+    assert [r.target for r in total.answers] == [36.0, 35.0]
+    assert all(r.status == "converged" for r in total.answers)
+    assert total.runs == sum(r.runs for r in total.answers)
     starts = [Journal(out / f"target_{t}deg" / "journal.jsonl").of_kind(StartEntry)[0]
               for t in ("36", "35")]  # fmt: skip
     assert starts[0].source == "case" and starts[1].source == "surrogate"
-    first, second = total["rows"]
-    assert second["runs"] < first["runs"]
+    first, second = total.answers
+    assert second.runs < first.runs
+    # targets.json is the same summary, sealed, and refused once edited
+    stored = read_record(out / "targets.json", TargetsSummary, "targets", 1, "targets summary")
+    assert stored == total
+    edited = (out / "targets.json").read_text().replace('"runs": ', '"runs": 1', 1)
+    (out / "targets.json").write_text(edited)
+    with pytest.raises(ReadError, match="was edited"):
+        read_record(out / "targets.json", TargetsSummary, "targets", 1, "targets summary")
     table = list(csv.DictReader((out / "targets.csv").open()))
     assert [float(r["target"]) for r in table] == [36.0, 35.0]
     assert "| [35](target_35deg/report.md) | converged |" in (out / "report.md").read_text()

@@ -8,6 +8,7 @@ import sys
 import typer
 
 from demcal.calibrate.record.summary import CalibrationSummary, frictions_line, valley_check_lines
+from demcal.calibrate.record.targets_summary import TargetsSummary
 from demcal.cli.common import out
 
 
@@ -37,15 +38,16 @@ def print_summary(summary: CalibrationSummary, as_json: bool) -> None:
         raise typer.Exit(1)
 
 
-def print_targets(total: dict, as_json: bool) -> None:
+def print_targets(total: TargetsSummary, as_json: bool) -> None:
+    """A line per target; exit code 1 unless every target converged."""
     if as_json:
-        sys.stdout.write(json.dumps(total, indent=2) + "\n")
-        return
-    for r in total["rows"]:
-        out.print(
-            f"{r['target']:g}°: [bold]{r['status']}[/] μs_pp {r['mu_s_pp']:g} "
-            f"μr_pp {r['mu_r_pp']:g} · {r['runs']} runs"
-        )
-    out.print(f"  {total['runs']} runs together · folder {total['directory']}", markup=False)
-    if any(r["status"] != "converged" for r in total["rows"]):
+        sys.stdout.write(total.model_dump_json(indent=2) + "\n")
+    else:
+        for r in total.answers:
+            out.print(
+                f"{r.target:g}°: [bold]{r.status}[/] μs_pp {r.mu_s_pp:g} "
+                f"μr_pp {r.mu_r_pp:g} · {r.runs} runs"
+            )
+        out.print(f"  {total.runs} runs together · folder {total.directory}", markup=False)
+    if not total.converged:
         raise typer.Exit(1)

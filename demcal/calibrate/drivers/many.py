@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 
@@ -16,9 +15,16 @@ from demcal.calibrate.drivers.calibration import CalibrationRequest, Progress, c
 from demcal.calibrate.execution.evaluator import RunPoint
 from demcal.calibrate.inputs.targets import multi_target_dir
 from demcal.calibrate.record.folder import CalibrationDir
-from demcal.core.atomic import write_json_atomic, write_text_atomic
+from demcal.calibrate.record.summary import CalibrationSummary
+from demcal.calibrate.record.targets_summary import (
+    TARGETS_KIND,
+    TARGETS_SCHEMA_VERSION,
+    TargetsSummary,
+)
+from demcal.core.atomic import write_text_atomic
 from demcal.core.formatting import cell
 from demcal.core.output_paths import output_folder_files
+from demcal.core.record_file import write_record
 from demcal.core.text import escaped
 
 COLUMNS = [
@@ -55,7 +61,7 @@ def calibrate_targets(
     targets: list[float],
     on_progress: Progress | None = None,
     run_point: RunPoint | None = None,
-) -> dict[str, Any]:
+) -> TargetsSummary:
     """Calibrate ``request.case`` to each target in turn; the folder's summary."""
     out = request.out_dir or multi_target_dir(request.case.name, targets)
     # every target's folder, lock and journal, and this folder's own files, are checked
@@ -64,50 +70,50 @@ def calibrate_targets(
     asked = [dataclasses.replace(request, target=t, out_dir=target_dir(out, t)) for t in targets]
     for each in asked:
         preflight(each)
-    rows: list[dict[str, Any]] = []
+    answers: list[CalibrationSummary] = []
     journals: list[Path] = []
     for each in asked:
         sub = each.out_dir
         assert sub is not None
-        summary = calibrate(
-            dataclasses.replace(each, shared_journals=tuple(journals)), on_progress, run_point
+        answers.append(
+            calibrate(
+                dataclasses.replace(each, shared_journals=tuple(journals)), on_progress, run_point
+            )
         )
         journals.append(CalibrationDir(sub).journal_path)
-        stored = summary.stored()
-        rows.append({k: stored[k] for k in COLUMNS})
-    table = pd.DataFrame(rows, columns=COLUMNS)
+    table = pd.DataFrame([a.stored() for a in answers], columns=COLUMNS)
     write_text_atomic(out / TARGETS_CSV, table.to_csv(index=False, float_format="%.6g"))
-    total = {
-        "case": request.case.name,
-        "targets": targets,
-        "target_source": request.target_source,
-        "runs": int(table["runs"].sum()),
-        "wall_time_s": float(table["wall_time_s"].sum()),
-        "rows": rows,
-        "directory": str(out),
-    }
-    write_json_atomic(out / TARGETS_JSON, total)
+    total = TargetsSummary(
+        case=request.case.name,
+        targets=targets,
+        target_source=request.target_source,
+        runs=sum(a.runs for a in answers),
+        wall_time_s=sum(a.wall_time_s for a in answers),
+        directory=str(out),
+        answers=answers,
+    )
+    write_record(out / TARGETS_JSON, TARGETS_KIND, TARGETS_SCHEMA_VERSION, total)
     write_text_atomic(out / TARGETS_REPORT, _report(total))
     return total
 
 
-def _report(total: dict[str, Any]) -> str:
+def _report(total: TargetsSummary) -> str:
     lines = [
-        f"# Calibration of {total['case']} to {', '.join(f'{t:g}°' for t in total['targets'])}",
+        f"# Calibration of {total.case} to {', '.join(f'{t:g}°' for t in total.targets)}",
         "",
-        f"One run cache and one surrogate for all targets: {total['runs']} LIGGGHTS runs "
-        f"together, {total['wall_time_s'] / 60:.1f} min. Each target's folder holds its "
+        f"One run cache and one surrogate for all targets: {total.runs} LIGGGHTS runs "
+        f"together, {total.wall_time_s / 60:.1f} min. Each target's folder holds its "
         "ladder, valley and material card.",
         "",
         "| target (°) | status | β (°) | E | n | μs_pp | μr_pp | μs_pw | μr_pw | runs (answer + "
         "valley) | bound |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in total["rows"]:
+    for r in total.answers:
         lines.append(
-            f"| [{r['target']:g}]({Path(r['directory']).name}/report.md) | {r['status']} | "
-            f"{cell(r['beta'])} | {cell(r['beta_error'])} | {r['n_seeds']} | "
-            f"{r['mu_s_pp']:g} | {r['mu_r_pp']:g} | {r['mu_s_pw']:g} | {r['mu_r_pw']:g} | "
-            f"{r['runs']} ({r['ladder_runs']} + {r['valley_runs']}) | {r['bound'] or '—'} |"
+            f"| [{r.target:g}]({Path(r.directory).name}/report.md) | {r.status} | "
+            f"{cell(r.beta)} | {cell(r.beta_error)} | {r.n_seeds} | "
+            f"{r.mu_s_pp:g} | {r.mu_r_pp:g} | {r.mu_s_pw:g} | {r.mu_r_pw:g} | "
+            f"{r.runs} ({r.ladder_runs} + {r.valley_runs}) | {r.bound or '—'} |"
         )
     return "\n".join(escaped(line) for line in lines) + "\n"  # a folder name adds no line

@@ -5,10 +5,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -37,6 +35,11 @@ from demcal.calibrate.joint.model import (
     propose,
 )
 from demcal.calibrate.record.samples import material_samples
+from demcal.calibrate.record.summary import (
+    CalibrationStatus,
+    IdentifiabilityRecord,
+    TargetRecord,
+)
 from demcal.calibrate.surrogate.valley import MIN_SAMPLES, sample_points
 from demcal.core.record_fields import finite_or_none
 from demcal.measure.uncertainty import interval_half_width
@@ -53,7 +56,7 @@ class JointOutcome:
     """Where a joint search ended: its status and message, the answer (or the last
     proposal), what was measured there, the verdict, the models and every pair run."""
 
-    status: str = "budget_exhausted"
+    status: CalibrationStatus = "budget_exhausted"
     message: str = ""
     point: Point | None = None
     beta: Measured | None = None
@@ -252,9 +255,18 @@ def _not_identifiable(verdict: Verdict) -> str:
     )
 
 
-def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -> dict[str, Any]:
-    """The parts of a CalibrationSummary only a joint search has, and its answer."""
+# the 95 % half-widths of μs_pp and μr_pp (None: not pinned)
+HalfWidths = tuple[float | None, float | None]
 
+
+def answer_records(
+    search: JointSearch, outcome: JointOutcome
+) -> tuple[
+    list[TargetRecord], IdentifiabilityRecord | None, tuple[float | None, float | None] | None
+]:
+    """What only a joint search has for its summary: each target with what the answer
+    measured, the verdict on identifiability, and (a converged, pinned answer) the 95 %
+    half-widths of μs_pp and μr_pp from the region of pairs consistent with both."""
     label, unit, _, _ = SECOND_OBSERVABLES[search.second.observable]
     beta_model, other_model = outcome.models or (None, None)
     targets = [
@@ -264,49 +276,39 @@ def summary_fields(search: JointSearch, outcome: JointOutcome, started: float) -
         ),
     ]
     v = outcome.verdict
-    ident = None
-    if v is not None:
-        r = v.region
-        ident = {
-            "crossing_angle_deg": v.angle_deg if math.isfinite(v.angle_deg) else None,
-            "mu_s_pp": r.mu_s if r else v.point.mu_s,
-            "mu_r_pp": r.mu_r if r else v.point.mu_r,
-            "half_width_mu_s": r.half_width_mu_s if r else None,
-            "half_width_mu_r": r.half_width_mu_r if r else None,
-            "covariance": [x for row in r.covariance for x in row] if r else None,
-            "level": r.level if r else None,
-            "pinned": v.pinned,
-            "failing": v.failing,
-            "segment": [list(pair) for pair in v.segment],
-        }
-    intervals = {}
-    if ident is not None and outcome.status == "converged" and v is not None and v.pinned:
-        intervals = {
-            "mu_s_pp_interval": ident["half_width_mu_s"],
-            "mu_r_pp_interval": ident["half_width_mu_r"],
-            "friction_basis": "the 95 % region of pairs consistent with both targets",
-        }
-    return {
-        "targets": targets,
-        "identifiability": ident,
-        "wall_time_s": time.monotonic() - started,
-        **intervals,
-    }
+    if v is None:
+        return targets, None, None
+    r = v.region
+    ident = IdentifiabilityRecord(
+        crossing_angle_deg=finite_or_none(v.angle_deg),
+        mu_s_pp=r.mu_s if r else v.point.mu_s,
+        mu_r_pp=r.mu_r if r else v.point.mu_r,
+        half_width_mu_s=r.half_width_mu_s if r else None,
+        half_width_mu_r=r.half_width_mu_r if r else None,
+        covariance=[x for row in r.covariance for x in row] if r else None,
+        level=r.level if r else None,
+        pinned=v.pinned,
+        failing=v.failing,
+        segment=[list(pair) for pair in v.segment],
+    )
+    pinned = outcome.status == "converged" and v.pinned
+    intervals = (ident.half_width_mu_s, ident.half_width_mu_r) if pinned else None
+    return targets, ident, intervals
 
 
 def _target(
     observable: str, label: str, unit: str, target: float, m: Measured | None, model: Model | None
-) -> dict[str, Any]:
-    return {
-        "observable": observable,
-        "label": label,
-        "unit": unit,
-        "target": target,
-        "measured": finite_or_none(m.mean) if m else None,
-        "stderr": finite_or_none(m.stderr) if m else None,
-        "tolerance": finite_or_none(m.tolerance) if m else None,
-        "seed_sd": finite_or_none(model.seed_sd) if model else None,
-    }
+) -> TargetRecord:
+    return TargetRecord(
+        observable=observable,
+        label=label,
+        unit=unit,
+        target=target,
+        measured=finite_or_none(m.mean) if m else None,
+        stderr=finite_or_none(m.stderr) if m else None,
+        tolerance=finite_or_none(m.tolerance) if m else None,
+        seed_sd=finite_or_none(model.seed_sd) if model else None,
+    )
 
 
 def nearest_corner(

@@ -13,15 +13,24 @@ import pandas as pd
 
 from demcal.calibrate.inputs.request import CalibrationRequest
 from demcal.calibrate.joint.model import observed
-from demcal.calibrate.joint.search import JointOutcome, JointSearch, summary_fields
+from demcal.calibrate.joint.search import JointOutcome, JointSearch, answer_records
 from demcal.calibrate.outputs.ladder_outputs import write_calibrated_case
 from demcal.calibrate.outputs.material_card import write_material_card
+from demcal.calibrate.outputs.summary_builder import (
+    BetaAnswer,
+    FrictionAnswer,
+    SummaryContext,
+    calibration_summary,
+)
 from demcal.calibrate.record.folder import CalibrationDir
 from demcal.calibrate.record.summary import CalibrationSummary
 from demcal.core.atomic import write_text_atomic
 from demcal.core.formatting import cell
 from demcal.core.record_fields import finite_or_none
 from demcal.measure.uncertainty import beta_error
+
+# what a pinned two-number answer's μs and μr intervals rest on
+JOINT_BASIS = "the 95 % region of pairs consistent with both targets"
 
 
 def pairs_table(search: JointSearch, outcome: JointOutcome) -> pd.DataFrame:
@@ -64,36 +73,28 @@ def write_outputs(
     calibrated = write_calibrated_case(
         folder, friction, request, point, outcome.status, outcome.message
     )
-    mu_s_pw, mu_r_pw = friction.wall_values(point)
     b = outcome.beta
-    fields = {
-        "status": outcome.status,
-        "message": outcome.message,
-        "case": friction.base.name,
-        "target": request.target,
-        "target_source": request.target_source,
-        "tolerance_deg": finite_or_none(b.tolerance) if b else None,
-        "beta": finite_or_none(b.mean) if b else None,
-        "beta_stderr": finite_or_none(b.stderr) if b else None,
-        "beta_fit_error": None,
-        "beta_error": finite_or_none(b.stderr) if b else None,
-        "n_seeds": b.n if b else 0,
-        "mu_s_pp": point.mu_s,
-        "mu_r_pp": point.mu_r,
-        "mu_s_pw": mu_s_pw,
-        "mu_r_pw": mu_r_pw,
-        "rolling_friction_convention": friction.base.material.rolling_friction.convention,
-        "runs": evaluator.executed,
-        "ladder_runs": evaluator.executed,
-        "valley_runs": 0,
-        "runs_this_session": evaluator.executed_now,
-        "rungs": len(outcome.pairs),
-        "calibrated_case": str(calibrated),
-        "directory": str(folder.path),
-        "warnings": [],
-        "bound": "",
-    }
-    summary = CalibrationSummary.model_validate(fields | summary_fields(search, outcome, started))
+    beta = BetaAnswer(
+        beta=finite_or_none(b.mean) if b else None,
+        stderr=finite_or_none(b.stderr) if b else None,
+        fit_error=None,
+        error=finite_or_none(b.stderr) if b else None,
+        n_seeds=b.n if b else 0,
+        tolerance_deg=finite_or_none(b.tolerance) if b else None,
+    )
+    targets, identifiability, intervals = answer_records(search, outcome)
+    summary = calibration_summary(
+        SummaryContext(folder, friction, request, evaluator, started),
+        point=point,
+        calibrated=calibrated,
+        status=outcome.status,
+        message=outcome.message,
+        beta=beta,
+        rungs=len(outcome.pairs),
+        frictions=None if intervals is None else FrictionAnswer(*intervals, JOINT_BASIS),
+        targets=targets,
+        identifiability=identifiability,
+    )
     write_text_atomic(folder.output("report.md"), "\n".join(report_lines(summary, table)) + "\n")
     if request.pictures and outcome.models is not None:
         plot_joint(folder.output("valley.png"), search, outcome, table)

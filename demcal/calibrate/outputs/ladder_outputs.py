@@ -10,10 +10,8 @@ a comment can add no line.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 import yaml
@@ -30,6 +28,12 @@ from demcal.calibrate.outputs.ladder_report import (
     write_ladder_csv,
 )
 from demcal.calibrate.outputs.material_card import write_material_card
+from demcal.calibrate.outputs.summary_builder import (
+    BetaAnswer,
+    FrictionAnswer,
+    SummaryContext,
+    calibration_summary,
+)
 from demcal.calibrate.outputs.valley_plot import plot_valley, write_valley_csv
 from demcal.calibrate.record.folder import CalibrationDir
 from demcal.calibrate.record.summary import CalibrationSummary
@@ -101,10 +105,9 @@ class CalibrationOutputs:
         point = best.stats.point if best else self.friction.start
         calibrated = self._calibrated_case(point, outcome)
         warnings = warnings + outcome.warnings + result_warnings(best)
-        fields = self._summary(outcome, point, warnings, found)
         # typed before anything is written from it: what is written is what `demcal
         # report` will accept
-        summary = CalibrationSummary.model_validate(fields | {"calibrated_case": str(calibrated)})
+        summary = self._summary(outcome, point, warnings, found, calibrated)
         self._ladder_pictures(table, outcome)
         write_text_atomic(
             self.folder.output("report.md"),
@@ -131,51 +134,37 @@ class CalibrationOutputs:
         )
 
     def _summary(
-        self, outcome: Outcome, point: Point, warnings: list[str], found: ValleyOutcome
-    ) -> dict[str, Any]:
-        best, evaluator = outcome.best, self.evaluator
-        error = (best.stats.error if best else beta_error([])).columns(mean_key="beta")
-        error.pop("beta_sd")
-        mu_s_pw, mu_r_pw = self.friction.wall_values(point)
-        tolerance = outcome.tolerance_deg
-        stated = outcome.stated
-        if stated is not None:
-            error["beta"] = stated.beta
-        return {
-            "status": outcome.status,
-            "message": outcome.message,
-            "case": self.friction.base.name,
-            "target": self.request.target,
-            "target_source": self.request.target_source,
-            "tolerance_deg": tolerance if math.isfinite(tolerance) else None,
-            **{key: None if math.isnan(value) else value for key, value in error.items()},
-            "mu_s_pp": point.mu_s,
-            "mu_r_pp": point.mu_r,
-            "mu_s_pw": mu_s_pw,
-            "mu_r_pw": mu_r_pw,
-            "rolling_friction_convention": self.friction.base.material.rolling_friction.convention,
-            "runs": evaluator.executed,
-            "ladder_runs": evaluator.executed - found.runs,
-            "valley_runs": found.runs,
-            "runs_this_session": evaluator.executed_now,
-            "rungs": len(outcome.rungs),
-            "wall_time_s": time.monotonic() - self.started,
-            "directory": str(self.folder.path),
-            "warnings": warnings,
-            "bound": outcome.bound,
-            "beta_interval_deg": stated.half_width_deg if stated is not None else None,
-            "beta_basis": stated.basis if stated is not None else None,
-            **self._friction_intervals(outcome, point, found),
-            "valley": list(found.rows),
-        }
+        self,
+        outcome: Outcome,
+        point: Point,
+        warnings: list[str],
+        found: ValleyOutcome,
+        calibrated: Path,
+    ) -> CalibrationSummary:
+        best = outcome.best
+        error = best.stats.error if best else beta_error([])
+        return calibration_summary(
+            SummaryContext(self.folder, self.friction, self.request, self.evaluator, self.started),
+            point=point,
+            calibrated=calibrated,
+            status=outcome.status,
+            message=outcome.message,
+            beta=BetaAnswer.measured(error, outcome.tolerance_deg, outcome.stated),
+            rungs=len(outcome.rungs),
+            valley_runs=found.runs,
+            frictions=self._friction_intervals(outcome, point, found),
+            warnings=warnings,
+            bound=outcome.bound,
+            valley=found.rows,
+        )
 
     def _friction_intervals(
         self, outcome: Outcome, point: Point, found: ValleyOutcome
-    ) -> dict[str, Any]:
+    ) -> FrictionAnswer | None:
         """μs_pp's and μr_pp's 95 % half-widths of a converged answer (none otherwise)."""
         stated = outcome.stated
         if outcome.status != "converged" or stated is None or found.surrogate is None:
-            return {}
+            return None
         intervals = friction_intervals(
             found.surrogate.predict,
             point,
@@ -183,11 +172,7 @@ class CalibrationOutputs:
             self.friction.bounds.mu_s,
             self.friction.bounds.mu_r,
         )
-        return {
-            "mu_s_pp_interval": intervals.mu_s,
-            "mu_r_pp_interval": intervals.mu_r,
-            "friction_basis": FRICTION_BASIS,
-        }
+        return FrictionAnswer(intervals.mu_s, intervals.mu_r, FRICTION_BASIS)
 
     def _ladder_pictures(self, table: pd.DataFrame, outcome: Outcome) -> None:
         if not (len(table) and self.request.pictures):

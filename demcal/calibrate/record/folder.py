@@ -11,29 +11,26 @@ Nothing else in demcal names these files.
 from __future__ import annotations
 
 import contextlib
-import hashlib
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
-
 from demcal.calibrate.record.journal import FinishedEntry, Journal, JournalHeader
 from demcal.calibrate.record.summary import CalibrationSummary
-from demcal.core.atomic import write_json_atomic
 from demcal.core.errors import ReadError, UsageError
-from demcal.core.json_files import read_json_object, validation_refusal
+from demcal.core.json_files import read_json_object
 from demcal.core.locks import LOCK_NAME, check_lock_free, folder_lock
 from demcal.core.output_paths import output_folder_files
 from demcal.core.owned_files import create_folder, refuse_planted
+from demcal.core.record_file import read_record, write_record
 
 JOURNAL_NAME = "journal.jsonl"
 SUMMARY_NAME = "calibration.json"
 # what demcal before this summary's schema wrote instead: recognised, never read
 LEGACY_SUMMARY_NAME = "result.json"
 SUMMARY_SCHEMA_VERSION = 1
+SUMMARY_KIND = "calibration"
 BUSY = "another demcal is running this calibration; wait for it"
 OUTPUTS = (
     "ladder.csv",
@@ -46,12 +43,6 @@ OUTPUTS = (
     "material.json",
     "material.liggghts",
 )
-
-
-def summary_checksum(body: dict[str, Any]) -> str:
-    """sha256 of the stored summary without its own checksum (keys sorted)."""
-    unsealed = {k: v for k, v in body.items() if k != "content_sha256"}
-    return hashlib.sha256(json.dumps(unsealed, sort_keys=True).encode()).hexdigest()
 
 
 @dataclass(frozen=True)
@@ -132,12 +123,8 @@ class CalibrationDir:
     def write_summary(self, summary: CalibrationSummary, settings_sha256: str) -> None:
         """Write calibration.json atomically, versioned and sealed; then journal that the
         calibration finished under these settings (`finished`)."""
-        body = {"schema_version": SUMMARY_SCHEMA_VERSION, **summary.stored()}
-        body["content_sha256"] = summary_checksum(body)
-        write_json_atomic(self.summary_path, body)
-        self.journal().append(
-            FinishedEntry(settings_sha256=settings_sha256, summary_sha256=body["content_sha256"])
-        )
+        sealed = write_record(self.summary_path, SUMMARY_KIND, SUMMARY_SCHEMA_VERSION, summary)
+        self.journal().append(FinishedEntry(settings_sha256=settings_sha256, summary_sha256=sealed))
 
     def finished(self, entries: list[Any], settings_sha256: str) -> CalibrationSummary | None:
         """The summary of a calibration that finished under these settings and has not
@@ -171,17 +158,12 @@ class CalibrationDir:
                 f"{path}: missing: the calibration has not finished; run the same "
                 "demcal calibrate command again to resume it"
             )
-        data = read_json_object(path, "calibration summary")
-        if data.get("schema_version") != SUMMARY_SCHEMA_VERSION:
-            raise ReadError(
-                f"{path}: written by another demcal (summary schema "
-                f"{str(data.get('schema_version'))[:20]}, this demcal reads "
-                f"{SUMMARY_SCHEMA_VERSION})"
-            )
-        if data.get("content_sha256") != summary_checksum(data):
-            raise ReadError(f"{path} was edited (its checksum does not match)")
-        body = {k: v for k, v in data.items() if k not in ("schema_version", "content_sha256")}
-        try:
-            return CalibrationSummary.model_validate(body)
-        except ValidationError as err:
-            raise validation_refusal(str(path), "a calibration summary", err) from None
+        # a summary written before records named their kind is a calibration's
+        return read_record(
+            path,
+            CalibrationSummary,
+            SUMMARY_KIND,
+            SUMMARY_SCHEMA_VERSION,
+            "calibration summary",
+            unnamed_is=SUMMARY_KIND,
+        )

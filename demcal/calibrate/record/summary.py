@@ -24,6 +24,9 @@ from demcal.core.record_fields import (
     Text,
 )
 
+CalibrationStatus = Literal[
+    "converged", "unreachable", "budget_exhausted", "failed", "not_identifiable", "jammed"
+]
 ValleyRole = Literal["answer", "valley"]
 ValleyCheck = Literal["confirmed", "refuted", "no angle", "not run"]
 
@@ -105,9 +108,7 @@ class CalibrationSummary(StrictRecord):
     """The answer of one calibration: its status, β with its error, the four frictions,
     the runs it took and where its outputs are."""
 
-    status: Literal[
-        "converged", "unreachable", "budget_exhausted", "failed", "not_identifiable", "jammed"
-    ]
+    status: CalibrationStatus
     message: Text
     case: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
     target: Angle
