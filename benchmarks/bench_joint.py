@@ -112,7 +112,7 @@ def liggghts_mode(jobs: int, runs_dir: Path) -> None:
     from demcal.calibrate.inputs.friction_case import FrictionCase
     from demcal.calibrate.inputs.point import Point
     from demcal.run.executor import make_executor
-    from demcal.studies.sensitivity import value_of
+    from demcal.studies.sensitivity.study import value_of
 
     case = load_case("thesis_spheres")
     friction = FrictionCase(case)

@@ -58,6 +58,11 @@ PLANTED = [
         "a calibration's stages import downward only",
     ),
     (
+        "studies/study.py",
+        "from demcal.studies.validation import tables",
+        "the studies import downward only",
+    ),
+    (
         "run/runner.py",
         "from demcal.case.overrides import apply_override",
         "only the loader and the command line speak the --set language (key=value text)",

@@ -29,8 +29,8 @@ from demcal.core.numbers import parse_count, parse_number, parse_numbers
 from demcal.measure.bodies import body_ids
 from demcal.measure.dump import parse_dump
 from demcal.scene.grain import pp_rolling_in_convention
-from demcal.studies.sensitivity import DEFAULT_MU_R_LIGGGHTS, default_mu_r
-from demcal.studies.validation_tables import zhou_ranges
+from demcal.studies.sensitivity.study import DEFAULT_MU_R_LIGGGHTS, default_mu_r
+from demcal.studies.validation.tables import zhou_ranges
 
 from .conftest import CASES, REFERENCE
 from .fake_calibration import calibration_request, fake_run
@@ -214,7 +214,7 @@ def test_a_library_caller_meets_the_same_seed_bound():
     ids=["a column missing", "a range unreadable", "blank", "a malformed number"],
 )
 def test_a_bad_zhou_table_is_one_line_before_anything_runs(tmp_path, text, says):
-    from demcal.studies.published import ZHOU_SWEEPS
+    from demcal.studies.validation.published import ZHOU_SWEEPS
 
     path = tmp_path / "z.csv"
     path.write_text(text)

@@ -10,8 +10,8 @@ import pytest
 
 from demcal.case import Case, load_case
 from demcal.run.executor import make_executor
-from demcal.studies.sensitivity import judge, sensitivity
-from demcal.studies.sensitivity_report import SensitivityRequest, run_sensitivity
+from demcal.studies.sensitivity.report import SensitivityRequest, run_sensitivity
+from demcal.studies.sensitivity.study import judge, sensitivity
 
 from .fake_calibration import fake_result
 from .test_validation import bed_numbers

@@ -11,9 +11,9 @@ from demcal.measure.bed import BedNumbers
 from demcal.run.result import ReadingAngles, RunResult
 from demcal.scene.deck import render_deck
 from demcal.scene.plan import plan_scene
-from demcal.studies.published import ZHOU_SWEEPS
-from demcal.studies.validation import MODELS, ValidationRequest, plan, validate
-from demcal.studies.validation_tables import (
+from demcal.studies.validation.published import ZHOU_SWEEPS
+from demcal.studies.validation.study import MODELS, ValidationRequest, plan, validate
+from demcal.studies.validation.tables import (
     CHORD,
     FIT,
     HALF_PLATE,
@@ -240,7 +240,7 @@ def test_the_committed_page_is_what_the_committed_records_make(tmp_path):
 
 
 def test_a_no_effect_claim_states_the_bound_its_seeds_support():
-    from demcal.studies.validation_tables import Measured
+    from demcal.studies.validation.tables import Measured
 
     a = Measured("fit", 22.0, 1.0, 3, 3, 600.0)
     b = Measured("fit", 22.2, 1.0, 3, 3, 600.0)

@@ -59,8 +59,8 @@ def sensitivity_command(
 ) -> None:
     """β, the settled bed's bulk density and the retained mass over a μs × μr grid, and
     whether each pair of them pins the friction pair (two_observables.md)."""
-    from demcal.studies.sensitivity import default_mu_r
-    from demcal.studies.sensitivity_report import SensitivityRequest, run_sensitivity
+    from demcal.studies.sensitivity.report import SensitivityRequest, run_sensitivity
+    from demcal.studies.sensitivity.study import default_mu_r
     from demcal.studies.study import StudyRuns
 
     with user_errors():

@@ -58,8 +58,8 @@ def validate_command(
     thesis calibrated in LIGGGHTS terms, written to DOCS/validation.md."""
     from demcal.core.errors import UsageError
     from demcal.studies.study import StudyRuns
-    from demcal.studies.validation import ValidationRequest, validate
-    from demcal.studies.validation_plan import PARTS
+    from demcal.studies.validation.plan import PARTS
+    from demcal.studies.validation.study import ValidationRequest, validate
 
     with user_errors():
         chosen = tuple(p.strip() for p in parts.split(",") if p.strip())

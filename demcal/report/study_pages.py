@@ -11,7 +11,7 @@ from demcal.calibrate.drivers.many import TARGETS_CSV
 from demcal.calibrate.record.folder import CalibrationDir
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.report.page import Report, read_table, subtitle
-from demcal.studies.sensitivity_report import ISO_LINES_PNG, PAGE_NAME, SENSITIVITY_CSV
+from demcal.studies.sensitivity.report import ISO_LINES_PNG, PAGE_NAME, SENSITIVITY_CSV
 
 
 def targets_report(folder: Path, where: Callable[[str | Path], str]) -> Report:

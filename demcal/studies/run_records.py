@@ -44,7 +44,7 @@ Key = Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
 
 class SeriesRecord(StrictRecord):
     """β over time of a run with snapshots: seconds after the gates opened, and β in
-    every reading at each (demcal.studies.validation_series.Series)."""
+    every reading at each (demcal.studies.validation.series.Series)."""
 
     gates_s: float
     times_s: Annotated[list[float], Field(max_length=10_000)]

@@ -3,7 +3,7 @@ them through an executor and the run cache (a point run before is free), the row
 that summarises a point, and the study folder's ``study.json``.
 
 The studies themselves are `demcal.studies.sweep`, `demcal.studies.fidelity` and
-`demcal.studies.validation`.
+`demcal.studies.validation.study`.
 """
 
 from __future__ import annotations

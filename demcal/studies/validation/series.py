@@ -15,7 +15,7 @@ from demcal.measure.repose import compare_readings
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.plan import plan_scene
-from demcal.studies.published import THESIS_GATES_AT_S
+from demcal.studies.validation.published import THESIS_GATES_AT_S
 
 
 @dataclass(frozen=True)

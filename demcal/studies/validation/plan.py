@@ -8,8 +8,8 @@ from typing import Any
 
 from demcal.case import Case, load_case
 from demcal.studies.fidelity import CAREFUL_SETTING
-from demcal.studies.published import FORMA_CASES, ZHOU_SWEEPS, ZHOU_TIED_SWEEPS
 from demcal.studies.study import StudyPoint, seeded_point
+from demcal.studies.validation.published import FORMA_CASES, ZHOU_SWEEPS, ZHOU_TIED_SWEEPS
 
 # η_r of epsd and epsd3: Ai et al. (2011) recommend 0.3 for the viscous rolling damping.
 ROLLING_DAMPING = {"pp": 0.3, "pw": 0.3}

@@ -1,4 +1,4 @@
-"""docs/validation.md and its figure, from what `demcal.studies.validation` measured."""
+"""docs/validation.md and its figure, from what `demcal.studies.validation.study` measured."""
 
 from __future__ import annotations
 
@@ -12,7 +12,14 @@ from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell, with_interval
 from demcal.run.result import RunResult
 from demcal.studies.fidelity import THESIS_UNCERTAINTY
-from demcal.studies.published import (
+from demcal.studies.validation.like import (
+    forma4_lines,
+    other_number_lines,
+    reading_lines,
+    stopping_lines,
+)
+from demcal.studies.validation.plan import PARTS
+from demcal.studies.validation.published import (
     FORMA_TARGETS,
     THESIS_BAND_DEG,
     THESIS_BETA_DEG,
@@ -20,14 +27,7 @@ from demcal.studies.published import (
     ZHOU_BETA_DEG,
     ZHOU_SWEEPS,
 )
-from demcal.studies.validation_like import (
-    forma4_lines,
-    other_number_lines,
-    reading_lines,
-    stopping_lines,
-)
-from demcal.studies.validation_plan import PARTS
-from demcal.studies.validation_tables import (
+from demcal.studies.validation.tables import (
     CHORD,
     GAP_RULE,
     HALF_PLATE,
@@ -36,7 +36,7 @@ from demcal.studies.validation_tables import (
     Measured,
     gap_with_scatter,
 )
-from demcal.studies.validation_zhou import (
+from demcal.studies.validation.zhou import (
     ZHOU_TREND_TITLES,
     material_lines,
     torsion_lines,
@@ -148,7 +148,7 @@ def report_lines(inputs: ReportInputs) -> list[str]:
     lines = [
         "# Validation against the thesis and Zhou et al. (2002)",
         "",
-        "Written by `make validate` (`demcal study validate`, demcal.studies.validation) "
+        "Written by `make validate` (`demcal study validate`, demcal.studies.validation.study) "
         f"from the run records in `{inputs.records}` (demcal.studies.run_records: one "
         "line per run with its run key, readings, bed numbers, wall time, cores and load; "
         "a record whose deck no longer renders the same is stale and not used). "

@@ -16,8 +16,8 @@ from demcal.run.executor import Executor
 from demcal.run.result import RunResult
 from demcal.studies.run_records import RunRecords, SeriesRecord, case_key
 from demcal.studies.study import OnResult
-from demcal.studies.validation_plan import Plan
-from demcal.studies.validation_series import Series, beta_over_time
+from demcal.studies.validation.plan import Plan
+from demcal.studies.validation.series import Series, beta_over_time
 
 
 @dataclass

@@ -7,8 +7,8 @@ from collections.abc import Mapping
 
 from demcal.core.formatting import cell
 from demcal.run.result import RunResult
-from demcal.studies.published import ZHOU_BETA_DEG, ZHOU_SWEEPS, ZHOU_TIED_SWEEPS
-from demcal.studies.validation_tables import FIT, Magnitude, Measured, measured
+from demcal.studies.validation.published import ZHOU_BETA_DEG, ZHOU_SWEEPS, ZHOU_TIED_SWEEPS
+from demcal.studies.validation.tables import FIT, Magnitude, Measured, measured
 
 NOT_RUN = "waits for its runs"
 
@@ -65,7 +65,7 @@ def trend_lines(
         f"his range, {seeds} seeds per end, fit reading, his lengths (convention "
         "`length_m`), epsd2. Ratio: demcal's change of β over the range divided by his. "
         "Made by: `demcal run zhou2002 --seed S --set KEY=VALUE` for each end (the keys and "
-        f"values in demcal.studies.published.{name}).",
+        f"values in demcal.studies.validation.published.{name}).",
         "",
         "| parameter | range run | demcal β at the ends (°) | demcal change (°) | Zhou (°) "
         "| ratio | verdict |",

@@ -38,7 +38,11 @@ from demcal.core.output_paths import output_folder_files
 from demcal.run.executor import RunFunction, make_executor
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
-from demcal.studies.published import (
+from demcal.studies.run_records import RunRecords
+from demcal.studies.study import OnResult
+from demcal.studies.validation.like import compared_reading
+from demcal.studies.validation.plan import MODELS, PARTS, plan
+from demcal.studies.validation.published import (
     FORMA_CASES,
     FORMA_TARGETS,
     THESIS_BETA_DEG,
@@ -47,15 +51,11 @@ from demcal.studies.published import (
     ZHOU_SWEEPS,
     ZHOU_TIED_SWEEPS,
 )
-from demcal.studies.run_records import RunRecords
-from demcal.studies.study import OnResult
-from demcal.studies.validation_like import compared_reading
-from demcal.studies.validation_plan import MODELS, PARTS, plan
-from demcal.studies.validation_readme import readme_markers, write_readme_table
-from demcal.studies.validation_records import run_with_records, series_of
-from demcal.studies.validation_report import ReportInputs, plot_validation, report_lines
-from demcal.studies.validation_series import plot_beta_over_time
-from demcal.studies.validation_tables import (
+from demcal.studies.validation.readme import readme_markers, write_readme_table
+from demcal.studies.validation.records import run_with_records, series_of
+from demcal.studies.validation.report import ReportInputs, plot_validation, report_lines
+from demcal.studies.validation.series import plot_beta_over_time
+from demcal.studies.validation.tables import (
     CHORD,
     FIT,
     HALF_PLATE,

@@ -13,13 +13,13 @@ import numpy as np
 from demcal.core.formatting import cell
 from demcal.physics.shapes import SHAPES
 from demcal.run.result import RunResult
-from demcal.studies.published import (
+from demcal.studies.validation.published import (
     THESIS_GATES_AT_S,
     THESIS_PIXEL_ERROR,
     THESIS_SHAPE_RUNS,
     ThesisRun,
 )
-from demcal.studies.validation_tables import (
+from demcal.studies.validation.tables import (
     CHORD,
     FIT,
     HALF_PLATE,
@@ -144,7 +144,7 @@ def reading_lines(runs: Runs) -> list[str]:
 
 def gates_open_s(results: list[RunResult]) -> float:
     """The mean simulated time at which the gates opened (from the settled bed's dump)."""
-    from demcal.studies.validation_series import gates_open_at_s
+    from demcal.studies.validation.series import gates_open_at_s
 
     times = [gates_open_at_s(r) for r in results if r.ok]
     return float(np.mean(times)) if times else math.nan

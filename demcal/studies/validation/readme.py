@@ -12,9 +12,9 @@ from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import SetupError
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
-from demcal.studies.published import FORMA_TARGETS, THESIS_SHAPE_RUNS, ZHOU_BETA_DEG
-from demcal.studies.validation_like import Runs, at_end, at_rest, group, shape_label
-from demcal.studies.validation_tables import CHORD, FIT, HALF_PLATE, Measured, measured, observed
+from demcal.studies.validation.like import Runs, at_end, at_rest, group, shape_label
+from demcal.studies.validation.published import FORMA_TARGETS, THESIS_SHAPE_RUNS, ZHOU_BETA_DEG
+from demcal.studies.validation.tables import CHORD, FIT, HALF_PLATE, Measured, measured, observed
 
 BEGIN = "<!-- comparing table: made by `make validate-page` from docs/records/validation/ -->"
 END = "<!-- end of the comparing table -->"

@@ -1,6 +1,6 @@
 """`demcal study sensitivity`'s folder and docs/two_observables.md: the grid study run
 through the run cache, its table, picture and page of verdicts
-(`demcal.studies.sensitivity` measures)."""
+(`demcal.studies.sensitivity.study` measures)."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_folder_files
 from demcal.run.executor import RunFunction, make_executor
-from demcal.studies.sensitivity import (
+from demcal.studies.sensitivity.study import (
     OBSERVED,
     PAIRS,
     Sensitivity,
