@@ -199,16 +199,16 @@ def _forged_summary(changes: dict, seal: bool = True) -> Setup:
 
 
 def _forged_study(changes: dict) -> Setup:
-    """A sweep folder (its table as demcal writes it) whose study.json was changed."""
+    """A sweep folder (its table as demcal writes it) whose study.json was changed (and
+    sealed again with its checksum, as a forger who read the code would)."""
 
     def setup(tmp: Path) -> list[str]:
-        import json
+        from .study_records import sealed_study
 
         (tmp / "study").mkdir()
         (tmp / "study" / "sweep.csv").write_text("key,value,beta_mean\nx,1,30\n")
-        record = {"kind": "sweep", "case_name": "smoke", "case": {}, "reference": None,
-                  "conclusion": None, "runs": [], "run_dirs": []}  # fmt: skip
-        (tmp / "study" / "study.json").write_text(json.dumps(record | changes))
+        rest = dict(changes)  # the case's own changes stay as they are for the next call
+        sealed_study(tmp / "study", rest.pop("kind", "sweep"), **rest)
         return ["report", "study"]
 
     return setup

@@ -240,8 +240,11 @@ def _failed_run(tmp: Path) -> None:
 
 def _study(csv: bytes):
     def setup(tmp: Path) -> list[str]:
+        from .study_records import sealed_study
+
         (tmp / "study").mkdir()
         (tmp / "study" / "sweep.csv").write_bytes(csv)
+        sealed_study(tmp / "study", "sweep")
         return ["report", "study"]
 
     return setup
@@ -418,7 +421,7 @@ GENERAL: list[tuple[str, object, str, dict[str, str] | None]] = [
                 ["calibrate", SMOKE, "--target", "20", "--out", "cal", "--runs", "runs"])[2],
      "binary", None),
     ("report of a folder that is none of them", lambda t: (Path("x").mkdir(), ["report", "x"])[1],
-     "neither a run directory", None),
+     "holds no record demcal knows", None),
     # usage errors: demcal's one line, not Typer's box
     ("calibrate with no --target", lambda t: ["calibrate", SMOKE], "give --target", None),
     ("an empty --target list", lambda t: ["calibrate", SMOKE, "--target", ",", "--out", "cal"],

@@ -35,6 +35,7 @@ from demcal.studies.validation.tables import zhou_ranges
 from .conftest import CASES, REFERENCE
 from .fake_calibration import calibration_request, fake_run
 from .fake_joint import ModelMaterial
+from .study_records import sealed_study
 from .test_hostile_inputs import assert_one_line
 
 runner = CliRunner()
@@ -422,6 +423,7 @@ def test_report_of_a_sensitivity_folder(tmp_path):
     folder.mkdir()
     (folder / "sensitivity.csv").write_text("mu_s,mu_r,beta_mean\n0.2,0.05,30.1\n0.4,0.05,33\n")
     (folder / "two_observables.md").write_text("# Two observables\n\nverdict: none pins\n")
+    sealed_study(folder, "sensitivity")
     page = runner.invoke(app, ["report", str(folder), "--out", str(tmp_path / "p.html")])
     assert page.exit_code == 0, page.output
     html = (tmp_path / "p.html").read_text()

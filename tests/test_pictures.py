@@ -167,7 +167,7 @@ def test_the_report_of_a_sweep(smoke_run, tmp_path: Path):
 def test_report_refuses_a_folder_it_does_not_know(tmp_path: Path):
     result = CliRunner().invoke(app, ["report", str(tmp_path)])
     assert result.exit_code == 2
-    assert "neither a run directory" in result.stderr
+    assert "holds no record demcal knows" in result.stderr
 
 
 def test_a_picture_that_cannot_be_drawn_leaves_the_run_standing(

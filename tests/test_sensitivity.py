@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from demcal.case import Case, load_case
+from demcal.core.record_file import record_kind
 from demcal.run.executor import make_executor
+from demcal.studies.record import read_study_record
 from demcal.studies.sensitivity.report import SensitivityRequest, run_sensitivity
 from demcal.studies.sensitivity.study import judge, sensitivity
 
@@ -80,3 +82,8 @@ def test_the_page_names_its_command_and_each_verdict(tmp_path):
     assert "Pinned at 0 of 9 grid pairs" in page
     assert (tmp_path / "docs" / "two_observables.png").stat().st_size > 10_000
     assert (tmp_path / "study" / "sensitivity.csv").read_text().startswith("mu_s_pp,mu_r_pp,")
+    # its study.json, sealed with its kind, lists every run of the grid
+    record = read_study_record(tmp_path / "study" / "study.json")
+    assert record_kind(tmp_path / "study" / "study.json") == "sensitivity"
+    assert len(record.runs) == 3 * 3 * 3
+    assert [0.8, 0.2] in [r.value for r in record.runs]

@@ -135,17 +135,16 @@ def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):
 
 def test_a_fidelity_reference_without_an_ok_run_reads_back(tmp_path: Path):
     # its mean was NaN, written as null: the typed record takes it, the page says "—"
-    import json
 
     from demcal.report.html import write_report
+
+    from .study_records import sealed_study
 
     folder = tmp_path / "study"
     folder.mkdir()
     (folder / "fidelity.csv").write_text("knob,value,beta_mean\nreference,,\n")
     reference = {"n_seeds": 0, "beta_mean": None, "beta_stderr": None, "beta_sd": None,
                  "wall_time_s": None, "statuses": '{"failed": 3}'}  # fmt: skip
-    record = {"kind": "fidelity", "case_name": "smoke", "case": {}, "reference": reference,
-              "conclusion": None, "runs": [], "run_dirs": []}  # fmt: skip
-    (folder / "study.json").write_text(json.dumps(record))
+    sealed_study(folder, "fidelity", reference=reference)
     page = write_report(folder).read_text(encoding="utf-8")
     assert "Reference (most careful setting, 0 seeds): β = — ± —°" in page

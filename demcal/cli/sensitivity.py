@@ -10,8 +10,10 @@ import typer
 
 from demcal.cli.common import (
     CasePath,
+    ExecutorOption,
     JobsOption,
     RunsOption,
+    SchedulerOption,
     SetOption,
     cli_case,
     out,
@@ -56,12 +58,14 @@ def sensitivity_command(
     out_dir: OutOption = None,
     runs_dir: RunsOption = Path("runs"),
     sets: SetOption = None,
+    executor: ExecutorOption = "local",
+    scheduler: SchedulerOption = None,
 ) -> None:
     """β, the settled bed's bulk density and the retained mass over a μs × μr grid, and
     whether each pair of them pins the friction pair (two_observables.md)."""
+    from demcal.run.executor import executor_kind
     from demcal.studies.sensitivity.report import SensitivityRequest, run_sensitivity
     from demcal.studies.sensitivity.study import default_mu_r
-    from demcal.studies.study import StudyRuns
 
     with user_errors():
         case = cli_case(case_path, sets)
@@ -70,10 +74,12 @@ def sensitivity_command(
             mu_s=_floats(mu_s, "--mu-s"),
             mu_r=_floats(mu_r, "--mu-r") if mu_r is not None else default_mu_r(case),
             seeds=seeds,
-            out_dir=out_dir or Path("studies") / f"sensitivity_{case.name}",
+            out_dir=out_dir,
             runs_dir=runs_dir,
-            jobs=default_jobs(jobs, case.mpi_ranks),
+            jobs=default_jobs(jobs, case.mpi_ranks, executor),
+            executor=executor_kind(executor),
+            scheduler=scheduler,
             docs=docs,
         )
-        page = run_sensitivity(request, StudyRuns(say))
+        page = run_sensitivity(request, say)
     out.print(str(page), markup=False)

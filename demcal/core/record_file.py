@@ -53,19 +53,19 @@ def record_kind(path: Path) -> str | None:
 def read_record(
     path: Path,
     model: type[Model],
-    kind: str,
+    kind: str | tuple[str, ...],
     version: int,
     what: str,
     *,
     unnamed_is: str | None = None,
 ) -> Model:
-    """The record at ``path`` as ``model``: ReadError if it names another kind or
-    schema, was edited, or does not fit the model (the first bad key named).
-    ``unnamed_is``: the kind a record of this file written before kinds were named
-    holds (read as that kind, its seal otherwise checked)."""
+    """The record at ``path`` as ``model``: ReadError if it names another kind (than
+    ``kind``, or one of them) or schema, was edited, or does not fit the model (the
+    first bad key named). ``unnamed_is``: the kind a record of this file written
+    before kinds were named holds (read as that kind, its seal otherwise checked)."""
     data = read_json_object(path, what)
     named = data.get("kind", unnamed_is)
-    if named != kind:
+    if named not in ((kind,) if isinstance(kind, str) else kind):
         raise ReadError(f"{path}: not {what} (it says it is {str(named)[:40]!r})")
     if data.get("schema_version") != version:
         raise ReadError(

@@ -28,6 +28,7 @@ from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_file
 from demcal.measure.repose import Reading, reading_name
+from demcal.report.folder_kind import folder_kind
 from demcal.report.page import (
     Report,
     Section,
@@ -38,12 +39,7 @@ from demcal.report.page import (
     subtitle,
 )
 from demcal.report.render import plate_ends, plot_profiles, render_heap
-from demcal.report.study_pages import (
-    is_sensitivity_folder,
-    is_targets_folder,
-    sensitivity_report,
-    targets_report,
-)
+from demcal.report.study_pages import sensitivity_report, targets_report
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.deck import templates_dir
@@ -64,21 +60,17 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
         raise ReadError(f"{folder}: no such folder")
     path = output_file(out, (".html", ".htm")) if out is not None else folder / REPORT_NAME
     where = _Relative(path.parent)
-    if CalibrationDir(folder).holds_a_calibration():
+    kind = folder_kind(folder)
+    if kind == "calibration":
         report = calibration_report(folder, where)
-    elif (folder / "fidelity.csv").exists() or (folder / "sweep.csv").exists():
-        report = study_report(folder, where)
-    elif is_targets_folder(folder):
+    elif kind == "targets":
         report = targets_report(folder, where)
-    elif is_sensitivity_folder(folder):
+    elif kind == "sensitivity":
         report = sensitivity_report(folder, where)
-    elif RunDir(folder).result_path.exists():
+    elif kind == "run":
         report = run_report(folder, where)
     else:
-        raise ReadError(
-            f"{folder}: neither a run directory (no run result), a calibration (no journal, "
-            "no targets.csv) nor a study (fidelity.csv, sweep.csv or sensitivity.csv)"
-        )
+        report = study_report(folder, where, kind)
     environment = jinja2.Environment(
         loader=jinja2.FileSystemLoader(templates_dir()),
         autoescape=True,
@@ -313,22 +305,22 @@ def _result_section(overview: Section, summary: CalibrationSummary) -> None:
     )
 
 
-def study_report(folder: Path, where: _Relative) -> Report:
-    kind = "fidelity" if (folder / "fidelity.csv").exists() else "sweep"
-    meta = read_study_record(folder / STUDY_NAME) if (folder / STUDY_NAME).exists() else None
-    liggghts = next(filter(None, map(liggghts_of, meta.run_dirs if meta else [])), None)
-    name = meta.case_name if meta else folder.name
+def study_report(folder: Path, where: _Relative, kind: str) -> Report:
+    """The page of a fidelity study or a one-factor sweep (``kind``, as its record says)."""
+    meta = read_study_record(folder / STUDY_NAME)
+    liggghts = next(filter(None, map(liggghts_of, meta.run_dirs)), None)
+    name = meta.case_name
     title = "Fidelity study" if kind == "fidelity" else "One-factor sweep"
     report = Report(f"{title} of {name}", subtitle(liggghts))
     table = report.section("Table")
-    if kind == "fidelity" and meta and meta.reference:
+    if kind == "fidelity" and meta.reference:
         ref = meta.reference
         table.text(
             f"Reference (most careful setting, {ref.n_seeds} seeds): β = "
             f"{cell(ref.beta_mean)} ± {cell(ref.beta_stderr)}° (seed scatter sd "
             f"{cell(ref.beta_sd)}°), {cell(ref.wall_time_s, '.0f')} s a run."
         )
-    if meta and meta.conclusion:
+    if meta.conclusion:
         table.text(meta.conclusion)
     table.table(read_table(folder / f"{kind}.csv"))
     caption = (
@@ -338,10 +330,10 @@ def study_report(folder: Path, where: _Relative) -> Report:
         else "β against each varied key (mean ± standard error over seeds)."
     )
     report.section("Plot").image(folder / f"{kind}.png", caption)
-    if meta and meta.runs:
+    if meta.runs:
         runs = pd.DataFrame([r.model_dump() for r in meta.runs])
         runs["run_dir"] = [where(r) if isinstance(r, str) else r for r in runs["run_dir"]]
         report.section(f"Runs ({len(meta.runs)})").table(runs)
-    if meta and meta.case:
+    if meta.case:
         report.section("Case").pre(yaml.safe_dump(meta.case, sort_keys=False, allow_unicode=True))
     return report

@@ -53,11 +53,3 @@ def sensitivity_report(folder: Path, where: Callable[[str | Path], str]) -> Repo
     )
     report.section("The grid").table(read_table(folder / SENSITIVITY_CSV))
     return report
-
-
-def is_targets_folder(folder: Path) -> bool:
-    return (folder / TARGETS_CSV).is_file()
-
-
-def is_sensitivity_folder(folder: Path) -> bool:
-    return (folder / SENSITIVITY_CSV).is_file()

@@ -5,13 +5,12 @@ or damaged record is refused by key, in one line, before a page is drawn from it
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
-from pydantic import ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field
 
-from demcal.core.errors import ReadError
-from demcal.core.json_files import read_json_object, validation_refusal
 from demcal.core.record_fields import MeasuredAngle, Seconds, StrictRecord, Text
+from demcal.core.record_file import read_record
 
 Scalar = str | int | float | bool | None
 
@@ -43,10 +42,15 @@ class StudyRun(StrictRecord):
     run_dir: Text | None
 
 
-class StudyRecord(StrictRecord):
-    """study.json: the case, every run and its directory, the fidelity reference."""
+STUDY_NAME = "study.json"
+STUDY_KINDS = ("fidelity", "sweep", "sensitivity")
+STUDY_SCHEMA_VERSION = 1
 
-    kind: Literal["fidelity", "sweep"]
+
+class StudyRecord(StrictRecord):
+    """study.json: the case, every run and its directory, the fidelity reference (its
+    kind, one of STUDY_KINDS, in the record's seal: `demcal.core.record_file`)."""
+
     case_name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
     case: dict[str, Any]
     reference: StudyReference | None
@@ -57,10 +61,4 @@ class StudyRecord(StrictRecord):
 
 def read_study_record(path: Path) -> StudyRecord:
     """A study folder's record, validated (ReadError naming the first bad key)."""
-    data = read_json_object(path, "study record")
-    try:
-        return StudyRecord.model_validate(data)
-    except ValidationError as err:
-        raise validation_refusal(str(path), "a demcal study record", err) from None
-    except RecursionError:  # pragma: no cover - read_json_object bounds the depth
-        raise ReadError(f"{path}: study record nested too deeply") from None
+    return read_record(path, StudyRecord, STUDY_KINDS, STUDY_SCHEMA_VERSION, "study record")

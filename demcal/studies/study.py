@@ -20,19 +20,24 @@ from typing import Any
 import numpy as np
 
 from demcal.case import Case
-from demcal.core.atomic import write_text_atomic
 from demcal.core.errors import SetupError, UsageError
 from demcal.core.folders import make_folder
 from demcal.core.numbers import MAX_SEEDS, check_count
 from demcal.core.output_paths import output_dir
 from demcal.core.record_fields import finite_or_none
+from demcal.core.record_file import write_record
 from demcal.measure.bed import OBSERVABLES, observable_columns
 from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
-from demcal.studies.record import StudyRecord
+from demcal.studies.record import (
+    STUDY_NAME,
+    STUDY_SCHEMA_VERSION,
+    StudyRecord,
+    StudyReference,
+    StudyRun,
+)
 
-STUDY_NAME = "study.json"
 SUMMARY_COLUMNS = [
     "key",
     "value",
@@ -151,25 +156,26 @@ def _mean(values: list[float] | list[int]) -> float:
     return float(np.mean(values)) if values else math.nan
 
 
-def run_row(point: StudyPoint, result: RunResult) -> dict[str, Any]:
+def run_row(point: StudyPoint, result: RunResult) -> StudyRun:
     """One run of a study, as study.json lists it."""
-    return {
-        "key": point.key,
-        "value": point.value,
-        "seed": result.seed,
-        "status": result.status,
-        "beta": result.beta,
-        "wall_time_s": result.wall_time_s,
-        "cached": result.cached,
-        "run_dir": result.run_dir,
-    }
+    value = point.value
+    return StudyRun(
+        key=point.key,
+        value=list(value) if isinstance(value, tuple) else value,
+        seed=result.seed,
+        status=result.status,
+        beta=finite_or_none(result.beta),
+        wall_time_s=finite_or_none(result.wall_time_s),
+        cached=result.cached,
+        run_dir=result.run_dir,
+    )
 
 
 class StudyRuns:
     """Collects every run of a study for study.json, and tells each as it finishes."""
 
     def __init__(self, on_progress: Callable[[str], None] | None = None) -> None:
-        self.rows: list[dict[str, Any]] = []
+        self.rows: list[StudyRun] = []
         self.on_progress = on_progress
 
     def __call__(self, point: StudyPoint, result: RunResult) -> None:
@@ -194,23 +200,21 @@ def write_study_record(
     folder: Path,
     kind: str,
     case: Case,
-    runs: list[dict[str, Any]],
+    runs: list[StudyRun],
     reference: Mapping[str, Any] | None = None,
     conclusion: str | None = None,
 ) -> None:
-    """study.json: the case, every run and its directory, for `demcal report`."""
-    record = {
-        "kind": kind,
-        "case_name": case.name,
-        "case": case.model_dump(mode="json", exclude_defaults=True),
-        "reference": dict(reference) if reference is not None else None,
-        "conclusion": conclusion,
-        "runs": runs,
-        "run_dirs": [r["run_dir"] for r in runs if r.get("run_dir")],
-    }
-    # typed on the way out, as `demcal report` will read it back
-    typed = StudyRecord.model_validate(json.loads(json.dumps(finite(record), default=str)))
-    write_text_atomic(folder / STUDY_NAME, typed.model_dump_json(indent=2) + "\n")
+    """study.json: the case, every run and its directory, for `demcal report`; typed on
+    the way out and sealed, as `demcal report` will read it back."""
+    record = StudyRecord(
+        case_name=case.name,
+        case=case.model_dump(mode="json", exclude_defaults=True),
+        reference=StudyReference.model_validate(finite(dict(reference))) if reference else None,
+        conclusion=conclusion,
+        runs=runs,
+        run_dirs=[r.run_dir for r in runs if r.run_dir],
+    )
+    write_record(folder / STUDY_NAME, kind, STUDY_SCHEMA_VERSION, record)
 
 
 def finite(value: Any) -> Any:

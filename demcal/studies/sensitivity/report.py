@@ -7,18 +7,19 @@ from __future__ import annotations
 import math
 import shutil
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from demcal.case import Case
 from demcal.core.atomic import write_text_atomic, write_through_temporary
 from demcal.core.folders import make_folder
 from demcal.core.formatting import cell
 from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_folder_files
 from demcal.run.executor import RunFunction, make_executor
+from demcal.studies.record import STUDY_NAME
 from demcal.studies.sensitivity.study import (
     OBSERVED,
     PAIRS,
@@ -27,7 +28,7 @@ from demcal.studies.sensitivity.study import (
     plot_iso_lines,
     sensitivity,
 )
-from demcal.studies.study import OnResult
+from demcal.studies.study import StudyRequest, StudyRuns, write_study_record
 
 SPEC = {"beta": ".2f", "bed_bulk_density_kg_m3": ".1f", "retained_fraction": ".4f"}
 
@@ -156,15 +157,13 @@ def kept_tail(page: Path) -> str:
     return "" if at < 0 else "\n" + text[at:]
 
 
-@dataclass(frozen=True)
-class SensitivityRequest:
-    case: Case
+@dataclass(frozen=True, kw_only=True)
+class SensitivityRequest(StudyRequest):
+    """What `demcal study sensitivity` was asked for: the grid, and a docs folder that
+    gets the page too."""
+
     mu_s: tuple[float, ...]
     mu_r: tuple[float, ...]
-    seeds: int
-    out_dir: Path
-    runs_dir: Path
-    jobs: int
     docs: Path | None = None
 
 
@@ -178,20 +177,25 @@ PAGE_FILES = (SENSITIVITY_CSV, ISO_LINES_PNG, PAGE_NAME)
 
 def run_sensitivity(
     request: SensitivityRequest,
-    on_result: OnResult | None = None,
+    on_progress: Callable[[str], None] | None = None,
     run_point: RunFunction | None = None,
 ) -> Path:
-    """The grid study into its folder (sensitivity.csv, two_observables.png and .md),
-    and into DOCS when asked; the page's path. ``run_point`` replaces LIGGGHTS, as for
-    every study (the page's own tests)."""
+    """The grid study into its folder (sensitivity.csv, two_observables.png and .md,
+    study.json), and into DOCS when asked; the page's path. ``run_point`` replaces
+    LIGGGHTS, as for every study (the page's own tests)."""
 
     started = time.monotonic()
-    for folder in (request.out_dir, request.docs):  # checked before the first run
-        if folder is not None:
-            output_folder_files(folder, PAGE_FILES, "study file")
-    with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
+    out_dir = request.folder("sensitivity")
+    # every file is checked before the first run
+    output_folder_files(out_dir, (*PAGE_FILES, STUDY_NAME), "study file")
+    if request.docs is not None:
+        output_folder_files(request.docs, PAGE_FILES, "study file")
+    runs = StudyRuns(on_progress)
+    with make_executor(
+        request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
+    ) as executor:
         study = sensitivity(
-            request.case, list(request.mu_s), list(request.mu_r), request.seeds, executor, on_result
+            request.case, list(request.mu_s), list(request.mu_r), request.seeds, executor, runs
         )
     at = (request.case.material.static_friction.pp, request.case.material.rolling_friction.pp)
     command = (
@@ -204,15 +208,16 @@ def run_sensitivity(
     # made once, written into the study folder and, when asked, the docs
     table = study.table().to_csv(index=False)
     text = "\n".join(report_lines(study, command, at, (time.monotonic() - started) / 60)) + "\n"
-    make_folder(request.out_dir, "study folder")
-    picture = plot_iso_lines(study, request.out_dir / ISO_LINES_PNG, at)
-    page = request.out_dir / PAGE_NAME
-    for folder in (request.out_dir, request.docs):
+    make_folder(out_dir, "study folder")
+    write_study_record(out_dir, "sensitivity", request.case, runs.rows)
+    picture = plot_iso_lines(study, out_dir / ISO_LINES_PNG, at)
+    page = out_dir / PAGE_NAME
+    for folder in (out_dir, request.docs):
         if folder is None:
             continue
         make_folder(folder, "docs folder")
         write_text_atomic(folder / SENSITIVITY_CSV, table)
-        if folder != request.out_dir:
+        if folder != out_dir:
             write_through_temporary(  # never through a link planted at the name
                 folder / ISO_LINES_PNG, lambda tmp: shutil.copyfile(picture, tmp)
             )
