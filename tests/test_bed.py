@@ -6,7 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from demcal.measure.bed import Container, Grains, grain_masses, measure_bed, solid_fraction
+from demcal.measure.bed import (
+    Container,
+    Grains,
+    grain_masses,
+    measure_bed,
+    sampling_stderr,
+    solid_fraction,
+)
 from demcal.measure.repose import Frame
 
 D = 0.010
@@ -28,6 +35,19 @@ def test_solid_fraction_of_a_simple_cubic_packing():
     bed = cubic(BOX.x_min, BOX.x_max, 12)
     phi = solid_fraction(bed, (-0.1, 0.1, 0.01, 0.03, 0.01, 0.11))
     assert phi == pytest.approx(SIMPLE_CUBIC, abs=0.004)  # 200 000 points: se 0.0011
+
+
+def test_the_sampling_error_of_a_solid_fraction_is_the_binomial_one():
+    # the spread of one packing's reading over sampling seeds, at 5 000 points, against
+    # √(φ(1 − φ)/N): a χ² test on 40 readings (sd within 30 % at about 99 %)
+    bed = cubic(BOX.x_min, BOX.x_max, 12)
+    region = (-0.1, 0.1, 0.01, 0.03, 0.01, 0.11)
+    readings = [solid_fraction(bed, region, points=5_000, seed=s) for s in range(40)]
+    expected = sampling_stderr(SIMPLE_CUBIC, 5_000)
+    assert float(np.std(readings, ddof=1)) == pytest.approx(expected, rel=0.3)
+    assert float(np.mean(readings)) == pytest.approx(SIMPLE_CUBIC, abs=3 * expected / 40**0.5)
+    # and the default's, which the validation page states against the seed scatter
+    assert sampling_stderr(SIMPLE_CUBIC) == pytest.approx(0.00112, abs=1e-5)
 
 
 def test_bed_and_heap_of_known_porosity():

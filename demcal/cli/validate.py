@@ -20,6 +20,13 @@ def validate_command(
     docs: Annotated[Path, typer.Option(help="Folder of validation.md and its PNG.")] = Path("docs"),
     seeds: Annotated[int, seeds_option("Seeds per setting")] = 3,
     forma_seeds: Annotated[int, seeds_option("Seeds per clump shape")] = 3,
+    no_effect_seeds: Annotated[
+        int,
+        seeds_option(
+            "Seeds of each setting a 'no effect' claim compares (his E against LIGGGHTS' "
+            "floor, torsion on and off at 4 d): 40 bound |Δβ| to about ±1°"
+        ),
+    ] = 40,
     parts: Annotated[
         str,
         typer.Option(
@@ -75,6 +82,7 @@ def validate_command(
             jobs=default_jobs(jobs, 1),
             seeds=seeds,
             forma_seeds=forma_seeds,
+            no_effect_seeds=no_effect_seeds,
             calibrate=calibration,
             parts=tuple(p for p in PARTS if p in chosen),
             records=records,

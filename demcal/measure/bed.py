@@ -121,19 +121,31 @@ def surface_heights(
     return np.clip(free_surface_profile(x, z, r, middles), 0.0, None)
 
 
-def solid_fraction(grains: Grains, region: tuple[float, ...], points: int = SAMPLE_POINTS) -> float:
+def solid_fraction(
+    grains: Grains,
+    region: tuple[float, ...],
+    points: int = SAMPLE_POINTS,
+    seed: int = SAMPLE_SEED,
+) -> float:
     """The share of ``region`` (x0, x1, y0, y1, z0, z1 in m) that lies inside a sphere,
-    at ``points`` random points (standard error ≈ √(φ(1 − φ)/points), 0.001 here)."""
+    at ``points`` random points (standard error `sampling_stderr`, 0.001 here)."""
     x0, x1, y0, y1, z0, z1 = region
     if x1 <= x0 or y1 <= y0 or z1 <= z0:
         raise MeasureError(f"the bed region {region} is empty: the bed is too low or too thin")
-    rng = np.random.default_rng(SAMPLE_SEED)
+    rng = np.random.default_rng(seed)
     sample = rng.uniform((x0, y0, z0), (x1, y1, z1), size=(points, 3))
     tree = cKDTree(np.column_stack((grains.x, grains.y, grains.z)))
     # the nearest centres within the largest radius; a point lies in at most a few spheres
     gap, near = tree.query(sample, k=NEAREST, distance_upper_bound=float(grains.radius.max()))
     radius = np.append(grains.radius, 0.0)[near]  # a missing neighbour has index n
     return float((gap <= radius).any(axis=1).mean())
+
+
+def sampling_stderr(solid: float, points: int = SAMPLE_POINTS) -> float:
+    """The standard error of a solid fraction ``solid`` read at ``points`` uniform random
+    points: each point is solid with probability φ, so the share is binomial,
+    √(φ(1 − φ)/points)."""
+    return math.sqrt(solid * (1.0 - solid) / points)
 
 
 def grain_masses(grains: Grains, grain_volume_m3: float, density_kg_m3: float) -> np.ndarray:

@@ -30,7 +30,15 @@ MODELS: dict[str, dict[str, Any]] = {
 # The parts of the validation, cheapest first: a call may run some of them (``--parts``)
 # and its report names the rest as not run. Hours on 2 cores from an empty cache:
 # spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
-PARTS = ("spheres", "zhou", "shapes", "zhou_sweeps", "calibration")
+PARTS = ("spheres", "zhou", "bed", "shapes", "zhou_sweeps", "calibration")
+# The bed's convergence (docs/validation.md): thesis_spheres' settled bed against the
+# time step (the fidelity study's careful 0.2 and 0.3 Rayleigh times beside the default
+# 0.5) and the fill (pack beside the default rain); the default is "thesis epsd2".
+BED_SETTINGS: dict[str, dict[str, Any]] = {
+    "thesis bed dt 0.3": {"run.time_step_fraction": 0.3},
+    "thesis bed dt 0.2": {"run.time_step_fraction": 0.2},
+    "thesis bed pack": {"run.bed": "pack"},
+}
 
 
 @dataclass
@@ -76,7 +84,18 @@ def thesis_protocol(case: Case) -> Case:
     return case.with_values({"run.protocol": "thesis"}, f"{case.name} thesis protocol")
 
 
-def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
+# Seeds of the settings a "no effect" claim compares (his E against LIGGGHTS' floor,
+# torsion on against off, at his 4 d box): at his per-seed sd of about 2°, 40 seeds a
+# setting bound |Δβ| to about ±1° at 95 % (Student's t at 78 degrees of freedom).
+NO_EFFECT_SEEDS = 40
+
+
+def plan(
+    seeds: int,
+    forma_seeds: int,
+    parts: tuple[str, ...] = PARTS,
+    no_effect_seeds: int = NO_EFFECT_SEEDS,
+) -> Plan:
     thesis, zhou = load_case("thesis_spheres"), load_case("zhou2002")
     out = Plan()
     if "spheres" in parts:
@@ -92,11 +111,15 @@ def plan(seeds: int, forma_seeds: int, parts: tuple[str, ...] = PARTS) -> Plan:
         )
     if "zhou" in parts:
         out.part = "zhou"
-        out.add("zhou", zhou, seeds)
-        out.add("zhou torsion", zhou.with_values(TORSION), seeds)
-        out.add("zhou E 5e6", zhou.with_values(FLOOR_E, "zhou2002 at 5e6 Pa"), seeds)
+        out.add("zhou", zhou, no_effect_seeds)
+        out.add("zhou torsion", zhou.with_values(TORSION), no_effect_seeds)
+        out.add("zhou E 5e6", zhou.with_values(FLOOR_E, "zhou2002 at 5e6 Pa"), no_effect_seeds)
         out.add("zhou cdt", with_model(zhou, "cdt"), seeds)
         out.add("zhou cdt careful", careful(with_model(zhou, "cdt")), seeds)
+    if "bed" in parts:
+        out.part = "bed"
+        for name, values in BED_SETTINGS.items():
+            out.add(name, thesis.with_values(values, f"thesis_spheres {name[11:]}"), seeds)
     if "shapes" in parts:
         out.part = "shapes"
         for name in FORMA_CASES[1:]:

@@ -12,6 +12,7 @@ from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell, with_interval
 from demcal.run.result import RunResult
 from demcal.studies.fidelity import THESIS_UNCERTAINTY
+from demcal.studies.validation.bed import bed_convergence_lines
 from demcal.studies.validation.like import (
     forma4_lines,
     other_number_lines,
@@ -202,7 +203,8 @@ def report_lines(inputs: ReportInputs) -> list[str]:
             f"| {cell(chord.on_plate, '.0f')} | {gap} |"
         )
     lines += stopping_lines(inputs.runs) + _forma_lines(inputs) + forma4_lines(inputs.runs)
-    lines += other_number_lines(inputs.runs) + material_lines(inputs.runs)
+    lines += other_number_lines(inputs.runs) + bed_convergence_lines(inputs.runs)
+    lines += material_lines(inputs.runs)
     for (sweeps, title), rows in zip(
         ZHOU_TREND_TITLES, (inputs.magnitudes, inputs.tied), strict=True
     ):

@@ -41,7 +41,7 @@ from demcal.run.rundir import RunDir
 from demcal.studies.run_records import RunRecords
 from demcal.studies.study import OnResult
 from demcal.studies.validation.like import compared_reading
-from demcal.studies.validation.plan import MODELS, PARTS, plan
+from demcal.studies.validation.plan import MODELS, NO_EFFECT_SEEDS, PARTS, plan
 from demcal.studies.validation.published import (
     FORMA_CASES,
     FORMA_TARGETS,
@@ -101,6 +101,7 @@ class ValidationRequest:
     jobs: int = 2
     seeds: int = 3
     forma_seeds: int = 3
+    no_effect_seeds: int = NO_EFFECT_SEEDS  # his E against the floor, torsion at 4 d
     calibrate: bool = True
     calibration_dir: Path | None = None
     parts: tuple[str, ...] = PARTS
@@ -215,7 +216,7 @@ def validate(
     asked = request.calibrate and "calibration" in request.parts
     if asked and may_calibrate and not recorded_calibration:
         preflight(_thesis_request(request))
-    the_plan = plan(request.seeds, request.forma_seeds, request.parts)
+    the_plan = plan(request.seeds, request.forma_seeds, request.parts, request.no_effect_seeds)
     records = RunRecords.read(request.records)
     budget_s = None if request.budget_min is None else 60.0 * request.budget_min
     with make_executor("local", request.runs_dir, request.jobs, None, run_point) as executor:
