@@ -84,7 +84,10 @@ def _jamming(limit_deg: float):
             from .fake_calibration import fake_result
 
             return fake_result(case, status="failed", beta=None).model_copy(
-                update={"message": "no heap at the front wall: the bed did not flow off"}
+                update={
+                    "message": "no heap at the front wall: the bed did not flow off",
+                    "failure": "did_not_flow",
+                }
             )
         return fake_run(case).model_copy(update={"beta": beta})
 

@@ -152,3 +152,28 @@ def test_a_second_demcal_waits_for_the_run_directory(tmp_path: Path):
     with pytest.raises(SetupError, match="try again"), RunDir(tmp_path).lock(wait_s=0.1):
         pass
     thread.join()
+
+
+@pytest.mark.parametrize(
+    ("message", "failure"),
+    [
+        ("measurement: no heap at the front wall: the free surface is 10.0 mm high", "no_heap"),
+        ("measurement: no heap at the back wall: ... the bed did not flow off into a heap",
+         "did_not_flow"),
+        ("measurement: only 3 profile points on the left flank", "measurement"),
+        ("LIGGGHTS exited with code 1 in stage run", "simulation"),
+    ],
+)  # fmt: skip
+def test_a_result_stored_before_failure_was_a_field_gets_it_from_its_message(
+    message: str, failure: str
+):
+    from demcal.run.result import RunResult
+
+    from .fake_calibration import fake_result
+
+    stored = fake_result(load_case("smoke"), status="failed").stored()
+    del stored["failure"]
+    assert RunResult.model_validate(stored | {"message": message}).failure == failure
+    # once a field, the field is what counts: the message is not read again
+    typed = stored | {"message": message, "failure": "simulation"}
+    assert RunResult.model_validate(typed).failure == "simulation"

@@ -9,7 +9,8 @@ import pytest
 from demcal.case import load_case
 from demcal.core.errors import MeasureError
 from demcal.measure import measurement
-from demcal.measure.repose import MEASURE_VERSION, Reading, compare_readings, measure_heap
+from demcal.measure.readings import compare_readings
+from demcal.measure.repose import MEASURE_VERSION, Reading, measure_heap
 from demcal.measure.uncertainty import beta_error
 from demcal.run.reuse import as_read_by
 from demcal.run.runner import run_case
@@ -54,15 +55,16 @@ def test_every_reading_of_one_heap():
     out = compare_readings(*grains.T, FRAME, readings)
     assert list(out) == ["fit 0.15-0.85", "fit 0.3-0.85", "chord"]
     for values in out.values():
-        assert values["beta"] == pytest.approx(30.0, abs=1.5)
-    assert out["chord"]["beta_fit_stderr"] is None  # the chord is not a fit
-    assert 0 < out["fit 0.15-0.85"]["beta_fit_stderr"] < 0.5
+        assert values.beta == pytest.approx(30.0, abs=1.5)
+    assert out["chord"].beta_fit_stderr is None  # the chord is not a fit
+    fit_error = out["fit 0.15-0.85"].beta_fit_stderr
+    assert fit_error is not None and 0 < fit_error < 0.5
 
 
 def test_a_reading_that_cannot_measure_says_why():
     flat = noisy_surface_grains(lambda x: np.full_like(x, 0.012), np.random.default_rng(2), 0.0)
     out = compare_readings(*flat.T, FRAME, [Reading(), Reading(method="chord")])
-    assert "no heap" in out["fit 0.15-0.85"]["error"]
+    assert "no heap" in (out["fit 0.15-0.85"].error or "") and out["chord"].beta is None
 
 
 def test_seed_scatter_and_fit_error_combine_in_quadrature():

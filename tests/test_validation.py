@@ -208,7 +208,10 @@ def test_validation_report_from_given_results(tmp_path: Path):
 def test_a_range_end_with_no_heap_counts_as_zero_degrees():
     case = load_case("zhou2002")
     flat = fake_result(case, status="failed").model_copy(
-        update={"message": "measurement: no heap at the front wall: the free surface is 10.0 mm"}
+        update={
+            "message": "measurement: no heap at the front wall: the free surface is 10.0 mm",
+            "failure": "no_heap",
+        }
     )
     low = measured([flat, flat, flat], FIT)
     assert low.all_flat and low.level() == (0.0, 0.0)
@@ -216,6 +219,9 @@ def test_a_range_end_with_no_heap_counts_as_zero_degrees():
     change = Magnitude(zhou_ranges(ZHOU_CSV)["mu_s_pw"], low, high)
     assert change.change[0] == 21.0 and change.ratio == pytest.approx(21.0 / 28.0)
     assert not measured([flat, fake_result(case, status="failed")], FIT).all_flat
+    # a bed that did not flow off is no 0° heap, whatever its message says
+    jammed = flat.model_copy(update={"failure": "did_not_flow"})
+    assert measured([flat, jammed], FIT).flat == 1
     partly = measured([flat, flat, read_as(case, 6.0, 9.0)], FIT)
     assert partly.level()[0] == pytest.approx(2.0)  # 0, 0 and 6: the flat runs count
 

@@ -6,6 +6,10 @@ ends badly is not an exception: its `RunResult` says ``failed``, ``unstable`` or
 ``not_settled`` and why (`demcal.run.status`).
 """
 
+from __future__ import annotations
+
+from typing import Literal
+
 
 class DemcalError(Exception):
     """Base of every error demcal raises on purpose."""
@@ -37,8 +41,19 @@ class DumpError(ReadError):
     """A LIGGGHTS dump file is missing, truncated or malformed."""
 
 
+# Why a run that LIGGGHTS finished has no angle (RunResult.failure): the free surface is
+# too low to be a heap (Zhou's 0°), the bed stood where it was (it did not flow off the
+# plate), or another measurement failure; ``simulation``: LIGGGHTS itself failed.
+Failure = Literal["no_heap", "did_not_flow", "measurement", "simulation"]
+
+
 class MeasureError(DemcalError):
-    """The heap cannot be measured (no grains on the plate, a flank with too few points)."""
+    """The heap cannot be measured (no grains on the plate, a flank with too few points);
+    ``reason`` says which kind of failure it is, for the run's result."""
+
+    def __init__(self, message: str, reason: Failure = "measurement") -> None:
+        super().__init__(message)
+        self.reason: Failure = reason
 
 
 class RunInterrupted(DemcalError):

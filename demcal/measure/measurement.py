@@ -14,11 +14,11 @@ from demcal.core.errors import MeasureError
 from demcal.measure.bed import BedNumbers, Container, Grains, measure_bed
 from demcal.measure.bodies import body_ids
 from demcal.measure.dump import Snapshot, read_final_snapshot
+from demcal.measure.readings import ReadingAngles, compare_readings
 from demcal.measure.repose import (
     Frame,
     Reading,
     ReposeResult,
-    compare_readings,
     measure_heap,
     reading_name,
 )
@@ -106,7 +106,7 @@ class Measurement:
 
     snapshot: Snapshot
     heap: ReposeResult
-    readings: dict[str, dict[str, object]]
+    readings: dict[str, ReadingAngles]
     bed: BedNumbers | None = None
 
 

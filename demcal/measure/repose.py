@@ -236,7 +236,8 @@ def _refuse_no_heap(heights: np.ndarray, heap_height: float, mean_radius: float,
     if heap_height <= MIN_HEAP_HEIGHT_RADII * mean_radius:
         raise MeasureError(
             f"no heap at the {wall} wall: the free surface is {heap_height * 1e3:.1f} mm "
-            f"high, less than {MIN_HEAP_HEIGHT_RADII / 2:g} grain diameters"
+            f"high, less than {MIN_HEAP_HEIGHT_RADII / 2:g} grain diameters",
+            reason="no_heap",
         )
     end_height = max(float(heights[0]), float(heights[-1]))
     if end_height > max(MAX_END_HEIGHT_FRACTION * heap_height, MIN_BLOCK_END_RADII * mean_radius):
@@ -244,7 +245,8 @@ def _refuse_no_heap(heights: np.ndarray, heap_height: float, mean_radius: float,
             f"no heap at the {wall} wall: the grains stand {end_height * 1e3:.0f} mm high at "
             f"an end of the plate, {end_height / heap_height:.0%} of the pile's "
             f"{heap_height * 1e3:.0f} mm (more than {MAX_END_HEIGHT_FRACTION:.0%}): the bed "
-            "did not flow off into a heap"
+            "did not flow off into a heap",
+            reason="did_not_flow",
         )
 
 
@@ -372,28 +374,3 @@ def reading_name(reading: Reading) -> str:
     if reading.method != "fit":
         return reading.method
     return f"fit {reading.band[0]:g}-{reading.band[1]:g}"
-
-
-def compare_readings(
-    x: np.ndarray,
-    y: np.ndarray,
-    z: np.ndarray,
-    radius: np.ndarray,
-    frame: Frame,
-    readings: list[Reading],
-    body: np.ndarray | None = None,
-) -> dict[str, dict[str, object]]:
-    """β and the four flank angles of one heap under each reading, by reading name; a
-    reading that cannot measure this heap gets ``{"error": why}`` instead."""
-    out: dict[str, dict[str, object]] = {}
-    for reading in readings:
-        try:
-            heap = measure_heap(x, y, z, radius, frame, reading, body)
-        except MeasureError as err:
-            out[reading_name(reading)] = {"error": str(err)}
-            continue
-        out[reading_name(reading)] = {
-            **{k: getattr(heap, k) for k in ANGLE_KEYS},
-            "beta_fit_stderr": heap.beta_fit_stderr,
-        }
-    return out

@@ -13,13 +13,15 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from demcal.case import Case
+from demcal.core.errors import Failure
 from demcal.measure.bed import BedNumbers
-from demcal.measure.repose import ANGLE_KEYS, Frame, Reading, ReposeResult
+from demcal.measure.readings import Angles, ReadingAngles
+from demcal.measure.repose import Frame, Reading, ReposeResult
 from demcal.scene.checks import Check
 
 # Raised whenever a field is added, removed or changes its meaning; a result written
@@ -58,29 +60,6 @@ class Versions(_Frozen):
     liggghts: str | None
 
 
-class Angles(_Frozen):
-    """The four flank angles, their means and β (°), and β's flank-fit error."""
-
-    beta: float | None = None
-    beta_left: float | None = None
-    beta_right: float | None = None
-    beta_left_front: float | None = None
-    beta_left_back: float | None = None
-    beta_right_front: float | None = None
-    beta_right_back: float | None = None
-    beta_fit_stderr: float | None = None
-
-    def angles(self) -> dict[str, float | None]:
-        """The seven angles by name (beta, beta_left, ..., beta_right_back)."""
-        return {key: getattr(self, key) for key in ANGLE_KEYS}
-
-
-class ReadingAngles(Angles):
-    """One comparison reading of a heap: its angles, or why it could not read it."""
-
-    error: str | None = None
-
-
 class RunResult(Angles):
     """One run (see the module docstring). Angles in degrees, times in seconds.
 
@@ -91,6 +70,8 @@ class RunResult(Angles):
     schema_version: Literal[2] = RESULT_SCHEMA_VERSION
     status: Status
     message: str
+    # why a ``failed`` run has no angle (None otherwise; see demcal.core.errors.Failure)
+    failure: Failure | None = None
     heap: ReposeResult | None = None
     readings: dict[str, ReadingAngles] | None = None
     # retained grains, the bed's and the heap's bulk density and porosity
@@ -130,6 +111,23 @@ class RunResult(Angles):
     content_sha256: str = ""
     cached: bool = Field(default=False, exclude=True)
     remeasured: bool = Field(default=False, exclude=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _failure_of_an_older_result(cls, data: Any) -> Any:
+        """A result written before ``failure`` was a field says it only in its message:
+        read once here (the words demcal.measure.repose and demcal.run.status wrote), so
+        that nothing downstream reads a message."""
+        if not isinstance(data, dict) or "failure" in data or data.get("status") != "failed":
+            return data
+        message = str(data.get("message", ""))
+        if message.startswith("measurement: no heap"):
+            failure = "did_not_flow" if "did not flow off" in message else "no_heap"
+        elif message.startswith("measurement:"):
+            failure = "measurement"
+        else:
+            failure = "simulation"
+        return {**data, "failure": failure}
 
     @property
     def ok(self) -> bool:

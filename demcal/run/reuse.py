@@ -13,7 +13,7 @@ from demcal.case import Case
 from demcal.core.errors import DumpError, MeasureError
 from demcal.measure.measurement import Measurement, measure_dump, reading_of
 from demcal.measure.repose import ANGLE_KEYS, MEASURE_VERSION
-from demcal.run.result import ReadingAngles, RollingFrictionValues, RunResult
+from demcal.run.result import RollingFrictionValues, RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.plan import Scene
 
@@ -24,7 +24,7 @@ def measured_fields(measured: Measurement) -> dict[str, object]:
         **{key: getattr(heap, key) for key in ANGLE_KEYS},
         "beta_fit_stderr": heap.beta_fit_stderr,
         "heap": heap,
-        "readings": {name: ReadingAngles(**v) for name, v in measured.readings.items()},
+        "readings": measured.readings,
         "bed": measured.bed,
     }
 
@@ -76,7 +76,8 @@ def as_read_by(result: RunResult, case: Case, scene: Scene) -> RunResult:
         measured = measure_dump(folder.final_dump, case, scene, folder.settled_dump)
     except (MeasureError, DumpError) as err:
         update |= dict.fromkeys((*ANGLE_KEYS, "beta_fit_stderr", "heap", "readings", "bed"))
-        update |= {"status": "failed", "message": f"measurement: {err}"}
+        reason = err.reason if isinstance(err, MeasureError) else "measurement"
+        update |= {"status": "failed", "message": f"measurement: {err}", "failure": reason}
         return result.model_copy(update=update)
     update |= measured_fields(measured)
     update["n_on_plate"] = measured.heap.n_on_plate

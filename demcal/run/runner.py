@@ -13,7 +13,7 @@ from pathlib import Path
 
 from demcal import __version__
 from demcal.case import Case
-from demcal.core.errors import CaseError, DumpError, MeasureError
+from demcal.core.errors import CaseError, DumpError, Failure, MeasureError
 from demcal.core.output_paths import output_dir
 from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
 from demcal.measure.repose import MEASURE_VERSION
@@ -105,6 +105,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
     """The status from the log, then for a run that ended ``ok`` the heap measured in
     its final dump and the checks of that final state (a failing check: ``unstable``)."""
     finding = decide_status(execution, scene)
+    failure: Failure | None = "simulation" if finding.status == "failed" else None
     scan = execution.scan
     n_on_plate = scan.checks[-1].on_plate // scene.grain.n_spheres if scan.checks else None
     fields: dict[str, object] = {}
@@ -113,6 +114,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
             measured = measure_dump(folder.final_dump, case, scene, folder.settled_dump)
         except (MeasureError, DumpError) as err:
             finding = Finding("failed", f"measurement: {err}")
+            failure = err.reason if isinstance(err, MeasureError) else "measurement"
         else:
             before = pre_run_checks(scene, case.bed_volume_m3)
             after = post_run_checks(
@@ -132,6 +134,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
     return RunResult(
         status=finding.status,
         message=finding.message,
+        failure=failure if finding.status == "failed" else None,
         measure_version=MEASURE_VERSION,
         n_particles=None if scan.inserted is None else scan.inserted // scene.grain.n_spheres,
         n_requested=scene.count,

@@ -11,7 +11,7 @@ from demcal.core.errors import DemcalError, DumpError, MeasureError
 from demcal.core.figures import pyplot, save_figure
 from demcal.measure.dump import read_final_snapshot
 from demcal.measure.measurement import bodies, comparison_readings, frame_of, spheres
-from demcal.measure.repose import compare_readings
+from demcal.measure.readings import compare_readings
 from demcal.run.result import RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.plan import plan_scene
@@ -67,7 +67,7 @@ def beta_over_time(result: RunResult) -> Series:
             )
         except MeasureError:
             continue
-        shown = {n: float(b) for n, v in readings.items() if isinstance(b := v.get("beta"), float)}
+        shown = {n: v.beta for n, v in readings.items() if v.beta is not None}
         times.append(time_s - gates)
         betas.append(shown)
     order = sorted(range(len(times)), key=times.__getitem__)  # file names sort as text

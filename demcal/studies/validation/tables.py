@@ -77,7 +77,7 @@ def measured(results: list[RunResult], reading: str, angle: str = "beta") -> Mea
     """β (or another of `demcal.measure.repose.ANGLE_KEYS`, ``angle``) of ``results`` in
     ``reading`` (a name from `demcal.measure.repose.reading_name`)."""
     betas, plate = [], []
-    flat = sum(1 for r in results if r.status == "failed" and "no heap" in (r.message or ""))
+    flat = sum(1 for r in results if r.failure == "no_heap")
     for r in results:
         angles = (r.readings or {}).get(reading) if r.ok else None
         value = getattr(angles, angle) if angles is not None else None
