@@ -85,7 +85,7 @@ def test_fidelity_arithmetic_and_the_cheapest_setting():
     table, ref = fidelity(
         case, 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})), knobs=knobs,
     )  # fmt: skip
-    assert ref["n_seeds"] == 4 and ref["beta_mean"] == pytest.approx(30.0 + 0.5)
+    assert ref.beta.n == 4 and ref.beta.mean == pytest.approx(30.0 + 0.5)
     default = table.iloc[0]
     assert (default["knob"], default["value"], default["n_seeds"]) == ("default", "as given", 4)
     assert default["error_deg"] == pytest.approx(5.0)  # seeds 1-4 as the reference's
@@ -99,7 +99,7 @@ def test_fidelity_arithmetic_and_the_cheapest_setting():
         case, 2, LocalExecutor(_fake({0.1: 30.0, 0.2: 30.2, 0.4: 35.0})), knobs=knobs,
         reference_seeds=6,
     )  # fmt: skip
-    assert ref["n_seeds"] == 6 and list(table["n_seeds"]) == [6, 2, 2, 2]
+    assert ref.beta.n == 6 and list(table["n_seeds"]) == [6, 2, 2, 2]
 
 
 def test_fidelity_with_the_real_liggghts(smoke_run, tmp_path: Path):

@@ -138,7 +138,8 @@ def fidelity_command(
         outcome = run_fidelity(request, on_progress=say)
     if as_json:
         rows = json.loads(outcome.table.to_json(orient="records"))
-        shown = json.dumps({"reference": outcome.reference, "rows": rows}, indent=2, default=str)
+        reference = outcome.reference.columns()
+        shown = json.dumps({"reference": reference, "rows": rows}, indent=2, default=str)
         sys.stdout.write(shown + "\n")
         return
     out.print(read_text(outcome.markdown, "fidelity report", MAX_TABLE_BYTES), markup=False)

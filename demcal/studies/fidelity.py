@@ -20,6 +20,7 @@ from demcal.core.formatting import cell
 from demcal.run.executor import Executor
 from demcal.studies.study import (
     OnResult,
+    PointSummary,
     StudyRequest,
     StudyRuns,
     run_points,
@@ -113,7 +114,7 @@ def fidelity(
     knobs: Knobs | None = None,
     on_result: OnResult | None = None,
     reference_seeds: int | None = None,
-) -> tuple[pd.DataFrame, dict[str, Any]]:
+) -> tuple[pd.DataFrame, PointSummary]:
     """Error of each cheaper setting against the most careful one.
 
     The first row is the case as given (``default``); the others change one knob of
@@ -140,34 +141,32 @@ def fidelity(
     rows = []
     for point, results in zip(labelled, grouped[1:], strict=True):
         row = summarise(point, results)
-        error = abs(row["beta_mean"] - ref["beta_mean"])
+        b = row.beta
         rows.append(
             {
                 "knob": point.key,
                 "value": point.value,
-                "wall_time_s": row["wall_time_s"],
-                "simulated_time_s": row["simulated_time_s"],
-                "steps": row["steps"],
-                "beta_mean": row["beta_mean"],
-                "beta_stderr": row["beta_stderr"],
-                "beta_sd": row["beta_sd"],
-                "error_deg": error,
+                "wall_time_s": row.wall_time_s,
+                "simulated_time_s": row.simulated_time_s,
+                "steps": row.steps,
+                "beta_mean": b.mean,
+                "beta_stderr": b.scatter,
+                "beta_sd": b.sd,
+                "error_deg": abs(b.mean - ref.beta.mean),
                 "error_stderr": math.hypot(
-                    np.nan_to_num(row["beta_stderr"]), np.nan_to_num(ref["beta_stderr"])
+                    np.nan_to_num(b.scatter), np.nan_to_num(ref.beta.scatter)
                 ),
-                "n_seeds": row["n_seeds"],
-                "statuses": row["statuses"],
+                "n_seeds": b.n,
+                "statuses": row.columns()["statuses"],
             }
         )
     return pd.DataFrame(rows, columns=FIDELITY_COLUMNS), ref
 
 
-def cheapest_within_scatter(
-    table: pd.DataFrame, reference: dict[str, Any]
-) -> dict[str, Any] | None:
+def cheapest_within_scatter(table: pd.DataFrame, reference: PointSummary) -> dict[str, Any] | None:
     """The fastest setting whose error is within the seed scatter of the reference (sd)
     and within two standard errors of zero: an error below the noise is not an error."""
-    scatter = reference["beta_sd"]
+    scatter = reference.beta.sd
     ok = table[
         (table["error_deg"] <= np.nan_to_num(scatter, nan=0.0))
         | (table["error_deg"] <= 2.0 * table["error_stderr"])
@@ -177,15 +176,15 @@ def cheapest_within_scatter(
     return ok.sort_values("wall_time_s").iloc[0].to_dict()
 
 
-def plot_fidelity(table: pd.DataFrame, reference: dict[str, Any], path: Path) -> Path:
+def plot_fidelity(table: pd.DataFrame, reference: PointSummary, path: Path) -> Path:
     """Error against wall time (log axis) per knob, with the thesis's ±5.16 % band."""
     plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
-    band = THESIS_UNCERTAINTY * reference["beta_mean"]
+    band = THESIS_UNCERTAINTY * reference.beta.mean
     ax.axhspan(0, band, color="tab:green", alpha=0.12, label=f"thesis ±5.16 % ({band:.1f}°)")
-    if math.isfinite(reference["beta_sd"]):
-        ax.axhline(reference["beta_sd"], color="0.4", ls="--", lw=1, label="seed scatter (sd)")
+    if math.isfinite(reference.beta.sd):
+        ax.axhline(reference.beta.sd, color="0.4", ls="--", lw=1, label="seed scatter (sd)")
     for knob, part in table.groupby("knob", sort=False):
         ax.errorbar(
             part["wall_time_s"],
@@ -215,15 +214,15 @@ def plot_fidelity(table: pd.DataFrame, reference: dict[str, Any], path: Path) ->
 NUMBERS = ("beta_mean", "beta_stderr", "error_deg", "error_stderr")
 
 
-def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name: str) -> str:
+def fidelity_markdown(table: pd.DataFrame, reference: PointSummary, case_name: str) -> str:
     """fidelity.md: the reference, the table, and the cheapest setting within the scatter."""
     lines = [
         f"# Fidelity study of {case_name}",
         "",
-        f"Reference (most careful setting, {reference['n_seeds']} seeds): "
-        f"β = {reference['beta_mean']:.2f} ± {reference['beta_stderr']:.2f}° "
-        f"(seed scatter sd {reference['beta_sd']:.2f}°), {reference['wall_time_s']:.0f} s a run, "
-        f"{cell(reference['steps'] / 1e3, '.0f')} k steps.",
+        f"Reference (most careful setting, {reference.beta.n} seeds): "
+        f"β = {reference.beta.mean:.2f} ± {reference.beta.scatter:.2f}° "
+        f"(seed scatter sd {reference.beta.sd:.2f}°), {reference.wall_time_s:.0f} s a run, "
+        f"{cell(reference.steps / 1e3, '.0f')} k steps.",
         "",
         "Wall times are means over the runs as they were measured (a loaded machine blurs "
         "them); steps are LIGGGHTS time steps a run, a cost that load does not change.",
@@ -244,7 +243,7 @@ def fidelity_markdown(table: pd.DataFrame, reference: dict[str, Any], case_name:
     return "\n".join(lines)
 
 
-def cheapest_sentence(table: pd.DataFrame, reference: dict[str, Any], bold: str = "") -> str:
+def cheapest_sentence(table: pd.DataFrame, reference: PointSummary, bold: str = "") -> str:
     """The fidelity study's conclusion in one sentence."""
     best = cheapest_within_scatter(table, reference)
     if best is None:
@@ -267,7 +266,7 @@ class FidelityRequest(StudyRequest):
 @dataclass(frozen=True)
 class FidelityOutcome:
     table: pd.DataFrame
-    reference: dict[str, Any]
+    reference: PointSummary
     folder: Path
 
     @property
@@ -291,5 +290,5 @@ def run_fidelity(
         plot_fidelity(table, reference, folder / "fidelity.png")
         write_text_atomic(folder / "fidelity.md", fidelity_markdown(table, reference, case.name))
         conclusion = cheapest_sentence(table, reference)
-        write_study_record(folder, "fidelity", case, runs.rows, reference, conclusion)
+        write_study_record(folder, "fidelity", case, runs.rows, reference.columns(), conclusion)
     return FidelityOutcome(table=table, reference=reference, folder=folder)

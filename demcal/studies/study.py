@@ -27,7 +27,7 @@ from demcal.core.output_paths import output_dir
 from demcal.core.record_fields import finite_or_none
 from demcal.core.record_file import write_record
 from demcal.measure.bed import OBSERVABLES, observable_columns
-from demcal.measure.uncertainty import BETA_COLUMNS, beta_error
+from demcal.measure.uncertainty import BETA_COLUMNS, BetaError, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
 from demcal.studies.record import (
@@ -129,27 +129,57 @@ def run_points(
     return grouped
 
 
-def summarise(point: StudyPoint, results: list[RunResult]) -> dict[str, Any]:
-    """A point's row: β mean, standard error and spread over its ok runs, the flank
-    fits' error of the mean and the two combined (demcal.measure.uncertainty), and the
-    run's other numbers with their standard errors (demcal.measure.bed)."""
+@dataclass(frozen=True)
+class PointSummary:
+    """One study point over its runs: β's error over the ok runs (mean, standard error,
+    sd, the flank fits' error and the two combined; demcal.measure.uncertainty), the
+    run's other numbers' means and standard errors (demcal.measure.bed), the grains on
+    the plate, the cost (wall time, simulated time, steps) and the runs' statuses."""
+
+    key: str
+    value: Any
+    beta: BetaError
+    observables: dict[str, float]  # <name>_mean and <name>_stderr of each observable
+    n_on_plate_mean: float
+    wall_time_s: float
+    simulated_time_s: float
+    steps: float
+    statuses: dict[str, int]
+
+    def columns(self) -> dict[str, Any]:
+        """The point as a table row (SUMMARY_COLUMNS, and the observables')."""
+        return {
+            "key": self.key,
+            "value": self.value,
+            **self.beta.columns(),
+            **self.observables,
+            "n_on_plate_mean": self.n_on_plate_mean,
+            "wall_time_s": self.wall_time_s,
+            "simulated_time_s": self.simulated_time_s,
+            "steps": self.steps,
+            "statuses": json.dumps(self.statuses, sort_keys=True),
+        }
+
+
+def summarise(point: StudyPoint, results: list[RunResult]) -> PointSummary:
+    """A point's summary over its runs (`PointSummary`)."""
     ok = [r for r in results if r.ok and r.beta is not None]
     error = beta_error([r.beta for r in ok if r.beta is not None], [r.beta_fit_stderr for r in ok])
     plate = [r.n_on_plate for r in ok if r.n_on_plate]
     walls = [r.wall_time_s for r in results if not r.cached] or [r.wall_time_s for r in results]
     # steps are the cost a noisy machine cannot blur: wall time varies run to run
     timed = [r for r in results if r.simulated_time_s and r.time_step_s]
-    return {
-        "key": point.key,
-        "value": point.value,
-        **error.columns(),
-        **observable_columns([r.bed for r in ok if r.bed is not None]),
-        "n_on_plate_mean": _mean(plate),
-        "wall_time_s": _mean(walls),
-        "simulated_time_s": _mean([r.simulated_time_s or 0.0 for r in timed]),
-        "steps": _mean([(r.simulated_time_s or 0.0) / r.time_step_s for r in timed]),
-        "statuses": json.dumps(dict(Counter(r.status for r in results)), sort_keys=True),
-    }
+    return PointSummary(
+        key=point.key,
+        value=point.value,
+        beta=error,
+        observables=observable_columns([r.bed for r in ok if r.bed is not None]),
+        n_on_plate_mean=_mean(plate),
+        wall_time_s=_mean(walls),
+        simulated_time_s=_mean([r.simulated_time_s or 0.0 for r in timed]),
+        steps=_mean([(r.simulated_time_s or 0.0) / r.time_step_s for r in timed]),
+        statuses=dict(Counter(r.status for r in results)),
+    )
 
 
 def _mean(values: list[float] | list[int]) -> float:

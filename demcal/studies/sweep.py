@@ -47,7 +47,7 @@ def sweep(
     Every value is validated before anything runs."""
     points = [p for key, values in vary for p in make_points(case, key, values, seeds)]
     grouped = run_points(points, executor, on_result)
-    rows = [summarise(p, r) for p, r in zip(points, grouped, strict=True)]
+    rows = [summarise(p, r).columns() for p, r in zip(points, grouped, strict=True)]
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
 
