@@ -30,11 +30,12 @@ def validate_command(
     parts: Annotated[
         str,
         typer.Option(
-            help="The parts to run, comma-separated: spheres, zhou, shapes, zhou_sweeps, "
-            "calibration (hours on 2 cores from an empty cache: about 1, 1, 8, 4 and 0.5); "
-            "the report names the parts not run."
+            help="The parts to run, comma-separated: spheres, zhou, bed, shapes, zhou_sweeps, "
+            "calibration (run time in hours on one core, as the records hold it: about 0.5, "
+            "0.4, 0.2, 2.7, 0.3 and 0.15; half that at --jobs 2); the report names the parts "
+            "not run."
         ),
-    ] = "spheres,zhou,shapes,zhou_sweeps,calibration",
+    ] = "spheres,zhou,bed,shapes,zhou_sweeps,calibration",
     calibration: Annotated[
         bool, typer.Option(help="Calibrate the thesis material to 28.9° (chord).")
     ] = True,

@@ -28,8 +28,10 @@ MODELS: dict[str, dict[str, Any]] = {
 
 
 # The parts of the validation, cheapest first: a call may run some of them (``--parts``)
-# and its report names the rest as not run. Hours on 2 cores from an empty cache:
-# spheres ≈ 1, zhou ≈ 1, shapes ≈ 8 (24 clump runs of 10–30 min), zhou_sweeps ≈ 4.
+# and its report names the rest as not run. Run time on one core as the records hold it
+# (docs/records/validation/), hours: spheres ≈ 0.5, zhou ≈ 0.4 (40 seeds of three
+# settings), bed ≈ 0.2, shapes ≈ 2.7 (24 clump runs of 2–20 min), zhou_sweeps ≈ 0.3,
+# calibration ≈ 0.15.
 PARTS = ("spheres", "zhou", "bed", "shapes", "zhou_sweeps", "calibration")
 # The bed's convergence (docs/validation.md): thesis_spheres' settled bed against the
 # time step (the fidelity study's careful 0.2 and 0.3 Rayleigh times beside the default
