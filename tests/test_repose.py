@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from demcal.core.errors import MeasureError
-from demcal.measure.repose import Reading, four_sided_mean, free_surface_profile, measure_heap
+from demcal.measure.flanks import free_surface_profile
+from demcal.measure.repose import Reading, four_sided_mean, measure_heap
 
 from .conftest import REFERENCE
 from .heaps import FRAME, R, heap_surface, two_wall_heap

@@ -254,6 +254,9 @@ def test_a_no_effect_claim_states_the_bound_its_seeds_support():
     assert b.effect_bound(a) == "|Δβ| < 4.1° at 95 % (3 and 3 seeds)"
     many = Measured("fit", 22.2, 0.3, 12, 12, 600.0)
     assert many.effect_bound(Measured("fit", 22.0, 0.3, 12, 12, 600.0)).startswith("|Δβ| < 1.1°")
+    # 1.6 ± 0.4° over 40 seeds each leaves out zero: an effect, said with its interval
+    on, off = Measured("fit", 24.0, 0.3, 40, 40, 600.0), Measured("fit", 22.4, 0.3, 40, 40, 600.0)
+    assert on.effect_bound(off) == "an effect: Δβ from +0.8 to +2.4° at 95 % (40 and 40 seeds)"
 
 
 def test_the_readme_table_is_what_the_committed_records_make(tmp_path):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
 
 from demcal.case.rolling import RollingFriction
 from demcal.physics.contact_mechanics import youngs_modulus_from_shear
@@ -364,6 +364,18 @@ class Measure(_Strict):
     ] = (0.15, 0.85)
     slab_width_d: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 1.0
     bin_width_d: Annotated[float, Field(gt=0, le=5, allow_inf_nan=False)] = 0.5
+    # walls: a profile per wall from the slab against it; outline: the highest grain over
+    # the box's depth, as a photo through a transparent wall sees it (docs/photos.md)
+    view: Literal["walls", "outline"] = "walls"
+
+    @model_serializer(mode="wrap")
+    def _default_view_unwritten(self, handler: Any) -> Any:
+        # a case in the default view dumps as before the view existed: journal headers
+        # and run records hash the dumped case
+        data = handler(self)
+        if self.view == "walls" and isinstance(data, dict):
+            data.pop("view", None)
+        return data
 
     @model_validator(mode="after")
     def _band_order(self) -> Measure:

@@ -13,7 +13,7 @@ from typer._click import exceptions as click_errors  # typer 0.29 carries its ow
 from typer.core import TyperGroup
 
 from demcal import __version__
-from demcal.cli import calibrate, inspect, outputs, run, sensitivity, study, validate
+from demcal.cli import calibrate, inspect, measure, outputs, run, sensitivity, study, validate
 from demcal.cli.common import out, say
 from demcal.cli.streams import is_stream_error, os_error_line, prepare_streams, silence
 from demcal.core.text import control_in_arguments
@@ -89,7 +89,7 @@ def main(
 
 
 app.command("run")(run.run)
-app.command("measure")(inspect.measure)
+app.command("measure")(measure.measure)
 app.command("deck")(inspect.deck)
 app.command("check")(inspect.check)
 app.command("calibrate")(calibrate.calibrate_command)

@@ -21,7 +21,7 @@ from demcal.cli.common import (
     progress_say,
     user_errors,
 )
-from demcal.cli.options import number_option
+from demcal.cli.options import ViewOption, number_option
 from demcal.core.numbers import count_parser
 from demcal.run.profile import default_jobs
 
@@ -89,6 +89,7 @@ def calibrate_command(
     oversubscribe: OversubscribeOption = False,
     executor: ExecutorOption = "local",
     scheduler: SchedulerOption = None,
+    view: ViewOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable. With a
@@ -107,6 +108,7 @@ def calibrate_command(
             "calibration.tolerance_deg": tolerance,
             "calibration.replicates": replicates,
             "calibration.max_runs": max_runs,
+            "measure.view": view,
         }
         path = case_source(case_path)
         case = cli_case(path, sets, settings)

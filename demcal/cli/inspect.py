@@ -1,4 +1,4 @@
-"""`demcal measure`, `demcal deck` and `demcal check`: look at a dump, a deck, a case."""
+"""`demcal deck` and `demcal check`: look at a deck, a case."""
 
 from __future__ import annotations
 
@@ -12,62 +12,10 @@ import typer
 from rich.table import Table
 
 from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
-from demcal.core.errors import SetupError
 from demcal.core.numbers import count_parser
 
 if TYPE_CHECKING:
     from demcal.scene.checks import Check
-
-
-def measure(
-    dump: Annotated[Path, typer.Argument(help="A LIGGGHTS dump custom file.", show_default=False)],
-    case_path: Annotated[
-        Path | None,
-        typer.Option(
-            "--case", help="Case whose frame and reading to use (default: the reference frame)."
-        ),
-    ] = None,
-    plot: Annotated[
-        Path | None, typer.Option(help="Draw the profiles and flank fits to this PNG.")
-    ] = None,
-    as_json: JsonOption = False,
-) -> None:
-    """Measure the four-sided angle of repose of a dumped heap."""
-    from demcal.case import load_case
-    from demcal.cli.show import print_angles
-    from demcal.core.output_paths import output_file
-    from demcal.measure.bodies import body_ids
-    from demcal.measure.dump import read_final_snapshot
-    from demcal.measure.measurement import bodies, check_fits, frame_of, reading_of, spheres
-    from demcal.measure.repose import ANGLE_KEYS, Frame, measure_heap
-    from demcal.report.render import plate_ends, plot_profiles
-    from demcal.scene.plan import plan_scene
-
-    with user_errors():
-        if plot is not None:
-            output_file(plot, (".png",))
-        snapshot = read_final_snapshot(dump)
-        if case_path is not None:
-            case = load_case(case_path)
-            scene = plan_scene(case)
-            check_fits(snapshot, scene, str(dump))
-            frame, reading = frame_of(scene), reading_of(case)
-            body = bodies(snapshot, scene, str(dump))
-        else:
-            # clumps are told by their body ids, checked: the count on the plate counts grains
-            frame, reading = Frame.reference(), None
-            body = body_ids(snapshot, None, str(dump))
-        heap = measure_heap(*spheres(snapshot), frame, reading, body)
-        if plot is not None:
-            try:
-                plot_profiles(heap, plot, dump.name, plate_ends(frame))
-            except OSError as error:
-                raise SetupError(f"{plot}: cannot write the plot ({error.strerror})") from None
-    if as_json:
-        sys.stdout.write(json.dumps(heap.summary(), indent=2) + "\n")
-        return
-    print_angles({k: getattr(heap, k) for k in ANGLE_KEYS}, heap.beta_fit_stderr, heap.reading)
-    out.print(f"  grains on plate {heap.n_on_plate}")
 
 
 def deck(case_path: CasePath = None, sets: SetOption = None) -> None:

@@ -1,8 +1,9 @@
-"""Numeric options, each read by demcal's one number parser (demcal.core.numbers)."""
+"""Shared options: numeric ones, each read by demcal's one number parser
+(demcal.core.numbers), and the heap's view."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 
@@ -20,3 +21,14 @@ def number_option(
     """A numeric option read by demcal.core.numbers (no ``1_460``, no ``nan``)."""
     names = (name,) if name else ()
     return typer.Option(*names, help=help_text, parser=number_parser(low, high))
+
+
+ViewOption = Annotated[
+    str | None,
+    typer.Option(
+        "--view",
+        help="walls (a profile per wall, the default) or outline (the highest grain over the "
+        "depth, as a photo through the wall sees it): measure.view.",
+        show_default=False,
+    ),
+]

@@ -12,20 +12,45 @@ import typer
 from rich.table import Table
 
 from demcal.cli.common import JsonOption, RunDirArgument, out, user_errors
+from demcal.cli.options import number_option
+from demcal.core.errors import UsageError
 
 
 def render(
     run_dir: RunDirArgument,
     out_png: Annotated[
-        Path | None, typer.Option("--out", help="PNG to write (default RUN_DIR/heap.png).")
+        Path | None,
+        typer.Option("--out", help="PNG to write (default RUN_DIR/heap.png, or photo.png)."),
     ] = None,
+    photo: Annotated[
+        bool,
+        typer.Option(
+            "--photo",
+            help="Draw the heap as a camera through the front wall sees it (a photo "
+            "`demcal measure --plate-ends` reads), and print its plate ends.",
+        ),
+    ] = False,
+    background: Annotated[
+        str, typer.Option(help="The photo's background: light or dark.")
+    ] = "light",
+    pixels_per_grain: Annotated[
+        float,
+        number_option("The photo's scale: pixels a grain diameter.", low=1.0, high=200.0),
+    ] = 16.0,
 ) -> None:
-    """Draw a run's final heap with its fitted flanks and four angles (off-screen)."""
+    """Draw a run's final heap with its fitted flanks and four angles (off-screen), or
+    (--photo) as a camera through the wall sees it."""
+    from demcal.report.photo import plate_ends_text, render_photo
     from demcal.report.render import render_heap
 
     with user_errors():
-        path = render_heap(run_dir, out_png)
-    out.print(str(path), markup=False)
+        if not photo:
+            out.print(str(render_heap(run_dir, out_png)), markup=False)
+            return
+        if background not in ("light", "dark"):
+            raise UsageError(f"--background {background!r}: choose light or dark")
+        path, ends = render_photo(run_dir, out_png, background, pixels_per_grain)  # type: ignore[arg-type]
+    out.print(f"{path}  plate ends {plate_ends_text(ends)}", markup=False)
 
 
 def export(

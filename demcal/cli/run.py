@@ -10,7 +10,15 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from demcal.cli.common import CasePath, JsonOption, SetOption, cli_case, out, user_errors
+from demcal.cli.common import (
+    CasePath,
+    JsonOption,
+    SetOption,
+    cli_case,
+    out,
+    user_errors,
+)
+from demcal.cli.options import ViewOption
 from demcal.core.numbers import count_parser
 
 if TYPE_CHECKING:
@@ -43,6 +51,7 @@ def run(
     render: Annotated[
         bool, typer.Option(metavar="", help="Draw the final heap (pyvista) to RUN_DIR/heap.png.")
     ] = True,
+    view: ViewOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Run one flow-box simulation and measure the four-sided angle of repose."""
@@ -54,7 +63,7 @@ def run(
     from demcal.run.runner import run_case
 
     with user_errors():
-        case = cli_case(case_path, sets, {"run.seed": seed, "mpi_ranks": np})
+        case = cli_case(case_path, sets, {"run.seed": seed, "mpi_ranks": np, "measure.view": view})
         check_cores(case.mpi_ranks, oversubscribe, "mpi_ranks")
         called = time.monotonic()
         label = f"{case.name} seed {case.run.seed}"

@@ -27,7 +27,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from demcal.core.errors import MeasureError
-from demcal.measure.repose import Frame, free_surface_profile
+from demcal.measure.flanks import free_surface_profile
+from demcal.measure.ruler import Frame
 from demcal.measure.uncertainty import beta_error
 
 END_MARGIN_D = 3.0
@@ -113,7 +114,7 @@ def surface_heights(
 ) -> np.ndarray:
     """The free surface above ``base_z`` (m) at the middle of each column ``width`` wide
     from ``x_from`` to ``x_to``: the upper envelope of the spheres of ``mask`` seen along
-    y (`demcal.measure.repose.free_surface_profile`), 0 where no sphere covers it."""
+    y (`demcal.measure.flanks.free_surface_profile`), 0 where no sphere covers it."""
     n = max(1, round((x_to - x_from) / width))
     edges = np.linspace(x_from, x_to, n + 1)
     middles = (edges[:-1] + edges[1:]) / 2.0

@@ -50,6 +50,7 @@ def reading_of(case: Case) -> Reading:
         band=case.measure.band,
         slab_width_m=case.measure.slab_width_d * d,
         bin_width_m=case.measure.bin_width_d * d,
+        view=case.measure.view,
     )
 
 

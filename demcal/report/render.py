@@ -13,7 +13,9 @@ from demcal.core.errors import DemcalError, ReadError
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.output_paths import output_file
 from demcal.measure.dump import Snapshot, read_final_snapshot
-from demcal.measure.repose import Flank, Frame, ReposeResult, WallProfile
+from demcal.measure.flanks import Flank, WallProfile
+from demcal.measure.repose import Frame, ReposeResult
+from demcal.measure.ruler import Reading
 from demcal.report.scene3d import grains_mesh, pyvista, sphere_glyphs
 from demcal.run.result import RunResult
 from demcal.run.rundir import FINAL_DUMP, RunDir
@@ -52,7 +54,7 @@ def plot_profiles(
                 ends = _fit_line(flank, 0.0)
                 label = f"{side} {angle:.1f}° ± {flank.stderr_deg:.1f} (fit)"
             else:
-                ends = _flank_line(heap, profile, side, 0.0, *plate_x_m)
+                ends = flank_line(heap.reading, profile, side, 0.0, *plate_x_m)
                 label = f"{side} {angle:.1f}° ({method})"
             xs, zs = (np.array(values) * 1e3 for values in zip(*ends, strict=True))
             ax.plot(xs, zs, color=colour, lw=2, label=label)
@@ -73,20 +75,20 @@ def plot_profiles(
     return save_figure(fig, path)
 
 
-def _flank_line(
-    heap: ReposeResult, profile: WallProfile, side: str, plate_z: float, x_min: float, x_max: float
+def flank_line(
+    reading: Reading, profile: WallProfile, side: str, plate_z: float, x_min: float, x_max: float
 ) -> list[tuple[float, float]]:
     """The (x, z) ends of the line a flank was read by: its fit over the kept points, or
     for the chord, plate edge to crest; for the half-plate chord, plate edge to the
     crest's height over the plate's centre."""
-    if heap.reading.method == "half_plate":
+    if reading.method == "half_plate":
         top, middle = plate_z + profile.heap_height_m, (x_min + x_max) / 2.0
         return (
             [(x_min, plate_z), (middle, top)]
             if side == "left"
             else [(middle, top), (x_max, plate_z)]
         )
-    if heap.reading.method == "chord":
+    if reading.method == "chord":
         top = plate_z + profile.heap_height_m
         if side == "left":
             return [(x_min, plate_z), (profile.crest_from_m, top)]
@@ -224,7 +226,7 @@ def _draw_flank_lines(plotter: Any, scene: Scene, heap: ReposeResult) -> None:
         profile = heap.profiles[wall]
         y = b.y_front - (3 - 0.5 * offset) * d  # in front of every grain
         for side in ("left", "right"):
-            ends = _flank_line(heap, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
+            ends = flank_line(heap.reading, profile, side, b.plate_z, b.plate_x_min, b.plate_x_max)
             line = [(x, y, z) for x, z in ends]
             plotter.add_mesh(pv.Line(*line), color=colour, line_width=5)
             mid = np.mean(line, axis=0)

@@ -4,6 +4,7 @@ convention and as LIGGGHTS coefficients, with the measurement behind it) and
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -104,11 +105,12 @@ def material_lines(case: Case, source: str, summary: CalibrationSummary | None =
 
 def answer_lines(case: Case, summary: CalibrationSummary) -> list[str]:
     """The card's header: what was asked, what was measured, how sure."""
-    reading = reading_name(reading_of(case))
+    # the reading by its method and band, and the view apart (`reading_name` joins them)
+    reading = reading_name(dataclasses.replace(reading_of(case), view="walls"))
+    view = "the walls view" if case.measure.view == "walls" else "the outline view, as a photo"
     beta = "—" if summary.beta is None else with_interval(summary.beta, summary.beta_interval_deg)
     return [
-        f"status: {summary.status}; target: {targets_shown(summary)} "
-        f"(reading {reading}, the walls view)",
+        f"status: {summary.status}; target: {targets_shown(summary)} (reading {reading}, {view})",
         f"measured: β = {beta}° (95 %, {summary.beta_basis or 'no interval'})",
         frictions_line(summary),
         f"frictions ± 95 %: {summary.friction_basis or 'not stated'}",

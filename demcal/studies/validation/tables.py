@@ -64,13 +64,17 @@ class Measured:
     def effect_bound(self, other: Measured) -> str:
         """What the seeds can say of an effect: ``|Δβ| < x° at 95 %``, x = |Δβ| + t ×
         se (Student's t at n₁ + n₂ − 2 degrees of freedom, Welch's se): a "no effect"
-        claim is only as small as this bound."""
+        claim is only as small as this bound; where Δβ ± t se leaves out zero, the
+        effect and its 95 % interval instead."""
         delta, error = self.minus(other)
         dof = self.n + other.n - 2
         if dof < 1 or not math.isfinite(error):
             return "too few seeds to bound it"
-        bound = abs(delta) + float(student_t.ppf(0.975, dof)) * error
-        return f"|Δβ| < {bound:.1f}° at 95 % ({self.n} and {other.n} seeds)"
+        half = float(student_t.ppf(0.975, dof)) * error
+        seeds = f"({self.n} and {other.n} seeds)"
+        if abs(delta) > half:  # the interval leaves out zero: an effect, not a bound
+            return f"an effect: Δβ from {delta - half:+.1f} to {delta + half:+.1f}° at 95 % {seeds}"
+        return f"|Δβ| < {abs(delta) + half:.1f}° at 95 % {seeds}"
 
 
 def measured(results: list[RunResult], reading: str, angle: str = "beta") -> Measured:
