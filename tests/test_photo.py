@@ -205,3 +205,42 @@ def test_the_outline_view_reads_a_run_from_its_cache_and_a_dump_alike(smoke_run,
     measured = CliRunner().invoke(app, ["measure", dump, "--case", str(_case_file(smoke_run,
                                         tmp_path)), "--view", "outline", "--json"])  # fmt: skip
     assert json.loads(measured.stdout)["beta"] == pytest.approx(run["beta"])
+
+
+def test_a_calibration_from_two_photos_states_both_uncertainties(smoke_run, tmp_path):
+    # two lab heaps: the smoke case at seeds 1 and 2, photographed and listed with their
+    # own plate ends; the calibration reads its runs as the photos were read
+    from demcal.case import load_case
+    from demcal.run.runner import run_case
+
+    from .conftest import CASES
+
+    runs = Path(smoke_run.run_dir).parent
+    second = run_case(load_case(CASES / "smoke.yaml", ["run.seed=2"]), runs)
+    listed = []
+    for i, run in enumerate((smoke_run, second)):
+        path, ends = render_photo(Path(run.run_dir), tmp_path / f"lab{i}.png")
+        listed.append({"photo": path.name, "plate_ends": list(dataclasses.astuple(ends))})
+    import yaml
+
+    (tmp_path / "photos.yaml").write_text(yaml.safe_dump({"photos": listed}))
+    result = CliRunner().invoke(app, [
+        "calibrate", str(CASES / "smoke.yaml"), "--target-photos", str(tmp_path / "photos.yaml"),
+        "--runs", str(runs), "--out", str(tmp_path / "cal"), "--replicates", "2",
+        "--max-runs", "12", "--set", "calibration.surrogate=false", "--json",
+    ])  # fmt: skip
+    assert result.exit_code in (0, 1), result.output  # converged, or said why not
+    summary = json.loads(result.stdout)
+    betas = [_dump_outline(r, "fit")[0] for r in (smoke_run, second)]
+    assert summary["target"] == pytest.approx(np.mean(betas), abs=0.5)  # photo against dump
+    assert summary["target_n"] == 2 and summary["target_basis"] == "2 photos"
+    read = [
+        _photo_angles(run, tmp_path / f"lab{i}.png", PlateEnds(*item["plate_ends"]), "fit")[0]
+        for i, (run, item) in enumerate(zip((smoke_run, second), listed, strict=True))
+    ]
+    expected = 12.706 * np.std(read, ddof=1) / math.sqrt(2)  # t(0.975, 1) × se of 2 photos
+    assert summary["target_interval_deg"] == pytest.approx(expected, rel=1e-3)
+    if summary["status"] == "converged":  # a card only for an answer
+        card = (tmp_path / "cal" / "material.liggghts").read_text()
+        assert "the outline view" in card and "2 photos" in card
+    assert "outline view" in summary["target_source"]

@@ -3,10 +3,25 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
 
-import typer
-
+from demcal.cli.calibrate_options import (
+    BulkDensityOption,
+    CalibrationOutOption,
+    FreshOption,
+    MaxRunsOption,
+    OversubscribeOption,
+    PlateEndsOption,
+    PorosityOption,
+    ReplicatesOption,
+    RetainedOption,
+    TargetFromOption,
+    TargetNOption,
+    TargetOption,
+    TargetPhotoOption,
+    TargetPhotosOption,
+    TargetSdOption,
+    ToleranceOption,
+)
 from demcal.cli.calibrate_output import print_summary, print_targets
 from demcal.cli.common import (
     CasePath,
@@ -21,59 +36,18 @@ from demcal.cli.common import (
     progress_say,
     user_errors,
 )
-from demcal.cli.options import ViewOption, number_option
-from demcal.core.numbers import count_parser
+from demcal.cli.options import ViewOption
 from demcal.run.profile import default_jobs
-
-TargetOption = Annotated[
-    str | None,
-    typer.Option(help="Angle(s) of repose to match (°): 35, or 35,42,48.4 in one folder."),
-]
-TargetFromOption = Annotated[
-    str | None,
-    typer.Option(
-        help="Take the target from a finished run (RUN_DIR) or run a case "
-        "first (CASE, with the calibration's seeds) and take its mean β."
-    ),
-]
-ToleranceOption = Annotated[
-    float | None,
-    number_option("Tolerance floor (°); the tolerance is max(this, 2 standard errors).", 0, 45),
-]
-ReplicatesOption = Annotated[
-    int | None,
-    typer.Option(help="Seeds per rung, 1 to 50 (default 3).", parser=count_parser(1, 50)),
-]
-MaxRunsOption = Annotated[
-    int | None,
-    typer.Option(help="Budget of LIGGGHTS runs, 1 to 10000 (30).", parser=count_parser(1, 10_000)),
-]
-CalibrationOutOption = Annotated[
-    Path | None,
-    typer.Option("--out", help="Calibration folder (default calibrations/NAME_TARGETdeg)."),
-]
-BulkDensityOption = Annotated[
-    float | None,
-    number_option(
-        "Also match the settled bed's bulk density (kg/m³): μs and μr both unknown.",
-        name="--bulk-density",
-    ),
-]
-PorosityOption = Annotated[
-    float | None, number_option("Also match the settled bed's porosity, in (0.26, 0.9).")
-]
-RetainedOption = Annotated[
-    float | None, number_option("Also match the mass fraction left on the plate, in (0, 1).")
-]
-FreshOption = Annotated[bool, typer.Option(metavar="", help="Start over instead of resuming.")]
-OversubscribeOption = Annotated[
-    bool, typer.Option(metavar="", help="Allow jobs × MPI ranks above the core count.")
-]
 
 
 def calibrate_command(
     target: TargetOption = None,
     target_from: TargetFromOption = None,
+    target_photo: TargetPhotoOption = None,
+    plate_ends: PlateEndsOption = None,
+    target_photos: TargetPhotosOption = None,
+    target_sd: TargetSdOption = None,
+    target_n: TargetNOption = None,
     case_path: CasePath = None,
     bulk_density: BulkDensityOption = None,
     porosity: PorosityOption = None,
@@ -97,6 +71,7 @@ def calibrate_command(
     unknowns, and the answer says whether the two targets pin them."""
     from demcal.calibrate.drivers.calibration import CalibrationRequest, calibrate, check_inputs
     from demcal.calibrate.drivers.many import calibrate_targets
+    from demcal.calibrate.inputs.lab_targets import resolve_lab_target
     from demcal.calibrate.inputs.targets import resolve_targets
     from demcal.calibrate.joint.model import second_target
     from demcal.run.executor import executor_kind
@@ -114,7 +89,15 @@ def calibrate_command(
         case = cli_case(path, sets, settings)
         jobs = default_jobs(jobs, case.mpi_ranks, executor)  # the cores, unless told
         check_inputs(case, out_dir, runs_dir, jobs)  # before a --target-from case runs
-        targets, source = resolve_targets(target, target_from, case, runs_dir, jobs, say)
+        lab = resolve_lab_target(
+            case, target_photo or [], plate_ends, target_photos, target_sd, target_n
+        )
+        if lab.from_photos:  # its runs are read as the photos were: in the outline view
+            case = case.with_values({"measure.view": "outline"}, str(path))
+            say(f"target {lab.beta_deg:g}° from {lab.source}; the runs read in the outline view")
+        targets, source = resolve_targets(
+            target, target_from, case, runs_dir, jobs, say, lab.beta_deg, lab.source
+        )
         request = CalibrationRequest(
             case=case,
             target=targets[0],
@@ -128,6 +111,7 @@ def calibrate_command(
             scheduler=scheduler,
             target_source=source,
             second=second,
+            target_uncertainty=lab.uncertainty,
         )
         if len(targets) > 1:
             total = calibrate_targets(request, targets, on_progress=say)

@@ -7,7 +7,12 @@ import sys
 
 import typer
 
-from demcal.calibrate.record.summary import CalibrationSummary, frictions_line, valley_check_lines
+from demcal.calibrate.record.summary import (
+    CalibrationSummary,
+    frictions_line,
+    uncertainty_line,
+    valley_check_lines,
+)
 from demcal.calibrate.record.targets_summary import TargetsSummary
 from demcal.cli.common import out
 
@@ -19,6 +24,7 @@ def print_summary(summary: CalibrationSummary, as_json: bool) -> None:
     else:
         out.print(f"[bold]{summary.status}[/]: {summary.message}")
         out.print(f"  {frictions_line(summary)}", markup=False)
+        out.print(f"  {uncertainty_line(summary)}", markup=False)
         if summary.friction_basis:
             out.print(f"  (± 95 %: {summary.friction_basis})", markup=False)
         out.print(

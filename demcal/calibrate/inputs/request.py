@@ -3,12 +3,14 @@ by default."""
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from demcal.calibrate.inputs.lab_targets import TargetUncertainty
 from demcal.case import Case
 from demcal.run.executor import ExecutorKind
 
@@ -44,13 +46,18 @@ class CalibrationRequest:
     pictures: bool = True  # ladder.png and valley.png (tests of the logic go without)
     # a second target: then μs and μr are both unknowns (`demcal.calibrate.joint.model`)
     second: SecondTarget | None = None
+    # the target's own scatter (lab heaps, photos): it widens the answer's intervals
+    # (`demcal.calibrate.inputs.lab_targets`); None: the target is taken as exact
+    target_uncertainty: TargetUncertainty | None = None
 
     def settings_sha256(self) -> str:
         """The hash of what decides a calibration's path besides its journal's header
         (the case's ``calibration`` settings: budget, seeds, tolerance, bounds): a
         finished calibration asked again with the same is finished
         (`demcal.calibrate.record.folder.CalibrationDir.finished`)."""
-        settings = self.case.calibration.model_dump(mode="json")
+        settings: dict[str, object] = self.case.calibration.model_dump(mode="json")
+        if self.target_uncertainty is not None:  # the answer's intervals depend on it
+            settings["target_uncertainty"] = dataclasses.asdict(self.target_uncertainty)
         text = json.dumps(settings, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()
 

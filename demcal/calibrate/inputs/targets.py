@@ -124,15 +124,22 @@ def resolve_targets(
     runs_dir: Path,
     jobs: int,
     on_progress: Callable[[str], None] | None = None,
+    from_photos: float | None = None,
+    photos_source: str | None = None,
 ) -> tuple[list[float], str]:
-    """(the targets, where they came from) from ``--target`` or ``--target-from``,
-    exactly one of them; checked before anything is written or run."""
+    """(the targets, where they came from) from ``--target``, ``--target-from`` or the
+    photos' β (``from_photos``, `demcal.calibrate.inputs.lab_targets`), exactly one of
+    them; checked before anything is written or run."""
     from demcal.run.executor import make_executor
 
-    if (target is None) == (target_from is None):
+    given = sum(x is not None for x in (target, target_from, from_photos))
+    if given != 1:
         raise UsageError(
-            "give --target ANGLE[,ANGLE...] or --target-from RUN_DIR|CASE, one of them"
+            "give --target ANGLE[,ANGLE...], --target-from RUN_DIR|CASE or --target-photo, "
+            "one of them"
         )
+    if from_photos is not None:
+        return [from_photos], photos_source or "photos"
     if target is not None:
         return parse_targets(target), "given"
     assert target_from is not None

@@ -165,14 +165,21 @@ class CalibrationOutputs:
         stated = outcome.stated
         if outcome.status != "converged" or stated is None or found.surrogate is None:
             return None
+        # the target's own 95 % half-width adds to the simulation's in quadrature: the
+        # pairs consistent with both the lab's heaps and the runs
+        lab = self.request.target_uncertainty
+        half = math.hypot(stated.half_width_deg, lab.half_width_deg if lab else 0.0)
         intervals = friction_intervals(
             found.surrogate.predict,
             point,
-            stated.half_width_deg,
+            half,
             self.friction.bounds.mu_s,
             self.friction.bounds.mu_r,
         )
-        return FrictionAnswer(intervals.mu_s, intervals.mu_r, FRICTION_BASIS)
+        basis = (
+            FRICTION_BASIS if lab is None else f"{FRICTION_BASIS}; with the target's ({lab.basis})"
+        )
+        return FrictionAnswer(intervals.mu_s, intervals.mu_r, basis)
 
     def _ladder_pictures(self, table: pd.DataFrame, outcome: Outcome) -> None:
         if not (len(table) and self.request.pictures):

@@ -9,7 +9,7 @@ from typing import Any
 import pandas as pd
 
 from demcal.calibrate.ladder.rungs import Outcome, Rung
-from demcal.calibrate.record.summary import CalibrationSummary
+from demcal.calibrate.record.summary import CalibrationSummary, uncertainty_line
 from demcal.core.atomic import write_text_atomic
 from demcal.core.figures import pyplot, save_figure
 from demcal.core.formatting import cell
@@ -133,6 +133,7 @@ def calibration_markdown(
         f"μs_pw {summary.mu_s_pw:g}, μr_pw {summary.mu_r_pw:g} "
         f"(rolling friction convention `{summary.rolling_friction_convention}`)",
         _beta_line(summary),
+        f"- {uncertainty_line(summary)}",
         f"- LIGGGHTS runs executed: {summary.runs} ({summary.ladder_runs} for the "
         f"answer, {summary.valley_runs} checking the valley); wall time "
         f"{summary.wall_time_s:.0f} s; a role marked (surrogate) is a rung the surrogate "

@@ -10,7 +10,12 @@ from typing import Any
 
 from demcal import __version__
 from demcal.calibrate.record.journal import RunRecord
-from demcal.calibrate.record.summary import CalibrationSummary, frictions_line, targets_shown
+from demcal.calibrate.record.summary import (
+    CalibrationSummary,
+    frictions_line,
+    targets_shown,
+    uncertainty_line,
+)
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
 from demcal.core.errors import ReadError
@@ -113,6 +118,7 @@ def answer_lines(case: Case, summary: CalibrationSummary) -> list[str]:
         f"status: {summary.status}; target: {targets_shown(summary)} (reading {reading}, {view})",
         f"measured: β = {beta}° (95 %, {summary.beta_basis or 'no interval'})",
         frictions_line(summary),
+        uncertainty_line(summary),
         f"frictions ± 95 %: {summary.friction_basis or 'not stated'}",
     ]
 

@@ -101,6 +101,7 @@ def calibration_summary(
     before anything is written from it)."""
     friction, evaluator = where.friction, where.evaluator
     mu_s_pw, mu_r_pw = friction.wall_values(point)
+    lab = where.request.target_uncertainty
     return CalibrationSummary(
         status=status,
         message=message,
@@ -136,4 +137,8 @@ def calibration_summary(
         valley=list(valley),
         targets=list(targets),
         identifiability=identifiability,
+        target_sd_deg=lab.sd_deg if lab is not None else None,
+        target_n=lab.n if lab is not None else None,
+        target_interval_deg=lab.half_width_deg if lab is not None else None,
+        target_basis=lab.basis if lab is not None else None,
     )

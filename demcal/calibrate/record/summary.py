@@ -131,6 +131,12 @@ class CalibrationSummary(StrictRecord):
     mu_s_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
     mu_r_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
     friction_basis: Text | None = None
+    # the target's own scatter, when it came with one (photos, lab heaps): its sd over
+    # target_n heaps, the 95 % half-width of their mean, and what they were
+    target_sd_deg: Degrees | None = None
+    target_n: Count | None = None
+    target_interval_deg: Degrees | None = None
+    target_basis: Text | None = None
     mu_s_pw: Friction
     mu_r_pw: Friction
     rolling_friction_convention: Literal["liggghts", "length_m", "edem_rvd", "edem_standard"]
@@ -186,3 +192,18 @@ def valley_check_lines(summary: CalibrationSummary) -> list[str]:
             f"{predicted}, measured {measured} ({row.seeds} seeds): {row.check}"
         )
     return lines
+
+
+def uncertainty_line(summary: CalibrationSummary) -> str:
+    """Both uncertainties an answer rests on: ``target 48.4 ± 0.6° (95 %, 4 photos);
+    simulation ± 0.5° (95 %, 5 seeds)``, or the target taken as exact."""
+    if summary.target_interval_deg is not None:
+        target = (
+            f"target {summary.target:g} ± {summary.target_interval_deg:.2g}° (95 %, "
+            f"{summary.target_basis})"
+        )
+    else:
+        target = f"target {summary.target:g}° taken as exact (no --target-sd, one number)"
+    if summary.beta_interval_deg is None:
+        return f"{target}; simulation: no interval"
+    return f"{target}; simulation ± {summary.beta_interval_deg:.2g}° (95 %, {summary.beta_basis})"
