@@ -8,13 +8,13 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from scipy.stats import t as student_t
 
 from demcal.core.formatting import cell
 from demcal.measure.bed import SAMPLE_POINTS, sampling_stderr
 from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
 from demcal.studies.validation.plan import BED_SETTINGS
+from demcal.studies.validation.tables import difference_bound
 from demcal.studies.validation.zhou import NOT_RUN
 
 DEFAULT = "thesis epsd2"  # thesis_spheres as packaged: 0.5 Rayleigh times, rained
@@ -34,12 +34,8 @@ def _against(values: list[float], default: list[float]) -> str:
     """``Δ ± se; |Δ| < x at 95 %`` of one setting's mean against the default's (Welch's
     se, Student's t at n₁ + n₂ − 2 degrees of freedom)."""
     a, b = beta_error(values), beta_error(default)
-    dof = a.n + b.n - 2
-    if dof < 1 or not (math.isfinite(a.scatter) and math.isfinite(b.scatter)):
-        return "too few seeds"
     delta, se = a.mean - b.mean, math.hypot(a.scatter, b.scatter)
-    bound = abs(delta) + float(student_t.ppf(0.975, dof)) * se
-    return f"{delta:+.1f} ± {se:.1f}; |Δ| < {bound:.1f} at 95 %"
+    return f"{delta:+.1f} ± {se:.1f}; {difference_bound(delta, se, a.n, b.n, 'Δ', '')}"
 
 
 def bed_convergence_lines(runs: Mapping[str, list[RunResult]]) -> list[str]:

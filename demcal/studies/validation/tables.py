@@ -67,14 +67,22 @@ class Measured:
         claim is only as small as this bound; where Δβ ± t se leaves out zero, the
         effect and its 95 % interval instead."""
         delta, error = self.minus(other)
-        dof = self.n + other.n - 2
-        if dof < 1 or not math.isfinite(error):
-            return "too few seeds to bound it"
-        half = float(student_t.ppf(0.975, dof)) * error
-        seeds = f"({self.n} and {other.n} seeds)"
-        if abs(delta) > half:  # the interval leaves out zero: an effect, not a bound
-            return f"an effect: Δβ from {delta - half:+.1f} to {delta + half:+.1f}° at 95 % {seeds}"
-        return f"|Δβ| < {abs(delta) + half:.1f}° at 95 % {seeds}"
+        return difference_bound(delta, error, self.n, other.n, "Δβ", "°")
+
+
+def difference_bound(delta: float, se: float, n1: int, n2: int, name: str, unit: str) -> str:
+    """What two groups' seeds say of the difference ``delta`` ± ``se`` between them: an
+    effect with its 95 % interval where Δ ± t se leaves out zero, else the bound
+    ``|Δ| < |Δ| + t se`` (Student's t at n₁ + n₂ − 2 degrees of freedom)."""
+    dof = n1 + n2 - 2
+    if dof < 1 or not math.isfinite(se):
+        return "too few seeds to bound it"
+    half = float(student_t.ppf(0.975, dof)) * se
+    seeds = f"({n1} and {n2} seeds)"
+    if abs(delta) > half:  # the interval leaves out zero: an effect, not a bound
+        low, high = delta - half, delta + half
+        return f"an effect: {name} from {low:+.1f} to {high:+.1f}{unit} at 95 % {seeds}"
+    return f"|{name}| < {abs(delta) + half:.1f}{unit} at 95 % {seeds}"
 
 
 def measured(results: list[RunResult], reading: str, angle: str = "beta") -> Measured:
