@@ -339,7 +339,9 @@ def _calibration_lines(summary: CalibrationSummary | None) -> list[str]:
         "| μs_pp | μr_pp | check | β measured (°) | n |",
         "|---|---|---|---|---|",
         *(
-            f"| {v.mu_s_pp:.4g} | {v.mu_r_pp:.4g} | {v.check} | "
+            # a valley point not checked is a prediction by design, not a row that waits
+            f"| {v.mu_s_pp:.4g} | {v.mu_r_pp:.4g} | "
+            f"{'predicted only' if v.check == 'not run' else v.check} | "
             f"{cell(v.measured_beta_deg)} | {v.seeds} |"
             for v in summary.valley
             if v.role == "valley"
