@@ -13,8 +13,8 @@ from demcal.core.formatting import cell
 from demcal.measure.bed import SAMPLE_POINTS, sampling_stderr
 from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
-from demcal.studies.validation.plan import BED_SETTINGS
-from demcal.studies.validation.tables import difference_bound
+from demcal.studies.validation.plan import BED_SETTINGS, TIME_STEP_SETTING
+from demcal.studies.validation.tables import CHORD, FIT, difference_bound, measured
 from demcal.studies.validation.zhou import NOT_RUN
 
 DEFAULT = "thesis epsd2"  # thesis_spheres as packaged: 0.5 Rayleigh times, rained
@@ -76,8 +76,27 @@ def bed_convergence_lines(runs: Mapping[str, list[RunResult]]) -> list[str]:
             f"{'—' if first else _against(whole, whole0)} | "
             f"{cell(porosity.mean, '.4f')} ± {cell(porosity.scatter, '.4f')} |"
         )
-    lines += _sampling_lines(default)
+    lines += _sampling_lines(default) + _time_step_lines(runs)
     return lines
+
+
+def _time_step_lines(runs: Mapping[str, list[RunResult]]) -> list[str]:
+    """β itself at the careful time step against the default's, in the chord and the fit
+    (the "no effect" a user relies on when taking the faster default)."""
+    careful, default = runs.get(TIME_STEP_SETTING, []), runs.get(DEFAULT, [])
+    parts = []
+    for reading in (CHORD, FIT):
+        a, b = measured(careful, reading), measured(default, reading)
+        if not (a.n and b.n):
+            return ["", f"β at 0.2 against 0.5 Rayleigh times: {NOT_RUN}."]
+        delta, se = a.minus(b)
+        parts.append(f"{reading} {delta:+.2f} ± {se:.2f}° ({a.effect_bound(b)})")
+    return [
+        "",
+        "β at 0.2 against 0.5 Rayleigh times (the careful step against the default): "
+        + "; ".join(parts)
+        + ".",
+    ]
 
 
 def _sampling_lines(default: list[RunResult]) -> list[str]:

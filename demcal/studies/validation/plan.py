@@ -36,6 +36,7 @@ PARTS = ("spheres", "zhou", "bed", "shapes", "zhou_sweeps", "calibration")
 # The bed's convergence (docs/validation.md): thesis_spheres' settled bed against the
 # time step (the fidelity study's careful 0.2 and 0.3 Rayleigh times beside the default
 # 0.5) and the fill (pack beside the default rain); the default is "thesis epsd2".
+TIME_STEP_SETTING = "thesis bed dt 0.2"  # at NO_EFFECT_SEEDS, as is the default
 BED_SETTINGS: dict[str, dict[str, Any]] = {
     "thesis bed dt 0.3": {"run.time_step_fraction": 0.3},
     "thesis bed dt 0.2": {"run.time_step_fraction": 0.2},
@@ -87,8 +88,9 @@ def thesis_protocol(case: Case) -> Case:
 
 
 # Seeds of the settings a "no effect" claim compares (his E against LIGGGHTS' floor,
-# torsion on against off, at his 4 d box): at his per-seed sd of about 2°, 40 seeds a
-# setting bound |Δβ| to about ±1° at 95 % (Student's t at 78 degrees of freedom).
+# torsion on against off, at his 4 d box; the careful time step against the default on
+# thesis_spheres): at a per-seed sd of about 2°, 40 seeds a setting bound |Δβ| to about
+# ±1° at 95 % (Student's t at 78 degrees of freedom).
 NO_EFFECT_SEEDS = 40
 
 
@@ -103,7 +105,9 @@ def plan(
     if "spheres" in parts:
         out.part = "spheres"
         for model in MODELS:
-            out.add(f"thesis {model}", with_model(thesis, model), seeds)
+            # epsd2 is the default the time step's "no effect" is judged against
+            n = no_effect_seeds if model == "epsd2" else seeds
+            out.add(f"thesis {model}", with_model(thesis, model), n)
         out.add("glass_spheres", load_case("glass_spheres"), seeds)
         out.add("thesis cdt careful", careful(with_model(thesis, "cdt")), seeds)
         out.add("thesis_spheres series", series(thesis), seeds)
@@ -121,7 +125,8 @@ def plan(
     if "bed" in parts:
         out.part = "bed"
         for name, values in BED_SETTINGS.items():
-            out.add(name, thesis.with_values(values, f"thesis_spheres {name[11:]}"), seeds)
+            n = no_effect_seeds if name == TIME_STEP_SETTING else seeds
+            out.add(name, thesis.with_values(values, f"thesis_spheres {name[11:]}"), n)
     if "shapes" in parts:
         out.part = "shapes"
         for name in FORMA_CASES[1:]:
