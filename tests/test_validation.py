@@ -167,6 +167,7 @@ def test_validation_report_from_given_results(tmp_path: Path):
         jobs=1,
         calibrate=False,
         records=tmp_path / "records",
+        no_effect_seeds=3,  # the page's shape, not its bounds
     )
     text = validate(request, run_point=run_point).read_text()
     for title in (
