@@ -25,6 +25,7 @@ nav:
       - Case files: guide/cases.md
       - Comparing with EDEM and papers: guide/comparing.md
       - Calibration, the valley and the material card: guide/calibration.md
+      - Photos of a lab heap: photos.md
       - Studies: guide/studies.md
       - Run folders and statuses: guide/runs.md
       - Many runs and a cluster: cluster.md

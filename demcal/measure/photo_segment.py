@@ -84,7 +84,7 @@ def photo_outline(
     check_plate_ends(ends, grey.shape, path)
     pixels_per_m = ends.length_px / plate_length_m
     grain_px = grain_diameter_m * pixels_per_m
-    if grain_px < MIN_PIXELS_PER_GRAIN:
+    if grain_px < MIN_PIXELS_PER_GRAIN - 1e-9:  # 3 pixels a grain, not 2.999…
         raise MeasureError(
             f"{path}: a grain is {grain_px:.1f} pixels across at this scale ({pixels_per_m:.0f} "
             f"pixels per metre): too coarse, at least {MIN_PIXELS_PER_GRAIN:g} are needed"
