@@ -139,3 +139,30 @@ def test_a_target_outside_the_design_is_said_and_the_design_extended_toward_it(t
     assert any("target outside what the design reached: β" in line for line in said), said
     runs = CalibrationDir(tmp_path / "cal").journal().runs()
     assert any(r.mu_s == 0.05 and r.mu_r == 0.0 for r in runs)  # the corner nearest it
+
+
+def test_the_target_s_own_scatter_widens_the_region_and_can_unpin_the_pair():
+    # two planes of the friction pair with seed noise: β and a bed number whose
+    # iso-lines cross; with the lab's scatter on β's target the region grows, and once
+    # it spans the bounds the pair is no longer pinned
+    import numpy as np
+
+    from demcal.calibrate.inputs.point import Point
+    from demcal.calibrate.joint.model import fit_model, judge
+    from demcal.calibrate.surrogate.valley import Sample
+
+    rng = np.random.default_rng(5)
+    bounds = ((0.05, 1.0), (0.0, 0.2))
+    samples_b, samples_o = [], []
+    for s in np.linspace(0.1, 0.9, 4):
+        for r in np.linspace(0.02, 0.18, 4):
+            for _ in range(3):
+                samples_b.append(Sample(s, r, 20 + 10 * s + 80 * r + rng.normal(0, 0.5)))
+                samples_o.append(Sample(s, r, 1500 - 60 * s + 100 * r + rng.normal(0, 2.0)))
+    beta = fit_model("beta", samples_b, 35.0, bounds)
+    other = fit_model("bed_bulk_density_kg_m3", samples_o, 1480.0, bounds)
+    point = Point.of(0.5, 0.1)
+    exact, lab = judge(beta, other, point), judge(beta, other, point, beta_target_se=1.5)
+    assert exact.region is not None and lab.region is not None
+    assert lab.region.half_width_mu_r > 1.2 * exact.region.half_width_mu_r
+    assert exact.pinned and not judge(beta, other, point, beta_target_se=30.0).pinned

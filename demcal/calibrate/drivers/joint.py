@@ -35,6 +35,7 @@ def calibrate_joint(
         else ""
     )
     second = request.second
+    lab = request.target_uncertainty
     label = SECOND_OBSERVABLES[second.observable][0]
 
     def opening(slots: int) -> str:
@@ -62,6 +63,7 @@ def calibrate_joint(
             session.cache,
             session.say,
             session.progress.name_stage,
+            lab.stderr_deg if lab is not None else 0.0,
         )
         outcome = search.run()
         return write_outputs(session.folder, search, outcome, request, session.started)

@@ -215,16 +215,18 @@ class Verdict:
     segment: tuple[tuple[float, float], ...]
 
 
-def judge(beta: Model, other: Model, point: Point) -> Verdict:
+def judge(beta: Model, other: Model, point: Point, beta_target_se: float = 0.0) -> Verdict:
     """The iso-lines' angle and the 95 % region at ``point``, and when they do not pin a
     pair the segment of pairs the surrogates predict consistent with both.
 
-    Whether the targets can pin a pair is the material's question: it is judged with
-    each observable known to its seed sd over √ANSWER_SEEDS. The region stated with the
-    answer adds each surrogate's own sd at the point: the answer is where the
-    surrogates put the targets, so their error moves it as much as the seeds do."""
+    Whether the targets can pin a pair is judged with each observable known to its seed
+    sd over √ANSWER_SEEDS and β's target to its own standard error (``beta_target_se``,
+    lab heaps: 0 for a target taken as exact). The region stated with the answer adds
+    each surrogate's own sd at the point: the answer is where the surrogates put the
+    targets, so their error moves it as much as the seeds do."""
     gb, go = beta.gradient(point), other.gradient(point)
     se_beta, se_other = (m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other))
+    se_beta = math.hypot(se_beta, beta_target_se)  # the lab's scatter beside the seeds'
     # the region stated adds each surrogate's own sd at the point (see the docstring)
     st_beta = math.hypot(se_beta, beta.predicted_sd(point))
     st_other = math.hypot(se_other, other.predicted_sd(point))

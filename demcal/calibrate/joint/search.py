@@ -77,6 +77,7 @@ class JointSearch:
     cache: list[RunResult]
     say: Say
     stage: Say = lambda _name: None  # names what the next runs are for (progress lines)
+    beta_target_se: float = 0.0  # the standard error of β's target (lab heaps), °
 
     def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return self.friction.bounds.mu_s, self.friction.bounds.mu_r
@@ -118,7 +119,7 @@ class JointSearch:
             return
         beta, other = outcome.models = self.models()
         outcome.point, _ = propose(beta, other)
-        outcome.verdict = judge(beta, other, outcome.point)
+        outcome.verdict = judge(beta, other, outcome.point, self.beta_target_se)
         outcome.message += (
             f"; where the runs so far put both targets (μs {outcome.point.mu_s:g}, μr "
             f"{outcome.point.mu_r:g}) their iso-lines cross at {outcome.verdict.angle_deg:.1f}°"
@@ -184,7 +185,7 @@ class JointSearch:
                 f"μr {point.mu_r:g})"
             )
             return True
-        verdict = outcome.verdict = judge(beta, other, point)
+        verdict = outcome.verdict = judge(beta, other, point, self.beta_target_se)
         if not verdict.pinned:
             outcome.status = "not_identifiable"
             outcome.message = _not_identifiable(verdict)

@@ -91,7 +91,7 @@ def write_outputs(
         message=outcome.message,
         beta=beta,
         rungs=len(outcome.pairs),
-        frictions=None if intervals is None else FrictionAnswer(*intervals, JOINT_BASIS),
+        frictions=None if intervals is None else FrictionAnswer(*intervals, _basis(request)),
         targets=targets,
         identifiability=identifiability,
     )
@@ -185,3 +185,8 @@ def plot_joint(path: Path, search: JointSearch, outcome: JointOutcome, table: pd
     ax.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def _basis(request: CalibrationRequest) -> str:
+    lab = request.target_uncertainty
+    return JOINT_BASIS + (f", β's with its own scatter ({lab.basis})" if lab is not None else "")
