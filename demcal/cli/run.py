@@ -107,6 +107,12 @@ def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: 
         )
         if result.bed is not None:
             out.print(f"  {bed_line(result.bed)}", markup=False)
+    if result.flow is not None:
+        f = result.flow
+        out.print(
+            f"  drain: 20–80 % in {f.drain_time_20_80_s:.2f} s, initially "
+            f"{f.initial_mass_flow_kg_s:.3g} kg/s, {f.drained_fraction:.0%} of the bed drained"
+        )
     if result.cached:
         out.print(
             f"  cached: this call took {call_s:.1f} s; the run took {result.wall_time_s:.1f} s "

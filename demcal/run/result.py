@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from demcal.case import Case
 from demcal.core.errors import Failure
 from demcal.measure.bed import BedNumbers
+from demcal.measure.flow import FlowNumbers
 from demcal.measure.readings import Angles, ReadingAngles
 from demcal.measure.repose import Frame, Reading, ReposeResult
 from demcal.scene.checks import Check
@@ -76,6 +77,8 @@ class RunResult(Angles):
     readings: dict[str, ReadingAngles] | None = None
     # retained grains, the bed's and the heap's bulk density and porosity
     bed: BedNumbers | None = None
+    # the box's drain after the gates open (demcal.measure.flow; None before it was read)
+    flow: FlowNumbers | None = None
     measure_version: int
     checks_before: tuple[Check, ...] | None = None
     checks: tuple[Check, ...] | None = None

@@ -13,6 +13,7 @@ from demcal.case import Case
 from demcal.core.errors import DumpError, MeasureError
 from demcal.measure.measurement import Measurement, measure_dump, reading_of
 from demcal.measure.repose import ANGLE_KEYS, MEASURE_VERSION
+from demcal.run.drain import flow_from_log
 from demcal.run.result import RollingFrictionValues, RunResult
 from demcal.run.rundir import RunDir
 from demcal.scene.plan import Scene
@@ -61,7 +62,9 @@ def as_read_by(result: RunResult, case: Case, scene: Scene) -> RunResult:
     (MEASURE_VERSION), an ok run's final state is measured again (nothing is written;
     the stored result stays as its run made it). A failure is reused only as it was
     judged (`reusable_for`)."""
-    own = {"case": case, "rolling_friction": rolling_values(case, scene)}
+    own: dict[str, object] = {"case": case, "rolling_friction": rolling_values(case, scene)}
+    if result.flow is None:  # measured before the drain was read: its log still says it
+        own["flow"] = flow_from_log(RunDir(result.path).log_path, scene)
     if not result.ok or (
         result.reading == reading_of(case) and result.measure_version == MEASURE_VERSION
     ):

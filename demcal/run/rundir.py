@@ -84,6 +84,10 @@ class RunDir:
         return self.path / RESULT_NAME
 
     @property
+    def log_path(self) -> Path:
+        return self.path / LOG_NAME
+
+    @property
     def final_dump(self) -> Path:
         return self.path / FINAL_DUMP
 

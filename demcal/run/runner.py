@@ -17,6 +17,7 @@ from demcal.core.errors import CaseError, DumpError, Failure, MeasureError
 from demcal.core.output_paths import output_dir
 from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
 from demcal.measure.repose import MEASURE_VERSION
+from demcal.run.drain import flow_of
 from demcal.run.launch import Execution, Progress, RunProgress, execute
 from demcal.run.profile import Profile, load_profile
 from demcal.run.result import RunResult, Versions
@@ -130,6 +131,7 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
                 fields |= measured_fields(measured)
                 n_on_plate = measured.heap.n_on_plate
     ok = finding.status == "ok"
+    fields["flow"] = flow_of(scan, scene)
     ran_to_end = execution.exit_code == 0 and scan.done and not execution.timed_out
     return RunResult(
         status=finding.status,

@@ -27,6 +27,7 @@ from demcal.core.output_paths import output_dir
 from demcal.core.record_fields import finite_or_none
 from demcal.core.record_file import write_record
 from demcal.measure.bed import OBSERVABLES, observable_columns
+from demcal.measure.flow import FLOW_OBSERVABLES, flow_columns
 from demcal.measure.uncertainty import BETA_COLUMNS, BetaError, beta_error
 from demcal.run.executor import Executor, ExecutorKind, make_executor
 from demcal.run.result import RunResult
@@ -42,7 +43,11 @@ SUMMARY_COLUMNS = [
     "key",
     "value",
     *BETA_COLUMNS,
-    *(f"{name}_{part}" for name in OBSERVABLES for part in ("mean", "stderr")),
+    *(
+        f"{name}_{part}"
+        for name in (*OBSERVABLES, *FLOW_OBSERVABLES)
+        for part in ("mean", "stderr")
+    ),
     "n_on_plate_mean",
     "wall_time_s",
     "simulated_time_s",
@@ -173,7 +178,8 @@ def summarise(point: StudyPoint, results: list[RunResult]) -> PointSummary:
         key=point.key,
         value=point.value,
         beta=error,
-        observables=observable_columns([r.bed for r in ok if r.bed is not None]),
+        observables=observable_columns([r.bed for r in ok if r.bed is not None])
+        | flow_columns([r.flow for r in results if r.flow is not None]),
         n_on_plate_mean=_mean(plate),
         wall_time_s=_mean(walls),
         simulated_time_s=_mean([r.simulated_time_s or 0.0 for r in timed]),
