@@ -30,7 +30,12 @@ from demcal.studies.sensitivity.study import (
 )
 from demcal.studies.study import StudyRequest, StudyRuns, write_study_record
 
-SPEC = {"beta": ".2f", "bed_bulk_density_kg_m3": ".1f", "retained_fraction": ".4f"}
+SPEC = {
+    "beta": ".2f",
+    "bed_bulk_density_kg_m3": ".1f",
+    "retained_fraction": ".4f",
+    "drain_time_20_80_s": ".3f",
+}
 
 
 def _mean_se(study: Sensitivity, name: str, pair: tuple[float, float]) -> str:
@@ -60,11 +65,11 @@ def report_lines(
         "Mean ± standard error over seeds at each pair (β in the case's reading, "
         f"{study.case.measure.method}).",
         "",
-        "| μs_pp | μr_pp | " + " | ".join(OBSERVED.values()) + " | seeds |",
-        "|---|---|" + "---|" * len(OBSERVED) + "---|",
+        "| μs_pp | μr_pp | " + " | ".join(OBSERVED[n] for n in obs) + " | seeds |",
+        "|---|---|" + "---|" * len(obs) + "---|",
     ]
     for pair in pairs:
-        shown = " | ".join(_mean_se(study, name, pair) for name in OBSERVED)
+        shown = " | ".join(_mean_se(study, name, pair) for name in obs)
         lines.append(f"| {pair[0]:g} | {pair[1]:g} | {shown} | {obs['beta'].means[pair][2]} |")
     lines += [
         "",
@@ -106,7 +111,7 @@ def report_lines(
         "![iso-lines of β and of the settled bed's bulk density](two_observables.png)",
         "",
     ]
-    for a, b in PAIRS:
+    for a, b in (p for p in PAIRS if p[0] in obs and p[1] in obs):
         verdicts = [v for v in study.verdicts if v.names == (a, b)]
         lines += [
             f"### {OBSERVED[a]} with {OBSERVED[b]}",

@@ -36,6 +36,7 @@ from demcal.calibrate.surrogate.identifiability import (
 from demcal.calibrate.surrogate.valley import Sample, Surrogate
 from demcal.case import Case
 from demcal.core.errors import MeasureError
+from demcal.measure.flow import FLOW_OBSERVABLES
 from demcal.measure.uncertainty import beta_error
 from demcal.run.executor import Executor
 from demcal.run.result import RunResult
@@ -48,20 +49,25 @@ OBSERVED = {
     "beta": "β (°)",
     "bed_bulk_density_kg_m3": "settled bed's bulk density (kg/m³)",
     "retained_fraction": "retained mass fraction",
+    "drain_time_20_80_s": "20–80 % drain time (s)",
 }
 PAIRS = (
     ("beta", "bed_bulk_density_kg_m3"),
     ("beta", "retained_fraction"),
+    ("beta", "drain_time_20_80_s"),
     ("bed_bulk_density_kg_m3", "retained_fraction"),
 )
 
 
 def value_of(result: RunResult, name: str) -> float | None:
-    """One observable of an ok run (β in the case's reading, or one of the bed's)."""
+    """One observable of an ok run (β in the case's reading, one of the bed's, or the
+    drain's: demcal.measure.flow)."""
     if not result.ok:
         return None
     if name == "beta":
         return result.beta
+    if name in FLOW_OBSERVABLES:
+        return getattr(result.flow, name) if result.flow is not None else None
     return getattr(result.bed, name) if result.bed is not None else None
 
 
@@ -108,6 +114,11 @@ class Observable:
     def gradient(self, mu_s: float, mu_r: float) -> np.ndarray:
         """(∂/∂μs, ∂/∂μr) of the surrogate's mean, by central differences."""
         return self.model.gradient(Point.of(mu_s, mu_r))
+
+
+def measured_at(name: str, grouped: list[list[RunResult]]) -> int:
+    """The grid pairs at which some run has ``name``."""
+    return sum(any(value_of(r, name) is not None for r in rs) for rs in grouped)
 
 
 def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult]]) -> Observable:
@@ -207,10 +218,17 @@ def sensitivity(
             f"only {len(measured)} of {len(points)} grid pairs gave a heap (a surface needs "
             f"{MIN_MEASURED_PAIRS}){first}"
         )
-    observables = {name: observable(name, points, grouped) for name in OBSERVED}
+    # an observable no run of the grid carries (a drain read from logs that are gone)
+    # is left out, said on the page by its absence
+    observables = {
+        name: observable(name, points, grouped)
+        for name in OBSERVED
+        if measured_at(name, grouped) >= MIN_MEASURED_PAIRS
+    }
     verdicts = [
         judge(observables[a], observables[b], s, r)
         for a, b in PAIRS
+        if a in observables and b in observables
         for s, r in itertools.product(mu_s, mu_r)
     ]
     return Sensitivity(case, observables, verdicts, sum(len(p.cases) for p in points))
