@@ -65,8 +65,9 @@ OversubscribeOption = Annotated[
 TargetPhotoOption = Annotated[
     list[Path] | None,
     typer.Option(
+        metavar="IMG",
         help="A photo of a lab heap (repeatable): the target is the photos' mean β, read in "
-        "the outline view, and their standard error its uncertainty."
+        "the outline view, and their standard error its uncertainty.",
     ),
 ]
 PlateEndsOption = Annotated[

@@ -40,7 +40,9 @@ def measure(
     source: Annotated[Path, typer.Argument(help=SOURCE_HELP, show_default=False)],
     case_path: Annotated[
         Path | None,
-        typer.Option("--case", help="Case whose frame, grain and reading to use [reference]."),
+        typer.Option(
+            "--case", help="Case whose frame, grain and reading to use (default: the reference)."
+        ),
     ] = None,
     plot: Annotated[
         Path | None, typer.Option(help="Draw the profiles and flank fits (over a photo) to a PNG.")
@@ -56,20 +58,21 @@ def measure(
     plate_length_m: Annotated[
         float | None,
         number_option(
-            "The plate's length (m) [the case's, or the reference's 0.3].",
+            "The plate's length (m), default the case's (the reference's: 0.3).",
             low=1e-3,
             high=100.0,
             name="--plate-length-m",
         ),
     ] = None,
     method: Annotated[
-        str | None, typer.Option("--reading", help="fit, chord or half_plate [the case's].")
+        str | None,
+        typer.Option("--reading", help="fit, chord or half_plate (default: the case's)."),
     ] = None,
     band: Annotated[
         Any, typer.Option(metavar="LOW,HIGH", help="The fit's height band.", parser=_band)
     ] = None,
     background: Annotated[
-        str | None, typer.Option(help="A photo's background: dark or light [found in it].")
+        str | None, typer.Option(help="A photo's background: dark or light (default: found in it).")
     ] = None,
     view: ViewOption = None,
     as_json: JsonOption = False,

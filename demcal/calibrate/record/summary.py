@@ -199,11 +199,11 @@ def uncertainty_line(summary: CalibrationSummary) -> str:
     simulation ± 0.5° (95 %, 5 seeds)``, or the target taken as exact."""
     if summary.target_interval_deg is not None:
         target = (
-            f"target {summary.target:g} ± {summary.target_interval_deg:.2g}° (95 %, "
+            f"target {summary.target:g} ± {summary.target_interval_deg:.1f}° (95 %, "
             f"{summary.target_basis})"
         )
     else:
         target = f"target {summary.target:g}° taken as exact (no --target-sd, one number)"
     if summary.beta_interval_deg is None:
         return f"{target}; simulation: no interval"
-    return f"{target}; simulation ± {summary.beta_interval_deg:.2g}° (95 %, {summary.beta_basis})"
+    return f"{target}; simulation ± {summary.beta_interval_deg:.1f}° (95 %, {summary.beta_basis})"
