@@ -235,3 +235,22 @@ def test_a_jammed_answer_gives_way_to_a_valley_pair_that_flows_in_every_run():
     found_jams = ValleyOutcome([row(jams, "valley", "confirmed")], None, [])
     kept, _ = prefer_flowing(ladder, outcome, found_jams, said.append)
     assert kept is outcome and "2 of 7 runs did not flow off" in kept.message
+
+
+def test_an_answer_where_beta_no_longer_rises_with_mu_s_says_at_least():
+    import numpy as np
+
+    from demcal.calibrate.inputs.point import Point
+    from demcal.calibrate.surrogate.friction_interval import saturated_from
+
+    def flat_above_half(mu_s, mu_r):  # β rises with μs up to 0.5, then stays
+        return 20 + 30 * np.minimum(mu_s, 0.5) + 100 * mu_r, np.full_like(mu_s, 0.3)
+
+    def rising(mu_s, mu_r):
+        return 20 + 30 * mu_s + 100 * mu_r, np.full_like(mu_s, 0.3)
+
+    bounds = (0.05, 1.0)
+    found = saturated_from(flat_above_half, Point.of(0.8, 0.1), 1.0, bounds)
+    assert found is not None and 0.45 <= found <= 0.5  # within 1° of the top from ≈ 0.47
+    assert saturated_from(flat_above_half, Point.of(0.3, 0.1), 1.0, bounds) is None
+    assert saturated_from(rising, Point.of(0.8, 0.1), 1.0, bounds) is None

@@ -14,6 +14,7 @@ from demcal.calibrate.inputs.friction_case import FrictionCase
 from demcal.calibrate.inputs.point import Point
 from demcal.calibrate.outputs.material_card import material_lines
 from demcal.calibrate.record.folder import CalibrationDir
+from demcal.calibrate.record.summary import targets_shown
 from demcal.case import load_case
 
 from .conftest import CASES, ROOT
@@ -58,7 +59,8 @@ def test_the_example_report_names_this_demcal_and_its_answer():
     page = (EXAMPLES / "calibration_report.html").read_text(encoding="utf-8")
     summary = CalibrationDir(EXAMPLES).read_summary()
     assert f"demcal {__version__}" in page
-    assert f"Calibration of smoke to {summary.target:g}°: {summary.status}" in page
+    # the title names the target as every output does (targets_shown: "β 16°")
+    assert f"Calibration of smoke to {targets_shown(summary)}: {summary.status}" in page
 
 
 def test_the_readme_case_is_a_case_that_passes_its_checks(tmp_path: Path):

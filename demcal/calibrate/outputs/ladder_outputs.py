@@ -38,7 +38,7 @@ from demcal.calibrate.outputs.valley_plot import plot_valley, write_valley_csv
 from demcal.calibrate.record.folder import CalibrationDir
 from demcal.calibrate.record.summary import CalibrationSummary
 from demcal.calibrate.surrogate.friction_interval import BASIS as FRICTION_BASIS
-from demcal.calibrate.surrogate.friction_interval import friction_intervals
+from demcal.calibrate.surrogate.friction_interval import friction_intervals, saturated_from
 from demcal.core.atomic import write_text_atomic
 from demcal.core.text import comment_lines
 from demcal.measure.uncertainty import beta_error
@@ -179,7 +179,12 @@ class CalibrationOutputs:
         basis = (
             FRICTION_BASIS if lab is None else f"{FRICTION_BASIS}; with the target's ({lab.basis})"
         )
-        return FrictionAnswer(intervals.mu_s, intervals.mu_r, basis)
+        saturated = None
+        if intervals.mu_s is None:  # β does not pin μs: has it stopped rising with it?
+            saturated = saturated_from(
+                found.surrogate.predict, point, half, self.friction.bounds.mu_s
+            )
+        return FrictionAnswer(intervals.mu_s, intervals.mu_r, basis, saturated)
 
     def _ladder_pictures(self, table: pd.DataFrame, outcome: Outcome) -> None:
         if not (len(table) and self.request.pictures):

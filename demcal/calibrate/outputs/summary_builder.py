@@ -67,6 +67,7 @@ class FrictionAnswer:
     mu_s_interval: float | None
     mu_r_interval: float | None
     basis: str
+    mu_s_at_least: float | None = None  # β saturated in μs from here (no μs value)
 
 
 @dataclass(frozen=True)
@@ -121,6 +122,7 @@ def calibration_summary(
         mu_s_pp_interval=frictions.mu_s_interval if frictions is not None else None,
         mu_r_pp_interval=frictions.mu_r_interval if frictions is not None else None,
         friction_basis=frictions.basis if frictions is not None else None,
+        mu_s_pp_at_least=frictions.mu_s_at_least if frictions is not None else None,
         mu_s_pw=mu_s_pw,
         mu_r_pw=mu_r_pw,
         rolling_friction_convention=friction.base.material.rolling_friction.convention,

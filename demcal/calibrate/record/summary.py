@@ -131,6 +131,9 @@ class CalibrationSummary(StrictRecord):
     mu_s_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
     mu_r_pp_interval: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
     friction_basis: Text | None = None
+    # where β stopped rising with μs at the answer's μr (a β-only answer there says
+    # "μs ≥ this", not a value: demcal.calibrate.surrogate.friction_interval)
+    mu_s_pp_at_least: Friction | None = None
     # the target's own scatter, when it came with one (photos, lab heaps): its sd over
     # target_n heaps, the 95 % half-width of their mean, and what they were
     target_sd_deg: Degrees | None = None
@@ -165,6 +168,14 @@ def frictions_line(summary: CalibrationSummary) -> str:
     """The four frictions as an answer states them: the two that move with their 95 %
     intervals to the digits those support, the wall values as the wall rule set them."""
     mu_s = with_interval(summary.mu_s_pp, summary.mu_s_pp_interval)
+    if summary.mu_s_pp_at_least is not None:
+        return (
+            f"μs_pp ≥ {summary.mu_s_pp_at_least:.2g} (β no longer rises with μs above it here; "
+            f"a test where sliding sets the strength, a shear cell, pins it)  μr_pp "
+            f"{with_interval(summary.mu_r_pp, summary.mu_r_pp_interval)}  μs_pw "
+            f"{summary.mu_s_pw:.3g}  μr_pw {summary.mu_r_pw:.3g}  "
+            f"({summary.rolling_friction_convention})"
+        )
     mu_r = with_interval(summary.mu_r_pp, summary.mu_r_pp_interval)
     pinned = summary.friction_basis is not None
     note_s = "" if not pinned or summary.mu_s_pp_interval else " (not pinned by β here)"

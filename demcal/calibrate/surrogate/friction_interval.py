@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from demcal.calibrate.inputs.point import Point
 from demcal.calibrate.surrogate.identifiability import Predict, gradient
 
@@ -47,3 +49,23 @@ def friction_intervals(
         half = beta_half_width_deg / abs(slope) if slope else math.inf
         halves.append(half if math.isfinite(half) and half < high - low else None)
     return FrictionIntervals(halves[0], halves[1], float(g[0]), float(g[1]))
+
+
+SATURATION_GRID = 41  # μs values the surrogate is read at, across the bounds
+
+
+def saturated_from(
+    predict: Predict, point: Point, beta_half_width_deg: float, mu_s_bounds: tuple[float, float]
+) -> float | None:
+    """Where β stops rising with μs (μr held at the answer's): the smallest μs from which
+    the predicted β stays within ``beta_half_width_deg`` of its value at the bound, when
+    the answer lies there (above it β no longer says which μs); None when β still rises
+    at the answer (docs/two_observables.md: the spheres saturate above μs ≈ 0.5)."""
+    mu_s = np.linspace(*mu_s_bounds, SATURATION_GRID)
+    beta, _sd = predict(mu_s, np.full_like(mu_s, point.mu_r))
+    flat = np.abs(beta - beta[-1]) <= beta_half_width_deg
+    # the flat run that reaches the upper bound
+    start = len(flat) - int(np.argmin(flat[::-1])) if not flat.all() else 0
+    if start >= len(mu_s) or point.mu_s < mu_s[start]:
+        return None
+    return float(mu_s[start])
