@@ -1,8 +1,8 @@
-"""Calibrating frictions against a target angle: the friction ladder (`ladder`, pure, on
-an injected evaluation), its rungs and tolerance (`rungs`), measuring a point over seeds
-(`evaluate`), the journal, the calibration folder (`calibration`, `many`), targets read
-from a run (`targets`), the valley's surrogate and its picture (`valley`,
-`valley_report`), the material card and the ladder report.
+"""Calibrating frictions against a target angle (and a second number), by stage: what a
+calibration is asked (`inputs`), the pure models (`ladder`, `surrogate`), what it keeps
+(`record`), running its points (`execution`), the valley checked (`checks`), two
+numbers (`joint`), what it writes (`outputs`) and the calibrations end to end
+(`drivers`). An inner import-linter contract holds that order.
 
 Owns: calibration folders (``calibrations/<name>/``). May import: run, measure, scene,
 case, physics, core. See docs/architecture.md.
