@@ -61,6 +61,9 @@ _live_lock = threading.Lock()
 _stopping = threading.Event()
 
 
+STOP_WAIT_S = 5.0  # how long an interrupted demcal waits for its runs to be gone
+
+
 def stop_all_runs() -> None:
     """End every LIGGGHTS this process started (called on SIGINT/SIGTERM).
 
@@ -73,6 +76,18 @@ def stop_all_runs() -> None:
     for process in processes:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(process.pid, signal.SIGKILL)
+    # demcal exits only once its runs are gone: on a loaded machine a killed group can
+    # outlive the signal by a moment, and a user who reruns at once must not meet it
+    deadline = time.monotonic() + STOP_WAIT_S
+    for process in processes:
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            process.wait(timeout=max(0.0, deadline - time.monotonic()))
+        while time.monotonic() < deadline:
+            try:
+                os.killpg(process.pid, 0)  # any process of the group (an MPI rank) left?
+            except (ProcessLookupError, PermissionError):
+                break
+            time.sleep(0.02)
 
 
 def _kill_group(process: subprocess.Popen[str]) -> None:
