@@ -254,3 +254,27 @@ def test_an_answer_where_beta_no_longer_rises_with_mu_s_says_at_least():
     assert found is not None and 0.45 <= found <= 0.5  # within 1° of the top from ≈ 0.47
     assert saturated_from(flat_above_half, Point.of(0.3, 0.1), 1.0, bounds) is None
     assert saturated_from(rising, Point.of(0.8, 0.1), 1.0, bounds) is None
+
+
+def test_a_target_with_the_lab_s_scatter_widens_the_friction_intervals_and_says_both(tmp_path):
+    from demcal.calibrate.inputs.lab_targets import TargetUncertainty
+    from demcal.calibrate.record.summary import uncertainty_line
+
+    exact = _calibrate(tmp_path / "exact", 33.0)
+    lab = TargetUncertainty(sd_deg=1.2, n=4, basis="measured elsewhere")
+    request = calibration_request(tmp_path / "lab", 33.0, target_uncertainty=lab)
+    wide = calibrate(request, run_point=fake_run)
+    assert exact.status == wide.status == "converged"
+    assert (exact.mu_s_pp, exact.mu_r_pp) == (wide.mu_s_pp, wide.mu_r_pp)  # the same runs
+    assert wide.target_interval_deg == pytest.approx(3.182 * 1.2 / 2, rel=1e-3)  # t(0.975, 3)
+    pairs = [
+        (getattr(exact, n), getattr(wide, n)) for n in ("mu_s_pp_interval", "mu_r_pp_interval")
+    ]
+    assert any(a and b for a, b in pairs)  # at least one friction is pinned both ways
+    assert all(b > a for a, b in pairs if a and b)
+    assert "± 1.9° (95 %, measured elsewhere); simulation ±" in uncertainty_line(wide)
+    assert "taken as exact" in uncertainty_line(exact)
+    # another target scatter is another calibration's settings: not "finished already"
+    assert (
+        request.settings_sha256() != calibration_request(tmp_path / "lab", 33.0).settings_sha256()
+    )
