@@ -138,3 +138,40 @@ def test_a_hand_drawn_pile_reads_its_own_slopes_and_draws_its_overlay(tmp_path):
 
         assert low < json.loads(result.stdout)["beta"] < high
     assert (tmp_path / "o.png").stat().st_size > 10_000
+
+
+def _listed(text: str) -> Case:
+    def setup(tmp: Path) -> list[str]:
+        (tmp / "l.yaml").write_text(text)
+        return ["--target-photos", str(tmp / "l.yaml")]
+
+    return setup
+
+
+def _photo_target(*more: str, ends: bool = True) -> Case:
+    def setup(tmp: Path) -> list[str]:
+        path, plate = _pile(tmp)
+        return ["--target-photo", str(path), *(["--plate-ends", plate] if ends else []), *more]
+
+    return setup
+
+
+LAB_TARGETS = [
+    ("a photo without --plate-ends", _photo_target(ends=False), "needs --plate-ends"),
+    ("photos and a list", _photo_target("--target-photos", "l.yaml"), "not both"),
+    ("a list of no photos", _listed("photos: []"), "a list of 1 to"),
+    ("a list entry without plate ends", _listed("photos:\n  - {photo: a.png}\n"), "photos[0]"),
+    ("--target-sd without --target-n", lambda t: ["--target", "35", "--target-sd", "1"],
+     "together"),
+    ("photos beside --target", _photo_target("--target", "35"), "one of them"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("label", "setup", "says"), LAB_TARGETS, ids=[b[0] for b in LAB_TARGETS])
+def test_a_bad_lab_target_is_one_line_before_any_run(tmp_path, label, setup, says):
+    args = setup(tmp_path)
+    result = CliRunner().invoke(app, ["calibrate", "smoke", *args, "--out", str(tmp_path / "c"),
+                                      "--runs", str(tmp_path / "r")])  # fmt: skip
+    assert result.exit_code == 2, (label, result.output)
+    assert says in result.stderr and "Traceback" not in result.output
+    assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())
