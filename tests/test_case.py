@@ -212,3 +212,12 @@ def test_with_values_is_a_typed_edit_that_validates_again():
         base.with_values({"material.nope.pp": 1.0})
     with pytest.raises(CaseError, match="unknown key"):
         base.with_values({"material.static_friction.pq": 1.0})
+
+
+def test_the_default_view_dumps_as_before_the_view_existed():
+    # journal headers and run records hash the dumped case: the walls view leaves no key
+    case = load_case("smoke")
+    assert "view" not in case.model_dump(mode="json")["measure"]
+    outline = case.with_values({"measure.view": "outline"})
+    assert outline.model_dump(mode="json")["measure"]["view"] == "outline"
+    assert outline.measure.view == "outline" and case.measure.view == "walls"
