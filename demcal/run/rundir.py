@@ -13,7 +13,8 @@ import hashlib
 import json
 import os
 import shutil
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from pydantic import ValidationError
 
 from demcal.case import Case
 from demcal.core.atomic import write_json_atomic, write_text_atomic
+from demcal.core.claims import folder_claim
 from demcal.core.errors import ReadError, SetupError
 from demcal.core.folders import absolute, make_folder
 from demcal.core.inputs import MAX_DUMP_BYTES, MAX_TABLE_BYTES, read_text, sha256_of
@@ -111,14 +113,13 @@ class RunDir:
     ) -> contextlib.AbstractContextManager[None]:
         """An exclusive lock. Another demcal running the same case (two calibrations
         sharing the cache) is waited for, so that its finished run is reused; ``on_wait``
-        hears whom it waits for and how long it will."""
-        return folder_lock(
-            self.path,
-            wait_s,
+        hears whom it waits for and how long it will. Both a `flock` and a claim
+        (`demcal.core.claims`), which holds on a shared file system that ignores flock."""
+        busy = (
             f"another demcal process has been running this case for over {wait_s:g} s; "
-            "try again when it has finished",
-            on_wait,
+            "try again when it has finished"
         )
+        return _locked_and_claimed(self.path, wait_s, busy, on_wait)
 
     def _files_key(self, names: tuple[str, ...]) -> str | None:
         """The run key over the files as they are on disk (None if one is missing)."""
@@ -259,3 +260,14 @@ def finished_runs(runs_dir: str | Path) -> list[RunResult]:
             if result.ok:
                 found.append(result)
     return found
+
+
+@contextlib.contextmanager
+def _locked_and_claimed(
+    folder: Path, wait_s: float, busy: str, on_wait: Callable[[str], None] | None
+) -> Iterator[None]:
+    started = time.monotonic()
+    with folder_lock(folder, wait_s, busy, on_wait):
+        left = max(0.0, wait_s - (time.monotonic() - started))
+        with folder_claim(folder, left, busy, on_wait):
+            yield
