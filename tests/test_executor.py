@@ -141,3 +141,46 @@ def test_jobs_default_to_the_cores_over_the_ranks(monkeypatch):
     assert profile.default_jobs(None, 16) == 1  # one run, whatever its ranks
     assert profile.default_jobs(1, 1) == 1  # --jobs 1 still works
     assert profile.default_jobs(None, 1, "dask") == 1  # a cluster: every worker's thread
+
+
+def _parent(pid: int) -> int:
+    return int(Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[1])
+
+
+def test_a_worker_killed_in_the_middle_of_a_run_is_retried_and_nothing_is_lost(
+    smoke_run, tmp_path: Path
+):
+    """A Dask worker process killed while its LIGGGHTS runs: the scheduler gives the task
+    to another worker, which takes the run folder over (the dead holder's lock went
+    with it, its claim is broken: demcal.core.claims) and finishes the run, whose β
+    is the local executor's for the seed."""
+    import os
+    import signal
+    import time
+
+    from demcal.run.result import RunResult
+
+    from .test_faults import liggghts_under, wait_for
+
+    local = run_case(
+        load_case(CASES / "smoke.yaml", ["run.seed=3"]), Path(smoke_run.run_dir).parent
+    )
+    runs = tmp_path / "runs"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, make_executor(
+        "dask", runs, 2, cluster.scheduler_address
+    ) as executor:  # fmt: skip
+        future = executor.submit(load_case(CASES / "smoke.yaml", ["run.seed=3"]))
+        assert wait_for(lambda: len(liggghts_under(runs)) >= 1, timeout=60)
+        running = liggghts_under(runs)[0]
+        workers = set(executor.client.run(os.getpid).values())  # type: ignore[attr-defined]
+        owner = running
+        while owner not in workers and owner > 1:  # the worker that started it
+            owner = _parent(owner)
+        assert owner in workers
+        os.kill(owner, signal.SIGKILL)
+        result: RunResult = future.result(timeout=240)
+        time.sleep(0.5)
+    assert result.ok and result.beta == pytest.approx(local.beta, abs=1e-9)
+    assert Path(result.run_dir).name == local.path.name  # the same deck and seed
+    assert not (Path(result.run_dir) / ".claim").exists()
