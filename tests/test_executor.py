@@ -173,7 +173,7 @@ def test_a_worker_killed_in_the_middle_of_a_run_is_retried_and_nothing_is_lost(
         future = executor.submit(load_case(CASES / "smoke.yaml", ["run.seed=3"]))
         assert wait_for(lambda: len(liggghts_under(runs)) >= 1, timeout=60)
         running = liggghts_under(runs)[0]
-        workers = set(executor.client.run(os.getpid).values())  # type: ignore[attr-defined]
+        workers = set(executor.client.run(os.getpid).values())
         owner = running
         while owner not in workers and owner > 1:  # the worker that started it
             owner = _parent(owner)
