@@ -184,3 +184,42 @@ def test_a_worker_killed_in_the_middle_of_a_run_is_retried_and_nothing_is_lost(
     assert result.ok and result.beta == pytest.approx(local.beta, abs=1e-9)
     assert Path(result.run_dir).name == local.path.name  # the same deck and seed
     assert not (Path(result.run_dir) / ".claim").exists()
+
+
+def test_the_scheduler_gone_is_one_line_and_the_same_command_resumes(tmp_path: Path):
+    """A calibration on Dask workers whose scheduler goes away: demcal ends in one line
+    naming the scheduler (exit 2), the journal keeps what finished, and the same command
+    on the local executor resumes from it without running those runs again."""
+    import subprocess
+    import sys
+
+    from demcal.calibrate.record.journal import Journal
+
+    from .test_faults import wait_for
+
+    out, runs = tmp_path / "cal", tmp_path / "runs"
+    command = [
+        sys.executable, "-m", "demcal", "calibrate", str(CASES / "smoke.yaml"), "--target",
+        "40", "--replicates", "2", "--out", str(out), "--runs", str(runs),
+    ]  # fmt: skip
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                           dashboard_address=None)  # fmt: skip
+    try:
+        dask = ["--executor", "dask", "--scheduler", cluster.scheduler_address]
+        process = subprocess.Popen(
+            [*command, *dask], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        journal = Journal(out / "journal.jsonl")
+        assert wait_for(lambda: journal.path.exists() and len(journal.runs()) >= 1, timeout=120)
+    finally:
+        cluster.close()
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 2, stderr
+    last = stderr.strip().splitlines()[-1]
+    assert last.startswith("demcal: error: the Dask scheduler") and "is gone" in last
+    assert "Traceback" not in stderr  # the client's reconnect attempts are not shown
+    finished = journal.runs()
+    resumed = subprocess.run([*command, "--max-runs", str(len(finished)), "--json"],
+                             capture_output=True, text=True, timeout=120)  # fmt: skip
+    summary = json.loads(resumed.stdout)
+    assert summary["runs_this_session"] == 0 and summary["runs"] == len(finished)

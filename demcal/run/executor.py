@@ -88,6 +88,18 @@ def run_on_worker(case: Case, runs_dir: str) -> RunResult:
     return run_case(case, runs_dir)
 
 
+class _LostConnectionFilter(logging.Filter):
+    """Drops the client's records of a connection it could not make again."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        error = record.exc_info[1] if record.exc_info else None
+        while error is not None:
+            if isinstance(error, OSError) or type(error).__name__ == "CommClosedError":
+                return False
+            error = error.__cause__ or error.__context__
+        return True
+
+
 class DaskExecutor(Executor):
     """Runs on the workers of a ``dask.distributed`` scheduler (``tcp://HOST:PORT``).
 
@@ -106,7 +118,12 @@ class DaskExecutor(Executor):
         except ValueError as err:  # dask reads DASK_CONFIG's YAML files at import
             first = str(err).splitlines()[0].rstrip(": ")
             raise SetupError(f"dask's configuration: {first} (DASK_CONFIG)") from None
-        self.client = _connect(Client, scheduler_address(scheduler))
+        self.address = scheduler_address(scheduler)
+        # a lost scheduler is said once, in demcal's line (`_scheduler_gone`), not in the
+        # tracebacks of the client's attempts to reconnect
+        self._quiet = _LostConnectionFilter()
+        logging.getLogger("distributed.client").addFilter(self._quiet)
+        self.client = _connect(Client, self.address)
         self.runs_dir = str(absolute(runs_dir))
         threads = sum(self.client.nthreads().values())
         if threads == 0:
@@ -126,13 +143,25 @@ class DaskExecutor(Executor):
             try:
                 local.set_result(done.result())
             except BaseException as err:  # the worker's error, re-raised where waited on
-                local.set_exception(err)
+                local.set_exception(self._scheduler_gone(err) or err)
 
         remote.add_done_callback(settle)
         return local
 
+    def _scheduler_gone(self, err: BaseException) -> SetupError | None:
+        """One line for a run lost with the scheduler (its connection gone): what finished
+        is in the run cache and the journal, so the same command resumes."""
+        if getattr(err, "reason", None) != "scheduler-connection-lost":
+            return None
+        return SetupError(
+            f"the Dask scheduler {self.address} is gone (its connection was lost): the runs "
+            "that finished are in the run cache and the journal; run the same command again "
+            "(with a scheduler, or --executor local) to resume"
+        )
+
     def close(self) -> None:
         self.client.close()
+        logging.getLogger("distributed.client").removeFilter(self._quiet)
 
 
 # The schemes demcal reaches a scheduler by (distributed's ucx and inproc are not for
