@@ -38,7 +38,7 @@ def foreground(grey: np.ndarray, background: Background | None) -> tuple[np.ndar
     return mask, background
 
 
-def heap_region(mask: np.ndarray, ends: PlateEnds, grain_px: float) -> np.ndarray:
+def heap_region(mask: np.ndarray, ends: PlateEnds, grain_px: float, path: Path) -> np.ndarray:
     """The one connected region that stands on the plate: specks shorter than a third of
     a grain opened away, grains closed into a body, the region with most pixels just
     above the plate between its ends (MeasureError when none stands there)."""
@@ -54,8 +54,8 @@ def heap_region(mask: np.ndarray, ends: PlateEnds, grain_px: float) -> np.ndarra
     counts[0] = 0  # the background
     if counts.max() == 0:
         raise MeasureError(
-            "no heap found on the plate: no grains stand just above the line between the "
-            "plate ends (check the plate ends, or --background)"
+            f"{path}: no heap found on the plate: no grains stand just above the line "
+            "between the plate ends (check the plate ends, or --background)"
         )
     return np.asarray(labels == int(counts.argmax()))
 
@@ -90,7 +90,7 @@ def photo_outline(
             f"pixels per metre): too coarse, at least {MIN_PIXELS_PER_GRAIN:g} are needed"
         )
     mask, side = foreground(grey, background)
-    heap = heap_region(mask, ends, grain_px)
+    heap = heap_region(mask, ends, grain_px, path)
     along, above = plate_coordinates(grey.shape, ends)
     standing = heap & (above > 0)
     rows, cols = np.nonzero(standing)
