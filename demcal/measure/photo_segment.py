@@ -70,6 +70,18 @@ def plate_coordinates(shape: tuple[int, ...], ends: PlateEnds) -> tuple[np.ndarr
     return along, above
 
 
+def image_coordinates(
+    ends: PlateEnds, along: np.ndarray, above: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Image pixels (x, y) of points ``along`` the plate from its left end and ``above``
+    it (pixels): the inverse of `plate_coordinates`."""
+    t = math.radians(ends.tilt_deg)
+    return (
+        ends.x1 + along * math.cos(t) + above * math.sin(t),
+        ends.y1 + along * math.sin(t) - above * math.cos(t),
+    )
+
+
 def photo_outline(
     grey: np.ndarray,
     ends: PlateEnds,
@@ -107,10 +119,8 @@ def photo_outline(
     column = np.clip(along[rows, cols].astype(int), 0, n - 1)
     inside = (along[rows, cols] >= 0) & (along[rows, cols] <= ends.length_px)
     np.maximum.at(top, column[inside], above[rows, cols][inside])
-    t = math.radians(ends.tilt_deg)
     u = np.arange(n) + 0.5
-    edge_x = ends.x1 + u * math.cos(t) + top * math.sin(t)
-    edge_y = ends.y1 + u * math.sin(t) - top * math.cos(t)
+    edge_x, edge_y = image_coordinates(ends, u, top)
     return PhotoOutline(
         along_m=u / pixels_per_m,
         height_m=top / pixels_per_m,

@@ -5,7 +5,6 @@ measured profile, the profile and its lines (`plot_outline`)."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +13,7 @@ from demcal.core.figures import pyplot, save_figure
 from demcal.measure.lab_heap import PhotoReading
 from demcal.measure.outline import OutlineReading
 from demcal.measure.photo import PlateEnds, load_photo
+from demcal.measure.photo_segment import image_coordinates
 from demcal.measure.ruler import Frame
 from demcal.report.render import flank_line
 
@@ -24,13 +24,9 @@ def to_pixels(
     points_m: list[tuple[float, float]], frame: Frame, ends: PlateEnds, pixels_per_m: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """(x, z) in the frame (m) as image pixels, through the plate ends' scale and tilt."""
-    t = math.radians(ends.tilt_deg)
     along = (np.array([p[0] for p in points_m]) - frame.plate_x_min) * pixels_per_m
     above = (np.array([p[1] for p in points_m]) - frame.plate_z) * pixels_per_m
-    return (
-        ends.x1 + along * math.cos(t) + above * math.sin(t),
-        ends.y1 + along * math.sin(t) - above * math.cos(t),
-    )
+    return image_coordinates(ends, along, above)
 
 
 def plot_overlay(
