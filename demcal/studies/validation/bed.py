@@ -14,7 +14,7 @@ from demcal.measure.bed import SAMPLE_POINTS, sampling_stderr
 from demcal.measure.uncertainty import beta_error
 from demcal.run.result import RunResult
 from demcal.studies.validation.plan import BED_SETTINGS, TIME_STEP_SETTING
-from demcal.studies.validation.tables import CHORD, FIT, difference_bound, measured
+from demcal.studies.validation.tables import CHORD, FIT, bed_values, difference_bound, measured
 from demcal.studies.validation.zhou import NOT_RUN
 
 DEFAULT = "thesis epsd2"  # thesis_spheres as packaged: 0.5 Rayleigh times, rained
@@ -24,10 +24,6 @@ SHOWN = {
     "thesis bed dt 0.2": "0.2 Rayleigh times, rain (the careful step)",
     "thesis bed pack": "0.5 Rayleigh times, pack",
 }
-
-
-def _values(results: list[RunResult], key: str) -> list[float]:
-    return [float(getattr(r.bed, key)) for r in results if r.ok and r.bed is not None]
 
 
 def _against(values: list[float], default: list[float]) -> str:
@@ -57,17 +53,17 @@ def bed_convergence_lines(runs: Mapping[str, list[RunResult]]) -> list[str]:
         "|---|---|---|---|---|---|---|",
     ]
     default = runs.get(DEFAULT, [])
-    central0 = _values(default, "bed_bulk_density_kg_m3")
-    whole0 = _values(default, "bed_bulk_density_whole_kg_m3")
+    central0 = bed_values(default, "bed_bulk_density_kg_m3")
+    whole0 = bed_values(default, "bed_bulk_density_whole_kg_m3")
     for name in (DEFAULT, *BED_SETTINGS):
         results = runs.get(name, [])
-        central = _values(results, "bed_bulk_density_kg_m3")
-        whole = _values(results, "bed_bulk_density_whole_kg_m3")
+        central = bed_values(results, "bed_bulk_density_kg_m3")
+        whole = bed_values(results, "bed_bulk_density_whole_kg_m3")
         if not central:
             lines.append(f"| {SHOWN[name]} | 0 of {len(results)} | {NOT_RUN} | | | | |")
             continue
         c, w = beta_error(central), beta_error(whole)
-        porosity = beta_error(_values(results, "bed_porosity"))
+        porosity = beta_error(bed_values(results, "bed_porosity"))
         first = name == DEFAULT
         lines.append(
             f"| {SHOWN[name]} | {c.n} | {cell(c.mean, '.1f')} ± {cell(c.scatter, '.1f')} | "
@@ -107,7 +103,7 @@ def _sampling_lines(default: list[RunResult]) -> list[str]:
     density = ok[0].case.particles.density_kg_m3
     solid = float(np.mean([1.0 - r.bed.bed_porosity for r in ok if r.bed is not None]))
     sampling = sampling_stderr(solid) * density
-    seed_sd = beta_error(_values(ok, "bed_bulk_density_kg_m3")).sd
+    seed_sd = beta_error(bed_values(ok, "bed_bulk_density_kg_m3")).sd
     share = (sampling / seed_sd) ** 2 if seed_sd > 0 else math.nan
     return [
         "",

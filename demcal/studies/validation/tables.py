@@ -245,10 +245,14 @@ class Observed:
     n: int
 
 
+def bed_values(results: list[RunResult], name: str) -> list[float]:
+    """One of the run's other numbers (`demcal.measure.bed`) over its ok runs."""
+    return [float(getattr(r.bed, name)) for r in results if r.ok and r.bed is not None]
+
+
 def observed(results: list[RunResult], name: str) -> Observed:
     """The mean and standard error over the ok runs of one of a run's other numbers."""
-    values = [getattr(r.bed, name) for r in results if r.ok and r.bed is not None]
-    error = beta_error(values)
+    error = beta_error(bed_values(results, name))
     return Observed(name, error.mean, error.scatter, error.n)
 
 
