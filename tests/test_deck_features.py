@@ -9,6 +9,7 @@ from demcal.case import case_from_dict, load_case
 from demcal.core.errors import CaseError
 from demcal.scene.deck import render_deck
 from demcal.scene.plan import plan_scene
+from demcal.scene.scenes import render_case_run
 
 from .conftest import CASES
 
@@ -34,7 +35,7 @@ def test_soft_particles_only_below_5e6_pa(particle_pa, wall_pa, soft):
 def test_no_packaged_case_stiffer_than_5e6_pa_is_soft():
     for path in sorted(CASES.glob("*.yaml")):
         case = load_case(path)
-        deck = render_deck(plan_scene(case))
+        deck = render_case_run(case).deck
         softest = min(case.material.elastic.youngs_pa, case.wall.youngs_pa)
         assert ("soft_particles" in deck) == (softest < 5e6), path.name
     assert "soft_particles  yes" in render_deck(plan_scene(load_case("zhou2002")))

@@ -17,6 +17,7 @@ from typing import Protocol
 import numpy as np
 
 from demcal.case.sections import Geometry, Material, Particles, Run
+from demcal.case.shear_cell import ShearCell
 from demcal.physics.contact_mechanics import rayleigh_time_step
 from demcal.physics.shapes import LIBRARY_ENVELOPE_M, SHAPES, GrainShape, Sphere, clump_geometry
 
@@ -33,6 +34,10 @@ class CostedCase(Protocol):
     def geometry(self) -> Geometry: ...
     @property
     def run(self) -> Run: ...
+    @property
+    def scene(self) -> str: ...
+    @property
+    def shear(self) -> ShearCell: ...
 
 
 MAX_GRAINS = 200_000
@@ -93,8 +98,11 @@ class RunCost:
 # The keys that drive the cost, named in every refusal: one rule for all of them.
 COST_KEYS = (
     "particles.count, particles.diameter_m (and the clump's smallest sphere), "
-    "particles.density_kg_m3, material.elastic, run.time_step_fraction, run.max_time_s"
+    "particles.density_kg_m3, material.elastic, run.time_step_fraction, run.max_time_s "
+    "(scene shear_cell: the shear section's cell, displacement and speed)"
 )
+# The fill may take this many fill times for its last grains to find room.
+FILL_TIME_ALLOWANCE = 3.0
 MAX_STEPS = 1e9
 # about 200 reference runs (0.045 CPU-hours each), 25 of Forma 2, or MAX_GRAINS spheres
 MAX_CPU_HOURS = 10.0
@@ -111,11 +119,29 @@ def run_cost(case: CostedCase) -> RunCost:
         dt = case.run.time_step_fraction * rayleigh_time_step(
             smallest, p.density_kg_m3, e.shear_pa, e.poisson_ratio
         )
-        steps = case.run.max_time_s / dt if dt > 0 else math.inf
-    spheres = p.count * len(shape.spheres)
+        steps = scene_time_s(case) / dt if dt > 0 else math.inf
+    spheres = scene_grains(case) * len(shape.spheres)
     cpu_hours = spheres * steps * CPU_S_PER_GRAIN_STEP / 3600.0
     memory_gb = (BASE_MEMORY_BYTES + spheres * BYTES_PER_GRAIN) / 1e9
     return RunCost(steps=steps, cpu_hours=cpu_hours, memory_gb=memory_gb)
+
+
+def scene_grains(case: CostedCase) -> int:
+    """The grains one run of the case's scene holds (the shear cell's follow from it)."""
+    if case.scene == "shear_cell":
+        return case.shear.grain_count
+    return case.particles.count
+
+
+def scene_time_s(case: CostedCase) -> float:
+    """The longest simulated time of one run (s): the flow box's ``run.max_time_s``; the
+    shear cell's fill, settle, consolidation and shear."""
+    if case.scene != "shear_cell":
+        return case.run.max_time_s
+    s, d = case.shear, case.particles.diameter_m
+    shear_s = s.shear_displacement_d * d / s.shear_speed_m_s
+    fill_s = case.run.fill_time_s * FILL_TIME_ALLOWANCE
+    return fill_s + case.run.settle_time_s + s.consolidate_time_s + shear_s
 
 
 # A heap must stand this high for the measurement (repose needs 1.5 d), and a heap's

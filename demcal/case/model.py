@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import reprlib
 from collections.abc import Mapping
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, model_serializer, model_validator
 
 from demcal.case.calibration_settings import Calibration
 from demcal.case.cost import COST_KEYS, MAX_GRAINS, grain_shape, least_heap_grains, run_cost
@@ -26,6 +26,7 @@ from demcal.case.sections import (
     Run,
     _Strict,
 )
+from demcal.case.shear_cell import ShearCell, default_dropped
 from demcal.core.errors import CaseError
 from demcal.core.text import escaped
 
@@ -36,8 +37,16 @@ RANDOM_CLOSE_PACKING = 0.64
 MAX_MPI_RANKS = 256  # the most MPI ranks one run may use
 
 
+Scene = Literal["flow_box", "shear_cell"]
+
+
 class Case(_Strict):
-    """One flow-box experiment. Immutable; ``model_dump()`` gives the resolved case."""
+    """One experiment on one material. Immutable; ``model_dump()`` gives the resolved case.
+
+    ``scene`` picks the test: ``flow_box`` (the default, the angle of repose) or
+    ``shear_cell`` (a direct shear box, ``shear``; docs/shear_cell.md), whose grain count
+    follows from the cell (``particles.count`` is the flow box's).
+    """
 
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")] = "case"
     particles: Particles = Particles()
@@ -48,6 +57,18 @@ class Case(_Strict):
     measure: Measure = Measure()
     calibration: Calibration = Calibration()
     mpi_ranks: Annotated[int, Field(ge=1, le=MAX_MPI_RANKS)] = 1
+    scene: Scene = "flow_box"
+    shear: ShearCell = ShearCell()
+
+    @model_serializer(mode="wrap")
+    def _flow_box_dumps_as_before(self, handler: Any) -> Any:
+        data = default_dropped(handler(self), "scene", "flow_box")
+        return default_dropped(data, "shear", ShearCell().model_dump(mode="json"))
+
+    @property
+    def in_flow_box(self) -> bool:
+        """Whether this case runs the flow box (the angle of repose)."""
+        return self.scene == "flow_box"
 
     @property
     def bed_volume_m3(self) -> float:
@@ -81,6 +102,8 @@ class Case(_Strict):
 
     @model_validator(mode="after")
     def _can_leave_a_heap(self) -> Case:
+        if not self.in_flow_box:
+            return self
         least = least_heap_grains(self)
         if self.particles.count < least:
             raise ValueError(
@@ -93,6 +116,8 @@ class Case(_Strict):
     def _bed_fits(self) -> Case:
         # More grains than random close packing cannot lie in the bed, whatever the
         # insertion does.
+        if not self.in_flow_box:
+            return self
         g = self.geometry
         grain_volume = grain_shape(self.particles).volume_m3 * self.particles.count
         fraction = grain_volume / self.bed_volume_m3

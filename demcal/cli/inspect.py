@@ -20,11 +20,10 @@ if TYPE_CHECKING:
 
 def deck(case_path: CasePath = None, sets: SetOption = None) -> None:
     """Print the rendered LIGGGHTS deck of a case (nothing is run)."""
-    from demcal.scene.deck import render_deck
-    from demcal.scene.plan import plan_scene
+    from demcal.scene.scenes import render_case_run
 
     with user_errors():
-        text = render_deck(plan_scene(cli_case(case_path, sets)))
+        text = render_case_run(cli_case(case_path, sets)).deck
     sys.stdout.write(text)
 
 

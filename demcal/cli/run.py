@@ -1,4 +1,5 @@
-"""`demcal run`: one flow-box simulation, its four angles, β and its pictures."""
+"""`demcal run`: one simulation — the flow box's four angles, β and pictures, or the
+shear cell's μ_eff and curve."""
 
 from __future__ import annotations
 
@@ -54,7 +55,8 @@ def run(
     view: ViewOption = None,
     as_json: JsonOption = False,
 ) -> None:
-    """Run one flow-box simulation and measure the four-sided angle of repose."""
+    """Run one simulation: the flow box's four-sided angle of repose, or (scene:
+    shear_cell) the shear cell's friction μ_eff."""
     # the library is imported here, not at the top, so that `demcal --help` and the other
     # commands do not wait for what only a run needs
     from demcal.cli.progress import run_progress
@@ -91,14 +93,16 @@ def bed_line(bed: BedNumbers) -> str:
 
 
 def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: float) -> None:
-    from demcal.cli.show import print_angles
+    from demcal.cli.show import print_angles, print_shear
 
     cached = " (cached)" if result.cached else ""
     out.print(f"{case.name}  seed {result.seed}  status [bold]{result.status}[/]{cached}")
     out.print(f"  {result.message}", markup=False)
     if result.rerun_because and not result.cached:
         out.print(f"  earlier result not reused: {result.rerun_because}", markup=False)
-    if result.ok:
+    if result.shear is not None:
+        print_shear(result.shear, case.particles.diameter_m)
+    elif result.ok:
         print_angles(result.angles(), result.beta_fit_stderr, result.reading, result.readings)
         out.print(
             f"  grains on plate {result.n_on_plate} of {result.n_particles}"
@@ -126,6 +130,7 @@ def _print_run(case: Case, result: RunResult, pictures: dict[str, str], call_s: 
         "run directory": result.run_dir,
         "profiles and fits": pictures.get("profile_png"),
         "heap picture": pictures.get("heap_png"),
+        "shear curve": pictures.get("shear_png"),
         "no heap picture:": pictures.get("heap_png_error"),
     }
     for label, value in lines.items():

@@ -60,6 +60,12 @@ def sensitivity_command(
     sets: SetOption = None,
     executor: ExecutorOption = "local",
     scheduler: SchedulerOption = None,
+    shear: Annotated[
+        bool,
+        typer.Option(
+            metavar="", help="Run each pair in the shear cell too (its μ_eff an observable)."
+        ),
+    ] = False,
 ) -> None:
     """β, the settled bed's bulk density and the retained mass over a μs × μr grid, and
     whether each pair of them pins the friction pair (two_observables.md)."""
@@ -80,6 +86,7 @@ def sensitivity_command(
             executor=executor_kind(executor),
             scheduler=scheduler,
             docs=docs,
+            shear=shear,
         )
         page = run_sensitivity(request, say)
     out.print(str(page), markup=False)

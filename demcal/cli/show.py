@@ -1,4 +1,5 @@
-"""The angles as a person reads them: the four flanks, their means and β."""
+"""The numbers as a person reads them: the four flanks, their means and β; a shear
+cell's μ_eff."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from rich.table import Table
 from demcal.cli.common import out
 from demcal.core.formatting import cell
 from demcal.measure.repose import Reading
+from demcal.measure.shear import ShearNumbers
 from demcal.run.result import ReadingAngles
 
 
@@ -48,3 +50,21 @@ def print_angles(
     ]
     if others:
         out.print(f"  readings of this heap: {', '.join(others)}", markup=False)
+
+
+def print_shear(numbers: ShearNumbers, diameter_m: float) -> None:
+    """A shear cell's numbers (demcal.measure.shear), the window and method named."""
+    low, high = (w / diameter_m for w in numbers.window_m)
+    out.print(
+        f"  μ_eff = {numbers.steady_friction:.3f} ± {numbers.steady_friction_se:.3f} "
+        f"(φ = {numbers.steady_angle_deg:.1f}°), steady over {low:g}–{high:g} d of travel; "
+        f"peak {numbers.peak_friction:.3f} at {numbers.peak_travel_m / diameter_m:.2f} d",
+        markup=False,
+    )
+    out.print(
+        f"  σn {numbers.normal_stress_pa:.4g} Pa (lid's target "
+        f"{numbers.target_normal_stress_pa:.4g} Pa) · I = {numbers.inertial_number:.2g} · "
+        f"lid {numbers.lid_height_m / diameter_m:.1f} d above the floor · periodic, no side walls",
+        markup=False,
+    )
+    out.print(f"  ({numbers.method}; ± is within this run, not over seeds)", markup=False)

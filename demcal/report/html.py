@@ -185,7 +185,7 @@ def _run_sections(report: Report, run_dir: Path, result: RunResult, where: _Rela
     name = reading_name(reading) if reading is not None else "its reading"
     _heap_picture(pictures, run_dir, ours=True, reading=name)
     profile = run_dir / "profile.png"
-    if not profile.exists() and heap is not None:
+    if not profile.exists() and heap is not None and result.frame is not None:
         plot_profiles(heap, profile, result.case.name, plate_ends(result.frame))
     pictures.image(
         profile, f"Free-surface profiles along each wall and the lines of the reading ({name})."

@@ -17,6 +17,7 @@ from demcal.measure.flanks import Flank, WallProfile
 from demcal.measure.repose import Frame, ReposeResult
 from demcal.measure.ruler import Reading
 from demcal.report.scene3d import grains_mesh, pyvista, sphere_glyphs
+from demcal.report.shear_plot import plot_shear
 from demcal.run.result import RunResult
 from demcal.run.rundir import FINAL_DUMP, RunDir
 from demcal.scene.plan import Scene, plan_scene
@@ -263,7 +264,8 @@ def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) 
     (the run stands; only its picture is missing). A picture drawn after the run's
     result was written is kept as it is, so a cached run is not drawn again; the
     profiles of a result read again in another reading (``remeasured``, not written
-    back) are drawn anew, while the heap picture shows the stored reading's lines."""
+    back) are drawn anew, while the heap picture shows the stored reading's lines. A
+    shear cell's one picture is its curve, RUN_DIR/shear.png (``shear_png``)."""
     folder = RunDir(result.path)
     written = folder.result_path.stat().st_mtime if folder.result_path.exists() else None
 
@@ -271,7 +273,12 @@ def run_pictures(result: RunResult, *, profile: bool = True, heap: bool = True) 
         return written is not None and path.exists() and path.stat().st_mtime >= written
 
     pictures: dict[str, str] = {}
-    if profile and result.heap is not None:
+    if result.shear is not None:  # a shear cell: its curve is its picture
+        path = result.path / "shear.png"
+        if not up_to_date(path):
+            plot_shear(result.shear, path, result.case.particles.diameter_m, result.case.name)
+        return {"shear_png": str(path)}
+    if profile and result.heap is not None and result.frame is not None:
         path = result.path / "profile.png"
         if result.remeasured or not up_to_date(path):
             plot_profiles(result.heap, path, result.case.name, plate_ends(result.frame))

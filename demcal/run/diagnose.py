@@ -14,8 +14,9 @@ from demcal.measure.measurement import bodies, spheres
 from demcal.run.logscan import scan_log
 from demcal.run.rundir import RunDir
 from demcal.run.status import peak_ke_per_atom
-from demcal.scene.checks import Check, post_run_checks, pre_run_checks
+from demcal.scene.checks import Check, post_run_checks
 from demcal.scene.plan import plan_scene
+from demcal.scene.scenes import case_pre_run_checks
 
 
 @dataclass(frozen=True)
@@ -29,14 +30,18 @@ class Diagnosis:
 
 
 def diagnose(case: Case, out_dir: str | Path = "runs") -> Diagnosis:
-    """Pre-run checks of ``case``; post-run checks of its run under ``out_dir`` if any."""
-    scene = plan_scene(case)
-    before = pre_run_checks(scene, case.bed_volume_m3)
+    """Pre-run checks of ``case``; post-run checks of its run under ``out_dir`` if any
+    (a shear cell's: the checks its result holds)."""
+    before = case_pre_run_checks(case)
     folder = RunDir.of_case(case, out_dir)
     run_dir = folder.path
-    status = None
+    status, stored = None, None
     with contextlib.suppress(ReadError):
-        status = folder.load().status
+        result = folder.load()
+        status, stored = result.status, result.checks
+    if not case.in_flow_box:
+        return Diagnosis(before, None if stored is None else list(stored), run_dir, status)
+    scene = plan_scene(case)
     try:
         snapshot = read_final_snapshot(folder.final_dump)
         screen = read_bytes(folder.screen, "screen log", MAX_LOG_BYTES)

@@ -10,6 +10,8 @@ import math
 import re
 from dataclasses import dataclass, field
 
+from demcal.measure.shear import ShearSample
+
 _VERSION = re.compile(r"^LIGGGHTS \(Version (?P<version>[^,)]+)")
 _TIMESTEP_WARNING = re.compile(
     r"WARNING: time-step is\s+(?P<percent>[0-9.eE+-]+|nan|inf)\s*% of (?P<kind>rayleigh|hertz) time"
@@ -21,6 +23,10 @@ _CHECK = re.compile(
 )
 _END = re.compile(r"^DEMCAL (?P<kind>at_rest|not_settled) time=(?P<time>\S+)")
 _ESCAPED = re.compile(r"^DEMCAL escaped (?P<n>-?\d+)")
+_SHEAR = re.compile(
+    r"^DEMCAL shear travel=(?P<travel>\S+) lid_force=(?P<lid>\S+) shear_force=(?P<shear>\S+) "
+    r"lid_z=(?P<z>\S+)"
+)
 _STAGE = re.compile(r"^DEMCAL stage (?P<stage>\w+)")
 _THERMO_HEADER = re.compile(r"^\s*Step\s+Atoms\s+KinEng\s+CPU\s*$")
 _NUMBER = r"[-+]?(?:\d+\.?\d*(?:[eE][-+]?\d+)?|nan|inf|-nan)"
@@ -57,6 +63,7 @@ class LogScan:
     thermo_ke_per_atom_max_j: float = 0.0
     non_finite_thermo: bool = False
     last_step: int = 0  # the latest thermo row's step: how far the run has come
+    shear: list[ShearSample] = field(default_factory=list)  # a shear cell's samples
 
 
 def _float(text: str) -> float:
@@ -111,6 +118,15 @@ def _scan_marker(scan: LogScan, line: str) -> None:
                 on_plate=int(m["plate"]),
                 grains=int(m["grains"]),
                 quiet=int(m["quiet"]),
+            )
+        )
+    elif m := _SHEAR.match(line):
+        scan.shear.append(
+            ShearSample(
+                travel_m=_float(m["travel"]),
+                lid_force_n=_float(m["lid"]),
+                shear_force_n=_float(m["shear"]),
+                lid_z_m=_float(m["z"]),
             )
         )
     elif m := _END.match(line):

@@ -1,4 +1,4 @@
-"""`RunResult`: what one flow-box run produced, typed, frozen, with a JSON round trip.
+"""`RunResult`: what one run produced, typed, frozen, with a JSON round trip.
 
 It is the one shape a run takes inside demcal: `runner.run_case` returns it,
 `rundir.RunDir` writes it as ``result.json`` and loads it back (re-validated, its
@@ -23,6 +23,7 @@ from demcal.measure.bed import BedNumbers
 from demcal.measure.flow import FlowNumbers
 from demcal.measure.readings import Angles, ReadingAngles
 from demcal.measure.repose import Frame, Reading, ReposeResult
+from demcal.measure.shear import ShearNumbers
 from demcal.scene.checks import Check
 
 # Raised whenever a field is added, removed or changes its meaning; a result written
@@ -64,7 +65,8 @@ class Versions(_Frozen):
 class RunResult(Angles):
     """One run (see the module docstring). Angles in degrees, times in seconds.
 
-    Only an ``ok`` run carries angles, a heap and readings. ``cached`` and
+    Only an ``ok`` flow-box run carries angles, a heap and readings; an ``ok`` shear-cell
+    run carries ``shear`` instead. ``cached`` and
     ``remeasured`` describe this call, not the run, and are not stored.
     """
 
@@ -79,6 +81,8 @@ class RunResult(Angles):
     bed: BedNumbers | None = None
     # the box's drain after the gates open (demcal.measure.flow; None before it was read)
     flow: FlowNumbers | None = None
+    # a shear cell's τ/σn and μ_eff (demcal.measure.shear; scene shear_cell only)
+    shear: ShearNumbers | None = None
     measure_version: int
     checks_before: tuple[Check, ...] | None = None
     checks: tuple[Check, ...] | None = None
@@ -97,7 +101,7 @@ class RunResult(Angles):
     mpi_ranks: int
     rolling_friction: RollingFrictionValues
     run_dir: str
-    frame: Frame
+    frame: Frame | None  # the flow box's measurement frame (None in the shear cell)
     exit_code: int | None
     warnings: tuple[str, ...] = ()
     case: Case

@@ -16,6 +16,7 @@ from demcal.measure.repose import ANGLE_KEYS, MEASURE_VERSION
 from demcal.run.drain import flow_from_log
 from demcal.run.result import RollingFrictionValues, RunResult
 from demcal.run.rundir import RunDir
+from demcal.scene.contact import Contact
 from demcal.scene.plan import Scene
 
 
@@ -30,15 +31,15 @@ def measured_fields(measured: Measurement) -> dict[str, object]:
     }
 
 
-def rolling_values(case: Case, scene: Scene) -> RollingFrictionValues:
+def rolling_values(case: Case, contact: Contact) -> RollingFrictionValues:
     """Rolling friction as the case gives it (convention, model) and as the deck holds it."""
     rf = case.material.rolling_friction
     return RollingFrictionValues(
         convention=rf.convention,
         pp=rf.pp,
         pw=rf.pw,
-        liggghts_pp=scene.contact.rolling_pp,
-        liggghts_pw=scene.contact.rolling_pw,
+        liggghts_pp=contact.rolling_pp,
+        liggghts_pw=contact.rolling_pw,
         model=rf.model,
     )
 
@@ -62,7 +63,7 @@ def as_read_by(result: RunResult, case: Case, scene: Scene) -> RunResult:
     (MEASURE_VERSION), an ok run's final state is measured again (nothing is written;
     the stored result stays as its run made it). A failure is reused only as it was
     judged (`reusable_for`)."""
-    own: dict[str, object] = {"case": case, "rolling_friction": rolling_values(case, scene)}
+    own: dict[str, object] = {"case": case, "rolling_friction": rolling_values(case, scene.contact)}
     if result.flow is None:  # measured before the drain was read: its log still says it
         own["flow"] = flow_from_log(RunDir(result.path).log_path, scene)
     if not result.ok or (

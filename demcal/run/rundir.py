@@ -30,8 +30,8 @@ from demcal.core.locks import folder_lock
 from demcal.core.owned_files import create_folder, refuse_link, refuse_planted
 from demcal.run.launch import SCREEN_NAME
 from demcal.run.result import RESULT_SCHEMA_VERSION, RunResult, stored_checksum
-from demcal.scene.deck import RenderedRun, render_run
-from demcal.scene.plan import plan_scene
+from demcal.scene.deck import RenderedRun
+from demcal.scene.scenes import render_case_run
 
 RESULT_NAME = "result.json"
 LOG_NAME = "log.liggghts"
@@ -79,7 +79,7 @@ class RunDir:
     @classmethod
     def of_case(cls, case: Case, runs_dir: str | Path = "runs") -> RunDir:
         """Where ``case`` runs under ``runs_dir``."""
-        return cls.of(render_run(plan_scene(case)), runs_dir)
+        return cls.of(render_case_run(case), runs_dir)
 
     @property
     def result_path(self) -> Path:

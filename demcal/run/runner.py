@@ -11,18 +11,18 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from demcal import __version__
 from demcal.case import Case
 from demcal.core.errors import CaseError, DumpError, Failure, MeasureError
 from demcal.core.output_paths import output_dir
 from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
-from demcal.measure.repose import MEASURE_VERSION
 from demcal.run.drain import flow_of
 from demcal.run.launch import Execution, Progress, RunProgress, execute
+from demcal.run.planned import PlannedRun, run_identity
 from demcal.run.profile import Profile, load_profile
-from demcal.run.result import RunResult, Versions
-from demcal.run.reuse import as_read_by, measured_fields, reusable_for, rolling_values
+from demcal.run.result import RunResult
+from demcal.run.reuse import as_read_by, measured_fields, reusable_for
 from demcal.run.rundir import RunDir, file_sha256, run_key
+from demcal.run.shear_runner import plan_shear_run
 from demcal.run.status import Finding, decide_status, failed_checks, peak_ke_per_atom
 from demcal.scene.checks import post_run_checks, pre_run_checks
 from demcal.scene.deck import DECK_NAME, render_run
@@ -35,24 +35,24 @@ def run_case(
     profile: Profile | None = None,
     on_progress: Progress | None = None,
 ) -> RunResult:
-    """Run (or reuse) one case.
+    """Run (or reuse) one case, in its scene (the flow box, or the shear cell).
 
     Raises DemcalError only when nothing could be run (bad setup, unwritable output);
     a run that fails has status ``failed``, ``unstable`` or ``not_settled`` and no angle.
     """
     started = time.monotonic()
     output_dir(out_dir)  # a file, an empty name or a system tree: refused before planning
-    scene = plan_scene(case)
-    refuse_failing_checks(case, scene)
-    rendered = render_run(scene)
+    planned = plan_shear_run(case) if case.scene == "shear_cell" else plan_flow_box_run(case)
+    rendered = planned.rendered
     key = run_key(rendered)
     folder = RunDir.of(rendered, out_dir)
     if folder.path.is_dir():  # a finished run needs no LIGGGHTS (its result is written whole)
         cached, _ = folder.cached(key)
-        if cached is not None and reusable_for(cached, case):
-            return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+        reused = None if cached is None else planned.reuse(cached)
+        if reused is not None:
+            return reused.model_copy(update={"cached": True})
     # the launch profile is checked before anything is made: no folder, no lock
-    command = (profile or load_profile()).command(DECK_NAME, scene.mpi_ranks)
+    command = (profile or load_profile()).command(DECK_NAME, planned.mpi_ranks)
     folder.create()
 
     def waiting(note: str) -> None:  # another demcal holds the run: say whom, how long
@@ -62,8 +62,9 @@ def run_case(
     with folder.lock(wait_s=case.run.wall_clock_limit_s, on_wait=waiting):
         cached, rejected = folder.cached(key)
         if cached is not None:
-            if reusable_for(cached, case):
-                return as_read_by(cached, case, scene).model_copy(update={"cached": True})
+            reused = planned.reuse(cached)
+            if reused is not None:
+                return reused.model_copy(update={"cached": True})
             rejected = "its failure was judged in another reading or by older measurement rules"
         folder.prepare(rendered)
         execution = execute(
@@ -71,10 +72,10 @@ def run_case(
             folder.path,
             case.run.wall_clock_limit_s,
             on_progress,
-            time_step_s=scene.time_step_s,
-            grains_per_atom=scene.grain.n_spheres,
+            time_step_s=planned.time_step_s,
+            grains_per_atom=planned.spheres_per_grain,
         )
-        result = read_results(case, scene, folder, execution)
+        result = planned.read(folder, execution)
         result = result.model_copy(
             update={
                 "run_key": key,
@@ -84,6 +85,25 @@ def run_case(
             }
         )
         return folder.write(result)
+
+
+def plan_flow_box_run(case: Case) -> PlannedRun:
+    """A flow-box run: its scene checked (`refuse_failing_checks`), its deck, how its
+    results are read and when a cached one answers the case (read again in its reading)."""
+    scene = plan_scene(case)
+    refuse_failing_checks(case, scene)
+
+    def reuse(cached: RunResult) -> RunResult | None:
+        return as_read_by(cached, case, scene) if reusable_for(cached, case) else None
+
+    return PlannedRun(
+        rendered=render_run(scene),
+        mpi_ranks=scene.mpi_ranks,
+        time_step_s=scene.time_step_s,
+        spheres_per_grain=scene.grain.n_spheres,
+        read=lambda folder, execution: read_results(case, scene, folder, execution),
+        reuse=reuse,
+    )
 
 
 def refuse_failing_checks(case: Case, scene: Scene) -> None:
@@ -132,36 +152,17 @@ def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution)
                 n_on_plate = measured.heap.n_on_plate
     ok = finding.status == "ok"
     fields["flow"] = flow_of(scan, scene)
-    ran_to_end = execution.exit_code == 0 and scan.done and not execution.timed_out
+    identity = run_identity(case, scene, folder, execution)
+    kept = ok or bool(identity["reproducible"])  # the final state of a run that went to its end
     return RunResult(
         status=finding.status,
         message=finding.message,
         failure=failure if finding.status == "failed" else None,
-        measure_version=MEASURE_VERSION,
-        n_particles=None if scan.inserted is None else scan.inserted // scene.grain.n_spheres,
-        n_requested=scene.count,
         n_on_plate=n_on_plate,
-        shape=case.particles.shape,
-        spheres_per_grain=scene.grain.n_spheres,
         simulated_time_s=scan.end_time_s,
-        wall_time_s=execution.wall_s,
-        liggghts_wall_s=execution.wall_s,
-        time_step_s=scene.time_step_s,
-        rayleigh_time_s=scene.rayleigh_time_s,
-        hertz_time_s=scene.hertz_time_s,
-        seed=case.run.seed,
-        mpi_ranks=scene.mpi_ranks,
-        rolling_friction=rolling_values(case, scene),
-        run_dir=str(folder.path),
         frame=frame_of(scene),
-        exit_code=execution.exit_code,
-        warnings=tuple(scan.warnings[:20]),
-        case=case,
-        versions=Versions(demcal=__version__, liggghts=scan.liggghts_version),
-        run_key="",
-        files=(),
-        reproducible=ran_to_end,
-        final_dump_sha256=file_sha256(folder.final_dump) if ok or ran_to_end else None,
+        final_dump_sha256=file_sha256(folder.final_dump) if kept else None,
         settled_dump_sha256=file_sha256(folder.settled_dump) if ok else None,
+        **identity,
         **fields,
     )

@@ -18,6 +18,7 @@ from demcal.run.launch import Execution
 from demcal.run.logscan import LogScan
 from demcal.run.result import Status
 from demcal.scene.checks import ENERGY_BLOWUP_FACTOR, Check
+from demcal.scene.grain import Grain
 from demcal.scene.plan import Scene
 
 
@@ -29,8 +30,19 @@ class Finding:
     message: str
 
 
+class StatusScene(Protocol):
+    """What the handlers read of a planned scene (the flow box's or the shear cell's)."""
+
+    @property
+    def count(self) -> int: ...
+    @property
+    def grain(self) -> Grain: ...
+    @property
+    def fall_energy_per_atom_j(self) -> float: ...
+
+
 class Handler(Protocol):
-    def check(self, execution: Execution, scene: Scene) -> Finding | None: ...
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None: ...
 
 
 def peak_ke_per_atom(scan: LogScan) -> float:
@@ -44,7 +56,7 @@ def peak_ke_per_atom(scan: LogScan) -> float:
 class TimedOut:
     """Killed at ``run.wall_clock_limit_s``, whatever the log says."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         if not execution.timed_out:
             return None
         return Finding(
@@ -57,7 +69,7 @@ class TimedOut:
 class Instability:
     """LIGGGHTS' time-step warnings, a NaN energy, or more energy than the fall gives."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         scan = execution.scan
         reasons = []
         for kind, name in (("rayleigh", "Rayleigh time"), ("hertz", "Hertz contact time")):
@@ -78,7 +90,7 @@ class Instability:
 class LoggedError:
     """An ``ERROR`` line in the log."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         errors = execution.scan.errors
         return Finding("failed", f"LIGGGHTS: {errors[0]}") if errors else None
 
@@ -86,7 +98,7 @@ class LoggedError:
 class BadExit:
     """Killed by a signal, or a non-zero exit code."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         code, stage = execution.exit_code, execution.scan.stage
         if code is not None and code < 0:
             name = signal.Signals(-code).name
@@ -99,7 +111,7 @@ class BadExit:
 class ShortFill:
     """Fewer grains inserted than asked (or no insertion count at all)."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         inserted, per_grain = execution.scan.inserted, scene.grain.n_spheres
         if inserted is None:
             return Finding(
@@ -117,7 +129,7 @@ class ShortFill:
 class Unfinished:
     """The deck's last marker (the final state written) never came."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         if execution.scan.done:
             return None
         return Finding("failed", "LIGGGHTS ended before writing the final state")
@@ -126,7 +138,7 @@ class Unfinished:
 class Escaped:
     """Grains left the box."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         escaped = execution.scan.escaped
         return Finding("failed", f"{escaped} grains escaped the box") if escaped else None
 
@@ -134,7 +146,7 @@ class Escaped:
 class NotSettled:
     """The rest rule never held before ``run.max_time_s``."""
 
-    def check(self, execution: Execution, scene: Scene) -> Finding | None:
+    def check(self, execution: Execution, scene: StatusScene) -> Finding | None:
         scan = execution.scan
         if scan.end != "not_settled":
             return None
@@ -157,12 +169,20 @@ HANDLERS: tuple[Handler, ...] = (
 )
 
 
-def decide_status(execution: Execution, scene: Scene) -> Finding:
-    """The first handler's finding, or ``ok`` with how the run ended."""
+def first_finding(execution: Execution, scene: StatusScene) -> Finding | None:
+    """The first handler's finding (None: no handler objects to the run)."""
     for handler in HANDLERS:
         finding = handler.check(execution, scene)
         if finding is not None:
             return finding
+    return None
+
+
+def decide_status(execution: Execution, scene: Scene) -> Finding:
+    """The first handler's finding, or ``ok`` with how the run ended."""
+    finding = first_finding(execution, scene)
+    if finding is not None:
+        return finding
     end = execution.scan.end_time_s or 0.0
     if scene.stages.fixed_end:
         return Finding("ok", f"ended at the fixed time of {end:.2f} s simulated")

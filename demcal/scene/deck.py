@@ -40,7 +40,7 @@ def templates_dir() -> Path:
 
 
 @cache
-def _environment() -> jinja2.Environment:
+def deck_environment() -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(templates_dir()),
         undefined=jinja2.StrictUndefined,
@@ -97,19 +97,19 @@ def render_meshes(scene: Scene) -> dict[str, str]:
 
 def render_deck(scene: Scene) -> str:
     """The LIGGGHTS input deck for a scene."""
-    return _environment().get_template("flowbox.in.j2").render(scene=scene)
+    return deck_environment().get_template("flowbox.in.j2").render(scene=scene)
 
 
 def render_materials(scene: Scene) -> str:
     """The material lines of a scene's deck (``fix property/global`` and ``pair_style``),
     the same template the deck includes."""
-    return _environment().get_template("materials.j2").render(scene=scene)
+    return deck_environment().get_template("materials.j2").render(scene=scene)
 
 
 def render_contact_model(scene: Scene) -> str:
     """The contact model words the pair style and every wall share (``model hertz ...``),
     from the deck's own macro."""
-    module = _environment().get_template("contact.j2").make_module({"scene": scene})
+    module = deck_environment().get_template("contact.j2").make_module({"scene": scene})
     return str(module.model()).strip()  # type: ignore[attr-defined]
 
 

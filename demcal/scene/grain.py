@@ -35,6 +35,11 @@ class Grain:
     def n_spheres(self) -> int:
         return len(self.spheres)
 
+    @property
+    def largest_radius_m(self) -> float:
+        """The largest sphere of any grain (of a clump, or of the size classes)."""
+        return max(max(r for *_, r in self.spheres), max(r for r, _ in self.size_classes))
+
 
 # A normal size distribution is discretised into this many classes over ±3 σ.
 SIZE_CLASSES = 7

@@ -12,7 +12,9 @@ import math
 from dataclasses import dataclass
 
 from demcal.case import Case
+from demcal.case.cost import FILL_TIME_ALLOWANCE
 from demcal.case.sections import THESIS_END_TIME_S, THESIS_SETTLE_TIME_S
+from demcal.core.errors import CaseError
 from demcal.physics.contact_mechanics import (
     STANDARD_GRAVITY_M_S2,
     cohesion_energy_density,
@@ -38,10 +40,9 @@ DELETE_BELOW_PLATE_D = 2.0
 # (Gates sliding sideways drag the bed's bottom layer into the side walls at the
 # gate's speed, which blows the run up when the wall friction is high.)
 GATE_DROP_D = DELETE_BELOW_PLATE_D + 1.5
-# Insert a batch every this long while filling (s), and allow this many fill times at
+# Insert a batch every this long while filling (s); FILL_TIME_ALLOWANCE fill times at
 # most for the last grains to find room.
 FILL_BATCH_INTERVAL_S = 0.05
-FILL_TIME_ALLOWANCE = 3.0
 # A packed bed is inserted at random into a layer whose volume the grains' envelope
 # spheres fill to this fraction. Random insertion jams near 0.38 in bulk and lower in a
 # box four grains thick, so the first batch takes about two thirds of the grains and the
@@ -143,6 +144,7 @@ class Scene:
     mpi_ranks: int
     processor_grid: tuple[int, int, int]
     heap_columns: tuple[Region, ...] = ()  # the heap rule's columns across the plate
+    periodic: bool = False  # the flow box has walls on every side (the deck's boundary)
 
     @property
     def fall_energy_per_atom_j(self) -> float:
@@ -270,24 +272,17 @@ def plan_scene(case: Case) -> Scene:
     """Derive the run plan from a case: the box and its regions, the grain and its
     contact, the time step (a fraction of the smallest sphere's Rayleigh time,
     docs/flowbox.md 'Time step') and the stages."""
-    d, run, e = case.particles.diameter_m, case.run, case.material.elastic
+    if not case.in_flow_box:
+        raise CaseError(
+            f"{case.name}: scene {case.scene} has no flow box (its angle, heap and pictures); "
+            "this needs scene: flow_box"
+        )
+    d, run = case.particles.diameter_m, case.run
     box = plan_box(case)
     skin = SKIN_FRACTION_OF_DIAMETER * d
     regions = plan_regions(case, box, skin)
     grain = plan_grain(case)
-    # the time step is set by the smallest sphere (of a clump, or of the size classes)
-    rayleigh = rayleigh_time_step(
-        grain.smallest_radius_m, case.particles.density_kg_m3, e.shear_pa, e.poisson_ratio
-    )
-    dt = run.time_step_fraction * rayleigh
-    impact = free_fall_speed(regions.fill.z_max - box.plate_z)
-    hertz = hertz_contact_time(
-        grain.smallest_radius_m,
-        case.particles.density_kg_m3,
-        e.youngs_pa,
-        e.poisson_ratio,
-        max(impact, 0.1),
-    )
+    rayleigh, dt, hertz = plan_time_step(case, grain, regions.fill.z_max - box.plate_z)
     contact = plan_contact(case, grain)
     domain = regions.domain
     heap_rule = run.rest.rule == "heap"
@@ -326,6 +321,19 @@ def plan_scene(case: Case) -> Scene:
         if heap_rule
         else (),
     )
+
+
+def plan_time_step(case: Case, grain: Grain, fall_m: float) -> tuple[float, float, float]:
+    """The Rayleigh time, the time step (a fraction of it) and the Hertz contact time at
+    the speed of a fall of ``fall_m`` (s), all of the smallest sphere (of a clump, or of
+    the size classes; docs/flowbox.md 'Time step')."""
+    e, density = case.material.elastic, case.particles.density_kg_m3
+    rayleigh = rayleigh_time_step(grain.smallest_radius_m, density, e.shear_pa, e.poisson_ratio)
+    impact = free_fall_speed(fall_m)
+    hertz = hertz_contact_time(
+        grain.smallest_radius_m, density, e.youngs_pa, e.poisson_ratio, max(impact, 0.1)
+    )
+    return rayleigh, case.run.time_step_fraction * rayleigh, hertz
 
 
 def packed_layer_height(case: Case, across_m2: float) -> float:

@@ -43,3 +43,10 @@ def size_class_seeds(seed: int, classes: int) -> tuple[int, ...]:
     while len(primes) < classes:
         primes.append(next_prime(primes[-1] + 2))
     return tuple(primes)
+
+
+def base_layer_seeds(seed: int) -> tuple[int, int, int]:
+    """Three more primes for a shear cell's base layer (its template, distribution and
+    insertion), between those of `liggghts_seeds` so that no stream repeats."""
+    base = 10_007 + 3_000 * seed
+    return next_prime(base + 500), next_prime(base + 1_500), next_prime(base + 2_200)

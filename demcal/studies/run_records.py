@@ -34,8 +34,7 @@ from demcal.core.owned_files import open_owned
 from demcal.core.record_fields import StrictRecord, Text
 from demcal.run.result import RunResult
 from demcal.run.rundir import run_key
-from demcal.scene.deck import render_run
-from demcal.scene.plan import plan_scene
+from demcal.scene.scenes import render_case_run
 
 RECORD_VERSION = 1
 MAX_RECORDS_BYTES = 50_000_000
@@ -68,7 +67,7 @@ class RunRecordLine(StrictRecord):
 
 def case_key(case: Case) -> str:
     """The run key ``case`` renders to now (the run folder's name is its first 12)."""
-    return run_key(render_run(plan_scene(case)))
+    return run_key(render_case_run(case))
 
 
 @dataclass

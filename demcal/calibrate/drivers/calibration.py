@@ -45,7 +45,7 @@ from demcal.calibrate.record.samples import material_samples
 from demcal.calibrate.record.summary import CalibrationSummary
 from demcal.calibrate.surrogate.valley import crossing_prediction, guess_start
 from demcal.case import Case
-from demcal.core.errors import UsageError
+from demcal.core.errors import CaseError, UsageError
 from demcal.core.output_paths import output_dir
 from demcal.measure.measurement import reading_of
 from demcal.measure.repose import reading_name
@@ -58,6 +58,11 @@ def check_inputs(case: Case, out_dir: Path | None, runs_dir: Path, jobs: int) ->
     folder and the runs folder can be written, its seeds (retries included) stay in
     range, and a lone run spread over every job stays within the ranks a run may use.
     The command line calls it before a --target-from case runs too."""
+    if not case.in_flow_box:
+        raise CaseError(
+            f"scene: demcal calibrate matches the flow box's β, and {case.name} names scene "
+            f"{case.scene}; give a flow_box case (a shear cell runs with demcal run)"
+        )
     if out_dir is not None:
         output_dir(out_dir)
     output_dir(runs_dir)

@@ -35,6 +35,7 @@ SPEC = {
     "bed_bulk_density_kg_m3": ".1f",
     "retained_fraction": ".4f",
     "drain_time_20_80_s": ".3f",
+    "shear_friction": ".3f",
 }
 
 
@@ -170,6 +171,7 @@ class SensitivityRequest(StudyRequest):
     mu_s: tuple[float, ...]
     mu_r: tuple[float, ...]
     docs: Path | None = None
+    shear: bool = False  # each pair in the shear cell too
 
 
 SENSITIVITY_CSV, ISO_LINES_PNG, PAGE_NAME = (
@@ -200,7 +202,13 @@ def run_sensitivity(
         request.executor, request.runs_dir, request.jobs, request.scheduler, run_point
     ) as executor:
         study = sensitivity(
-            request.case, list(request.mu_s), list(request.mu_r), request.seeds, executor, runs
+            request.case,
+            list(request.mu_s),
+            list(request.mu_r),
+            request.seeds,
+            executor,
+            runs,
+            shear=request.shear,
         )
     at = (request.case.material.static_friction.pp, request.case.material.rolling_friction.pp)
     command = (
@@ -209,6 +217,7 @@ def run_sensitivity(
         + " --mu-r "
         + ",".join(f"{v:g}" for v in request.mu_r)
         + f" --seeds {request.seeds}"
+        + (" --shear" if request.shear else "")
     )
     # made once, written into the study folder and, when asked, the docs
     table = study.table().to_csv(index=False)

@@ -50,13 +50,18 @@ OBSERVED = {
     "bed_bulk_density_kg_m3": "settled bed's bulk density (kg/m³)",
     "retained_fraction": "retained mass fraction",
     "drain_time_20_80_s": "20–80 % drain time (s)",
+    # the second test: the same pair in the shear cell (`--shear`; docs/shear_cell.md)
+    "shear_friction": "shear cell's μ_eff",
 }
 PAIRS = (
     ("beta", "bed_bulk_density_kg_m3"),
     ("beta", "retained_fraction"),
     ("beta", "drain_time_20_80_s"),
+    ("beta", "shear_friction"),
     ("bed_bulk_density_kg_m3", "retained_fraction"),
+    ("bed_bulk_density_kg_m3", "shear_friction"),
 )
+SHEAR_OBSERVABLE = "shear_friction"
 
 
 def value_of(result: RunResult, name: str) -> float | None:
@@ -64,6 +69,8 @@ def value_of(result: RunResult, name: str) -> float | None:
     drain's: demcal.measure.flow)."""
     if not result.ok:
         return None
+    if name == SHEAR_OBSERVABLE:
+        return result.shear.steady_friction if result.shear is not None else None
     if name == "beta":
         return result.beta
     if name in FLOW_OBSERVABLES:
@@ -83,13 +90,18 @@ def default_mu_r(case: Case) -> tuple[float, ...]:
     return tuple(float(f"{pp_rolling_in_convention(case, c):.4g}") for c in DEFAULT_MU_R_LIGGGHTS)
 
 
-def grid_points(case: Case, mu_s: list[float], mu_r: list[float], seeds: int) -> list[StudyPoint]:
+def grid_points(
+    case: Case, mu_s: list[float], mu_r: list[float], seeds: int, scene: str = "flow_box"
+) -> list[StudyPoint]:
     """A study point per grid pair, the wall values following the case's calibration
     wall rule (`demcal.calibrate.inputs.friction_case.FrictionCase`): the plane a calibration of
-    this case moves in. Every pair is validated before anything runs."""
+    this case moves in; in ``scene`` (the shear cell: the same material in the case's
+    ``shear`` section). Every pair is validated before anything runs."""
     friction = FrictionCase(case)
     return [
-        seeded_point(friction.case_at(Point.of(s, r)), "grid", (s, r), seeds)
+        seeded_point(
+            friction.case_at(Point.of(s, r)).with_values({"scene": scene}), scene, (s, r), seeds
+        )
         for s, r in itertools.product(mu_s, mu_r)
     ]
 
@@ -206,10 +218,14 @@ def sensitivity(
     seeds: int,
     executor: Executor,
     on_result: OnResult | None = None,
+    shear: bool = False,
 ) -> Sensitivity:
-    """Run the grid and judge every pair of observables at every grid pair."""
+    """Run the grid and judge every pair of observables at every grid pair; with
+    ``shear``, each pair in the shear cell too (its μ_eff a second test's observable)."""
     points = grid_points(case, mu_s, mu_r, seeds)
-    grouped = run_points(points, executor, on_result)
+    shear_points = grid_points(case, mu_s, mu_r, seeds, "shear_cell") if shear else []
+    every = run_points(points + shear_points, executor, on_result)
+    grouped, shear_grouped = every[: len(points)], every[len(points) :]
     measured = [p for p, rs in zip(points, grouped, strict=True) if any(r.ok for r in rs)]
     if len(measured) < MIN_MEASURED_PAIRS:
         reasons = [r.message for rs in grouped for r in rs if not r.ok and r.message]
@@ -223,15 +239,18 @@ def sensitivity(
     observables = {
         name: observable(name, points, grouped)
         for name in OBSERVED
-        if measured_at(name, grouped) >= MIN_MEASURED_PAIRS
+        if name != SHEAR_OBSERVABLE and measured_at(name, grouped) >= MIN_MEASURED_PAIRS
     }
+    if measured_at(SHEAR_OBSERVABLE, shear_grouped) >= MIN_MEASURED_PAIRS:
+        observables[SHEAR_OBSERVABLE] = observable(SHEAR_OBSERVABLE, shear_points, shear_grouped)
     verdicts = [
         judge(observables[a], observables[b], s, r)
         for a, b in PAIRS
         if a in observables and b in observables
         for s, r in itertools.product(mu_s, mu_r)
     ]
-    return Sensitivity(case, observables, verdicts, sum(len(p.cases) for p in points))
+    runs = sum(len(p.cases) for p in points + shear_points)
+    return Sensitivity(case, observables, verdicts, runs)
 
 
 def plot_iso_lines(study: Sensitivity, path: Path, at: tuple[float, float]) -> Path:

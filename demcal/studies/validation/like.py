@@ -54,9 +54,10 @@ def group(runs: Runs, name: str) -> list[RunResult]:
 def plate_and_bed_m(runs: Runs, name: str) -> tuple[float, float]:
     """(plate width, mean settled-bed height) of a group's runs (m; NaN when none ran)."""
     ok = [r for r in group(runs, name) if r.ok and r.bed is not None]
-    if not ok:
+    frame = ok[0].frame if ok else None
+    if frame is None:
         return math.nan, math.nan
-    plate = ok[0].frame.plate_x_max - ok[0].frame.plate_x_min
+    plate = frame.plate_x_max - frame.plate_x_min
     return plate, float(np.mean([r.bed.bed_height_m for r in ok if r.bed is not None]))
 
 
