@@ -134,9 +134,12 @@ def test_the_deck_holds_the_planned_servo_and_only_the_shear_scene():
     # the lid: its plate and five vanes (10 d at one every 2 d), two triangles each
     assert rendered.files["meshes/lid.stl"].count("facet normal") == 2 * (1 + 5)
     assert "fix             drive base move linear 0.01 0.0 0.0" in deck
-    # a clump's cell holds as many grains: the count is planned on their envelopes
-    assert plan_shear_scene(case.with_values({"particles.shape": "forma2"})).count == scene.count
+    # the count fills the bed at a solid fraction of 0.6 of the grains' own volume: more
+    # clumps of Forma 2 (two spheres inside the envelope) than spheres
     assert scene.count == math.ceil(0.6 * 10 * 5 * 8 / (math.pi / 6))
+    clumps = plan_shear_scene(case.with_values({"particles.shape": "forma2"}))
+    assert clumps.count == math.ceil(0.6 * 400 * 1e-6 / clumps.grain.volume_m3)
+    assert clumps.count > scene.count
 
 
 def test_the_flow_box_refuses_a_shear_case_and_calibrate_says_why(tmp_path):

@@ -129,7 +129,8 @@ def run_cost(case: CostedCase) -> RunCost:
 def scene_grains(case: CostedCase) -> int:
     """The grains one run of the case's scene holds (the shear cell's follow from it)."""
     if case.scene == "shear_cell":
-        return case.shear.grain_count
+        p = case.particles
+        return case.shear.grain_count(p.diameter_m, grain_shape(p).volume_m3)
     return case.particles.count
 
 

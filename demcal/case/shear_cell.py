@@ -19,9 +19,9 @@ from pydantic import Field, model_validator
 from demcal.case.sections import _Strict
 
 # The consolidated bed's solid fraction the grain count is planned for, of the grains'
-# envelope spheres (random close packing under load is 0.60–0.64 for spheres; a clump's
-# envelopes pack otherwise, so its bed stands at another height: the lid finds it, and
-# the run reports it).
+# own volume (random close packing under load is 0.60–0.64 for spheres; a clump packs
+# otherwise, so its bed stands at another height: the lid finds it, and the run
+# reports it).
 PLANNED_SOLID_FRACTION = 0.6
 # The shear band of a dense granular flow is about ten grains thick (GDR MiDi 2004,
 # Eur. Phys. J. E 14, 341; docs/shear_cell.md, 'Quasi-static'): the shear rate of the
@@ -59,12 +59,11 @@ class ShearCell(_Strict):
             )
         return self
 
-    @property
-    def grain_count(self) -> int:
-        """Grains whose envelope spheres (one diameter d) fill the consolidated bed at
-        PLANNED_SOLID_FRACTION, whatever their shape."""
-        bed_d3 = self.cell_length_d * self.cell_width_d * self.bed_height_d
-        return math.ceil(PLANNED_SOLID_FRACTION * bed_d3 / (math.pi / 6.0))
+    def grain_count(self, diameter_m: float, grain_volume_m3: float) -> int:
+        """Grains of ``grain_volume_m3`` that fill the consolidated bed at
+        PLANNED_SOLID_FRACTION."""
+        bed_m3 = self.cell_length_d * self.cell_width_d * self.bed_height_d * diameter_m**3
+        return math.ceil(PLANNED_SOLID_FRACTION * bed_m3 / grain_volume_m3)
 
     def inertial_number(self, diameter_m: float, density_kg_m3: float, stress_pa: float) -> float:
         """I = γ̇ d / √(σn / ρs), with γ̇ the shear speed over a band of SHEAR_BAND_D

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from demcal.case import Case
+from demcal.case import Case, grain_shape
 from demcal.case.cost import FILL_TIME_ALLOWANCE
 from demcal.physics.contact_mechanics import (
     STANDARD_GRAVITY_M_S2,
@@ -267,7 +267,7 @@ def plan_shear_scene(case: Case) -> ShearScene:
     rayleigh, dt, hertz = plan_time_step(case, grain, fill.z_max)
     contact = plan_contact(case, grain)
     stress = case.shear.normal_stress_pa
-    count = case.shear.grain_count
+    count = case.shear.grain_count(d, grain_shape(case.particles).volume_m3)
     return ShearScene(
         radius_m=d / 2.0,
         diameter_m=d,
