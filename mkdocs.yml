@@ -30,6 +30,7 @@ nav:
       - Run folders and statuses: guide/runs.md
       - Many runs and a cluster: cluster.md
   - The scene and procedure: flowbox.md
+  - The shear cell: shear_cell.md
   - Architecture: architecture.md
   - Benchmarks: benchmarks.md
   - Validation:
