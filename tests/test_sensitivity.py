@@ -87,3 +87,48 @@ def test_the_page_names_its_command_and_each_verdict(tmp_path):
     assert record_kind(tmp_path / "study" / "study.json") == "sensitivity"
     assert len(record.runs) == 3 * 3 * 3
     assert [0.8, 0.2] in [r.value for r in record.runs]
+
+
+def correlated_run(case: Case):
+    """β and bulk density sharing one seed's noise: their deviations anti-correlate."""
+    mu_s, mu_r = case.material.static_friction.pp, case.material.rolling_friction.pp
+    noise = np.random.default_rng(case.run.seed * 7919 + int(mu_s * 1e3) + int(mu_r * 1e5))
+    shared = noise.normal()
+    bed = dataclasses.replace(
+        bed_numbers(), bed_bulk_density_kg_m3=1550.0 - 150.0 * mu_s - 3.0 * shared
+    )
+    beta = 20.0 + 15.0 * mu_s + 60.0 * mu_r + 0.5 * shared
+    return fake_result(case, beta=beta).model_copy(update={"bed": bed})
+
+
+def test_the_checks_measure_scatter_correlation_and_secants(tmp_path):
+    from demcal.studies.sensitivity.checks import same_run_correlation, scatter, secants
+
+    case = load_case("thesis_spheres")
+    with make_executor("local", tmp_path, 1, None, correlated_run) as executor:
+        study = sensitivity(case, [0.2, 0.4, 0.6, 0.8], [0.02, 0.05, 0.1, 0.2], 4, executor)
+    beta, rho = study.observables["beta"], study.observables["bed_bulk_density_kg_m3"]
+    r, n = same_run_correlation(beta, rho)
+    assert n == 64 and r < -0.99  # one noise, opposite signs
+    spread = scatter(beta)
+    assert len(spread.pair_sds) == 16 and 0.2 < float(np.median(spread.ratios)) < 2.0
+    (surrogate_s, surrogate_r), (grid_s, grid_r) = secants(beta, (0.4, 0.05))
+    assert surrogate_r == pytest.approx(60.0, rel=0.3)
+    # a plane: the grid's secants are its slopes, within the noise over the spacing
+    assert grid_s == pytest.approx(15.0, abs=4.0) and grid_r == pytest.approx(60.0, abs=25.0)
+    assert surrogate_s == pytest.approx(15.0, rel=0.3)
+
+
+def test_the_shear_grid_runs_each_pair_in_the_shear_cell(tmp_path):
+    from demcal.studies.sensitivity.study import grid_points
+
+    case = load_case("thesis_spheres")
+    flow, shear = (
+        grid_points(case, [0.2, 0.8], [0.05], 3, scene) for scene in ("flow_box", "shear_cell")
+    )
+    assert [p.value for p in flow] == [p.value for p in shear]
+    for f, s in zip(flow, shear, strict=True):
+        assert all(c.scene == "shear_cell" for c in s.cases)
+        assert [c.run.seed for c in f.cases] == [c.run.seed for c in s.cases]
+        # the same material: only the scene differs
+        assert f.cases[0].material == s.cases[0].material and f.cases[0].wall == s.cases[0].wall

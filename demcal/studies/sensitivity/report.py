@@ -20,6 +20,7 @@ from demcal.core.inputs import MAX_TABLE_BYTES, read_text
 from demcal.core.output_paths import output_folder_files
 from demcal.run.executor import RunFunction, make_executor
 from demcal.studies.record import STUDY_NAME
+from demcal.studies.sensitivity.checks import same_run_correlation, scatter, secants
 from demcal.studies.sensitivity.study import (
     OBSERVED,
     PAIRS,
@@ -44,6 +45,60 @@ def _mean_se(study: Sensitivity, name: str, pair: tuple[float, float]) -> str:
     return f"{cell(mean, SPEC[name])} ± {cell(se, SPEC[name])}"
 
 
+def checked_lines(study: Sensitivity, at: tuple[float, float]) -> list[str]:
+    """The page's 'What the verdicts rest on': per-pair scatter, same-run correlations and
+    the surrogate's slopes against the grid's secants (`demcal.studies.sensitivity.checks`)."""
+    obs = study.observables
+    lines = [
+        "## What the verdicts rest on",
+        "",
+        "The verdicts below know each observable to its pooled seed sd. Measured pair by "
+        "pair, the sample sd of each pair's runs over the pooled one:",
+        "",
+        "| observable | pooled sd | per-pair sd / pooled: min | median | max | pairs |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, o in obs.items():
+        ratios = scatter(o).ratios
+        if len(ratios) == 0:
+            continue
+        lines.append(
+            f"| {OBSERVED[name]} | {cell(o.seed_sd, SPEC[name])} | {np.min(ratios):.2f} | "
+            f"{np.median(ratios):.2f} | {np.max(ratios):.2f} | {len(ratios)} |"
+        )
+    lines += [
+        "",
+        "Two observables of the same run may err together; their correlation, measured "
+        "over every run's deviation from its pair's mean (Pearson's r), where the verdicts "
+        "take it as zero (the shear cell's μ_eff comes from runs of its own: uncorrelated "
+        "with the flow box's numbers by construction):",
+        "",
+        "| observables | r | runs |",
+        "|---|---|---|",
+    ]
+    for a, b in (p for p in PAIRS if p[0] in obs and p[1] in obs):
+        r, n = same_run_correlation(obs[a], obs[b])
+        if n:
+            lines.append(f"| {OBSERVED[a]} with {OBSERVED[b]} | {cell(r, '.2f')} | {n} |")
+    lines += [
+        "",
+        f"The surrogate's slopes at the case's pair (μs {at[0]:g}, μr {at[1]:g}) against "
+        "the grid's own secants between the neighbouring pairs (a surrogate that bends "
+        "between grid nodes shows here):",
+        "",
+        "| observable | ∂/∂μs surrogate | grid secant | ∂/∂μr surrogate | grid secant |",
+        "|---|---|---|---|---|",
+    ]
+    for name, o in obs.items():
+        if at not in o.means:
+            continue
+        (ds, dr), (gs, gr) = secants(o, at)
+        lines.append(
+            f"| {OBSERVED[name]} | {ds:.4g} | {cell(gs, '.4g')} | {dr:.4g} | {cell(gr, '.4g')} |"
+        )
+    return [*lines, ""]
+
+
 def report_lines(
     study: Sensitivity, command: str, at: tuple[float, float], wall_min: float
 ) -> list[str]:
@@ -59,7 +114,14 @@ def report_lines(
         "and the mass left on the plate (`demcal.measure.bed`). This page asks, with "
         f"numbers, whether either pins the pair on `{study.case.name}`, in the plane its "
         f"calibration moves in (wall rule `{study.case.calibration.wall_rule}`: the wall values "
-        "follow the pair as `demcal calibrate` moves them; μr in the case's convention).",
+        "follow the pair as `demcal calibrate` moves them; μr in the case's convention)."
+        + (
+            " Each pair also ran in the shear cell ([The shear cell](shear_cell.md): the "
+            "same material with `scene: shear_cell`), whose μ_eff is a second test's "
+            "observable: the runs are its own, at the same seeds."
+            if "shear_friction" in obs
+            else ""
+        ),
         "",
         "## The grid",
         "",
@@ -78,6 +140,7 @@ def report_lines(
         + ", ".join(f"{OBSERVED[n]} {cell(o.seed_sd, SPEC[n])}" for n, o in obs.items())
         + ".",
         "",
+        *checked_lines(study, at),
         "## Slopes at the case's pair",
         "",
         f"At μs_pp = {at[0]:g}, μr_pp = {at[1]:g}, from each observable's surrogate (the "

@@ -114,6 +114,9 @@ class Observable:
     name: str
     model: Model
     means: dict[tuple[float, float], tuple[float, float, int]]
+    # each run's value by (μs, μr, seed): the per-pair scatter and the correlation of two
+    # observables of the same run are measured from these
+    by_run: dict[tuple[float, float, int], float]
 
     @property
     def surrogate(self) -> Surrogate:
@@ -135,17 +138,22 @@ def measured_at(name: str, grouped: list[list[RunResult]]) -> int:
 
 def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult]]) -> Observable:
     """The model of one observable over the grid's runs."""
-    samples, means = [], {}
+    samples: list[Sample] = []
+    means: dict[tuple[float, float], tuple[float, float, int]] = {}
+    by_run: dict[tuple[float, float, int], float] = {}
     for point, results in zip(points, grouped, strict=True):
-        values = [v for r in results if (v := value_of(r, name)) is not None]
         mu_s, mu_r = point.value
+        seeded = [(r.seed, v) for r in results if (v := value_of(r, name)) is not None]
+        values = [v for _, v in seeded]
+        by_run |= {(mu_s, mu_r, seed): v for seed, v in seeded}
         samples += [Sample(mu_s, mu_r, v) for v in values]
         error = beta_error(values)  # any quantity's mean ± standard error over seeds
         means[(mu_s, mu_r)] = (error.mean, error.scatter, error.n)
     pairs = list(means)
     bounds_s = (min(p[0] for p in pairs), max(p[0] for p in pairs))
     bounds_r = (min(p[1] for p in pairs), max(p[1] for p in pairs))
-    return Observable(name, fit_model(name, samples, math.nan, (bounds_s, bounds_r)), means)
+    model = fit_model(name, samples, math.nan, (bounds_s, bounds_r))
+    return Observable(name, model, means, by_run)
 
 
 @dataclass(frozen=True)
