@@ -4,9 +4,9 @@ PY     := $(VENV)/bin/python
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 PYTHON ?= python3
 
-.PHONY: setup liggghts render-libs browser venv test test-fast lint docs examples bench bench-executors bench-stability bench-shapes validate validate-page clean
+.PHONY: setup liggghts render-libs browser slurm venv test test-fast test-cluster lint docs examples bench bench-executors bench-stability bench-shapes validate validate-page clean
 
-setup: liggghts render-libs browser venv
+setup: liggghts render-libs browser slurm venv
 
 # Install Debian package(s) $(2) unless the command $(1) is already on PATH.
 define apt_unless_found
@@ -36,6 +36,10 @@ render-libs:
 browser:
 	$(call apt_unless_found,chromium,chromium)
 
+# Debian's slurm-wlm and munge, for the single-node SLURM of `make test-cluster`.
+slurm:
+	$(call apt_unless_found,slurmctld,slurm-wlm munge)
+
 venv:
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
@@ -45,7 +49,15 @@ venv:
 # every test that runs LIGGGHTS (marker `liggghts`) and takes well under a minute.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: lint docs
-	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup --durations=10
+	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup --durations=10 -m "not cluster"
+
+# A single-node SLURM on this machine (tests/cluster/slurm.sh), a tiny calibration whose
+# Dask workers are its batch jobs (dask-jobqueue), the local answer beside it; then stopped.
+SLURM_ROOT ?= /tmp/demcal-slurm
+test-cluster:
+	SLURM_ROOT=$(SLURM_ROOT) tests/cluster/slurm.sh
+	SLURM_CONF=$(SLURM_ROOT)/slurm.conf $(PY) -m pytest -q -m cluster tests/cluster; \
+		status=$$?; SLURM_ROOT=$(SLURM_ROOT) tests/cluster/slurm.sh stop; exit $$status
 
 test-fast: lint
 	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup -m "not liggghts"

@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 
 from demcal.physics.contact_mechanics import free_fall_speed
+from demcal.scene.contact import Contact
 from demcal.scene.plan import Scene
 
 Verdict = Literal["pass", "warn", "fail"]
@@ -52,7 +53,7 @@ def check(name: str, value: float, warn_above: float, fail_above: float, detail:
     return Check(name, float(value), warn_above, fail_above, verdict, detail)
 
 
-def rayleigh_warn(scene: Scene) -> float:
+def rayleigh_warn(contact: Contact) -> float:
     """The time step, in Rayleigh times, above which a case is warned. The fidelity
     studies found β within the seed scatter of 0.2 T_R up to 0.6 T_R
     (docs/fidelity_glass_spheres.md, docs/fidelity_thesis_spheres.md); 0.5 T_R ran to
@@ -64,10 +65,34 @@ def rayleigh_warn(scene: Scene) -> float:
     (docs/time_step.md, 3 seeds each) 0.5 T_R stayed within the careful setting's
     scatter while 0.6 T_R lost atoms at μs 1 / 1, μr 0.4 / 0.4 and read 2.5° low at
     μs 0.05, μr 0.4: the default stays 0.5."""
-    contact = scene.contact
     if max(contact.friction_pp, contact.friction_pw) > HIGH_FRICTION:
         return RAYLEIGH_WARN_HIGH_FRICTION
     return RAYLEIGH_WARN
+
+
+def time_step_checks(
+    time_step_s: float, rayleigh_s: float, hertz_s: float, rayleigh_warn_at: float, impact: str
+) -> list[Check]:
+    """The time step against the smallest sphere's Rayleigh time and against the Hertz
+    contact time of the hardest impact (``impact`` says which), for every scene."""
+    return [
+        check(
+            "time step / Rayleigh time",
+            time_step_s / rayleigh_s,
+            rayleigh_warn_at,
+            0.8,
+            f"Δt {time_step_s:.3g} s, Rayleigh time {rayleigh_s:.3g} s of the smallest sphere",
+        ),
+        check(
+            "time step / Hertz contact time",
+            time_step_s / hertz_s,
+            # five steps or more resolve the hardest impact of the fill (0.5 T_R is 0.19
+            # Hertz times on the reference case)
+            0.2,
+            0.5,
+            f"contact time {hertz_s:.3g} s {impact}",
+        ),
+    ]
 
 
 def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
@@ -77,22 +102,12 @@ def pre_run_checks(scene: Scene, bed_volume_m3: float) -> list[Check]:
     fill = scene.fill_region
     fill_volume = (fill.x_max - fill.x_min) * (fill.y_max - fill.y_min) * (fill.z_max - fill.z_min)
     return [
-        check(
-            "time step / Rayleigh time",
-            scene.time_step_s / scene.rayleigh_time_s,
-            rayleigh_warn(scene),
-            0.8,
-            f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
-            "of the smallest sphere",
-        ),
-        check(
-            "time step / Hertz contact time",
-            scene.time_step_s / scene.hertz_time_s,
-            # five steps or more resolve the hardest impact of the fill (0.5 T_R is 0.19
-            # Hertz times on the reference case)
-            0.2,
-            0.5,
-            f"contact time {scene.hertz_time_s:.3g} s at the fill's impact speed {impact:.2f} m/s",
+        *time_step_checks(
+            scene.time_step_s,
+            scene.rayleigh_time_s,
+            scene.hertz_time_s,
+            rayleigh_warn(scene.contact),
+            f"at the fill's impact speed {impact:.2f} m/s",
         ),
         check(
             "travel per step / half skin",

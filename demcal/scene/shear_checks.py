@@ -6,7 +6,7 @@ rather than a rate effect."""
 
 from __future__ import annotations
 
-from demcal.scene.checks import Check, check
+from demcal.scene.checks import Check, check, rayleigh_warn, time_step_checks
 from demcal.scene.shear_plan import ShearScene
 
 # Quasi-static below this inertial number; a dense inertial flow above QUASI_STATIC_I
@@ -30,20 +30,12 @@ def inertial_check(value: float, stress_pa: float, what: str) -> Check:
 def shear_pre_run_checks(scene: ShearScene) -> list[Check]:
     """Checks of a planned shear cell: time step, the lid's speed, the inertial number."""
     return [
-        check(
-            "time step / Rayleigh time",
-            scene.time_step_s / scene.rayleigh_time_s,
-            0.5,
-            0.8,
-            f"Δt {scene.time_step_s:.3g} s, Rayleigh time {scene.rayleigh_time_s:.3g} s "
-            "of the smallest sphere",
-        ),
-        check(
-            "time step / Hertz contact time",
-            scene.time_step_s / scene.hertz_time_s,
-            0.2,
-            0.5,
-            f"contact time {scene.hertz_time_s:.3g} s at the rain's impact speed",
+        *time_step_checks(
+            scene.time_step_s,
+            scene.rayleigh_time_s,
+            scene.hertz_time_s,
+            rayleigh_warn(scene.contact),
+            "at the rain's impact speed",
         ),
         check(
             "shear travel per step / half skin",

@@ -40,6 +40,8 @@ class StudyRun(StrictRecord):
     wall_time_s: Seconds | None
     cached: bool
     run_dir: Text | None
+    # a shear-cell run's μ_eff (demcal.measure.shear), None for the flow box's
+    shear_friction: Annotated[float, Field(ge=0, le=10, allow_inf_nan=False)] | None = None
 
 
 STUDY_NAME = "study.json"

@@ -204,6 +204,7 @@ def run_row(point: StudyPoint, result: RunResult) -> StudyRun:
         wall_time_s=finite_or_none(result.wall_time_s),
         cached=result.cached,
         run_dir=result.run_dir,
+        shear_friction=None if result.shear is None else result.shear.steady_friction,
     )
 
 
@@ -216,7 +217,13 @@ class StudyRuns:
 
     def __call__(self, point: StudyPoint, result: RunResult) -> None:
         if self.on_progress is not None:
-            shown = f"{result.beta:.2f}°" if result.beta is not None else result.status
+            shown = (
+                f"{result.beta:.2f}°"
+                if result.beta is not None
+                else f"μ_eff {result.shear.steady_friction:.3f}"
+                if result.shear is not None
+                else result.status
+            )
             cached = " (cached)" if result.cached else ""
             self.on_progress(f"{point.key}={point.value} seed {result.seed}: {shown}{cached}")
         self.rows.append(run_row(point, result))
