@@ -77,3 +77,8 @@ def test_the_readme_case_is_a_case_that_passes_its_checks(tmp_path: Path):
     case = load_case(path)
     checks = pre_run_checks(plan_scene(case), case.bed_volume_m3)
     assert all(c.verdict != "fail" for c in checks), checks
+    # and in the shear cell, as the README runs it with --set scene=shear_cell
+    from demcal.scene.scenes import case_pre_run_checks
+
+    sheared = case_pre_run_checks(case.with_values({"scene": "shear_cell"}))
+    assert all(c.verdict == "pass" for c in sheared), sheared
