@@ -223,3 +223,37 @@ def test_the_scheduler_gone_is_one_line_and_the_same_command_resumes(tmp_path: P
                              capture_output=True, text=True, timeout=120)  # fmt: skip
     summary = json.loads(resumed.stdout)
     assert summary["runs_this_session"] == 0 and summary["runs"] == len(finished)
+
+
+def test_a_worker_that_never_answers_is_given_up_and_the_run_sent_to_another(
+    smoke_run, tmp_path: Path
+):
+    """A worker that takes a run and never answers (hung before it starts it): past the
+    run's wall-clock limit and the grace, its task is cancelled and the run sent to the
+    other worker, whose β is the local executor's for the seed."""
+    import os
+    import time
+
+    from demcal.run.executor import DaskExecutor
+
+    from .dask_tasks import silent_first_time
+
+    case = load_case(CASES / "smoke.yaml", ["run.seed=4", "run.wall_clock_limit_s=30"])
+    local = run_case(case, Path(smoke_run.run_dir).parent)
+    runs = tmp_path / "runs"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:  # fmt: skip
+        executor = DaskExecutor(
+            cluster.scheduler_address, runs, 2, answer_grace_s=1.0, task=silent_first_time
+        )
+        try:
+            started = time.monotonic()
+            result = executor.submit(case).result(timeout=240)
+            waited = time.monotonic() - started
+        finally:
+            executor.close()
+    (hung,) = runs.glob("hung.*")
+    assert waited > 31.0  # given up only after the run's limit and the grace
+    assert result.ok and result.beta == pytest.approx(local.beta, abs=1e-9)
+    assert result.run_dir != "" and not result.cached
+    assert hung.name != f"hung.{os.getpid()}"  # the hang was a worker's, not this process's

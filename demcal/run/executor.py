@@ -34,6 +34,10 @@ WatchedRun = Callable[[Case, Progress], RunResult]
 ExecutorKind = Literal["local", "dask"]
 # How long to wait for a Dask scheduler to answer before saying it is not there.
 DASK_CONNECT_TIMEOUT_S = 20.0
+# A worker that has not answered by a run's wall-clock limit and this grace (s) is given
+# up: its task is cancelled and the run sent to another worker, this many times.
+ANSWER_GRACE_S = 60.0
+UNANSWERED_RETRIES = 2
 
 
 class Executor(ABC):
@@ -108,7 +112,14 @@ class DaskExecutor(Executor):
     in flight; by default every worker thread gets one.
     """
 
-    def __init__(self, scheduler: str, runs_dir: str | Path, jobs: int | None = None) -> None:
+    def __init__(
+        self,
+        scheduler: str,
+        runs_dir: str | Path,
+        jobs: int | None = None,
+        answer_grace_s: float = ANSWER_GRACE_S,
+        task: Callable[[Case, str], RunResult] = run_on_worker,
+    ) -> None:
         try:
             from distributed import Client
         except ImportError:
@@ -130,23 +141,74 @@ class DaskExecutor(Executor):
             self.client.close()
             raise SetupError(f"--scheduler {scheduler}: the scheduler has no workers")
         self.slots = max(1, jobs or threads)
+        self.answer_grace_s = answer_grace_s
+        self.task = task
+        self._settling = threading.Lock()
 
     def submit(self, case: Case, on_progress: Progress | None = None) -> Future[RunResult]:
         # a worker's progress does not reach here: only its result
-        # pure=False: two submissions of one case are two tasks (the run cache, not
-        # Dask's, decides what is re-simulated).
-        remote = self.client.submit(run_on_worker, case, self.runs_dir, pure=False)
         local: Future[RunResult] = Future()
         local.set_running_or_notify_cancel()
+        self._send(case, local, UNANSWERED_RETRIES, ())
+        return local
+
+    def _send(
+        self, case: Case, local: Future[RunResult], retries: int, avoid: tuple[str, ...]
+    ) -> None:
+        """Submit one attempt of ``case``, on a worker not in ``avoid`` when there is one;
+        an attempt that has not answered by the run's own wall-clock limit and the grace
+        is given up and sent again (`_unanswered`)."""
+        others = [w for w in self.client.scheduler_info()["workers"] if w not in avoid]
+        # pure=False: two submissions of one case are two tasks (the run cache, not
+        # Dask's, decides what is re-simulated).
+        remote = self.client.submit(
+            self.task, case, self.runs_dir, pure=False, workers=others or None
+        )
+        limit_s = case.run.wall_clock_limit_s + self.answer_grace_s
+        timer = threading.Timer(limit_s, self._unanswered, (remote, case, local, retries, avoid))
+        timer.daemon = True
+        timer.start()
 
         def settle(done: Any) -> None:
-            try:
-                local.set_result(done.result())
-            except BaseException as err:  # the worker's error, re-raised where waited on
-                local.set_exception(self._scheduler_gone(err) or err)
+            timer.cancel()
+            with self._settling:
+                if local.done() or done.cancelled():  # given up, or answered by a retry
+                    return
+                try:
+                    local.set_result(done.result())
+                except BaseException as err:  # the worker's error, re-raised where waited on
+                    local.set_exception(self._scheduler_gone(err) or err)
 
         remote.add_done_callback(settle)
-        return local
+
+    def _unanswered(
+        self,
+        remote: Any,
+        case: Case,
+        local: Future[RunResult],
+        retries: int,
+        avoid: tuple[str, ...],
+    ) -> None:
+        """A worker that never answered: its task is cancelled and the run sent to
+        another worker (the run cache takes the folder over), UNANSWERED_RETRIES times."""
+        with self._settling:
+            if local.done() or remote.done():
+                return
+            worker = next(
+                (w for w, keys in self.client.processing().items() if remote.key in keys), None
+            )
+            remote.cancel()
+            if retries <= 0:
+                local.set_exception(
+                    SetupError(
+                        f"no Dask worker answered for run {case.name} seed {case.run.seed} "
+                        f"within {case.run.wall_clock_limit_s + self.answer_grace_s:g} s, "
+                        f"{UNANSWERED_RETRIES + 1} times; the runs that finished are in the "
+                        "run cache and the journal: run the same command again to resume"
+                    )
+                )
+                return
+        self._send(case, local, retries - 1, avoid + ((worker,) if worker else ()))
 
     def _scheduler_gone(self, err: BaseException) -> SetupError | None:
         """One line for a run lost with the scheduler (its connection gone): what finished
