@@ -132,3 +132,37 @@ def test_the_shear_grid_runs_each_pair_in_the_shear_cell(tmp_path):
         assert [c.run.seed for c in f.cases] == [c.run.seed for c in s.cases]
         # the same material: only the scene differs
         assert f.cases[0].material == s.cases[0].material and f.cases[0].wall == s.cases[0].wall
+
+
+def test_the_precision_a_pin_needs_is_the_users(tmp_path):
+    case = load_case("thesis_spheres")
+    flat_in_mu_r = lambda c: model_run(c, rho_slope_r=0.0)  # noqa: E731
+    with make_executor("local", tmp_path, 1, None, flat_in_mu_r) as executor:
+        study = sensitivity(case, [0.2, 0.4, 0.6, 0.8], [0.02, 0.05, 0.1, 0.2], 3, executor)
+    beta, rho = study.observables["beta"], study.observables["bed_bulk_density_kg_m3"]
+    loose = judge(beta, rho, 0.4, 0.05)
+    assert loose.pins  # under an eighth of the grid's range (0.075, 0.0225)
+    width = loose.region.half_width_mu_s
+    assert not judge(beta, rho, 0.4, 0.05, (width / 2, 1.0)).pins
+    assert judge(beta, rho, 0.4, 0.05, (width * 2, 1.0)).pins
+
+
+@pytest.mark.parametrize(
+    ("given", "says"),
+    [
+        ("mu_s=0.05", "give mu_s=X,mu_r=Y"),
+        ("mu_s=0.05,mu_r=-1", "mu_r=-1: a positive number"),
+        ("mu_s=nan,mu_r=0.01", "a positive number"),
+        ("mu_s=0.05,mu_s=0.01", "give mu_s=X,mu_r=Y"),
+        ("tilt=3,mu_r=0.01", "give mu_s=X,mu_r=Y"),
+    ],
+)
+def test_a_bad_precision_is_one_line(given, says):
+    from typer.testing import CliRunner
+
+    from demcal.cli import app
+
+    result = CliRunner().invoke(
+        app, ["study", "sensitivity", "thesis_spheres", "--precision", given]
+    )
+    assert result.exit_code == 2 and says in result.output

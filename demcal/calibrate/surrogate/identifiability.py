@@ -148,15 +148,32 @@ def region_level(dof: int | None) -> float:
     return math.sqrt(2.0 * f_dist.ppf(CONFIDENCE, 2, dof))
 
 
+# A pair is pinned, by default, when its 95 % region's half-widths are under this
+# fraction of each friction's bound range (a region wider is a segment of the valley).
+PINNED_FRACTION = 1.0 / 8.0
+# (± μs, ± μr): the 95 % half-widths a region must stay under to pin a pair.
+Precision = tuple[float, float]
+
+
+def default_precision(
+    mu_s_bounds: tuple[float, float], mu_r_bounds: tuple[float, float]
+) -> Precision:
+    """PINNED_FRACTION of each bound range."""
+    return (
+        (mu_s_bounds[1] - mu_s_bounds[0]) * PINNED_FRACTION,
+        (mu_r_bounds[1] - mu_r_bounds[0]) * PINNED_FRACTION,
+    )
+
+
 def pins_the_pair(
-    region: Region | None, mu_s_bounds: tuple[float, float], mu_r_bounds: tuple[float, float]
+    region: Region | None,
+    mu_s_bounds: tuple[float, float],
+    mu_r_bounds: tuple[float, float],
+    precision: Precision | None = None,
 ) -> bool:
-    """Whether a region pins the pair within the bounds: it exists and its 95 % extent
-    along each friction is under a quarter of that friction's bound range (a region
-    wider than that is a segment of the valley, not a pair)."""
+    """Whether a region pins the pair: it exists and its 95 % half-widths along μs and
+    μr are under ``precision`` (by default `default_precision` of the bounds)."""
     if region is None:
         return False
-    return (
-        region.half_width_mu_s < (mu_s_bounds[1] - mu_s_bounds[0]) / 8.0
-        and region.half_width_mu_r < (mu_r_bounds[1] - mu_r_bounds[0]) / 8.0
-    )
+    within_s, within_r = precision or default_precision(mu_s_bounds, mu_r_bounds)
+    return region.half_width_mu_s < within_s and region.half_width_mu_r < within_r

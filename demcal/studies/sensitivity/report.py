@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from demcal.calibrate.surrogate.identifiability import Precision
 from demcal.core.atomic import write_text_atomic, write_through_temporary
 from demcal.core.folders import make_folder
 from demcal.core.formatting import cell
@@ -43,6 +44,13 @@ SPEC = {
 def _mean_se(study: Sensitivity, name: str, pair: tuple[float, float]) -> str:
     mean, se, _ = study.observables[name].means[pair]
     return f"{cell(mean, SPEC[name])} ± {cell(se, SPEC[name])}"
+
+
+def precision_words(study: Sensitivity) -> str:
+    """The precision a pin needs, as the page says it."""
+    if study.precision is None:
+        return "an eighth of the grid's range (the default of `--precision`)"
+    return f"± {study.precision[0]:g} in μs and ± {study.precision[1]:g} in μr (`--precision`)"
 
 
 def checked_lines(study: Sensitivity, at: tuple[float, float]) -> list[str]:
@@ -168,9 +176,11 @@ def report_lines(
         "At every grid pair: the angle between the two observables' iso-lines (0°: "
         "parallel, they fix the same line; 90°: square), and the 95 % region of pairs "
         "consistent with both when each is known to its seed sd over √5 (the 5 seeds a "
-        "calibration's answer carries), as half-widths along μs and μr. A pair is pinned "
-        "when both half-widths are under an eighth of the grid's range "
-        "(`demcal.calibrate.surrogate.identifiability.pins_the_pair`).",
+        "calibration's answer carries), as half-widths along μs and μr, in axes "
+        "normalised by the grid's range (an angle in raw units would change with μr's "
+        "unit). A pair is pinned when both half-widths are under "
+        + precision_words(study)
+        + " (`demcal.calibrate.surrogate.identifiability.pins_the_pair`).",
         "",
         "![iso-lines of β and of the settled bed's bulk density](two_observables.png)",
         "",
@@ -194,7 +204,7 @@ def report_lines(
         pinned = sum(v.pins for v in verdicts)
         angles = np.array([v.angle_deg for v in verdicts], dtype=float)
         angles = angles[np.isfinite(angles)] if np.isfinite(angles).any() else np.full(1, math.nan)
-        own = judge(obs[a], obs[b], *at)
+        own = judge(obs[a], obs[b], *at, study.precision)
         lines += [
             "",
             f"Pinned at {pinned} of {len(verdicts)} grid pairs; iso-line angle median "
@@ -235,6 +245,7 @@ class SensitivityRequest(StudyRequest):
     mu_r: tuple[float, ...]
     docs: Path | None = None
     shear: bool = False  # each pair in the shear cell too
+    precision: Precision | None = None  # the half-widths a pin needs (None: the default)
 
 
 SENSITIVITY_CSV, ISO_LINES_PNG, PAGE_NAME = (
@@ -272,6 +283,7 @@ def run_sensitivity(
             executor,
             runs,
             shear=request.shear,
+            precision=request.precision,
         )
     at = (request.case.material.static_friction.pp, request.case.material.rolling_friction.pp)
     command = (
@@ -281,6 +293,11 @@ def run_sensitivity(
         + ",".join(f"{v:g}" for v in request.mu_r)
         + f" --seeds {request.seeds}"
         + (" --shear" if request.shear else "")
+        + (
+            f" --precision mu_s={request.precision[0]:g},mu_r={request.precision[1]:g}"
+            if request.precision
+            else ""
+        )
     )
     # made once, written into the study folder and, when asked, the docs
     table = study.table().to_csv(index=False)

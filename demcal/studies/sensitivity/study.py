@@ -27,6 +27,7 @@ from demcal.calibrate.inputs.friction_case import FrictionCase
 from demcal.calibrate.inputs.point import Point
 from demcal.calibrate.joint.model import ANSWER_SEEDS, Model, fit_model
 from demcal.calibrate.surrogate.identifiability import (
+    Precision,
     Region,
     bound_scales,
     consistent_region,
@@ -168,8 +169,12 @@ class PairVerdict:
     pins: bool
 
 
-def judge(a: Observable, b: Observable, mu_s: float, mu_r: float) -> PairVerdict:
-    """The iso-line angle of ``a`` and ``b`` at a pair, and their 95 % region there."""
+def judge(
+    a: Observable, b: Observable, mu_s: float, mu_r: float, precision: Precision | None = None
+) -> PairVerdict:
+    """The iso-line angle of ``a`` and ``b`` at a pair, and their 95 % region there;
+    pinned when the region is under ``precision`` (the default: an eighth of the grid's
+    range along each friction)."""
     ga, gb = a.gradient(mu_s, mu_r), b.gradient(mu_s, mu_r)
     se_a, se_b = (o.seed_sd / math.sqrt(ANSWER_SEEDS) for o in (a, b))
     bounds = (a.surrogate.mu_s_bounds, a.surrogate.mu_r_bounds)
@@ -182,7 +187,7 @@ def judge(a: Observable, b: Observable, mu_s: float, mu_r: float) -> PairVerdict
         mu_r,
         crossing_angle_deg(ga, gb, scales),
         region,
-        pins_the_pair(region, *bounds),
+        pins_the_pair(region, *bounds, precision),
     )
 
 
@@ -195,6 +200,7 @@ class Sensitivity:
     observables: dict[str, Observable]
     verdicts: list[PairVerdict]
     runs: int
+    precision: Precision | None = None  # None: an eighth of the grid's range
 
     def table(self) -> pd.DataFrame:
         """A row per grid pair: each observable's mean, standard error and gradient."""
@@ -227,6 +233,7 @@ def sensitivity(
     executor: Executor,
     on_result: OnResult | None = None,
     shear: bool = False,
+    precision: Precision | None = None,
 ) -> Sensitivity:
     """Run the grid and judge every pair of observables at every grid pair; with
     ``shear``, each pair in the shear cell too (its μ_eff a second test's observable)."""
@@ -252,13 +259,13 @@ def sensitivity(
     if measured_at(SHEAR_OBSERVABLE, shear_grouped) >= MIN_MEASURED_PAIRS:
         observables[SHEAR_OBSERVABLE] = observable(SHEAR_OBSERVABLE, shear_points, shear_grouped)
     verdicts = [
-        judge(observables[a], observables[b], s, r)
+        judge(observables[a], observables[b], s, r, precision)
         for a, b in PAIRS
         if a in observables and b in observables
         for s, r in itertools.product(mu_s, mu_r)
     ]
     runs = sum(len(p.cases) for p in points + shear_points)
-    return Sensitivity(case, observables, verdicts, runs)
+    return Sensitivity(case, observables, verdicts, runs, precision)
 
 
 def plot_iso_lines(study: Sensitivity, path: Path, at: tuple[float, float]) -> Path:
