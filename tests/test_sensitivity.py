@@ -166,3 +166,14 @@ def test_a_bad_precision_is_one_line(given, says):
         app, ["study", "sensitivity", "thesis_spheres", "--precision", given]
     )
     assert result.exit_code == 2 and says in result.output
+
+
+def test_calibrate_takes_a_precision_only_with_a_second_target(tmp_path):
+    from typer.testing import CliRunner
+
+    from demcal.cli import app
+
+    lone = ["calibrate", "smoke", "--target", "30", "--out", str(tmp_path / "cal")]
+    result = CliRunner().invoke(app, [*lone, "--precision", "mu_s=0.1,mu_r=0.01"])
+    assert result.exit_code == 2 and "goes with a second target" in result.output
+    assert not (tmp_path / "cal").exists()

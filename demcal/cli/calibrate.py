@@ -36,7 +36,8 @@ from demcal.cli.common import (
     progress_say,
     user_errors,
 )
-from demcal.cli.options import ViewOption
+from demcal.cli.options import PrecisionOption, ViewOption
+from demcal.core.errors import UsageError
 from demcal.run.profile import default_jobs
 
 
@@ -64,6 +65,7 @@ def calibrate_command(
     executor: ExecutorOption = "local",
     scheduler: SchedulerOption = None,
     view: ViewOption = None,
+    precision: PrecisionOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Find μs and μr whose β matches TARGET: the friction ladder, resumable. With a
@@ -79,6 +81,8 @@ def calibrate_command(
     say = progress_say()
     with user_errors():
         second = second_target(bulk_density, porosity, retained, target, target_from)
+        if precision is not None and second is None:
+            raise UsageError("--precision goes with a second target (--bulk-density, ...)")
         settings = {
             "calibration.tolerance_deg": tolerance,
             "calibration.replicates": replicates,
@@ -112,6 +116,7 @@ def calibrate_command(
             target_source=source,
             second=second,
             target_uncertainty=lab.uncertainty,
+            precision=None if precision is None else precision.pair,
         )
         if len(targets) > 1:
             total = calibrate_targets(request, targets, on_progress=say)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated, Any
 
 import typer
@@ -29,6 +30,55 @@ ViewOption = Annotated[
         "--view",
         help="walls (a profile per wall, the default) or outline (the highest grain over the "
         "depth, as a photo through the wall sees it): measure.view.",
+        show_default=False,
+    ),
+]
+
+
+@dataclass(frozen=True)
+class PrecisionPair:
+    """``--precision`` as parsed: the 95 % half-widths (± μs, ± μr) a pin needs."""
+
+    mu_s: float
+    mu_r: float
+
+    @property
+    def pair(self) -> tuple[float, float]:
+        return self.mu_s, self.mu_r
+
+
+def precision_option(text: str) -> PrecisionPair:
+    """``--precision mu_s=X,mu_r=Y`` as (X, Y), both positive and finite (ValueError, which
+    the command line says in one line as for every option); the parser of PrecisionOption."""
+    import math
+
+    from demcal.core.text import escaped
+
+    given: dict[str, float] = {}
+    for part in text.split(","):
+        name, _, value = part.partition("=")
+        name = name.strip()
+        if name not in ("mu_s", "mu_r") or name in given:
+            raise ValueError(f"{escaped(text)[:80]}: give mu_s=X,mu_r=Y")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not (math.isfinite(number) and number > 0):
+            raise ValueError(f"{name}={escaped(value)[:40]}: a positive number")
+        given[name] = number
+    if len(given) != 2:
+        raise ValueError(f"{escaped(text)[:80]}: give mu_s=X,mu_r=Y")
+    return PrecisionPair(given["mu_s"], given["mu_r"])
+
+
+PrecisionOption = Annotated[
+    PrecisionPair | None,
+    typer.Option(
+        help="The 95 % half-widths that pin a pair, as mu_s=0.05,mu_r=0.01 (μr in the "
+        "case's convention) [default: an eighth of the range along each friction].",
+        parser=precision_option,
+        metavar="mu_s=X,mu_r=Y",
         show_default=False,
     ),
 ]

@@ -20,7 +20,7 @@ from demcal.cli.common import (
     say,
     user_errors,
 )
-from demcal.cli.options import seeds_option
+from demcal.cli.options import PrecisionOption, seeds_option
 from demcal.cli.study import OutOption
 from demcal.run.profile import default_jobs
 
@@ -33,31 +33,6 @@ def _floats(text: str, option: str) -> tuple[float, ...]:
         return parse_numbers(text, low=0.0, at_least=3)
     except ValueError as error:
         raise UsageError(f"{option} {error}") from None
-
-
-def precision_option(text: str) -> tuple[float, float]:
-    """``--precision mu_s=X,mu_r=Y`` as (X, Y), both positive and finite (UsageError)."""
-    import math
-
-    from demcal.core.errors import UsageError
-    from demcal.core.text import escaped
-
-    given: dict[str, float] = {}
-    for part in text.split(","):
-        name, _, value = part.partition("=")
-        name = name.strip()
-        if name not in ("mu_s", "mu_r") or name in given:
-            raise UsageError(f"--precision {escaped(text)[:80]}: give mu_s=X,mu_r=Y")
-        try:
-            number = float(value)
-        except ValueError:
-            number = math.nan
-        if not (math.isfinite(number) and number > 0):
-            raise UsageError(f"--precision {name}={escaped(value)[:40]}: a positive number")
-        given[name] = number
-    if len(given) != 2:
-        raise UsageError(f"--precision {escaped(text)[:80]}: give mu_s=X,mu_r=Y")
-    return given["mu_s"], given["mu_r"]
 
 
 def sensitivity_command(
@@ -91,14 +66,7 @@ def sensitivity_command(
             metavar="", help="Run each pair in the shear cell too (its μ_eff an observable)."
         ),
     ] = False,
-    precision: Annotated[
-        str | None,
-        typer.Option(
-            help="The 95 % half-widths that pin a pair, as mu_s=0.05,mu_r=0.01 (μr in the "
-            "case's convention) [default: an eighth of the grid's range].",
-            show_default=False,
-        ),
-    ] = None,
+    precision: PrecisionOption = None,
 ) -> None:
     """β, the settled bed's bulk density and the retained mass over a μs × μr grid, and
     whether each pair of them pins the friction pair (two_observables.md)."""
@@ -120,7 +88,7 @@ def sensitivity_command(
             scheduler=scheduler,
             docs=docs,
             shear=shear,
-            precision=None if precision is None else precision_option(precision),
+            precision=None if precision is None else precision.pair,
         )
         page = run_sensitivity(request, say)
     out.print(str(page), markup=False)

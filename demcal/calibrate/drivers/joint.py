@@ -64,6 +64,7 @@ def calibrate_joint(
             session.say,
             session.progress.name_stage,
             lab.stderr_deg if lab is not None else 0.0,
+            request.precision,
         )
         outcome = search.run()
         return write_outputs(session.folder, search, outcome, request, session.started)

@@ -49,6 +49,9 @@ class CalibrationRequest:
     # the target's own scatter (lab heaps, photos): it widens the answer's intervals
     # (`demcal.calibrate.inputs.lab_targets`); None: the target is taken as exact
     target_uncertainty: TargetUncertainty | None = None
+    # the 95 % half-widths (± μs, ± μr) a two-number answer must be within to pin the
+    # pair; None: an eighth of the bounds (`demcal.calibrate.surrogate.identifiability`)
+    precision: tuple[float, float] | None = None
 
     def settings_sha256(self) -> str:
         """The hash of what decides a calibration's path besides its journal's header
@@ -58,6 +61,8 @@ class CalibrationRequest:
         settings: dict[str, object] = self.case.calibration.model_dump(mode="json")
         if self.target_uncertainty is not None:  # the answer's intervals depend on it
             settings["target_uncertainty"] = dataclasses.asdict(self.target_uncertainty)
+        if self.precision is not None:  # whether the answer pins the pair depends on it
+            settings["precision"] = list(self.precision)
         text = json.dumps(settings, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()
 

@@ -37,6 +37,7 @@ from demcal.calibrate.inputs.point import Point, group_by_point
 from demcal.calibrate.inputs.request import SecondTarget
 from demcal.calibrate.record.journal import RunRecord
 from demcal.calibrate.surrogate.identifiability import (
+    Precision,
     Region,
     bound_scales,
     consistent_region,
@@ -215,7 +216,13 @@ class Verdict:
     segment: tuple[tuple[float, float], ...]
 
 
-def judge(beta: Model, other: Model, point: Point, beta_target_se: float = 0.0) -> Verdict:
+def judge(
+    beta: Model,
+    other: Model,
+    point: Point,
+    beta_target_se: float = 0.0,
+    precision: Precision | None = None,
+) -> Verdict:
     """The iso-lines' angle and the 95 % region at ``point``, and when they do not pin a
     pair the segment of pairs the surrogates predict consistent with both.
 
@@ -223,7 +230,8 @@ def judge(beta: Model, other: Model, point: Point, beta_target_se: float = 0.0) 
     sd over √ANSWER_SEEDS and β's target to its own standard error (``beta_target_se``,
     lab heaps: 0 for a target taken as exact). The region stated with the answer adds
     each surrogate's own sd at the point: the answer is where the surrogates put the
-    targets, so their error moves it as much as the seeds do."""
+    targets, so their error moves it as much as the seeds do. ``precision``: the
+    half-widths a pin needs (None: an eighth of the bounds)."""
     gb, go = beta.gradient(point), other.gradient(point)
     se_beta, se_other = (m.seed_sd / math.sqrt(ANSWER_SEEDS) for m in (beta, other))
     se_beta = math.hypot(se_beta, beta_target_se)  # the lab's scatter beside the seeds'
@@ -233,7 +241,7 @@ def judge(beta: Model, other: Model, point: Point, beta_target_se: float = 0.0) 
     bounds = (beta.surrogate.mu_s_bounds, beta.surrogate.mu_r_bounds)
     scales, dof = bound_scales(*bounds), min(beta.dof, other.dof)
     material = consistent_region(point.mu_s, point.mu_r, gb, go, se_beta, se_other, dof, scales)
-    pinned = pins_the_pair(material, *bounds)
+    pinned = pins_the_pair(material, *bounds, precision)
     region = consistent_region(point.mu_s, point.mu_r, gb, go, st_beta, st_other, dof, scales)
     failing = None if pinned else other.observable
     segment = () if pinned else consistent_segment(beta, other)

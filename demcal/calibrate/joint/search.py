@@ -78,6 +78,7 @@ class JointSearch:
     say: Say
     stage: Say = lambda _name: None  # names what the next runs are for (progress lines)
     beta_target_se: float = 0.0  # the standard error of β's target (lab heaps), °
+    precision: tuple[float, float] | None = None  # the half-widths a pin needs (None: default)
 
     def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return self.friction.bounds.mu_s, self.friction.bounds.mu_r
@@ -119,7 +120,7 @@ class JointSearch:
             return
         beta, other = outcome.models = self.models()
         outcome.point, _ = propose(beta, other)
-        outcome.verdict = judge(beta, other, outcome.point, self.beta_target_se)
+        outcome.verdict = judge(beta, other, outcome.point, self.beta_target_se, self.precision)
         outcome.message += (
             f"; where the runs so far put both targets (μs {outcome.point.mu_s:g}, μr "
             f"{outcome.point.mu_r:g}) their iso-lines cross at {outcome.verdict.angle_deg:.1f}°"
@@ -185,7 +186,7 @@ class JointSearch:
                 f"μr {point.mu_r:g})"
             )
             return True
-        verdict = outcome.verdict = judge(beta, other, point, self.beta_target_se)
+        verdict = outcome.verdict = judge(beta, other, point, self.beta_target_se, self.precision)
         if not verdict.pinned:
             outcome.status = "not_identifiable"
             outcome.message = _not_identifiable(verdict)
