@@ -158,21 +158,30 @@ class DaskExecutor(Executor):
         """Submit one attempt of ``case``, on a worker not in ``avoid`` when there is one;
         an attempt that has not answered by the run's own wall-clock limit and the grace
         is given up and sent again (`_unanswered`)."""
-        others = [w for w in self.client.scheduler_info()["workers"] if w not in avoid]
+        # only a retry asks the scheduler for its workers (a first attempt must not wait
+        # on a scheduler that may be gone: that is said in `_scheduler_gone`)
+        others = (
+            [w for w in self.client.scheduler_info()["workers"] if w not in avoid] if avoid else []
+        )
         # pure=False: two submissions of one case are two tasks (the run cache, not
         # Dask's, decides what is re-simulated).
         remote = self.client.submit(
             self.task, case, self.runs_dir, pure=False, workers=others or None
         )
         limit_s = case.run.wall_clock_limit_s + self.answer_grace_s
-        timer = threading.Timer(limit_s, self._unanswered, (remote, case, local, retries, avoid))
+        given_up = threading.Event()  # set when `_unanswered` cancels this attempt
+        timer = threading.Timer(
+            limit_s, self._unanswered, (remote, given_up, case, local, retries, avoid)
+        )
         timer.daemon = True
         timer.start()
 
         def settle(done: Any) -> None:
             timer.cancel()
             with self._settling:
-                if local.done() or done.cancelled():  # given up, or answered by a retry
+                # given up (a retry answers), or already answered; a task cancelled by the
+                # scheduler's loss is not ours: its error is said below
+                if local.done() or given_up.is_set():
                     return
                 try:
                     local.set_result(done.result())
@@ -184,6 +193,7 @@ class DaskExecutor(Executor):
     def _unanswered(
         self,
         remote: Any,
+        given_up: threading.Event,
         case: Case,
         local: Future[RunResult],
         retries: int,
@@ -197,6 +207,7 @@ class DaskExecutor(Executor):
             worker = next(
                 (w for w, keys in self.client.processing().items() if remote.key in keys), None
             )
+            given_up.set()
             remote.cancel()
             if retries <= 0:
                 local.set_exception(
