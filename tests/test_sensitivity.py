@@ -177,3 +177,18 @@ def test_calibrate_takes_a_precision_only_with_a_second_target(tmp_path):
     result = CliRunner().invoke(app, [*lone, "--precision", "mu_s=0.1,mu_r=0.01"])
     assert result.exit_code == 2 and "goes with a second target" in result.output
     assert not (tmp_path / "cal").exists()
+
+
+def test_two_scenes_share_no_run_and_no_correlation():
+    from demcal.studies.sensitivity.checks import same_run_correlation
+    from demcal.studies.sensitivity.study import Observable
+
+    keys = [(0.2, 0.05, seed) for seed in (1, 2, 3)] + [(0.4, 0.05, seed) for seed in (1, 2, 3)]
+    means = {(0.2, 0.05): (1.0, 0.1, 3), (0.4, 0.05): (2.0, 0.1, 3)}
+    runs = {k: means[k[:2]][0] + 0.1 * k[2] for k in keys}
+    flow = Observable("beta", None, means, runs)  # type: ignore[arg-type]
+    shear = Observable("shear_friction", None, means, runs, "shear_cell")  # type: ignore[arg-type]
+    r, n = same_run_correlation(flow, flow)
+    assert n == 6 and r == pytest.approx(1.0)
+    r, n = same_run_correlation(flow, shear)  # same seeds, but other runs
+    assert n == 0 and math.isnan(r)

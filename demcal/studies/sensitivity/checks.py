@@ -38,7 +38,9 @@ def scatter(observable: Observable) -> Scatter:
 
 def same_run_correlation(a: Observable, b: Observable) -> tuple[float, int]:
     """Pearson's r of two observables' deviations from their pair means, over the runs
-    that carry both (NaN with fewer than 4; two tests run apart share no run)."""
+    that carry both (NaN with fewer than 4; two scenes share no run: NaN and 0)."""
+    if a.scene != b.scene:
+        return math.nan, 0
     shared = sorted(set(a.by_run) & set(b.by_run))
     if len(shared) < 4:
         return math.nan, len(shared)

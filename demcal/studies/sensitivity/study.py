@@ -118,6 +118,7 @@ class Observable:
     # each run's value by (μs, μr, seed): the per-pair scatter and the correlation of two
     # observables of the same run are measured from these
     by_run: dict[tuple[float, float, int], float]
+    scene: str = "flow_box"  # the test its runs were (two scenes share no run)
 
     @property
     def surrogate(self) -> Surrogate:
@@ -137,7 +138,9 @@ def measured_at(name: str, grouped: list[list[RunResult]]) -> int:
     return sum(any(value_of(r, name) is not None for r in rs) for rs in grouped)
 
 
-def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult]]) -> Observable:
+def observable(
+    name: str, points: list[StudyPoint], grouped: list[list[RunResult]], scene: str = "flow_box"
+) -> Observable:
     """The model of one observable over the grid's runs."""
     samples: list[Sample] = []
     means: dict[tuple[float, float], tuple[float, float, int]] = {}
@@ -154,7 +157,7 @@ def observable(name: str, points: list[StudyPoint], grouped: list[list[RunResult
     bounds_s = (min(p[0] for p in pairs), max(p[0] for p in pairs))
     bounds_r = (min(p[1] for p in pairs), max(p[1] for p in pairs))
     model = fit_model(name, samples, math.nan, (bounds_s, bounds_r))
-    return Observable(name, model, means, by_run)
+    return Observable(name, model, means, by_run, scene)
 
 
 @dataclass(frozen=True)
@@ -257,7 +260,9 @@ def sensitivity(
         if name != SHEAR_OBSERVABLE and measured_at(name, grouped) >= MIN_MEASURED_PAIRS
     }
     if measured_at(SHEAR_OBSERVABLE, shear_grouped) >= MIN_MEASURED_PAIRS:
-        observables[SHEAR_OBSERVABLE] = observable(SHEAR_OBSERVABLE, shear_points, shear_grouped)
+        observables[SHEAR_OBSERVABLE] = observable(
+            SHEAR_OBSERVABLE, shear_points, shear_grouped, "shear_cell"
+        )
     verdicts = [
         judge(observables[a], observables[b], s, r, precision)
         for a, b in PAIRS
