@@ -238,7 +238,7 @@ def test_a_worker_that_never_answers_is_given_up_and_the_run_sent_to_another(
 
     from .dask_tasks import silent_first_time
 
-    case = load_case(CASES / "smoke.yaml", ["run.seed=4", "run.wall_clock_limit_s=30"])
+    case = load_case(CASES / "smoke.yaml", ["run.seed=4", "run.wall_clock_limit_s=20"])
     local = run_case(case, Path(smoke_run.run_dir).parent)
     runs = tmp_path / "runs"
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -253,7 +253,7 @@ def test_a_worker_that_never_answers_is_given_up_and_the_run_sent_to_another(
         finally:
             executor.close()
     (hung,) = runs.glob("hung.*")
-    assert waited > 31.0  # given up only after the run's limit and the grace
+    assert waited > 21.0  # given up only after the run's limit and the grace
     assert result.ok and result.beta == pytest.approx(local.beta, abs=1e-9)
     assert result.run_dir != "" and not result.cached
     assert hung.name != f"hung.{os.getpid()}"  # the hang was a worker's, not this process's
