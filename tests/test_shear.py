@@ -207,3 +207,19 @@ def test_sliding_friction_strengthens_the_sheared_bed(shared_runs):
     gap = high.shear.steady_friction - low.shear.steady_friction
     se = math.hypot(low.shear.steady_friction_se, high.shear.steady_friction_se)
     assert gap > 3 * se and gap > 0.05
+
+
+def test_a_shear_key_is_set_on_a_case_whose_dump_leaves_the_section_out():
+    # the default shear section is left out of a dump (a flow-box case dumps as before),
+    # and an edit of one of its keys still finds it
+    flow = load_case(CASES / "thesis_spheres.yaml")
+    assert "shear" not in flow.model_dump(mode="json")
+    edited = flow.with_values({"shear.normal_stress_pa": 3000.0, "scene": "shear_cell"})
+    assert edited.shear.normal_stress_pa == 3000.0 and edited.scene == "shear_cell"
+    # the packaged thesis cell is the default cell: the same edit works on it
+    cell = load_case(CASES / "thesis_spheres_shear.yaml")
+    assert cell.with_values({"shear.shear_displacement_d": 10.0}).shear.shear_displacement_d == 10
+    assert (
+        flow.with_values({"run.seed": 2}).model_dump(mode="json").keys()
+        == flow.model_dump(mode="json").keys()
+    )

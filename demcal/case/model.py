@@ -139,6 +139,8 @@ class Case(_Strict):
         case came from a short file or a long one.
         """
         data = self.model_dump(mode="json")
+        for name in type(self).model_fields:  # the sections a dump leaves out at their default
+            data.setdefault(name, _plain(getattr(self, name)))
         for path, value in values.items():
             node = data
             keys = path.split(".")
