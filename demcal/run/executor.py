@@ -143,7 +143,7 @@ class DaskExecutor(Executor):
         self.slots = max(1, jobs or threads)
         self.answer_grace_s = answer_grace_s
         self.task = task
-        self._settling = threading.Lock()
+        self._settling = threading.RLock()  # a callback may run on the thread that holds it
 
     def submit(self, case: Case, on_progress: Progress | None = None) -> Future[RunResult]:
         # a worker's progress does not reach here: only its result
@@ -200,15 +200,18 @@ class DaskExecutor(Executor):
         avoid: tuple[str, ...],
     ) -> None:
         """A worker that never answered: its task is cancelled and the run sent to
-        another worker (the run cache takes the folder over), UNANSWERED_RETRIES times."""
+        another worker (the run cache takes the folder over), UNANSWERED_RETRIES times.
+        Nothing that waits on the scheduler runs under the lock: the client's event loop
+        settles the other runs under it."""
+        if local.done() or remote.done():
+            return
+        worker = next(
+            (w for w, keys in self.client.processing().items() if remote.key in keys), None
+        )
         with self._settling:
             if local.done() or remote.done():
                 return
-            worker = next(
-                (w for w, keys in self.client.processing().items() if remote.key in keys), None
-            )
             given_up.set()
-            remote.cancel()
             if retries <= 0:
                 local.set_exception(
                     SetupError(
@@ -218,8 +221,9 @@ class DaskExecutor(Executor):
                         "run cache and the journal: run the same command again to resume"
                     )
                 )
-                return
-        self._send(case, local, retries - 1, avoid + ((worker,) if worker else ()))
+        remote.cancel()
+        if retries > 0:
+            self._send(case, local, retries - 1, avoid + ((worker,) if worker else ()))
 
     def _scheduler_gone(self, err: BaseException) -> SetupError | None:
         """One line for a run lost with the scheduler (its connection gone): what finished
