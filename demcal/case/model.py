@@ -44,7 +44,7 @@ class Case(_Strict):
     """One experiment on one material. Immutable; ``model_dump()`` gives the resolved case.
 
     ``scene`` picks the test: ``flow_box`` (the default, the angle of repose) or
-    ``shear_cell`` (a direct shear box, ``shear``; docs/shear_cell.md), whose grain count
+    ``shear_cell`` (a ring shear cell unrolled, ``shear``; docs/shear_cell.md), whose grain count
     follows from the cell (``particles.count`` is the flow box's).
     """
 

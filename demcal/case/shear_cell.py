@@ -17,6 +17,7 @@ from typing import Annotated, Any
 from pydantic import Field, model_validator
 
 from demcal.case.sections import _Strict
+from demcal.physics.contact_mechanics import inertial_number
 
 # The consolidated bed's solid fraction the grain count is planned for, of the grains'
 # own volume (random close packing under load is 0.60–0.64 for spheres; a clump packs
@@ -69,7 +70,7 @@ class ShearCell(_Strict):
         """I = γ̇ d / √(σn / ρs), with γ̇ the shear speed over a band of SHEAR_BAND_D
         grains (GDR MiDi 2004; docs/shear_cell.md, 'Quasi-static')."""
         rate = self.shear_speed_m_s / (SHEAR_BAND_D * diameter_m)
-        return rate * diameter_m / math.sqrt(stress_pa / density_kg_m3)
+        return inertial_number(rate, diameter_m, stress_pa, density_kg_m3)
 
 
 def default_dropped(data: Any, key: str, default: Any) -> Any:

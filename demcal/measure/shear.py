@@ -18,6 +18,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from demcal.core.errors import MeasureError
+from demcal.physics.contact_mechanics import inertial_number
 
 # The steady friction's standard error: the window's samples in this many consecutive
 # batches, the sd of their means over √n (batch means: the samples are correlated).
@@ -128,7 +129,7 @@ def shear_numbers(samples: list[ShearSample], test: ShearTest) -> ShearNumbers:
         window_m=(low, high),
         normal_stress_pa=stress,
         target_normal_stress_pa=test.target_normal_stress_pa,
-        inertial_number=rate * test.diameter_m / math.sqrt(stress / test.density_kg_m3),
+        inertial_number=inertial_number(rate, test.diameter_m, stress, test.density_kg_m3),
         lid_height_m=samples[0].lid_z_m,
         curve=ShearCurve(
             travel_m=tuple(travel.tolist()),

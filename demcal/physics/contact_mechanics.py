@@ -75,6 +75,15 @@ def free_fall_speed(height_m: float) -> float:
     return math.sqrt(2.0 * STANDARD_GRAVITY_M_S2 * max(height_m, 0.0))
 
 
+def inertial_number(
+    shear_rate_per_s: float, diameter_m: float, stress_pa: float, density_kg_m3: float
+) -> float:
+    """I = γ̇ d / √(σ / ρs): the ratio of the time a grain takes to fall into a hole
+    under the confining stress to the time the shear takes to move it on (GDR MiDi 2004,
+    Eur. Phys. J. E 14, 341; docs/shear_cell.md, 'Quasi-static')."""
+    return shear_rate_per_s * diameter_m / math.sqrt(stress_pa / density_kg_m3)
+
+
 def sphere_volume(radius_m: float) -> float:
     """Volume of a sphere, 4/3 π R³, in m³."""
     return 4.0 / 3.0 * math.pi * radius_m**3

@@ -10,11 +10,13 @@ from typing import Protocol
 
 from demcal import __version__
 from demcal.case import Case
+from demcal.core.errors import CaseError
 from demcal.measure.repose import MEASURE_VERSION
 from demcal.run.launch import Execution
 from demcal.run.result import RunResult, Versions
 from demcal.run.reuse import rolling_values
 from demcal.run.rundir import RunDir
+from demcal.scene.checks import Check
 from demcal.scene.contact import Contact
 from demcal.scene.deck import RenderedRun
 from demcal.scene.grain import Grain
@@ -50,6 +52,22 @@ class PlannedScene(Protocol):
     def hertz_time_s(self) -> float: ...
     @property
     def mpi_ranks(self) -> int: ...
+
+
+def refuse_failing_checks(case: Case, checks: list[Check]) -> None:
+    """A run that `demcal check` already fails never starts (CaseError naming the
+    check), unless the case asks for it to study instability (run.unsafe_time_step)."""
+    if case.run.unsafe_time_step:
+        return
+    failing = [c for c in checks if c.verdict == "fail"]
+    if failing:
+        named = "; ".join(
+            f"{c.name} = {c.value:.3g} (limit {c.fail_above:g}): {c.detail}" for c in failing
+        )
+        raise CaseError(
+            f"{case.name}: demcal check fails before the run: {named}; set "
+            "run.unsafe_time_step: true only to study instability"
+        )
 
 
 def run_identity(

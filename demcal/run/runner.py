@@ -12,12 +12,12 @@ import time
 from pathlib import Path
 
 from demcal.case import Case
-from demcal.core.errors import CaseError, DumpError, Failure, MeasureError
+from demcal.core.errors import DumpError, Failure, MeasureError
 from demcal.core.output_paths import output_dir
 from demcal.measure.measurement import bodies, frame_of, measure_dump, spheres
 from demcal.run.drain import flow_of
 from demcal.run.launch import Execution, Progress, RunProgress, execute
-from demcal.run.planned import PlannedRun, run_identity
+from demcal.run.planned import PlannedRun, refuse_failing_checks, run_identity
 from demcal.run.profile import Profile, load_profile
 from demcal.run.result import RunResult
 from demcal.run.reuse import as_read_by, measured_fields, reusable_for
@@ -91,7 +91,7 @@ def plan_flow_box_run(case: Case) -> PlannedRun:
     """A flow-box run: its scene checked (`refuse_failing_checks`), its deck, how its
     results are read and when a cached one answers the case (read again in its reading)."""
     scene = plan_scene(case)
-    refuse_failing_checks(case, scene)
+    refuse_failing_checks(case, pre_run_checks(scene, case.bed_volume_m3))
 
     def reuse(cached: RunResult) -> RunResult | None:
         return as_read_by(cached, case, scene) if reusable_for(cached, case) else None
@@ -104,22 +104,6 @@ def plan_flow_box_run(case: Case) -> PlannedRun:
         read=lambda folder, execution: read_results(case, scene, folder, execution),
         reuse=reuse,
     )
-
-
-def refuse_failing_checks(case: Case, scene: Scene) -> None:
-    """A run that `demcal check` already fails never starts (CaseError naming the
-    check), unless the case asks for it to study instability (run.unsafe_time_step)."""
-    if case.run.unsafe_time_step:
-        return
-    failing = [c for c in pre_run_checks(scene, case.bed_volume_m3) if c.verdict == "fail"]
-    if failing:
-        named = "; ".join(
-            f"{c.name} = {c.value:.3g} (limit {c.fail_above:g}): {c.detail}" for c in failing
-        )
-        raise CaseError(
-            f"{case.name}: demcal check fails before the run: {named}; set "
-            "run.unsafe_time_step: true only to study instability"
-        )
 
 
 def read_results(case: Case, scene: Scene, folder: RunDir, execution: Execution) -> RunResult:

@@ -11,18 +11,18 @@ import dataclasses
 
 from demcal.case import Case
 from demcal.case.shear_cell import SHEAR_BAND_D
-from demcal.core.errors import CaseError, DumpError, Failure, MeasureError
+from demcal.core.errors import DumpError, Failure, MeasureError
 from demcal.measure.bodies import body_ids
 from demcal.measure.dump import read_final_snapshot
 from demcal.measure.measurement import spheres
 from demcal.measure.shear import ShearTest, shear_numbers
 from demcal.run.launch import Execution
-from demcal.run.planned import PlannedRun, run_identity
+from demcal.run.planned import PlannedRun, refuse_failing_checks, run_identity
 from demcal.run.result import RunResult
 from demcal.run.reuse import rolling_values
 from demcal.run.rundir import RunDir, file_sha256
 from demcal.run.status import Finding, failed_checks, first_finding
-from demcal.scene.checks import Check, check, max_overlap
+from demcal.scene.checks import Check, max_overlap, overlap_check
 from demcal.scene.shear_checks import inertial_check, shear_pre_run_checks
 from demcal.scene.shear_deck import render_shear_run
 from demcal.scene.shear_plan import ShearScene, plan_shear_scene
@@ -32,10 +32,7 @@ def plan_shear_run(case: Case) -> PlannedRun:
     """A shear-cell run: its plan checked, its deck, its reader; a cached result answers
     the case whenever its run went to its end (there is only one way to read it)."""
     scene = plan_shear_scene(case)
-    failing = [c for c in shear_pre_run_checks(scene) if c.verdict == "fail"]
-    if failing and not case.run.unsafe_time_step:
-        named = "; ".join(f"{c.name} = {c.value:.3g} (limit {c.fail_above:g})" for c in failing)
-        raise CaseError(f"{case.name}: demcal check fails before the run: {named}")
+    refuse_failing_checks(case, shear_pre_run_checks(scene))
 
     def reuse(cached: RunResult) -> RunResult | None:
         # a failure of its measurement is run again: a later demcal may read it
@@ -78,13 +75,7 @@ def final_overlap_check(scene: ShearScene, folder: RunDir) -> Check:
         snapshot = dataclasses.replace(snapshot, atoms=atoms[atoms["mol"] > 0])
     x, y, z, radius = spheres(snapshot)
     overlap = max_overlap(x, y, z, radius, body_ids(snapshot, per_body, "final dump"))
-    return check(
-        "largest overlap / radius",
-        overlap / scene.radius_m,
-        0.02,
-        0.1,
-        f"{overlap * 1e6:.3g} µm between two spheres of the sheared bed under the lid",
-    )
+    return overlap_check(overlap, scene.radius_m, "of the sheared bed under the lid")
 
 
 def read_shear_results(

@@ -163,13 +163,7 @@ def post_run_checks(
     )
     penetration = float(inside_walls.max()) if len(inside_walls) else 0.0
     return [
-        check(
-            "largest overlap / radius",
-            overlap / r_mean,
-            0.02,
-            0.1,
-            f"{overlap * 1e6:.3g} µm between two spheres of the final state",
-        ),
+        overlap_check(overlap, r_mean, "of the final state"),
         check(
             "deepest wall penetration / radius",
             max(penetration, 0.0) / r_mean,
@@ -193,6 +187,18 @@ def post_run_checks(
             "grains outside the walls at the end (a real escape, not a drained grain)",
         ),
     ]
+
+
+def overlap_check(overlap_m: float, radius_m: float, where: str) -> Check:
+    """The largest overlap of two spheres of different grains over their radius: a
+    soft-sphere packing at rest overlaps by a percent or two of it."""
+    return check(
+        "largest overlap / radius",
+        overlap_m / radius_m,
+        0.02,
+        0.1,
+        f"{overlap_m * 1e6:.3g} µm between two spheres {where}",
+    )
 
 
 def max_overlap(

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from demcal.case import Case, grain_shape
 from demcal.physics.contact_mechanics import (
+    STANDARD_GRAVITY_M_S2,
     liggghts_rolling_friction,
     rolling_friction_in_convention,
     sphere_volume,
@@ -34,6 +35,12 @@ class Grain:
     @property
     def n_spheres(self) -> int:
         return len(self.spheres)
+
+    def lift_work_per_sphere_j(self, height_m: float, ratio: float = 1.0) -> float:
+        """``ratio`` × m g ``height_m`` per sphere of the grain: LIGGGHTS sums kinetic
+        energy over spheres, so an energy rule in a deck is per sphere (the product in
+        this order: the golden decks pin its last digit)."""
+        return ratio * self.mass_kg / self.n_spheres * STANDARD_GRAVITY_M_S2 * height_m
 
     @property
     def largest_radius_m(self) -> float:

@@ -16,7 +16,6 @@ from demcal.case.cost import FILL_TIME_ALLOWANCE
 from demcal.case.sections import THESIS_END_TIME_S, THESIS_SETTLE_TIME_S
 from demcal.core.errors import CaseError
 from demcal.physics.contact_mechanics import (
-    STANDARD_GRAVITY_M_S2,
     cohesion_energy_density,
     effective_radius,
     effective_youngs_modulus,
@@ -151,7 +150,7 @@ class Scene:
         """m g (box height + catch depth) per sphere: more kinetic energy than this
         cannot come from the fall (LIGGGHTS sums kinetic energy over spheres)."""
         drop = self.box.z_top - self.box.catch_z
-        return self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * drop
+        return self.grain.lift_work_per_sphere_j(drop)
 
 
 def plan_box(case: Case) -> Box:
@@ -229,21 +228,23 @@ def plan_regions(case: Case, box: Box, skin_m: float) -> Regions:
     return Regions(domain, fill, on_plate, in_box)
 
 
+def steps_of(seconds: float, dt: float) -> int:
+    """Time steps of ``dt`` that cover ``seconds`` (at least one: LIGGGHTS counts steps)."""
+    return max(1, math.ceil(seconds / dt - 1e-9))
+
+
 def plan_stages(case: Case, grain: Grain, dt: float) -> Stages:
     """The stages of a run (fill, settle, gates, rest) in time steps of ``dt``."""
     run, d = case.run, case.particles.diameter_m
 
     def steps(seconds: float) -> int:
-        return max(1, math.ceil(seconds / dt - 1e-9))
+        return steps_of(seconds, dt)
 
     # a packed bed asks for every grain in the first batch and tops up in the next ones
     batch_s = min(FILL_BATCH_INTERVAL_S, run.fill_time_s)
     fill_s = batch_s if run.bed == "pack" else run.fill_time_s
     gate_steps = steps(run.gate_open_time_s)
     check_steps = steps(run.rest.check_interval_s)
-    # LIGGGHTS sums kinetic energy over spheres, so a threshold is per sphere (the
-    # product in this order: the golden decks pin its last digit)
-    settle_ke_j = run.settle_ke_ratio * grain.mass_kg / grain.n_spheres * STANDARD_GRAVITY_M_S2 * d
     thesis = run.protocol == "thesis"  # a fixed settle and a fixed end (Run's docstring)
     settle_s = THESIS_SETTLE_TIME_S if thesis else run.settle_time_s
     return Stages(
@@ -261,7 +262,7 @@ def plan_stages(case: Case, grain: Grain, dt: float) -> Stages:
         snapshot_steps=steps(run.snapshot_interval_s) if run.snapshot_interval_s else 0,
         packed_bed=run.bed == "pack",
         settle_still=run.settle == "still" and not thesis,
-        settle_ke_threshold_j=settle_ke_j,
+        settle_ke_threshold_j=grain.lift_work_per_sphere_j(d, run.settle_ke_ratio),
         heap_rule=run.rest.rule == "heap",
         # LIGGGHTS counts spheres: a clump that moves counts once per sphere
         heap_tolerance_spheres=run.rest.tolerance_grains * grain.n_spheres,
@@ -305,12 +306,7 @@ def plan_scene(case: Case) -> Scene:
         hertz_time_s=hertz,
         time_step_s=dt,
         stages=plan_stages(case, grain, dt),
-        # LIGGGHTS sums kinetic energy over spheres, so the threshold is per sphere
-        ke_threshold_j=run.rest.ke_ratio
-        * grain.mass_kg
-        / grain.n_spheres
-        * STANDARD_GRAVITY_M_S2
-        * d,
+        ke_threshold_j=grain.lift_work_per_sphere_j(d, run.rest.ke_ratio),
         seeds=liggghts_seeds(run.seed),
         class_seeds=size_class_seeds(run.seed, len(grain.size_classes)),
         mpi_ranks=case.mpi_ranks,

@@ -13,10 +13,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from demcal.case import Case, grain_shape
-from demcal.case.cost import FILL_TIME_ALLOWANCE
+from demcal.case import Case
+from demcal.case.cost import FILL_TIME_ALLOWANCE, scene_grains
 from demcal.physics.contact_mechanics import (
-    STANDARD_GRAVITY_M_S2,
     effective_youngs_modulus,
 )
 from demcal.scene.contact import Contact, plan_contact
@@ -30,6 +29,7 @@ from demcal.scene.plan import (
     Region,
     plan_cohesion,
     plan_time_step,
+    steps_of,
 )
 from demcal.scene.seeds import base_layer_seeds, liggghts_seeds, size_class_seeds
 
@@ -147,9 +147,7 @@ class ShearScene:
     def fall_energy_per_atom_j(self) -> float:
         """m g (the cell's height) per sphere: more kinetic energy than this cannot come
         from the rain (LIGGGHTS sums kinetic energy over spheres)."""
-        return (
-            self.grain.mass_kg / self.grain.n_spheres * STANDARD_GRAVITY_M_S2 * self.cell.wall_top_z
-        )
+        return self.grain.lift_work_per_sphere_j(self.cell.wall_top_z)
 
 
 def plan_cell(case: Case) -> Cell:
@@ -213,7 +211,7 @@ def plan_shear_stages(case: Case, grain: Grain, dt: float, count: int) -> ShearS
     run, s, d = case.run, case.shear, case.particles.diameter_m
 
     def steps(seconds: float) -> int:
-        return max(1, math.ceil(seconds / dt - 1e-9))
+        return steps_of(seconds, dt)
 
     batch_s = min(FILL_BATCH_INTERVAL_S, run.fill_time_s)
     shear_steps = steps(s.shear_displacement_d * d / s.shear_speed_m_s)
@@ -222,12 +220,7 @@ def plan_shear_stages(case: Case, grain: Grain, dt: float, count: int) -> ShearS
         fill_rate_per_s=count / run.fill_time_s,
         fill_max_time_s=FILL_TIME_ALLOWANCE * run.fill_time_s,
         settle_steps=steps(run.settle_time_s),
-        # per sphere, as LIGGGHTS sums kinetic energy (the flow box's rule)
-        settle_ke_threshold_j=run.settle_ke_ratio
-        * grain.mass_kg
-        / grain.n_spheres
-        * STANDARD_GRAVITY_M_S2
-        * d,
+        settle_ke_threshold_j=grain.lift_work_per_sphere_j(d, run.settle_ke_ratio),
         check_steps=steps(run.rest.check_interval_s),
         still_checks=STILL_CHECKS,
         consolidate_steps=steps(s.consolidate_time_s),
@@ -267,7 +260,7 @@ def plan_shear_scene(case: Case) -> ShearScene:
     rayleigh, dt, hertz = plan_time_step(case, grain, fill.z_max)
     contact = plan_contact(case, grain)
     stress = case.shear.normal_stress_pa
-    count = case.shear.grain_count(d, grain_shape(case.particles).volume_m3)
+    count = scene_grains(case)
     return ShearScene(
         radius_m=d / 2.0,
         diameter_m=d,
